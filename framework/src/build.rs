@@ -1,0 +1,393 @@
+//! Building parts from their specs: the context a part is built in, and the wiring it declares.
+//!
+//! Every plugin kind comes in two halves, as in "parse, don't validate": a *spec* (a serde type,
+//! named in RON through typetag) and the *part* it builds (the runtime object the engine calls).
+//! `build` is where a spec is checked, where the part finds the plant it works with, and where
+//! it declares the signals it reads and writes ([`crate::signal`]).
+//!
+//! Parts of one agent are built from the plant outward (plant, inner loop, protocol, observers,
+//! sensors), so that a part can ask whether a later stage of the pipeline reads an optional
+//! signal before it decides to compute it ([`BuildContext::is_read`]).
+
+use std::any::Any;
+use std::fmt;
+
+use nalgebra::Vector3;
+
+use crate::error::BuildError;
+use crate::plant::Plant;
+use crate::signal::{Bus, Role, Signal, SignalLayouts, SignalValue, SliceSignal};
+
+/// Constants of the world every part may use.
+#[derive(Clone, Debug)]
+pub struct World {
+    /// Gravitational acceleration in the inertial frame, m/s² (for instance `(0, 0, -9.81)` with z up).
+    pub gravity: Vector3<f64>,
+}
+
+/// Which part of a node something belongs to, in the order an agent is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Part {
+    /// The engine itself (it writes `formation_offset` on every edge).
+    Engine,
+    /// A reference trajectory (a virtual leader).
+    Reference,
+    /// The k-th on-board sensor of an agent.
+    Sensor(usize),
+    /// The agent's own observer (per agent, not per edge).
+    AgentObserver,
+    /// The k-th sensor on the agent's edges from other agents.
+    EdgeSensor(usize),
+    /// The observer on each of the agent's edges from other agents.
+    EdgeObserver,
+    /// The k-th sensor on the agent's edge from its reference.
+    ReferenceSensor(usize),
+    /// The observer on the agent's edge from its reference.
+    ReferenceObserver,
+    /// The consensus protocol.
+    Protocol,
+    /// The inner loop that turns the protocol's virtual input into the plant's inputs.
+    InnerLoop,
+    /// The plant.
+    Plant,
+}
+
+impl Part {
+    /// The position of the part in an agent's evaluation: a part may read what parts of a
+    /// smaller stage wrote in the same evaluation.
+    pub fn stage(&self) -> u8 {
+        match self {
+            Part::Engine | Part::Reference => 0,
+            Part::Sensor(_) => 1,
+            Part::AgentObserver => 2,
+            Part::EdgeSensor(_) | Part::ReferenceSensor(_) => 3,
+            Part::EdgeObserver | Part::ReferenceObserver => 4,
+            Part::Protocol => 5,
+            Part::InnerLoop => 6,
+            Part::Plant => 7,
+        }
+    }
+
+    /// Whether the part works on edges from the reference (rather than from other agents).
+    pub fn on_reference_edge(&self) -> bool {
+        matches!(self, Part::ReferenceSensor(_) | Part::ReferenceObserver)
+    }
+}
+
+impl fmt::Display for Part {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Part::Engine => write!(f, "engine"),
+            Part::Reference => write!(f, "reference"),
+            Part::Sensor(k) => write!(f, "sensors[{k}]"),
+            Part::AgentObserver => write!(f, "agent_observer"),
+            Part::EdgeSensor(k) => write!(f, "edge_sensors[{k}]"),
+            Part::EdgeObserver => write!(f, "observer"),
+            Part::ReferenceSensor(k) => write!(f, "reference.sensors[{k}]"),
+            Part::ReferenceObserver => write!(f, "reference.observer"),
+            Part::Protocol => write!(f, "protocol"),
+            Part::InnerLoop => write!(f, "inner_loop"),
+            Part::Plant => write!(f, "plant"),
+        }
+    }
+}
+
+/// Whether a port writes or reads its signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// The part writes the signal.
+    Write,
+    /// The part reads the signal.
+    Read,
+}
+
+/// One declared use of a signal by one part of one node.
+#[derive(Clone, Debug)]
+pub struct Port {
+    /// The part.
+    pub part: Part,
+    /// The bus.
+    pub bus: Bus,
+    /// The signal's name.
+    pub name: String,
+    /// Write or read.
+    pub access: Access,
+}
+
+/// The context a part is built in.
+pub struct BuildContext<'a> {
+    node: &'a str,
+    part: Part,
+    world: &'a World,
+    plant: Option<&'a dyn Plant>,
+    layouts: &'a mut SignalLayouts,
+    ports: &'a mut Vec<Port>,
+}
+
+impl<'a> BuildContext<'a> {
+    pub(crate) fn new(
+        node: &'a str,
+        part: Part,
+        world: &'a World,
+        plant: Option<&'a dyn Plant>,
+        layouts: &'a mut SignalLayouts,
+        ports: &'a mut Vec<Port>,
+    ) -> Self {
+        BuildContext {
+            node,
+            part,
+            world,
+            plant,
+            layouts,
+            ports,
+        }
+    }
+
+    /// The name of the node (agent or reference) being built.
+    pub fn node_name(&self) -> &str {
+        self.node
+    }
+
+    /// Which part is being built.
+    pub fn part(&self) -> Part {
+        self.part
+    }
+
+    /// The world's constants.
+    pub fn world(&self) -> &World {
+        self.world
+    }
+
+    /// The agent's plant (built first, so every other part of an agent sees it).
+    pub fn plant(&self) -> Option<&'a dyn Plant> {
+        self.plant
+    }
+
+    /// The agent's plant as a concrete type, for parts that need its model (for instance an
+    /// attitude controller that needs the vehicle's mass and inertia).
+    pub fn plant_as<T: Plant>(&self) -> Result<&'a T, BuildError> {
+        let plant = self.plant.ok_or_else(|| {
+            BuildError::Other(format!("the {} needs the agent's plant", self.part))
+        })?;
+        let any: &dyn Any = plant;
+        any.downcast_ref::<T>().ok_or_else(|| {
+            BuildError::Other(format!(
+                "the {} works only with a `{}` plant",
+                self.part,
+                short_type_name::<T>()
+            ))
+        })
+    }
+
+    fn declare(
+        &mut self,
+        bus: Bus,
+        name: &str,
+        dim: usize,
+        type_name: &'static str,
+        access: Access,
+    ) -> Result<usize, BuildError> {
+        // A reference is a function of time: its signals are never stale, so it does not fix
+        // whether a signal is state- or input-derived.
+        let input_derived = match (bus, access) {
+            (Bus::Message, Access::Write)
+                if !matches!(self.part, Part::Reference | Part::Engine) =>
+            {
+                Some(true)
+            }
+            _ => None,
+        };
+        self.check_access(bus, name, access)?;
+        let entry = self
+            .layouts
+            .bus_mut(bus)
+            .declare(bus, name, dim, type_name, input_derived)
+            .map_err(|message| BuildError::Signal {
+                bus,
+                name: name.to_string(),
+                message,
+            })?;
+        let offset = entry.offset;
+        self.ports.push(Port {
+            part: self.part,
+            bus,
+            name: name.to_string(),
+            access,
+        });
+        Ok(offset)
+    }
+
+    fn check_access(&self, bus: Bus, name: &str, access: Access) -> Result<(), BuildError> {
+        let part = self.part;
+        let allowed = match (bus, access) {
+            (Bus::Message, Access::Write) => true,
+            (Bus::Message, Access::Read) => matches!(
+                part,
+                Part::Protocol | Part::EdgeObserver | Part::ReferenceObserver
+            ),
+            (Bus::Agent, Access::Write) => !matches!(part, Part::Reference | Part::Plant),
+            (Bus::Agent, Access::Read) => part != Part::Reference,
+            (Bus::Edge, Access::Write) => matches!(
+                part,
+                Part::Engine
+                    | Part::EdgeSensor(_)
+                    | Part::EdgeObserver
+                    | Part::ReferenceSensor(_)
+                    | Part::ReferenceObserver
+            ),
+            (Bus::Edge, Access::Read) => matches!(
+                part,
+                Part::EdgeObserver | Part::ReferenceObserver | Part::Protocol
+            ),
+        };
+        if !allowed {
+            let verb = if access == Access::Write {
+                "write"
+            } else {
+                "read"
+            };
+            return Err(BuildError::Signal {
+                bus,
+                name: name.to_string(),
+                message: format!("a {part} may not {verb} signals on the {bus} bus"),
+            });
+        }
+        if bus == Bus::Edge
+            && access == Access::Write
+            && part != Part::Engine
+            && name == FORMATION_OFFSET
+        {
+            return Err(BuildError::Signal {
+                bus,
+                name: name.to_string(),
+                message: "is written by the engine from the spec's formation".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Publishes a signal in the node's message. A plant publishes from its state in
+    /// [`Plant::publish_state`] and from its inputs in [`Plant::derivative`]; every other part
+    /// publishes while the control is computed.
+    pub fn publish<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Write)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Publishes a signal that a plant computes from its state alone, before any control law of
+    /// the stage runs ([`Plant::publish_state`]). Only plants and references may.
+    pub fn publish_state<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        if !matches!(self.part, Part::Plant | Part::Reference) {
+            return Err(BuildError::Signal {
+                bus: Bus::Message,
+                name: name.into(),
+                message: format!(
+                    "only a plant or a reference publishes from its state, not the {}",
+                    self.part
+                ),
+            });
+        }
+        self.check_access(Bus::Message, name, Access::Write)?;
+        let entry = self
+            .layouts
+            .message
+            .declare(
+                Bus::Message,
+                name,
+                T::DIM,
+                T::TYPE_NAME,
+                (self.part == Part::Plant).then_some(false),
+            )
+            .map_err(|message| BuildError::Signal {
+                bus: Bus::Message,
+                name: name.to_string(),
+                message,
+            })?;
+        let o = entry.offset;
+        self.ports.push(Port {
+            part: self.part,
+            bus: Bus::Message,
+            name: name.into(),
+            access: Access::Write,
+        });
+        Ok(Signal::new(o))
+    }
+
+    /// Reads a signal of the messages of the nodes this agent receives from.
+    pub fn subscribe<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Writes a signal on the agent bus.
+    pub fn write<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Agent, name, T::DIM, T::TYPE_NAME, Access::Write)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Reads a signal of the agent bus, written by an earlier part of the same agent.
+    pub fn read<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Agent, name, T::DIM, T::TYPE_NAME, Access::Read)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Writes a signal on the bus of each edge the part works on.
+    pub fn write_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Write)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Reads a signal of the bus of each edge the part works on.
+    pub fn read_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Declares a signal whose length is known only now, on any bus.
+    pub fn slice(
+        &mut self,
+        bus: Bus,
+        name: &str,
+        dim: usize,
+        access: Access,
+    ) -> Result<SliceSignal, BuildError> {
+        let o = self.declare(bus, name, dim, "slice", access)?;
+        Ok(SliceSignal::new(o, dim))
+    }
+
+    /// Whether a part built before this one reads the signal: an optional output is worth
+    /// computing only if it is read.
+    pub fn is_read(&self, bus: Bus, name: &str) -> bool {
+        self.ports
+            .iter()
+            .any(|p| p.bus == bus && p.access == Access::Read && p.name == name)
+    }
+
+    /// Records a signal this part writes, with one column label per number.
+    pub fn record(
+        &mut self,
+        bus: Bus,
+        name: &str,
+        labels: &[&str],
+        role: Role,
+    ) -> Result<(), BuildError> {
+        self.layouts
+            .bus_mut(bus)
+            .set_record(name, labels.iter().map(|s| s.to_string()).collect(), role)
+            .map_err(|message| BuildError::Signal {
+                bus,
+                name: name.to_string(),
+                message,
+            })
+    }
+}
+
+/// The edge-bus signal the engine writes on every edge i←j: the desired offset
+/// d_ij = p_i − p_j of the formation (for an edge from a reference, d = p_i).
+pub const FORMATION_OFFSET: &str = "formation_offset";
+
+/// The last segment of a type's path (`SpatialVehicle` for `cohort_plugins::vehicle::SpatialVehicle`).
+pub fn short_type_name<T: ?Sized>() -> &'static str {
+    let full = std::any::type_name::<T>();
+    full.rsplit("::").next().unwrap_or(full)
+}

@@ -1,0 +1,43 @@
+//! Inner loops: the inner half of a cascade controller, which turns the virtual input a
+//! protocol computes into the inputs a plant takes.
+//!
+//! For the paper's underactuated vehicles the inner loop is the attitude cascade: attitude
+//! resolution (which attitude and thrust realise a desired acceleration) and attitude tracking
+//! (which torques bring the vehicle to that attitude).
+
+use std::fmt::Debug;
+
+use crate::build::BuildContext;
+use crate::error::BuildError;
+
+/// The spec of an inner loop.
+#[typetag::serde]
+pub trait InnerLoopSpec: Debug + Send + Sync {
+    /// Checks the spec and builds the inner loop, declaring the signals it reads and writes.
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError>;
+}
+
+/// An inner loop on board agent i: u_i = k_i(t, w_i, v_i, y_i), ẇ_i = l_i(t, w_i, v_i, y_i),
+/// from the virtual input v_i and the measurements y_i on the agent bus to the plant's inputs
+/// u_i (also on the agent bus), with states w_i of its own (filters, for instance).
+pub trait InnerLoop: Send + Sync {
+    /// The dimension of w.
+    fn state_dim(&self) -> usize;
+
+    /// Writes w(0). It is called at t = 0 after the protocol has computed its first virtual
+    /// input, so w(0) may depend on it (a filter started at its input's value).
+    fn init(&self, t: f64, agent_bus: &[f64], w: &mut [f64]);
+
+    /// Computes the plant's inputs and ẇ.
+    fn evaluate(&self, io: &mut InnerLoopIo<'_>, w: &[f64], dw: &mut [f64]);
+}
+
+/// What an inner loop sees at one evaluation.
+pub struct InnerLoopIo<'a> {
+    /// Simulated time, s.
+    pub t: f64,
+    /// The agent bus (virtual input, measurements; the inner loop writes the plant inputs here).
+    pub agent_bus: &'a mut [f64],
+    /// The agent's own message, to publish in.
+    pub message: &'a mut [f64],
+}

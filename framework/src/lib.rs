@@ -1,0 +1,77 @@
+//! # cohort
+//!
+//! A framework for multi-agent control systems: agents made of a plant, sensors, observers, a
+//! consensus protocol and an inner loop, connected by a switching directed communication graph,
+//! written in a RON spec, assembled once and integrated with fixed-step RK4.
+//!
+//! The framework knows nothing of any particular vehicle or law: those are plugins (see the
+//! `cohort-plugins` crate for the paper's), registered with typetag and named in the spec.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`plant`], [`sensor`], [`observer`], [`protocol`], [`inner_loop`], [`reference`] | the part kinds: a spec trait (typetag) and the runtime trait it builds |
+//! | [`schedule`], [`graph`], [`formation`] | the graph as a function of time (petgraph), and the desired offsets |
+//! | [`signal`], [`build`] | how parts declare and exchange signals |
+//! | [`spec`] | the RON spec and its loading |
+//! | [`network`] | assembly, the evaluation order, one evaluation of the network's ODE |
+//! | [`integrate`], [`simulate`] | RK4 and the run loop (switching, sampling, checks) |
+//! | [`record`] | CSV files and the summary |
+//!
+//! A minimal run:
+//!
+//! ```no_run
+//! use cohort::prelude::*;
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let loaded = load_spec("specs/paper_section5.ron")?;
+//! let network = Network::assemble(&loaded)?;
+//! let mut sim = Simulation::new(network, loaded.spec.time.clone());
+//! let mut csv = CsvRecorder::new("runs/example");
+//! sim.run(&mut [&mut csv], |_t| {})?;
+//! # Ok(()) }
+//! ```
+
+pub mod angle;
+pub mod body;
+pub mod build;
+pub mod error;
+pub mod formation;
+pub mod graph;
+pub mod inner_loop;
+pub mod integrate;
+pub mod network;
+pub mod observer;
+pub mod plant;
+pub mod protocol;
+pub mod record;
+pub mod reference;
+pub mod schedule;
+pub mod sensor;
+pub mod signal;
+pub mod simulate;
+pub mod spec;
+
+/// The names a plugin or a driver usually needs.
+pub mod prelude {
+    pub use crate::body::BodyState;
+    pub use crate::build::{Access, BuildContext, Part, World};
+    pub use crate::error::{
+        BuildError, RunError, SpecError, ensure_finite, ensure_non_negative, ensure_positive,
+    };
+    pub use crate::formation::{Formation, FormationSpec};
+    pub use crate::graph::{CommGraph, GraphSpec};
+    pub use crate::inner_loop::{InnerLoop, InnerLoopIo, InnerLoopSpec};
+    pub use crate::integrate::{OdeSystem, Rk4};
+    pub use crate::network::Network;
+    pub use crate::observer::{
+        AgentObserver, AgentObserverSpec, EdgeIo, EdgeObserver, InactiveEdgePolicy, ObserverSpec,
+    };
+    pub use crate::plant::{InitialCondition, Plant, PlantSpec};
+    pub use crate::protocol::{Neighbor, Neighbors, Protocol, ProtocolIo, ProtocolSpec};
+    pub use crate::record::{CsvRecorder, Recorder, Summary, SummaryRecorder};
+    pub use crate::reference::{Reference, ReferenceSpec};
+    pub use crate::schedule::{GraphSchedule, ScheduleSpec};
+    pub use crate::sensor::{EdgeSensor, EdgeSensorSpec, Sensor, SensorSpec};
+    pub use crate::signal::{Bus, MessageView, Role, Signal, SignalValue, SliceSignal};
+    pub use crate::simulate::{RunStats, Simulation};
+    pub use crate::spec::{LoadedSpec, NetworkSpec, load_spec, parse_spec};
+}

@@ -1,0 +1,903 @@
+//! Assembling a network from a spec: resolve templates, build every part, check the wiring and
+//! the graphs, lay out the state, compile the topologies.
+
+use std::collections::BTreeSet;
+use std::ops::Range;
+
+use nalgebra::Vector3;
+
+use super::{AgentParts, Buffers, Edge, Network, Topology};
+use crate::body::BodyState;
+use crate::build::{Access, BuildContext, FORMATION_OFFSET, Part, Port, World};
+use crate::error::{BuildError, SpecError};
+use crate::graph::list;
+use crate::inner_loop::InnerLoopSpec;
+use crate::observer::{AgentObserverSpec, ObserverSpec};
+use crate::plant::Plant;
+use crate::plant::PlantSpec;
+use crate::protocol::ProtocolSpec;
+use crate::sensor::{EdgeSensorSpec, SensorSpec};
+use crate::signal::{Bus, SignalLayouts, SliceSignal};
+use crate::spec::{AgentParts as AgentPartsSpec, AgentSpec, LoadedSpec, Locator, NetworkSpec};
+
+/// Where a part's spec is written: in the agent itself or in its template.
+#[derive(Clone, Copy)]
+enum Source<'s> {
+    Agent(&'s str),
+    Template(&'s str),
+}
+
+impl Source<'_> {
+    fn describe(&self, agent: &str, field: &str) -> String {
+        match self {
+            Source::Agent(_) => format!("agents `{agent}`.{field}"),
+            Source::Template(t) => format!("templates `{t}`.{field} (used by agent `{agent}`)"),
+        }
+    }
+
+    fn anchors(&self) -> Vec<String> {
+        match self {
+            Source::Agent(name) => vec!["agents".into(), format!("\"{name}\"")],
+            Source::Template(t) => vec!["templates".into(), format!("\"{t}\"")],
+        }
+    }
+}
+
+/// Turns spec problems into [`SpecError::Invalid`], locating them in the text when possible.
+struct Reporter<'a> {
+    loaded: &'a LoadedSpec,
+}
+
+impl Reporter<'_> {
+    fn invalid(
+        &self,
+        field: impl Into<String>,
+        message: impl Into<String>,
+        anchors: &[String],
+        path: &str,
+    ) -> SpecError {
+        let locator = Locator::new(&self.loaded.source);
+        let mut tokens: Vec<String> = anchors.to_vec();
+        tokens.extend(path_tokens(path));
+        let location = locate_best(&locator, &tokens);
+        SpecError::Invalid {
+            file: self.loaded.file.clone(),
+            field: field.into(),
+            message: message.into(),
+            location,
+        }
+    }
+
+    fn build(&self, context: String, anchors: &[String], err: BuildError) -> SpecError {
+        let path = match &err {
+            BuildError::Field { field, .. } => field.clone(),
+            BuildError::Signal { name, .. } => name.clone(),
+            BuildError::Other(_) => String::new(),
+        };
+        self.invalid(context, err.to_string(), anchors, &path)
+    }
+}
+
+/// The words of a field path worth searching for: `graphs[1].receives.uav2` gives
+/// `graphs`, `receives`, `uav2`.
+fn path_tokens(path: &str) -> Vec<String> {
+    path.split(|c: char| !(c.is_alphanumeric() || c == '_' || c == '-'))
+        .filter(|t| !t.is_empty() && !t.chars().all(|c| c.is_ascii_digit()))
+        .map(str::to_string)
+        .collect()
+}
+
+/// Finds as many of the tokens as can be found in order (each as `"token"` or as a word) and
+/// returns the place of the last one found.
+fn locate_best(locator: &Locator<'_>, tokens: &[String]) -> Option<crate::error::Location> {
+    let mut found: Vec<String> = Vec::new();
+    let mut at = None;
+    for t in tokens {
+        let quoted = if t.starts_with('"') {
+            t.clone()
+        } else {
+            format!("\"{t}\"")
+        };
+        for candidate in [quoted, t.trim_matches('"').to_string()] {
+            let mut seq: Vec<&str> = found.iter().map(String::as_str).collect();
+            seq.push(&candidate);
+            if let Some(loc) = locator.find(&seq) {
+                at = Some(loc);
+                found.push(candidate);
+                break;
+            }
+        }
+    }
+    at
+}
+
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+/// The parts of one agent, each with where it was written.
+struct Resolved<'s> {
+    spec: &'s AgentSpec,
+    parts: [(Option<Source<'s>>, &'static str); 7],
+    specs: PartSpecs<'s>,
+}
+
+/// The spec of each part of an agent.
+#[derive(Clone, Copy, Default)]
+struct PartSpecs<'s> {
+    plant: Option<&'s dyn PlantSpec>,
+    sensors: Option<&'s [Box<dyn SensorSpec>]>,
+    agent_observer: Option<&'s dyn AgentObserverSpec>,
+    edge_sensors: Option<&'s [Box<dyn EdgeSensorSpec>]>,
+    observer: Option<&'s dyn ObserverSpec>,
+    protocol: Option<&'s dyn ProtocolSpec>,
+    inner_loop: Option<&'s dyn InnerLoopSpec>,
+}
+
+impl<'s> PartSpecs<'s> {
+    fn of_agent(a: &'s AgentSpec) -> Self {
+        PartSpecs {
+            plant: a.plant.as_deref(),
+            sensors: a.sensors.as_deref(),
+            agent_observer: a.agent_observer.as_deref(),
+            edge_sensors: a.edge_sensors.as_deref(),
+            observer: a.observer.as_deref(),
+            protocol: a.protocol.as_deref(),
+            inner_loop: a.inner_loop.as_deref(),
+        }
+    }
+
+    fn of_template(t: &'s AgentPartsSpec) -> Self {
+        PartSpecs {
+            plant: t.plant.as_deref(),
+            sensors: t.sensors.as_deref(),
+            agent_observer: t.agent_observer.as_deref(),
+            edge_sensors: t.edge_sensors.as_deref(),
+            observer: t.observer.as_deref(),
+            protocol: t.protocol.as_deref(),
+            inner_loop: t.inner_loop.as_deref(),
+        }
+    }
+
+    /// Each part from `self` if given, else from `fallback`.
+    fn or(self, fallback: PartSpecs<'s>) -> Self {
+        PartSpecs {
+            plant: self.plant.or(fallback.plant),
+            sensors: self.sensors.or(fallback.sensors),
+            agent_observer: self.agent_observer.or(fallback.agent_observer),
+            edge_sensors: self.edge_sensors.or(fallback.edge_sensors),
+            observer: self.observer.or(fallback.observer),
+            protocol: self.protocol.or(fallback.protocol),
+            inner_loop: self.inner_loop.or(fallback.inner_loop),
+        }
+    }
+}
+
+impl<'s> Resolved<'s> {
+    fn source(&self, k: usize) -> Source<'s> {
+        self.parts[k].0.unwrap_or(Source::Agent(&self.spec.name))
+    }
+}
+
+const PLANT: usize = 0;
+const SENSORS: usize = 1;
+const AGENT_OBSERVER: usize = 2;
+const EDGE_SENSORS: usize = 3;
+const OBSERVER: usize = 4;
+const PROTOCOL: usize = 5;
+const INNER_LOOP: usize = 6;
+
+impl Network {
+    /// Assembles a network from a parsed spec, or says what is wrong with it and where.
+    pub fn assemble(loaded: &LoadedSpec) -> Result<Network, SpecError> {
+        let spec: &NetworkSpec = &loaded.spec;
+        let report = Reporter { loaded };
+        let none: [String; 0] = [];
+
+        // ----- names, times, world -----
+        check_time(spec, &report)?;
+        let g = spec.world.gravity;
+        if !g.iter().all(|v| v.is_finite()) {
+            return Err(report.invalid(
+                "world.gravity",
+                "must be three finite numbers",
+                &none,
+                "gravity",
+            ));
+        }
+        let world = World {
+            gravity: Vector3::from(g),
+        };
+        for (k, tol) in spec
+            .report
+            .formation_tolerances
+            .iter()
+            .chain(spec.report.range_tolerance.iter())
+            .enumerate()
+        {
+            if !(tol.is_finite() && *tol > 0.0) {
+                return Err(report.invalid(
+                    format!("report (tolerance {k})"),
+                    format!("a tolerance must be a positive number, got {tol}"),
+                    &none,
+                    "report",
+                ));
+            }
+        }
+        if spec.agents.is_empty() {
+            return Err(report.invalid(
+                "agents",
+                "the network has no agent; list at least one",
+                &none,
+                "agents",
+            ));
+        }
+        let agent_names: Vec<String> = spec.agents.iter().map(|a| a.name.clone()).collect();
+        let reference_names: Vec<String> = spec.references.keys().cloned().collect();
+        let mut seen = BTreeSet::new();
+        for name in agent_names.iter().chain(reference_names.iter()) {
+            if !valid_name(name) {
+                return Err(report.invalid(
+                    format!("name `{name}`"),
+                    "a name is made of letters, digits, `_` and `-`",
+                    &none,
+                    &format!("\"{name}\""),
+                ));
+            }
+            if !seen.insert(name.clone()) {
+                return Err(report.invalid(
+                    format!("name `{name}`"),
+                    "is used twice (agents and references share one set of names)",
+                    &none,
+                    &format!("\"{name}\""),
+                ));
+            }
+        }
+        let n = agent_names.len();
+
+        // ----- templates and references of each agent -----
+        let resolved = resolve_templates(spec, &report)?;
+        let mut leader_of: Vec<Option<usize>> = vec![None; n];
+        for (i, a) in spec.agents.iter().enumerate() {
+            if let Some(link) = &a.reference {
+                let Some(r) = reference_names.iter().position(|r| *r == link.name) else {
+                    return Err(report.invalid(
+                        format!("agents `{}`.reference.name", a.name),
+                        format!(
+                            "names `{}`, which is not a reference; the references are {}",
+                            link.name,
+                            if reference_names.is_empty() {
+                                "none (add a `references` map)".into()
+                            } else {
+                                list(&reference_names)
+                            }
+                        ),
+                        &[format!("\"{}\"", a.name)],
+                        &format!("\"{}\"", link.name),
+                    ));
+                };
+                if !(link.weight.is_finite() && link.weight > 0.0) {
+                    return Err(report.invalid(
+                        format!("agents `{}`.reference.weight", a.name),
+                        format!("must be a positive number, got {}", link.weight),
+                        &[format!("\"{}\"", a.name)],
+                        "weight",
+                    ));
+                }
+                leader_of[i] = Some(n + r);
+            }
+        }
+        let leaders: Vec<usize> = (0..n).filter(|&i| leader_of[i].is_some()).collect();
+
+        // ----- schedule and formation -----
+        let schedule = spec.topology.schedule.build(&agent_names).map_err(|e| {
+            report.build(
+                format!(
+                    "topology.schedule ({})",
+                    spec.topology.schedule.typetag_name()
+                ),
+                &["topology".into(), "schedule".into()],
+                e,
+            )
+        })?;
+        if schedule.graphs().is_empty() {
+            return Err(report.invalid(
+                "topology.schedule",
+                "has no graph",
+                &["topology".into()],
+                "schedule",
+            ));
+        }
+        let formation = match &spec.formation {
+            None => None,
+            Some(f) => Some(f.build(&agent_names).map_err(|e| {
+                report.build(
+                    format!("formation ({})", f.typetag_name()),
+                    &["formation".into()],
+                    e,
+                )
+            })?),
+        };
+
+        // ----- edges: the union of the graphs, then each leader's reference -----
+        let mut union = BTreeSet::new();
+        for graph in schedule.graphs() {
+            for (j, i, _) in graph.edges() {
+                union.insert((i, j));
+            }
+        }
+        let mut edges = Vec::new();
+        let mut agent_edges = Vec::with_capacity(n);
+        let mut reference_weight = Vec::new();
+        for i in 0..n {
+            let start = edges.len();
+            for &(_, j) in union.range((i, 0)..(i + 1, 0)) {
+                edges.push(Edge {
+                    receiver: i,
+                    sender: j,
+                    reference: false,
+                    observer_x: 0..0,
+                });
+                reference_weight.push(0.0);
+            }
+            if let Some(node) = leader_of[i] {
+                edges.push(Edge {
+                    receiver: i,
+                    sender: node,
+                    reference: true,
+                    observer_x: 0..0,
+                });
+                reference_weight.push(
+                    spec.agents[i]
+                        .reference
+                        .as_ref()
+                        .map(|l| l.weight)
+                        .unwrap_or(1.0),
+                );
+            }
+            agent_edges.push(start..edges.len());
+        }
+
+        // ----- build every part -----
+        let mut layouts = SignalLayouts::default();
+        let formation_signal = match &formation {
+            Some(f) => {
+                let e = layouts
+                    .edge
+                    .declare(Bus::Edge, FORMATION_OFFSET, f.dim(), "slice", None)
+                    .map_err(|m| report.invalid("formation", m, &none, "formation"))?;
+                Some(SliceSignal::new(e.offset, f.dim()))
+            }
+            None => None,
+        };
+        let mut ports: Vec<Vec<Port>> = vec![Vec::new(); n + reference_names.len()];
+        let mut references = Vec::new();
+        for (r, (name, rspec)) in spec.references.iter().enumerate() {
+            let mut ctx = BuildContext::new(
+                name,
+                Part::Reference,
+                &world,
+                None,
+                &mut layouts,
+                &mut ports[n + r],
+            );
+            let built = rspec.build(&mut ctx).map_err(|e| {
+                report.build(
+                    format!("references `{name}` ({})", rspec.typetag_name()),
+                    &["references".into(), format!("\"{name}\"")],
+                    e,
+                )
+            })?;
+            references.push(built);
+        }
+        let mut agents = Vec::with_capacity(n);
+        let mut plant_x0 = Vec::with_capacity(n);
+        for (i, res) in resolved.iter().enumerate() {
+            let (parts, x0) = build_agent(res, &world, &mut layouts, &mut ports[i], &report)?;
+            agents.push(parts);
+            plant_x0.push(x0);
+        }
+        validate_wiring(
+            &agent_names,
+            &reference_names,
+            &ports,
+            &edges,
+            &agent_edges,
+            &report,
+        )?;
+
+        // ----- state layout -----
+        let mut offset = 0;
+        let mut take = |len: usize| {
+            let r = offset..offset + len;
+            offset += len;
+            r
+        };
+        for (i, a) in agents.iter_mut().enumerate() {
+            a.plant_x = take(a.plant.state_dim());
+            a.agent_observer_x = take(a.agent_observer.as_ref().map_or(0, |o| o.state_dim()));
+            a.protocol_x = take(a.protocol.as_ref().map_or(0, |p| p.state_dim()));
+            a.inner_loop_x = take(a.inner_loop.as_ref().map_or(0, |l| l.state_dim()));
+            a.edges = agent_edges[i].clone();
+            for e in agent_edges[i].clone() {
+                let dim = if edges[e].reference {
+                    a.reference_observer.as_ref().map_or(0, |o| o.state_dim())
+                } else {
+                    a.edge_observer.as_ref().map_or(0, |o| o.state_dim())
+                };
+                edges[e].observer_x = take(dim);
+            }
+        }
+        let state_dim = offset;
+        let mut x0 = vec![0.0; state_dim];
+        for (a, p) in agents.iter().zip(plant_x0) {
+            x0[a.plant_x.clone()].copy_from_slice(&p);
+        }
+
+        // ----- topologies -----
+        let mut topologies = Vec::new();
+        for graph in schedule.graphs() {
+            let topo = Topology::compile(graph, &edges, &agent_edges, &reference_weight, &leaders);
+            if !topo.unreachable().is_empty() && !spec.topology.allow_unreachable {
+                let missing: Vec<String> = topo
+                    .unreachable()
+                    .iter()
+                    .map(|&k| agent_names[k].clone())
+                    .collect();
+                let root = if leaders.is_empty() {
+                    "any agent".to_string()
+                } else {
+                    list(
+                        &leaders
+                            .iter()
+                            .map(|&k| agent_names[k].clone())
+                            .collect::<Vec<_>>(),
+                    )
+                };
+                return Err(report.invalid(
+                    format!("topology.schedule, graph `{}`", graph.name()),
+                    format!(
+                        "has no directed spanning tree rooted at {root}: no path reaches {} (the paper's Assumption 1 needs one in every interval; set `allow_unreachable: true` in `topology` to run anyway)",
+                        list(&missing)
+                    ),
+                    &["topology".into(), "schedule".into()],
+                    graph.name(),
+                ));
+            }
+            topologies.push(topo);
+        }
+
+        let nodes = n + references.len();
+        let buffers = Buffers {
+            bodies: vec![BodyState::default(); nodes],
+            message: vec![0.0; nodes * layouts.message.stride()],
+            delayed: vec![0.0; nodes * layouts.message.stride()],
+            snapshot: vec![0.0; nodes * layouts.message.stride()],
+            input_derived: layouts.message.input_derived_mask(),
+            agent_bus: vec![0.0; n * layouts.agent.stride()],
+            edge_bus: vec![0.0; edges.len() * layouts.edge.stride()],
+            scratch: vec![0.0; state_dim],
+        };
+        let mut net = Network {
+            agent_names,
+            reference_names,
+            agents,
+            references,
+            edges,
+            schedule,
+            topologies,
+            active: 0,
+            policy: spec.topology.inactive_edges,
+            formation,
+            formation_signal,
+            layouts,
+            ports,
+            state_dim,
+            x0,
+            buffers,
+        };
+        net.active = net.schedule.graph_at(0.0);
+        net.write_formation(0.0);
+        Ok(net)
+    }
+}
+
+fn check_time(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError> {
+    let t = &spec.time;
+    for (field, v) in [
+        ("step", t.step),
+        ("duration", t.duration),
+        ("sample_period", t.sample_period),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(report.invalid(
+                format!("time.{field}"),
+                format!("must be a positive number of seconds, got {v}"),
+                &["time".into()],
+                field,
+            ));
+        }
+    }
+    const MAX_SAMPLES: f64 = 1e8;
+    if t.duration / t.sample_period > MAX_SAMPLES || t.duration / t.step > 1e11 {
+        return Err(report.invalid(
+            "time",
+            format!(
+                "{} s at a step of {} s sampled every {} s is more than this program will run (at most 1e11 steps and 1e8 samples)",
+                t.duration, t.step, t.sample_period
+            ),
+            &["time".into()],
+            "duration",
+        ));
+    }
+    Ok(())
+}
+
+fn resolve_templates<'s>(
+    spec: &'s NetworkSpec,
+    report: &Reporter<'_>,
+) -> Result<Vec<Resolved<'s>>, SpecError> {
+    let mut out = Vec::new();
+    for a in &spec.agents {
+        let template = match &a.template {
+            None => None,
+            Some(t) => Some((
+                t.as_str(),
+                spec.templates.get(t).ok_or_else(|| {
+                    let names: Vec<String> = spec.templates.keys().cloned().collect();
+                    report.invalid(
+                        format!("agents `{}`.template", a.name),
+                        format!(
+                            "names `{t}`, which is not a template; the templates are {}",
+                            if names.is_empty() {
+                                "none".into()
+                            } else {
+                                list(&names)
+                            }
+                        ),
+                        &["agents".into(), format!("\"{}\"", a.name)],
+                        "template",
+                    )
+                })?,
+            )),
+        };
+        let own = PartSpecs::of_agent(a);
+        let from_template = template
+            .map(|(_, t)| PartSpecs::of_template(t))
+            .unwrap_or_default();
+        let source = |own: bool, in_template: bool| -> Option<Source<'s>> {
+            if own {
+                Some(Source::Agent(&a.name))
+            } else if in_template {
+                template.map(|(t, _)| Source::Template(t))
+            } else {
+                None
+            }
+        };
+        let parts = [
+            (
+                source(own.plant.is_some(), from_template.plant.is_some()),
+                "plant",
+            ),
+            (
+                source(own.sensors.is_some(), from_template.sensors.is_some()),
+                "sensors",
+            ),
+            (
+                source(
+                    own.agent_observer.is_some(),
+                    from_template.agent_observer.is_some(),
+                ),
+                "agent_observer",
+            ),
+            (
+                source(
+                    own.edge_sensors.is_some(),
+                    from_template.edge_sensors.is_some(),
+                ),
+                "edge_sensors",
+            ),
+            (
+                source(own.observer.is_some(), from_template.observer.is_some()),
+                "observer",
+            ),
+            (
+                source(own.protocol.is_some(), from_template.protocol.is_some()),
+                "protocol",
+            ),
+            (
+                source(own.inner_loop.is_some(), from_template.inner_loop.is_some()),
+                "inner_loop",
+            ),
+        ];
+        if parts[PLANT].0.is_none() {
+            return Err(report.invalid(
+                format!("agents `{}`.plant", a.name),
+                "the agent has no plant: give it a `plant`, or a `template` that has one",
+                &["agents".into(), format!("\"{}\"", a.name)],
+                "",
+            ));
+        }
+        out.push(Resolved {
+            spec: a,
+            parts,
+            specs: own.or(from_template),
+        });
+    }
+    Ok(out)
+}
+
+fn build_agent(
+    res: &Resolved<'_>,
+    world: &World,
+    layouts: &mut SignalLayouts,
+    ports: &mut Vec<Port>,
+    report: &Reporter<'_>,
+) -> Result<(AgentParts, Vec<f64>), SpecError> {
+    let name = res.spec.name.as_str();
+    let ctx_err = |k: usize, plugin: &str, e: BuildError| {
+        let src = res.source(k);
+        let mut anchors = src.anchors();
+        anchors.push(res.parts[k].1.to_string());
+        report.build(
+            src.describe(name, &format!("{} ({plugin})", res.parts[k].1)),
+            &anchors,
+            e,
+        )
+    };
+    let specs = res.specs;
+    let plant_spec = specs.plant.expect("checked when templates were resolved");
+    let plant: Box<dyn Plant> = {
+        let mut ctx = BuildContext::new(name, Part::Plant, world, None, layouts, ports);
+        plant_spec
+            .build(&mut ctx)
+            .map_err(|e| ctx_err(PLANT, plant_spec.typetag_name(), e))?
+    };
+    let mut x0 = vec![0.0; plant.state_dim()];
+    plant
+        .initial_state(&res.spec.initial, &mut x0)
+        .map_err(|e| {
+            report.build(
+                format!("agents `{name}`.initial"),
+                &["agents".into(), format!("\"{name}\"")],
+                e,
+            )
+        })?;
+    let p: &dyn Plant = plant.as_ref();
+    macro_rules! build_one {
+        ($k:expr, $part:expr, $spec:expr) => {{
+            match $spec {
+                None => None,
+                Some(s) => {
+                    let mut ctx = BuildContext::new(name, $part, world, Some(p), layouts, ports);
+                    Some(
+                        s.build(&mut ctx)
+                            .map_err(|e| ctx_err($k, s.typetag_name(), e))?,
+                    )
+                }
+            }
+        }};
+    }
+    macro_rules! build_list {
+        ($k:expr, $part:ident, $specs:expr) => {{
+            let mut out = Vec::new();
+            for (idx, s) in $specs.iter().enumerate() {
+                let mut ctx =
+                    BuildContext::new(name, Part::$part(idx), world, Some(p), layouts, ports);
+                out.push(
+                    s.build(&mut ctx)
+                        .map_err(|e| ctx_err($k, s.typetag_name(), e))?,
+                );
+            }
+            out
+        }};
+    }
+    let inner_loop = build_one!(INNER_LOOP, Part::InnerLoop, specs.inner_loop);
+    let protocol = build_one!(PROTOCOL, Part::Protocol, specs.protocol);
+    let link = res.spec.reference.as_ref();
+    let reference_observer = build_one!(
+        OBSERVER,
+        Part::ReferenceObserver,
+        link.and_then(|l| l.observer.as_deref())
+    );
+    let edge_observer = build_one!(OBSERVER, Part::EdgeObserver, specs.observer);
+    let reference_sensors = build_list!(
+        EDGE_SENSORS,
+        ReferenceSensor,
+        link.map(|l| l.sensors.as_slice()).unwrap_or(&[])
+    );
+    let edge_sensors = build_list!(EDGE_SENSORS, EdgeSensor, specs.edge_sensors.unwrap_or(&[]));
+    let agent_observer = build_one!(AGENT_OBSERVER, Part::AgentObserver, specs.agent_observer);
+    let sensors = build_list!(SENSORS, Sensor, specs.sensors.unwrap_or(&[]));
+    let empty = 0..0;
+    Ok((
+        AgentParts {
+            plant,
+            sensors,
+            agent_observer,
+            edge_sensors,
+            edge_observer,
+            reference_sensors,
+            reference_observer,
+            protocol,
+            inner_loop,
+            plant_x: empty.clone(),
+            agent_observer_x: empty.clone(),
+            protocol_x: empty.clone(),
+            inner_loop_x: empty.clone(),
+            edges: empty,
+        },
+        x0,
+    ))
+}
+
+/// Checks that every signal read is written, once, by a part that runs earlier, and that every
+/// message signal a receiver reads is published by every node it may receive from.
+fn validate_wiring(
+    agents: &[String],
+    references: &[String],
+    ports: &[Vec<Port>],
+    edges: &[Edge],
+    agent_edges: &[Range<usize>],
+    report: &Reporter<'_>,
+) -> Result<(), SpecError> {
+    let n = agents.len();
+    let node_name = |k: usize| {
+        if k < n {
+            agents[k].as_str()
+        } else {
+            references[k - n].as_str()
+        }
+    };
+    let anchors = |i: usize| vec!["agents".to_string(), format!("\"{}\"", agents[i])];
+    let writers = |node: usize, bus: Bus, name: &str| -> Vec<Part> {
+        ports[node]
+            .iter()
+            .filter(|p| p.bus == bus && p.access == Access::Write && p.name == name)
+            .map(|p| p.part)
+            .collect()
+    };
+    for node in 0..ports.len() {
+        let mut names = BTreeSet::new();
+        for p in ports[node].iter().filter(|p| p.access == Access::Write) {
+            // a list of sensors may legitimately repeat a sensor kind; two writers still clash
+            if !names.insert((p.bus, p.name.clone(), edge_kind(p.part))) {
+                let w = writers(node, p.bus, &p.name);
+                return Err(report.invalid(
+                    format!("`{}`", node_name(node)),
+                    format!(
+                        "signal `{}` on the {} bus is written by {} parts ({}); exactly one may write it",
+                        p.name,
+                        p.bus,
+                        w.len(),
+                        w.iter().map(|p| p.to_string()).collect::<Vec<_>>().join(", ")
+                    ),
+                    &if node < n { anchors(node) } else { vec![] },
+                    "",
+                ));
+            }
+        }
+    }
+    for i in 0..n {
+        let has_agent_edges = agent_edges[i].clone().any(|e| !edges[e].reference);
+        let has_reference = agent_edges[i].clone().any(|e| edges[e].reference);
+        for p in ports[i].iter().filter(|p| p.access == Access::Read) {
+            match p.bus {
+                Bus::Agent => {
+                    let w = writers(i, Bus::Agent, &p.name);
+                    if !w.iter().any(|q| q.stage() < p.part.stage()) {
+                        let hint = if w.is_empty() {
+                            "no part of the agent writes it".to_string()
+                        } else {
+                            format!("it is written only by the {}, which runs later", w[0])
+                        };
+                        return Err(report.invalid(
+                            format!("agents `{}`.{}", agents[i], p.part),
+                            format!("reads `{}` on the agent bus, but {hint}; add a sensor or part that provides it", p.name),
+                            &anchors(i),
+                            part_token(p.part),
+                        ));
+                    }
+                }
+                Bus::Edge => {
+                    if p.name == FORMATION_OFFSET {
+                        continue;
+                    }
+                    for (kind_is_reference, present) in
+                        [(false, has_agent_edges), (true, has_reference)]
+                    {
+                        let applies = match p.part {
+                            Part::Protocol => true,
+                            Part::EdgeObserver => !kind_is_reference,
+                            Part::ReferenceObserver => kind_is_reference,
+                            _ => false,
+                        };
+                        if !present || !applies {
+                            continue;
+                        }
+                        let ok = ports[i].iter().any(|q| {
+                            q.bus == Bus::Edge
+                                && q.access == Access::Write
+                                && q.name == p.name
+                                && q.part.on_reference_edge() == kind_is_reference
+                                && q.part.stage() < p.part.stage()
+                        });
+                        if !ok {
+                            let which = if kind_is_reference {
+                                "its edge from the reference (add it to `reference.sensors`)"
+                            } else {
+                                "its edges from other agents (add an `edge_sensors` entry or an `observer` that provides it)"
+                            };
+                            return Err(report.invalid(
+                                format!("agents `{}`.{}", agents[i], p.part),
+                                format!(
+                                    "reads `{}` on the edge bus, but nothing writes it on {which}",
+                                    p.name
+                                ),
+                                &anchors(i),
+                                part_token(p.part),
+                            ));
+                        }
+                    }
+                }
+                Bus::Message => {
+                    for e in agent_edges[i].clone() {
+                        let edge = &edges[e];
+                        let applies = match p.part {
+                            Part::Protocol => true,
+                            Part::EdgeObserver => !edge.reference,
+                            Part::ReferenceObserver => edge.reference,
+                            _ => false,
+                        };
+                        if !applies || !writers(edge.sender, Bus::Message, &p.name).is_empty() {
+                            continue;
+                        }
+                        let published: Vec<String> = ports[edge.sender]
+                            .iter()
+                            .filter(|q| q.bus == Bus::Message && q.access == Access::Write)
+                            .map(|q| q.name.clone())
+                            .collect();
+                        return Err(report.invalid(
+                            format!("agents `{}`.{}", agents[i], p.part),
+                            format!(
+                                "reads `{}` from the nodes it receives from, but `{}` does not publish it (it publishes {})",
+                                p.name,
+                                node_name(edge.sender),
+                                if published.is_empty() { "nothing".into() } else { list(&published) }
+                            ),
+                            &anchors(i),
+                            part_token(p.part),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writers on different kinds of edges do not clash (the same signal is written on edges from
+/// agents by the observer and on the edge from the reference by a sensor).
+fn edge_kind(part: Part) -> u8 {
+    match part {
+        Part::ReferenceSensor(_) | Part::ReferenceObserver => 1,
+        _ => 0,
+    }
+}
+
+fn part_token(part: Part) -> &'static str {
+    match part {
+        Part::Plant => "plant",
+        Part::Sensor(_) => "sensors",
+        Part::AgentObserver => "agent_observer",
+        Part::EdgeSensor(_) => "edge_sensors",
+        Part::EdgeObserver => "observer",
+        Part::ReferenceSensor(_) | Part::ReferenceObserver => "reference",
+        Part::Protocol => "protocol",
+        Part::InnerLoop => "inner_loop",
+        Part::Engine | Part::Reference => "",
+    }
+}

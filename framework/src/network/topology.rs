@@ -1,0 +1,126 @@
+//! One graph of the schedule, compiled for evaluation: the order of agents and, per agent, its
+//! in-edges as a flat array.
+
+use std::ops::Range;
+
+use super::Edge;
+use super::mailbox::ActiveEdge;
+use crate::graph::CommGraph;
+
+/// A graph of the schedule, compiled once when the network is assembled.
+#[derive(Clone, Debug)]
+pub struct Topology {
+    name: String,
+    order: Vec<u32>,
+    in_edges: Vec<ActiveEdge>,
+    in_ranges: Vec<Range<u32>>,
+    edge_active: Vec<bool>,
+    edge_fresh: Vec<bool>,
+    has_cycle: bool,
+    unreachable: Vec<usize>,
+}
+
+impl Topology {
+    /// Compiles `graph` over the network's `edges` (sorted by receiver; each agent's edges
+    /// are `agent_edges[i]`). `weights[e]` is the weight of edge e when it is a reference edge.
+    pub(super) fn compile(
+        graph: &CommGraph,
+        edges: &[Edge],
+        agent_edges: &[Range<usize>],
+        reference_weight: &[f64],
+        leaders: &[usize],
+    ) -> Topology {
+        let n = graph.node_count();
+        let order = graph.evaluation_order();
+        let mut edge_active = vec![false; edges.len()];
+        let mut edge_fresh = vec![false; edges.len()];
+        let mut in_edges = Vec::new();
+        let mut in_ranges = Vec::with_capacity(n);
+        for i in 0..n {
+            let start = in_edges.len() as u32;
+            let neighbors = graph.in_neighbors(i);
+            for e in agent_edges[i].clone() {
+                let edge = &edges[e];
+                if edge.reference {
+                    edge_active[e] = true;
+                    edge_fresh[e] = true;
+                    continue;
+                }
+                edge_fresh[e] = order.is_fresh(edge.sender, i);
+                if let Some(&(_, w)) = neighbors.iter().find(|(j, _)| *j == edge.sender) {
+                    edge_active[e] = true;
+                    in_edges.push(ActiveEdge {
+                        edge: e as u32,
+                        sender: edge.sender as u32,
+                        weight: w,
+                        fresh: edge_fresh[e],
+                        reference: false,
+                    });
+                }
+            }
+            for e in agent_edges[i].clone() {
+                if edges[e].reference {
+                    in_edges.push(ActiveEdge {
+                        edge: e as u32,
+                        sender: edges[e].sender as u32,
+                        weight: reference_weight[e],
+                        fresh: true,
+                        reference: true,
+                    });
+                }
+            }
+            in_ranges.push(start..in_edges.len() as u32);
+        }
+        let unreachable = if leaders.is_empty() {
+            graph.unreachable_from_any_root()
+        } else {
+            graph.unreachable_from(leaders)
+        };
+        Topology {
+            name: graph.name().to_string(),
+            order: order.order.iter().map(|&k| k as u32).collect(),
+            in_edges,
+            in_ranges,
+            edge_active,
+            edge_fresh,
+            has_cycle: order.has_cycle,
+            unreachable,
+        }
+    }
+
+    /// The graph's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The order in which agents are evaluated.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The in-edges of agent i (the reference edge last).
+    pub fn in_edges(&self, agent: usize) -> &[ActiveEdge] {
+        let r = &self.in_ranges[agent];
+        &self.in_edges[r.start as usize..r.end as usize]
+    }
+
+    /// Whether edge e is in this graph (edges from references always are).
+    pub fn edge_active(&self, edge: usize) -> bool {
+        self.edge_active[edge]
+    }
+
+    /// Whether edge e delivers its sender's current input-derived signals in this graph's order.
+    pub fn edge_fresh(&self, edge: usize) -> bool {
+        self.edge_fresh[edge]
+    }
+
+    /// Whether the graph has a directed cycle.
+    pub fn has_cycle(&self) -> bool {
+        self.has_cycle
+    }
+
+    /// The agents no leader reaches in this graph (empty when Assumption 1 holds).
+    pub fn unreachable(&self) -> &[usize] {
+        &self.unreachable
+    }
+}

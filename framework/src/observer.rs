@@ -1,0 +1,81 @@
+//! Observers: estimators with continuous state of their own, per directed edge or per agent.
+
+use std::fmt::Debug;
+
+use serde::{Deserialize, Serialize};
+
+use crate::build::BuildContext;
+use crate::error::BuildError;
+use crate::signal::MessageView;
+
+/// The spec of an edge observer (`{"RangeObserver": (alpha: 5.0, gamma: 5.0, ...)}`).
+#[typetag::serde]
+pub trait ObserverSpec: Debug + Send + Sync {
+    /// Checks the spec and builds the observer, declaring the signals it reads and writes.
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeObserver>, BuildError>;
+}
+
+/// What an edge observer sees of its edge i←j at one evaluation.
+pub struct EdgeIo<'a> {
+    /// Simulated time, s.
+    pub t: f64,
+    /// The agent bus of the receiver i (its own measurements).
+    pub agent_bus: &'a [f64],
+    /// The bus of the edge i←j (its measurements; the observer writes its estimates here).
+    pub edge_bus: &'a mut [f64],
+    /// The sender's message.
+    pub neighbor: MessageView<'a>,
+}
+
+/// An estimator on board agent i for one directed edge i←j: ż = g(t, z, y_ij, y_i, m_j), with
+/// outputs written on the edge bus.
+///
+/// Which edges carry a running observer is the network's [`InactiveEdgePolicy`].
+pub trait EdgeObserver: Send + Sync {
+    /// The dimension of z.
+    fn state_dim(&self) -> usize;
+
+    /// Writes z(0); the edge's measurements at t = 0 are on its bus.
+    fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]);
+
+    /// Resets z when the edge becomes active again under [`InactiveEdgePolicy::Freeze`]; by
+    /// default as at t = 0.
+    fn restart(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
+        self.init(io, z);
+    }
+
+    /// Computes ż and writes the estimates on the edge bus.
+    fn evaluate(&self, io: &mut EdgeIo<'_>, z: &[f64], dz: &mut [f64]);
+}
+
+/// What happens to the observer of an edge that is not in the current graph.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum InactiveEdgePolicy {
+    /// Every observer of an edge that appears in some graph of the schedule runs all the time:
+    /// the sender's message reaches it along the union of the graphs (the control laws still use
+    /// the current graph only).
+    #[default]
+    Run,
+    /// The observer holds its state while its edge is inactive and is
+    /// [restarted](EdgeObserver::restart) when the edge becomes active again.
+    Freeze,
+}
+
+/// The spec of an agent observer.
+#[typetag::serde]
+pub trait AgentObserverSpec: Debug + Send + Sync {
+    /// Checks the spec and builds the observer.
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn AgentObserver>, BuildError>;
+}
+
+/// An estimator of the agent's own quantities: ż = g(t, z, y_i), reading the agent's
+/// measurements and writing its estimates on the agent bus. It runs after the sensors and before
+/// the edge observers.
+pub trait AgentObserver: Send + Sync {
+    /// The dimension of z.
+    fn state_dim(&self) -> usize;
+    /// Writes z(0); the agent's measurements at t = 0 are on its bus.
+    fn init(&self, t: f64, agent_bus: &[f64], z: &mut [f64]);
+    /// Computes ż and writes the estimates on the agent bus.
+    fn evaluate(&self, t: f64, agent_bus: &mut [f64], z: &[f64], dz: &mut [f64]);
+}

@@ -1,0 +1,65 @@
+//! Plants: the physical systems of the agents.
+
+use std::any::Any;
+use std::fmt::Debug;
+
+use serde::{Deserialize, Serialize};
+
+use crate::body::BodyState;
+use crate::build::BuildContext;
+use crate::error::BuildError;
+
+/// The spec of a plant, as written in RON (`{"SpatialVehicle": (mass: 1.0, ...)}`).
+#[typetag::serde]
+pub trait PlantSpec: Debug + Send + Sync {
+    /// Checks the spec and builds the plant, declaring the signals it reads and publishes.
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError>;
+}
+
+/// A plant: a continuous-time system ẋ = f(t, x, u) whose state x the engine owns.
+///
+/// The plant is stateless itself, as a Drake `LeafSystem`: it declares the size of its state
+/// and computes from a slice of the network's state vector. Its inputs u are signals on the
+/// agent bus that it declared at build (for a vehicle, thrust and torques written by the inner
+/// loop).
+///
+/// In each evaluation of the network the engine calls, for every agent,
+/// [`body`](Plant::body) and [`publish_state`](Plant::publish_state) first (in any order), and
+/// [`derivative`](Plant::derivative) last, once the agent's control has been computed.
+pub trait Plant: Any + Send + Sync {
+    /// The dimension of x.
+    fn state_dim(&self) -> usize;
+
+    /// The names of the state's numbers, for errors and dumps (`x`, `y`, `z`, `phi`, ...).
+    fn state_labels(&self) -> Vec<String> {
+        (0..self.state_dim()).map(|k| format!("x[{k}]")).collect()
+    }
+
+    /// Writes x(0) from the agent's initial condition in the spec.
+    fn initial_state(&self, init: &InitialCondition, x: &mut [f64]) -> Result<(), BuildError>;
+
+    /// The ground truth at state x (pose and velocities), for sensors and recorders.
+    fn body(&self, x: &[f64]) -> BodyState;
+
+    /// Publishes the message signals that depend on the state only (for instance the velocity):
+    /// they are available to every receiver, whatever the evaluation order.
+    fn publish_state(&self, _x: &[f64], _body: &BodyState, _message: &mut [f64]) {}
+
+    /// Computes dx = f(t, x, u) with u read from the agent bus, and publishes the message signals
+    /// that depend on the inputs (for instance the acceleration).
+    fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]);
+}
+
+/// The initial condition of an agent, as a rigid body: plants read what applies to them.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialCondition {
+    /// Position in the inertial frame, m.
+    pub position: [f64; 3],
+    /// Roll, pitch, yaw, rad.
+    pub euler: [f64; 3],
+    /// Velocity in the inertial frame, m/s.
+    pub velocity: [f64; 3],
+    /// Angular velocity in the body frame, rad/s.
+    pub angular_velocity: [f64; 3],
+}

@@ -1,0 +1,37 @@
+//! Recording a run: what is sampled, and where it goes (CSV files, a summary, a viewer).
+
+mod csv_files;
+mod summary;
+
+pub use csv_files::CsvRecorder;
+pub use summary::{
+    AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError,
+};
+
+use crate::error::RecordError;
+use crate::network::Network;
+
+/// Something that watches a run at its sampling times.
+///
+/// Every call comes right after an evaluation of the network at exactly (t, x), so everything
+/// the network shows (bodies, buses, the active graph) belongs to that instant.
+pub trait Recorder {
+    /// Called once before the first sample.
+    fn start(&mut self, _network: &Network) -> Result<(), RecordError> {
+        Ok(())
+    }
+
+    /// One sample at time t with state x (every number is finite).
+    fn sample(&mut self, t: f64, network: &Network, x: &[f64]) -> Result<(), RecordError>;
+
+    /// Called right after the graph switched at time t (after the evaluation at t with the new
+    /// graph); a sample at t, if any, follows.
+    fn switched(&mut self, _t: f64, _network: &Network) -> Result<(), RecordError> {
+        Ok(())
+    }
+
+    /// Called once at the end, also when the run stopped early; flush files here.
+    fn finish(&mut self, _network: &Network) -> Result<(), RecordError> {
+        Ok(())
+    }
+}

@@ -1,0 +1,470 @@
+//! The summary of a run: the numbers a control researcher checks first.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::Recorder;
+use crate::error::RecordError;
+use crate::network::Network;
+use crate::signal::Role;
+use crate::spec::ReportSpec;
+
+/// When a quantity entered a tolerance band for good.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct SettleTime {
+    /// The tolerance.
+    pub tolerance: f64,
+    /// The first sample time after which every sample is below the tolerance (0 if always),
+    /// `None` if the last sample is not.
+    pub after: Option<f64>,
+}
+
+/// The largest active-edge range error right after a switch.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct SwitchError {
+    /// The switching time, s.
+    pub t: f64,
+    /// The graph that starts there.
+    pub graph: String,
+    /// max over the edges of the new graph of |r̂ − r|, m.
+    pub max_range_error: f64,
+}
+
+/// Range estimation over the run (edges whose observer records `range_estimate`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct RangeSummary {
+    /// When every active edge's |r̂ − r| stayed below the report's tolerance.
+    pub settle: Option<SettleTime>,
+    /// Right after each switch.
+    pub after_switches: Vec<SwitchError>,
+    /// max over active edges of |r̂ − r| at the final time, m.
+    pub final_max_error: f64,
+}
+
+/// One agent over the run.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct AgentSummary {
+    /// The agent.
+    pub name: String,
+    /// max |φ| over the samples, rad.
+    pub max_abs_roll: f64,
+    /// max |θ| over the samples, rad.
+    pub max_abs_pitch: f64,
+    /// Roll, pitch, yaw at the final time, rad.
+    pub final_euler: [f64; 3],
+    /// |ξ_i − ξ_id| at the final time, m.
+    pub final_formation_error: Option<f64>,
+    /// max |u| of each recorded plant input (thrust in N, torques in N m).
+    pub peak_inputs: BTreeMap<String, f64>,
+}
+
+/// A flag signal that was raised.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct FlagSummary {
+    /// The agent.
+    pub agent: String,
+    /// The flag's column name.
+    pub flag: String,
+    /// The first sample time at which it was raised, s.
+    pub first: f64,
+    /// In how many samples.
+    pub samples: u64,
+}
+
+/// An interval whose graph has no spanning tree from the leaders (Assumption 1 fails).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct UnreachableInterval {
+    /// When the interval starts, s.
+    pub from: f64,
+    /// The graph.
+    pub graph: String,
+    /// The agents no leader reaches.
+    pub agents: Vec<String>,
+}
+
+/// The summary of a run.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    /// The run's name.
+    pub name: String,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Samples taken.
+    pub samples: u64,
+    /// For each tolerance of the report, when every formation error |ξ_i − ξ_id| stayed below it.
+    pub formation: Vec<SettleTime>,
+    /// Range estimation, when the network has range observers.
+    pub range: Option<RangeSummary>,
+    /// Per agent.
+    pub agents: Vec<AgentSummary>,
+    /// Flags raised during the run.
+    pub flags: Vec<FlagSummary>,
+    /// Intervals where Assumption 1 fails.
+    pub unreachable: Vec<UnreachableInterval>,
+    /// Wall-clock time of the run, s (filled in by the caller).
+    pub wall_time_s: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Settle {
+    since: Option<f64>,
+    never_violated: bool,
+}
+
+impl Settle {
+    fn new() -> Self {
+        Settle {
+            since: None,
+            never_violated: true,
+        }
+    }
+    fn push(&mut self, t: f64, ok: bool) {
+        if ok {
+            if self.since.is_none() {
+                self.since = Some(if self.never_violated { 0.0 } else { t });
+            }
+        } else {
+            self.never_violated = false;
+            self.since = None;
+        }
+    }
+    fn result(&self, tolerance: f64) -> SettleTime {
+        SettleTime {
+            tolerance,
+            after: self.since,
+        }
+    }
+}
+
+/// Computes a [`Summary`] while the run goes.
+pub struct SummaryRecorder {
+    report: ReportSpec,
+    name: String,
+    summary: Option<Summary>,
+    formation: Vec<Settle>,
+    range: Settle,
+    has_range: bool,
+    inputs: Vec<(usize, usize, String)>,
+    flags: Vec<(usize, usize, String)>,
+    flag_state: BTreeMap<(usize, String), (f64, u64)>,
+    last_graph: Option<usize>,
+}
+
+impl SummaryRecorder {
+    /// A summary of the run `name` with the spec's report settings.
+    pub fn new(name: impl Into<String>, report: ReportSpec) -> Self {
+        SummaryRecorder {
+            formation: report
+                .formation_tolerances
+                .iter()
+                .map(|_| Settle::new())
+                .collect(),
+            report,
+            name: name.into(),
+            summary: None,
+            range: Settle::new(),
+            has_range: false,
+            inputs: Vec::new(),
+            flags: Vec::new(),
+            flag_state: BTreeMap::new(),
+            last_graph: None,
+        }
+    }
+
+    /// The summary (after the run).
+    pub fn summary(&self) -> Option<&Summary> {
+        self.summary.as_ref()
+    }
+
+    /// The summary, taken out.
+    pub fn into_summary(self) -> Option<Summary> {
+        self.summary
+    }
+
+    fn max_range_error(net: &Network) -> Option<f64> {
+        let entry = net.layouts().edge.find("range_estimate")?;
+        let mut max: Option<f64> = None;
+        for (e, info) in net.edges().iter().enumerate() {
+            if !info.has_observer || info.from_reference || !net.edge_active(e) {
+                continue;
+            }
+            let err = (net.edge_bus(e)[entry.offset] - net.edge_range(e)).abs();
+            max = Some(max.map_or(err, |m: f64| m.max(err)));
+        }
+        max
+    }
+
+    fn note_unreachable(&mut self, t: f64, net: &Network) {
+        let topo = &net.topologies()[net.active_graph()];
+        if let (Some(s), false) = (self.summary.as_mut(), topo.unreachable().is_empty()) {
+            s.unreachable.push(UnreachableInterval {
+                from: t,
+                graph: topo.name().to_string(),
+                agents: topo
+                    .unreachable()
+                    .iter()
+                    .map(|&k| net.agent_names()[k].clone())
+                    .collect(),
+            });
+        }
+    }
+}
+
+impl Recorder for SummaryRecorder {
+    fn start(&mut self, net: &Network) -> Result<(), RecordError> {
+        let agent = &net.layouts().agent;
+        for entry in agent.entries() {
+            let Some((labels, role)) = &entry.record else {
+                continue;
+            };
+            for i in 0..net.agent_count() {
+                if !net.agent_writes(i, &entry.name) {
+                    continue;
+                }
+                match role {
+                    Role::Input => {
+                        for (k, l) in labels.iter().enumerate() {
+                            self.inputs.push((i, entry.offset + k, l.clone()));
+                        }
+                    }
+                    Role::Flag => {
+                        for (k, l) in labels.iter().enumerate() {
+                            self.flags.push((i, entry.offset + k, l.clone()));
+                        }
+                    }
+                    Role::Trace => {}
+                }
+            }
+        }
+        self.has_range = net.layouts().edge.find("range_estimate").is_some();
+        self.summary = Some(Summary {
+            name: self.name.clone(),
+            duration: 0.0,
+            samples: 0,
+            formation: Vec::new(),
+            range: self.has_range.then(|| RangeSummary {
+                settle: None,
+                after_switches: Vec::new(),
+                final_max_error: 0.0,
+            }),
+            agents: net
+                .agent_names()
+                .iter()
+                .map(|n| AgentSummary {
+                    name: n.clone(),
+                    max_abs_roll: 0.0,
+                    max_abs_pitch: 0.0,
+                    final_euler: [0.0; 3],
+                    final_formation_error: None,
+                    peak_inputs: BTreeMap::new(),
+                })
+                .collect(),
+            flags: Vec::new(),
+            unreachable: Vec::new(),
+            wall_time_s: 0.0,
+        });
+        Ok(())
+    }
+
+    fn switched(&mut self, t: f64, net: &Network) -> Result<(), RecordError> {
+        let max = Self::max_range_error(net);
+        let graph = net.topologies()[net.active_graph()].name().to_string();
+        if let (Some(s), Some(max)) = (self.summary.as_mut(), max) {
+            if let Some(r) = s.range.as_mut() {
+                r.after_switches.push(SwitchError {
+                    t,
+                    graph,
+                    max_range_error: max,
+                });
+            }
+        }
+        self.note_unreachable(t, net);
+        Ok(())
+    }
+
+    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), RecordError> {
+        if self.last_graph.is_none() {
+            self.note_unreachable(t, net);
+        }
+        self.last_graph = Some(net.active_graph());
+        let max_range = Self::max_range_error(net);
+        let Some(s) = self.summary.as_mut() else {
+            return Err(RecordError::Other(
+                "the summary recorder was not started".into(),
+            ));
+        };
+        s.duration = t;
+        s.samples += 1;
+        let mut max_formation: f64 = 0.0;
+        for (i, a) in s.agents.iter_mut().enumerate() {
+            let b = net.body(i);
+            a.max_abs_roll = a.max_abs_roll.max(b.euler.x.abs());
+            a.max_abs_pitch = a.max_abs_pitch.max(b.euler.y.abs());
+            a.final_euler = [b.euler.x, b.euler.y, b.euler.z];
+            a.final_formation_error = net.formation_error(i, t).map(|e| e.norm());
+            if let Some(e) = a.final_formation_error {
+                max_formation = max_formation.max(e);
+            }
+        }
+        for (settle, tol) in self
+            .formation
+            .iter_mut()
+            .zip(&self.report.formation_tolerances)
+        {
+            settle.push(t, max_formation < *tol);
+        }
+        for (i, offset, label) in &self.inputs {
+            let v = net.agent_bus(*i)[*offset].abs();
+            let peak = s.agents[*i].peak_inputs.entry(label.clone()).or_insert(0.0);
+            *peak = peak.max(v);
+        }
+        for (i, offset, label) in &self.flags {
+            if net.agent_bus(*i)[*offset] != 0.0 {
+                let e = self.flag_state.entry((*i, label.clone())).or_insert((t, 0));
+                e.1 += 1;
+            }
+        }
+        if let (Some(r), Some(max)) = (s.range.as_mut(), max_range) {
+            r.final_max_error = max;
+            if let Some(tol) = self.report.range_tolerance {
+                self.range.push(t, max < tol);
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, net: &Network) -> Result<(), RecordError> {
+        let Some(s) = self.summary.as_mut() else {
+            return Ok(());
+        };
+        s.formation = self
+            .formation
+            .iter()
+            .zip(&self.report.formation_tolerances)
+            .map(|(st, tol)| st.result(*tol))
+            .collect();
+        if let (Some(r), Some(tol)) = (s.range.as_mut(), self.report.range_tolerance) {
+            r.settle = Some(self.range.result(tol));
+        }
+        s.flags = self
+            .flag_state
+            .iter()
+            .map(|((i, label), (first, n))| FlagSummary {
+                agent: net.agent_names()[*i].clone(),
+                flag: label.clone(),
+                first: *first,
+                samples: *n,
+            })
+            .collect();
+        Ok(())
+    }
+}
+
+fn opt_time(t: Option<f64>) -> String {
+    t.map(|t| format!("{t:.2} s"))
+        .unwrap_or_else(|| "not reached".into())
+}
+
+impl Summary {
+    /// The summary as a plain-text table for a terminal.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{}: {:.3} s simulated, {} samples, {:.3} s wall time",
+            self.name, self.duration, self.samples, self.wall_time_s
+        );
+        for f in &self.formation {
+            let _ = writeln!(
+                out,
+                "  every formation error < {} m after {}",
+                f.tolerance,
+                opt_time(f.after)
+            );
+        }
+        if let Some(r) = &self.range {
+            if let Some(st) = &r.settle {
+                let _ = writeln!(
+                    out,
+                    "  every active range error < {} m after {}",
+                    st.tolerance,
+                    opt_time(st.after)
+                );
+            }
+            for s in &r.after_switches {
+                let _ = writeln!(
+                    out,
+                    "  switch to {} at {:.2} s: largest active range error {:.3e} m",
+                    s.graph, s.t, s.max_range_error
+                );
+            }
+            let _ = writeln!(
+                out,
+                "  largest active range error at the end: {:.3e} m",
+                r.final_max_error
+            );
+        }
+        let labels: Vec<String> = {
+            let mut l: Vec<String> = self
+                .agents
+                .iter()
+                .flat_map(|a| a.peak_inputs.keys().cloned())
+                .collect();
+            l.sort();
+            l.dedup();
+            l
+        };
+        let _ = write!(
+            out,
+            "\n  {:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11}",
+            "agent", "max|phi|", "max|theta|", "phi(T)", "theta(T)", "psi(T)", "form.err(T)"
+        );
+        for l in &labels {
+            let _ = write!(out, " {:>11}", format!("peak {l}"));
+        }
+        let _ = writeln!(out);
+        for a in &self.agents {
+            let _ = write!(
+                out,
+                "  {:<8} {:>9.4} {:>10.4} {:>9.4} {:>9.4} {:>9.4} {:>11}",
+                a.name,
+                a.max_abs_roll,
+                a.max_abs_pitch,
+                a.final_euler[0],
+                a.final_euler[1],
+                a.final_euler[2],
+                a.final_formation_error
+                    .map(|e| format!("{e:.2e}"))
+                    .unwrap_or_else(|| "-".into())
+            );
+            for l in &labels {
+                let v = a
+                    .peak_inputs
+                    .get(l)
+                    .map(|v| format!("{v:.3}"))
+                    .unwrap_or_else(|| "-".into());
+                let _ = write!(out, " {v:>11}");
+            }
+            let _ = writeln!(out);
+        }
+        for f in &self.flags {
+            let _ = writeln!(
+                out,
+                "  note: {} raised `{}` first at {:.3} s, in {} samples",
+                f.agent, f.flag, f.first, f.samples
+            );
+        }
+        for u in &self.unreachable {
+            let _ = writeln!(
+                out,
+                "  warning: from {:.2} s graph {} has no spanning tree from the leaders ({} unreachable)",
+                u.from,
+                u.graph,
+                u.agents.join(", ")
+            );
+        }
+        out
+    }
+}

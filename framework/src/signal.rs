@@ -1,0 +1,503 @@
+//! Signals: named, typed values that the parts of a network exchange over three buses.
+//!
+//! Every part (plant, sensor, observer, protocol, inner loop, reference) declares, when it is
+//! built, the signals it writes and reads, by name and type. The engine lays each bus out once,
+//! network-wide, and hands every part a [`Signal`] handle: a fixed offset into a flat `f64`
+//! buffer. Reading and writing a signal in the hot loop is then a slice copy, with no lookup.
+//!
+//! | bus | one buffer per | written by | read by |
+//! |---|---|---|---|
+//! | [`Bus::Message`] | node (agent or reference) | the sender's parts | the receivers, along graph edges only |
+//! | [`Bus::Agent`] | agent | its sensors, observers, protocol, inner loop | later parts of the same agent |
+//! | [`Bus::Edge`] | directed edge i←j | the engine, i's edge sensors and edge observer | i's edge observer and protocol |
+//!
+//! A message signal is either *state-derived* (written by a plant from its state alone, before
+//! any control law runs) or *input-derived* (written while the agent computes its control). The
+//! difference matters on edges whose sender is evaluated after the receiver; see
+//! [`crate::network`] for the evaluation order.
+
+use std::fmt;
+use std::marker::PhantomData;
+
+use nalgebra::{Matrix3, SVector};
+
+/// The three buses of a network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Bus {
+    /// What a node makes available to the nodes that receive from it.
+    Message,
+    /// What one agent's parts tell each other.
+    Agent,
+    /// What is known on board the receiver about one directed edge.
+    Edge,
+}
+
+impl fmt::Display for Bus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Bus::Message => "message",
+            Bus::Agent => "agent",
+            Bus::Edge => "edge",
+        })
+    }
+}
+
+/// A value that travels on a bus as a fixed number of `f64`.
+pub trait SignalValue: Sized + 'static {
+    /// How many `f64` the value takes.
+    const DIM: usize;
+    /// A short name of the type, for error messages ("vector", "f64", ...).
+    const TYPE_NAME: &'static str;
+    /// Reads the value from exactly `DIM` numbers.
+    fn read(src: &[f64]) -> Self;
+    /// Writes the value into exactly `DIM` numbers.
+    fn write(&self, dst: &mut [f64]);
+}
+
+impl SignalValue for f64 {
+    const DIM: usize = 1;
+    const TYPE_NAME: &'static str = "f64";
+    #[inline]
+    fn read(src: &[f64]) -> Self {
+        src[0]
+    }
+    #[inline]
+    fn write(&self, dst: &mut [f64]) {
+        dst[0] = *self;
+    }
+}
+
+impl SignalValue for Matrix3<f64> {
+    const DIM: usize = 9;
+    const TYPE_NAME: &'static str = "Matrix3";
+    #[inline]
+    fn read(src: &[f64]) -> Self {
+        Matrix3::from_column_slice(&src[..9])
+    }
+    #[inline]
+    fn write(&self, dst: &mut [f64]) {
+        dst[..9].copy_from_slice(self.as_slice());
+    }
+}
+
+impl<const N: usize> SignalValue for [f64; N] {
+    const DIM: usize = N;
+    const TYPE_NAME: &'static str = "array";
+    #[inline]
+    fn read(src: &[f64]) -> Self {
+        let mut out = [0.0; N];
+        out.copy_from_slice(&src[..N]);
+        out
+    }
+    #[inline]
+    fn write(&self, dst: &mut [f64]) {
+        dst[..N].copy_from_slice(self);
+    }
+}
+
+/// Column vectors, `Vector3<f64>` among them.
+impl<const N: usize> SignalValue for SVector<f64, N> {
+    const DIM: usize = N;
+    const TYPE_NAME: &'static str = "vector";
+    #[inline]
+    fn read(src: &[f64]) -> Self {
+        SVector::<f64, N>::from_column_slice(&src[..N])
+    }
+    #[inline]
+    fn write(&self, dst: &mut [f64]) {
+        dst[..N].copy_from_slice(self.as_slice());
+    }
+}
+
+/// A handle to one typed signal on one bus: where it lies in that bus's buffer.
+///
+/// Handles are made when a network is assembled ([`crate::build::BuildContext`]); using one is a
+/// bounds-checked slice copy.
+pub struct Signal<T> {
+    offset: u32,
+    _type: PhantomData<fn() -> T>,
+}
+
+impl<T> Clone for Signal<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Signal<T> {}
+
+impl<T> fmt::Debug for Signal<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Signal@{}", self.offset)
+    }
+}
+
+impl<T: SignalValue> Signal<T> {
+    pub(crate) fn new(offset: usize) -> Self {
+        Signal {
+            offset: offset as u32,
+            _type: PhantomData,
+        }
+    }
+
+    /// The signal's offset in its bus buffer.
+    pub fn offset(&self) -> usize {
+        self.offset as usize
+    }
+
+    /// Reads the signal from a bus buffer.
+    #[inline]
+    pub fn get(&self, bus: &[f64]) -> T {
+        let o = self.offset as usize;
+        T::read(&bus[o..o + T::DIM])
+    }
+
+    /// Writes the signal into a bus buffer.
+    #[inline]
+    pub fn set(&self, bus: &mut [f64], value: T) {
+        let o = self.offset as usize;
+        value.write(&mut bus[o..o + T::DIM]);
+    }
+}
+
+/// A handle to a signal whose length is known only when the network is assembled
+/// (for instance an `n`-dimensional consensus variable).
+#[derive(Clone, Copy, Debug)]
+pub struct SliceSignal {
+    offset: u32,
+    dim: u32,
+}
+
+impl SliceSignal {
+    pub(crate) fn new(offset: usize, dim: usize) -> Self {
+        SliceSignal {
+            offset: offset as u32,
+            dim: dim as u32,
+        }
+    }
+
+    /// The number of `f64` in the signal.
+    pub fn dim(&self) -> usize {
+        self.dim as usize
+    }
+
+    /// The signal's numbers in a bus buffer.
+    #[inline]
+    pub fn get<'a>(&self, bus: &'a [f64]) -> &'a [f64] {
+        let o = self.offset as usize;
+        &bus[o..o + self.dim as usize]
+    }
+
+    /// The signal's numbers in a bus buffer, to write.
+    #[inline]
+    pub fn get_mut<'a>(&self, bus: &'a mut [f64]) -> &'a mut [f64] {
+        let o = self.offset as usize;
+        &mut bus[o..o + self.dim as usize]
+    }
+}
+
+/// What a recorded signal means to a person reading the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// A quantity worth plotting (estimates, desired values, internal variables).
+    Trace,
+    /// A physical input of a plant (thrust, torque): the summary reports its peak per agent.
+    Input,
+    /// A 0/1 flag raised when something noteworthy happens (a saturation, a clip): the summary
+    /// reports when it was first raised and how often.
+    Flag,
+}
+
+/// One signal of a bus layout.
+#[derive(Clone, Debug)]
+pub struct SignalEntry {
+    /// The signal's name, unique on its bus.
+    pub name: String,
+    /// Its offset in the bus buffer.
+    pub offset: usize,
+    /// Its length in `f64`.
+    pub dim: usize,
+    /// The Rust type it was declared with.
+    pub type_name: &'static str,
+    /// Message bus: `Some(true)` if written while the control is computed, `Some(false)` if
+    /// written from a plant's state, `None` if only references write it (or nobody yet).
+    pub input_derived: Option<bool>,
+    /// Column names and meaning when the signal is recorded.
+    pub record: Option<(Vec<String>, Role)>,
+}
+
+/// The layout of one bus, shared by all its buffers.
+#[derive(Clone, Debug, Default)]
+pub struct BusLayout {
+    entries: Vec<SignalEntry>,
+    stride: usize,
+}
+
+impl BusLayout {
+    /// The number of `f64` in one buffer of this bus.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// All signals, in the order they were first declared.
+    pub fn entries(&self) -> &[SignalEntry] {
+        &self.entries
+    }
+
+    /// For each number of a buffer, whether it belongs to an input-derived signal.
+    pub fn input_derived_mask(&self) -> Vec<bool> {
+        let mut mask = vec![false; self.stride];
+        for e in &self.entries {
+            if e.input_derived == Some(true) {
+                mask[e.offset..e.offset + e.dim].fill(true);
+            }
+        }
+        mask
+    }
+
+    /// The signal with this name.
+    pub fn find(&self, name: &str) -> Option<&SignalEntry> {
+        self.entries.iter().find(|e| e.name == name)
+    }
+
+    fn index(&self, name: &str) -> Option<usize> {
+        self.entries.iter().position(|e| e.name == name)
+    }
+
+    /// Finds or adds a signal; a second declaration must agree on length and type.
+    pub(crate) fn declare(
+        &mut self,
+        bus: Bus,
+        name: &str,
+        dim: usize,
+        type_name: &'static str,
+        input_derived: Option<bool>,
+    ) -> Result<&SignalEntry, String> {
+        if let Some(i) = self.index(name) {
+            let e = &mut self.entries[i];
+            let types_differ =
+                e.type_name != type_name && e.type_name != "slice" && type_name != "slice";
+            if e.dim != dim || types_differ {
+                return Err(format!(
+                    "declared as {} of {} numbers here, but as {} of {} numbers elsewhere on the {bus} bus",
+                    type_name, dim, e.type_name, e.dim
+                ));
+            }
+            match (e.input_derived, input_derived) {
+                (Some(old), Some(new)) if old != new => {
+                    let how = |d: bool| {
+                        if d {
+                            "while the control is computed"
+                        } else {
+                            "from a plant's state"
+                        }
+                    };
+                    return Err(format!(
+                        "published {} here, but {} elsewhere",
+                        how(new),
+                        how(old)
+                    ));
+                }
+                (None, Some(new)) => e.input_derived = Some(new),
+                _ => {}
+            }
+            return Ok(&self.entries[i]);
+        }
+        if dim == 0 {
+            return Err("a signal must have at least one number".into());
+        }
+        self.entries.push(SignalEntry {
+            name: name.to_string(),
+            offset: self.stride,
+            dim,
+            type_name,
+            input_derived,
+            record: None,
+        });
+        self.stride += dim;
+        Ok(self.entries.last().expect("just pushed"))
+    }
+
+    pub(crate) fn set_record(
+        &mut self,
+        name: &str,
+        labels: Vec<String>,
+        role: Role,
+    ) -> Result<(), String> {
+        let Some(i) = self.index(name) else {
+            return Err("cannot be recorded before it is declared".into());
+        };
+        let e = &mut self.entries[i];
+        if labels.len() != e.dim {
+            return Err(format!(
+                "{} column labels given for a signal of {} numbers",
+                labels.len(),
+                e.dim
+            ));
+        }
+        match &e.record {
+            Some((old, old_role)) if *old != labels || *old_role != role => Err(format!(
+                "recorded as {:?} ({:?}) elsewhere, and as {:?} ({:?}) here",
+                old, old_role, labels, role
+            )),
+            _ => {
+                e.record = Some((labels, role));
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The layouts of the three buses of one network.
+#[derive(Clone, Debug, Default)]
+pub struct SignalLayouts {
+    /// The message bus.
+    pub message: BusLayout,
+    /// The agent bus.
+    pub agent: BusLayout,
+    /// The edge bus.
+    pub edge: BusLayout,
+}
+
+impl SignalLayouts {
+    /// The layout of one bus.
+    pub fn bus(&self, bus: Bus) -> &BusLayout {
+        match bus {
+            Bus::Message => &self.message,
+            Bus::Agent => &self.agent,
+            Bus::Edge => &self.edge,
+        }
+    }
+
+    pub(crate) fn bus_mut(&mut self, bus: Bus) -> &mut BusLayout {
+        match bus {
+            Bus::Message => &mut self.message,
+            Bus::Agent => &mut self.agent,
+            Bus::Edge => &mut self.edge,
+        }
+    }
+}
+
+/// A read-only view of one sender's message, as one receiver may see it.
+///
+/// Along an edge whose sender was evaluated earlier in the current stage (`fresh`), every signal
+/// is the sender's current one. Along any other edge, state-derived signals are current and
+/// input-derived signals are the ones the sender published at the first stage of the previous
+/// step (see [`crate::network`]).
+#[derive(Clone, Copy)]
+pub struct MessageView<'a> {
+    current: &'a [f64],
+    delayed: &'a [f64],
+    input_derived: &'a [bool],
+    fresh: bool,
+}
+
+impl<'a> MessageView<'a> {
+    /// A view of a sender's current and delayed message buffers; `input_derived` marks the
+    /// numbers of input-derived signals ([`BusLayout::input_derived_mask`]).
+    pub fn new(
+        current: &'a [f64],
+        delayed: &'a [f64],
+        input_derived: &'a [bool],
+        fresh: bool,
+    ) -> Self {
+        MessageView {
+            current,
+            delayed,
+            input_derived,
+            fresh,
+        }
+    }
+
+    /// Whether input-derived signals are the sender's current ones.
+    pub fn is_fresh(&self) -> bool {
+        self.fresh
+    }
+
+    /// Reads a signal of the sender's message.
+    #[inline]
+    pub fn get<T: SignalValue>(&self, signal: Signal<T>) -> T {
+        if !self.fresh && self.input_derived[signal.offset as usize] {
+            signal.get(self.delayed)
+        } else {
+            signal.get(self.current)
+        }
+    }
+
+    /// Reads a run-time-length signal of the sender's message.
+    #[inline]
+    pub fn slice(&self, signal: SliceSignal) -> &'a [f64] {
+        if !self.fresh && self.input_derived[signal.offset as usize] {
+            signal.get(self.delayed)
+        } else {
+            signal.get(self.current)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn declarations_share_offsets_and_reject_conflicts() {
+        let mut layout = BusLayout::default();
+        let a = layout
+            .declare(Bus::Agent, "velocity", 3, "vector", None)
+            .unwrap()
+            .offset;
+        let mut message = BusLayout::default();
+        message
+            .declare(Bus::Message, "acceleration", 3, "vector", None)
+            .unwrap(); // a reference
+        message
+            .declare(Bus::Message, "acceleration", 3, "vector", Some(true))
+            .unwrap(); // a protocol
+        assert!(
+            message
+                .declare(Bus::Message, "acceleration", 3, "vector", Some(false))
+                .is_err()
+        );
+        assert_eq!(message.input_derived_mask(), vec![true; 3]);
+        let b = layout
+            .declare(Bus::Agent, "mass", 1, "f64", None)
+            .unwrap()
+            .offset;
+        let a2 = layout
+            .declare(Bus::Agent, "velocity", 3, "vector", None)
+            .unwrap()
+            .offset;
+        assert_eq!((a, b, a2, layout.stride()), (0, 3, 0, 4));
+        assert!(
+            layout
+                .declare(Bus::Agent, "velocity", 1, "f64", None)
+                .is_err()
+        );
+    }
+
+    #[test]
+    fn signals_round_trip_through_a_buffer() {
+        let mut buf = vec![0.0; 13];
+        let v: Signal<Vector3<f64>> = Signal::new(1);
+        let m: Signal<Matrix3<f64>> = Signal::new(4);
+        let r = Matrix3::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0);
+        v.set(&mut buf, Vector3::new(1.0, -2.0, 3.5));
+        m.set(&mut buf, r);
+        assert_eq!(v.get(&buf), Vector3::new(1.0, -2.0, 3.5));
+        assert_eq!(m.get(&buf), r);
+        assert_eq!(buf[0], 0.0);
+    }
+
+    #[test]
+    fn a_stale_view_reads_input_derived_signals_from_the_delayed_buffer() {
+        let current = [1.0, 2.0];
+        let delayed = [10.0, 20.0];
+        let state: Signal<f64> = Signal::new(0);
+        let input: Signal<f64> = Signal::new(1);
+        let mask = [false, true];
+        let stale = MessageView::new(&current, &delayed, &mask, false);
+        let fresh = MessageView::new(&current, &delayed, &mask, true);
+        assert_eq!((stale.get(state), stale.get(input)), (1.0, 20.0));
+        assert_eq!((fresh.get(state), fresh.get(input)), (1.0, 2.0));
+    }
+}

@@ -1,0 +1,175 @@
+//! Running a network: the time grid, switching, sampling and the checks that keep a run honest.
+
+use std::time::{Duration, Instant};
+
+use crate::error::RunError;
+use crate::integrate::{OdeSystem, Rk4};
+use crate::network::Network;
+use crate::record::Recorder;
+use crate::spec::TimeSpec;
+
+/// What a run did.
+#[derive(Clone, Debug, Default)]
+pub struct RunStats {
+    /// RK4 steps taken.
+    pub steps: u64,
+    /// Evaluations of F(t, x) (four per step, plus one per sample where no step starts).
+    pub evaluations: u64,
+    /// Samples recorded.
+    pub samples: u64,
+    /// The simulated time reached, s.
+    pub t_final: f64,
+    /// Wall-clock time of the run (integration and recording).
+    pub wall_time: Duration,
+}
+
+/// A network with its state and its time grid.
+pub struct Simulation {
+    network: Network,
+    x: Vec<f64>,
+    time: TimeSpec,
+    rk4: Rk4,
+}
+
+impl Simulation {
+    /// Prepares a run: computes x(0).
+    pub fn new(mut network: Network, time: TimeSpec) -> Self {
+        let x = network.initial_state();
+        let rk4 = Rk4::new(x.len());
+        Simulation {
+            network,
+            x,
+            time,
+            rk4,
+        }
+    }
+
+    /// The network.
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    /// The state.
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Runs from t = 0 to the spec's duration with fixed RK4 steps, never stepping over a
+    /// switching or sampling time (a step that would cross one is shortened to end on it; the
+    /// grid then restarts there). Samples are taken at t = 0, every sample period, and at the
+    /// end, each from an evaluation of F at exactly that (t, x), after any switch at t.
+    ///
+    /// The run stops with [`RunError::NonFinite`] as soon as the state or a recorded signal is
+    /// NaN or infinite. Every recorder is finished (its files flushed) whatever happens.
+    pub fn run(
+        &mut self,
+        recorders: &mut [&mut dyn Recorder],
+        mut progress: impl FnMut(f64),
+    ) -> Result<RunStats, RunError> {
+        let started = Instant::now();
+        let mut stats = RunStats::default();
+        let mut result = Ok(());
+        for r in recorders.iter_mut() {
+            if let Err(e) = r.start(&self.network) {
+                result = Err(e.into());
+                break;
+            }
+        }
+        if result.is_ok() {
+            result = self.integrate(recorders, &mut stats, &mut progress);
+        }
+        for r in recorders.iter_mut() {
+            let finished = r.finish(&self.network);
+            if result.is_ok() {
+                result = finished.map_err(RunError::from);
+            }
+        }
+        stats.wall_time = started.elapsed();
+        result.map(|()| stats)
+    }
+
+    fn integrate(
+        &mut self,
+        recorders: &mut [&mut dyn Recorder],
+        stats: &mut RunStats,
+        progress: &mut impl FnMut(f64),
+    ) -> Result<(), RunError> {
+        let dt = self.time.step;
+        let t_end = self.time.duration;
+        let period = self.time.sample_period;
+        let eps = 1e-9 * dt;
+        let mut t = 0.0;
+        let mut sample_k: u64 = 0;
+        let mut next_sample = 0.0;
+        let (mut grid_start, mut grid_k) = (0.0, 0u64);
+        let net = &mut self.network;
+        let mut just_switched = false;
+        loop {
+            net.begin_step();
+            net.derivative(t, &self.x, self.rk4.k1_mut());
+            net.end_first_stage();
+            stats.evaluations += 1;
+            if just_switched {
+                for r in recorders.iter_mut() {
+                    r.switched(t, net)?;
+                }
+                just_switched = false;
+            }
+            if (t - next_sample).abs() <= eps || t >= t_end - eps {
+                if let Some((what, value)) = net.first_non_finite_output() {
+                    return Err(RunError::NonFinite { t, what, value });
+                }
+                for r in recorders.iter_mut() {
+                    r.sample(t, net, &self.x)?;
+                }
+                stats.samples += 1;
+                sample_k += 1;
+                next_sample = (sample_k as f64 * period).min(t_end);
+            }
+            if t >= t_end - eps {
+                break;
+            }
+            let switch = net.next_switch(t);
+            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(t_end);
+            let grid = grid_start + (grid_k + 1) as f64 * dt;
+            let (t_next, landed) = if grid >= b - eps {
+                (b, true)
+            } else {
+                (grid, false)
+            };
+            self.rk4.step_from_k1(net, t, t_next - t, &mut self.x);
+            stats.steps += 1;
+            stats.evaluations += 3;
+            if landed {
+                (grid_start, grid_k) = (b, 0);
+            } else {
+                grid_k += 1;
+            }
+            t = t_next;
+            if let Some(k) = self.x.iter().position(|v| !v.is_finite()) {
+                return Err(RunError::NonFinite {
+                    t,
+                    what: net.describe_state_index(k),
+                    value: self.x[k],
+                });
+            }
+            if landed && switch.is_some_and(|s| (s - t).abs() <= eps) {
+                net.switch_graph(t, &mut self.x);
+                just_switched = true;
+            }
+            stats.t_final = t;
+            progress(t);
+        }
+        stats.t_final = t;
+        Ok(())
+    }
+}
+
+impl Simulation {
+    /// Evaluates F at the current state (for tools that inspect a network without running it).
+    pub fn evaluate_now(&mut self, t: f64) -> Vec<f64> {
+        let mut dx = vec![0.0; self.network.dim()];
+        self.network.derivative(t, &self.x, &mut dx);
+        dx
+    }
+}

@@ -1,0 +1,190 @@
+//! Specs: a whole network written in RON, as the user writes it.
+//!
+//! A [`NetworkSpec`] is what the file says; [`crate::network::Network::assemble`] turns it into
+//! a network that can run, or says precisely what is wrong. See `docs/spec-reference.md` and
+//! `specs/paper_section5.ron` for a commented example.
+
+mod load;
+mod locate;
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+pub use load::{LoadedSpec, load_spec, parse_spec};
+pub use locate::Locator;
+
+use crate::formation::FormationSpec;
+use crate::inner_loop::InnerLoopSpec;
+use crate::observer::{AgentObserverSpec, InactiveEdgePolicy, ObserverSpec};
+use crate::plant::{InitialCondition, PlantSpec};
+use crate::protocol::ProtocolSpec;
+use crate::reference::ReferenceSpec;
+use crate::schedule::ScheduleSpec;
+use crate::sensor::{EdgeSensorSpec, SensorSpec};
+
+/// A network, as written in a spec file.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkSpec {
+    /// A name for the run (defaults to the file's stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// One line on what the scenario is.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Step, duration and sampling.
+    pub time: TimeSpec,
+    /// Constants of the world.
+    pub world: WorldSpec,
+    /// Parts shared by several agents, by template name.
+    #[serde(default)]
+    pub templates: BTreeMap<String, AgentParts>,
+    /// Reference trajectories (virtual leaders), by name.
+    #[serde(default)]
+    pub references: BTreeMap<String, Box<dyn ReferenceSpec>>,
+    /// The agents, in order: their index is their number in the graph.
+    pub agents: Vec<AgentSpec>,
+    /// The desired formation (offsets p_i); none means every offset is zero.
+    #[serde(default)]
+    pub formation: Option<Box<dyn FormationSpec>>,
+    /// The communication graphs over time, and what observers of inactive edges do.
+    pub topology: TopologySpec,
+    /// What the run's summary reports.
+    #[serde(default)]
+    pub report: ReportSpec,
+}
+
+/// The time grid of a run.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// The RK4 step, s (shortened where a switching or sampling time falls inside a step).
+    pub step: f64,
+    /// The simulated duration, s.
+    pub duration: f64,
+    /// The period at which outputs are recorded, s (t = 0 and the final time are recorded too).
+    pub sample_period: f64,
+}
+
+/// Constants of the world.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSpec {
+    /// Gravitational acceleration in the inertial frame, m/s².
+    pub gravity: [f64; 3],
+}
+
+/// The parts of an agent. In a template every part is optional; an agent takes each part from
+/// its own spec if given there, else from its template.
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentParts {
+    /// The physical system.
+    #[serde(default)]
+    pub plant: Option<Box<dyn PlantSpec>>,
+    /// On-board sensors of the agent itself.
+    #[serde(default)]
+    pub sensors: Option<Vec<Box<dyn SensorSpec>>>,
+    /// An estimator of the agent's own quantities.
+    #[serde(default)]
+    pub agent_observer: Option<Box<dyn AgentObserverSpec>>,
+    /// Sensors on every edge from another agent.
+    #[serde(default)]
+    pub edge_sensors: Option<Vec<Box<dyn EdgeSensorSpec>>>,
+    /// The observer on every edge from another agent.
+    #[serde(default)]
+    pub observer: Option<Box<dyn ObserverSpec>>,
+    /// The consensus protocol.
+    #[serde(default)]
+    pub protocol: Option<Box<dyn ProtocolSpec>>,
+    /// The inner loop between the protocol and the plant.
+    #[serde(default)]
+    pub inner_loop: Option<Box<dyn InnerLoopSpec>>,
+}
+
+/// One agent.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSpec {
+    /// A unique name (`uav1`): letters, digits, `_` and `-`.
+    pub name: String,
+    /// The template the agent takes its parts from.
+    #[serde(default)]
+    pub template: Option<String>,
+    /// The initial condition.
+    #[serde(default)]
+    pub initial: InitialCondition,
+    /// The reference the agent follows, if it is a leader.
+    #[serde(default)]
+    pub reference: Option<ReferenceLinkSpec>,
+    /// Overrides the template's plant.
+    #[serde(default)]
+    pub plant: Option<Box<dyn PlantSpec>>,
+    /// Overrides the template's sensors.
+    #[serde(default)]
+    pub sensors: Option<Vec<Box<dyn SensorSpec>>>,
+    /// Overrides the template's agent observer.
+    #[serde(default)]
+    pub agent_observer: Option<Box<dyn AgentObserverSpec>>,
+    /// Overrides the template's edge sensors.
+    #[serde(default)]
+    pub edge_sensors: Option<Vec<Box<dyn EdgeSensorSpec>>>,
+    /// Overrides the template's edge observer.
+    #[serde(default)]
+    pub observer: Option<Box<dyn ObserverSpec>>,
+    /// Overrides the template's protocol.
+    #[serde(default)]
+    pub protocol: Option<Box<dyn ProtocolSpec>>,
+    /// Overrides the template's inner loop.
+    #[serde(default)]
+    pub inner_loop: Option<Box<dyn InnerLoopSpec>>,
+}
+
+/// How a leader receives from its reference.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceLinkSpec {
+    /// The reference's name (a key of `references`).
+    pub name: String,
+    /// The weight of the edge from the reference.
+    #[serde(default = "one")]
+    pub weight: f64,
+    /// Sensors on the edge from the reference (for instance an exact relative position).
+    #[serde(default)]
+    pub sensors: Vec<Box<dyn EdgeSensorSpec>>,
+    /// An observer on the edge from the reference.
+    #[serde(default)]
+    pub observer: Option<Box<dyn ObserverSpec>>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The communication topology.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TopologySpec {
+    /// The graph as a function of time.
+    pub schedule: Box<dyn ScheduleSpec>,
+    /// What the observers of edges outside the current graph do.
+    #[serde(default)]
+    pub inactive_edges: InactiveEdgePolicy,
+    /// Accept graphs in which some agent cannot be reached from a leader (Assumption 1 of the
+    /// paper fails); the run then reports the intervals where it fails.
+    #[serde(default)]
+    pub allow_unreachable: bool,
+}
+
+/// What the summary of a run reports.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSpec {
+    /// For each tolerance ε, the time after which every formation error stays below ε, m.
+    #[serde(default)]
+    pub formation_tolerances: Vec<f64>,
+    /// The time after which every active edge's range error stays below this, m.
+    #[serde(default)]
+    pub range_tolerance: Option<f64>,
+}

@@ -1,0 +1,5 @@
+//! Formation shapes.
+
+mod offsets;
+
+pub use offsets::OffsetsSpec;

@@ -1,0 +1,52 @@
+//! A formation given as one offset p_i per agent, relative to the formation's origin (the
+//! reference). The paper's inverted pyramid is p_1 = 0, p_2 = (5, 0, 0), p_3 = (5, −5, 0),
+//! p_4 = (0, −5, 0), p_5 = (2.5, −2.5, −15).
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use cohort::formation::ConstantFormation;
+use cohort::prelude::*;
+
+/// Offsets by agent name, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OffsetsSpec {
+    /// p_i for every agent, m.
+    pub offsets: BTreeMap<String, [f64; 3]>,
+}
+
+#[typetag::serde(name = "Offsets")]
+impl FormationSpec for OffsetsSpec {
+    fn build(&self, agents: &[String]) -> Result<Box<dyn Formation>, BuildError> {
+        for name in self.offsets.keys() {
+            if !agents.contains(name) {
+                return Err(BuildError::field(
+                    format!("offsets.{name}"),
+                    format!(
+                        "names `{name}`, which is not an agent; the agents are {}",
+                        agents.join(", ")
+                    ),
+                ));
+            }
+        }
+        let mut flat = Vec::with_capacity(3 * agents.len());
+        for a in agents {
+            let p = self.offsets.get(a).ok_or_else(|| {
+                BuildError::field(
+                    "offsets",
+                    format!("has no offset for agent `{a}`; every agent needs one"),
+                )
+            })?;
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(BuildError::field(
+                    format!("offsets.{a}"),
+                    "must be finite numbers",
+                ));
+            }
+            flat.extend_from_slice(p);
+        }
+        Ok(Box::new(ConstantFormation::new(3, flat)))
+    }
+}

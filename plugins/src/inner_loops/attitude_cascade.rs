@@ -1,0 +1,285 @@
+//! The attitude cascade: from the protocol's virtual input ν_i (25) and τ̃ of the independent
+//! angle (45) to the vehicle's physical thrust and torques.
+//!
+//! 1. μ_i = D_ξ(η_i) ξ̇_i + ν_i − G_i/m_i, and the attitude resolution (26)–(34) gives the thrust
+//!    acceleration u = |μ_i| (thrust F = m u) and the desired attitude η_d.
+//! 2. The dependent angles track η_d with the sliding-mode laws (46)–(47): the first dependent
+//!    angle in (φ, θ, ψ) order with (λ_1, k_3), the second with (λ_2, k_4) (Case 1: θ, ψ; Case 2:
+//!    φ, ψ; Case 3: φ, θ). They need η̇_d, taken
+//!    - from a dirty-derivative filter (distributed, the default): q̇ = (η_d − q)/τ_f,
+//!      η̇_d ≈ (η_d − q)/τ_f, angle differences wrapped, q(0) = η_d(0); or
+//!    - exactly along the closed loop, from ν̇_i = A − B ξ̈_i of the protocol (which needs the
+//!      neighbours' jerks, so it is centralised in effect): μ̇ = Ḋ_ξ ξ̇ + D_ξ ξ̈ + ν̇, then
+//!      η̇_d by differentiating the resolution. The agent then publishes its own jerk
+//!      ξ⃛ = R (ω × e_k) u + R e_k u̇ − Ḋ_ξ ξ̇ − D_ξ ξ̈.
+//! 3. τ̃ = η̈ (the independent angle's from the protocol, the dependent ones from 2.) becomes the
+//!    physical torque τ = ω × (I ω) + D_ω ω + I T(η)⁻¹ (τ̃ − Ṫ(η) ω), the definition after (7).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::angle::wrap;
+use cohort::prelude::*;
+
+use super::attitude_resolution::{resolve, resolve_rate};
+use super::attitude_tracking::SlidingModeTracking;
+use crate::sign::Sign;
+use crate::signals;
+use crate::vehicle::euler::{EulerTrig, skew};
+use crate::vehicle::{SpatialVehicle, VehicleParams};
+
+/// How the inner loop obtains η̇_d.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum DesiredRate {
+    /// A dirty-derivative filter with time constant τ_f > 0, s.
+    DirtyDerivative {
+        /// τ_f, s.
+        time_constant: f64,
+    },
+    /// The exact derivative along the closed-loop vector field.
+    Exact,
+}
+
+/// The attitude cascade, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttitudeCascadeSpec {
+    /// λ_1 > 0 of (46), for the first dependent angle.
+    pub lambda_1: f64,
+    /// k_3 > 0 of (46).
+    pub k_3: f64,
+    /// λ_2 > 0 of (47), for the second dependent angle.
+    pub lambda_2: f64,
+    /// k_4 > 0 of (47).
+    pub k_4: f64,
+    /// sign(·) of (46)–(47), or its approximation.
+    pub sign: Sign,
+    /// How η̇_d is obtained.
+    pub desired_rate: DesiredRate,
+}
+
+/// The built inner loop.
+pub struct AttitudeCascade {
+    params: VehicleParams,
+    dependent: [usize; 2],
+    tracking: [SlidingModeTracking; 2],
+    rate: RateSource,
+    rotation: Signal<Matrix3<f64>>,
+    euler: Signal<Vector3<f64>>,
+    angular_rate: Signal<Vector3<f64>>,
+    body_velocity: Signal<Vector3<f64>>,
+    virtual_acceleration: Signal<Vector3<f64>>,
+    independent: Signal<f64>,
+    actuation: Signal<[f64; 4]>,
+    desired: Signal<Vector3<f64>>,
+    command: Signal<Vector3<f64>>,
+    clipped: Signal<f64>,
+}
+
+#[typetag::serde(name = "AttitudeCascade")]
+impl InnerLoopSpec for AttitudeCascadeSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError> {
+        for (name, v) in [
+            ("lambda_1", self.lambda_1),
+            ("k_3", self.k_3),
+            ("lambda_2", self.lambda_2),
+            ("k_4", self.k_4),
+        ] {
+            ensure_positive(name, v)?;
+        }
+        self.sign.validate("sign")?;
+        if let DesiredRate::DirtyDerivative { time_constant } = self.desired_rate {
+            ensure_positive("desired_rate.time_constant", time_constant)?;
+        }
+        let params = ctx.plant_as::<SpatialVehicle>()?.params().clone();
+        let chi = params.thrust_axis.index();
+        let dependent = match chi {
+            0 => [1, 2],
+            1 => [0, 2],
+            _ => [0, 1],
+        };
+        let rate = match self.desired_rate {
+            DesiredRate::DirtyDerivative { time_constant } => RateSource::Dirty { time_constant },
+            DesiredRate::Exact => RateSource::Exact {
+                virtual_rate: ctx.read(signals::VIRTUAL_ACCELERATION_RATE)?,
+                jerk: ctx.publish(signals::JERK)?,
+            },
+        };
+        let actuation = ctx.write(signals::ACTUATION)?;
+        let desired = ctx.write(signals::DESIRED_ATTITUDE)?;
+        ctx.record(
+            Bus::Agent,
+            signals::DESIRED_ATTITUDE,
+            &["phi_d", "theta_d", "psi_d"],
+            Role::Trace,
+        )?;
+        let command = ctx.write(signals::EULER_ACCELERATION_COMMAND)?;
+        ctx.record(
+            Bus::Agent,
+            signals::EULER_ACCELERATION_COMMAND,
+            &["tau_tilde_phi", "tau_tilde_theta", "tau_tilde_psi"],
+            Role::Trace,
+        )?;
+        let clipped = ctx.write(signals::ATTITUDE_CLIPPED)?;
+        ctx.record(
+            Bus::Agent,
+            signals::ATTITUDE_CLIPPED,
+            &["attitude_clipped"],
+            Role::Flag,
+        )?;
+        Ok(Box::new(AttitudeCascade {
+            params,
+            dependent,
+            tracking: [
+                SlidingModeTracking {
+                    lambda: self.lambda_1,
+                    k: self.k_3,
+                    sign: self.sign,
+                },
+                SlidingModeTracking {
+                    lambda: self.lambda_2,
+                    k: self.k_4,
+                    sign: self.sign,
+                },
+            ],
+            rate,
+            rotation: ctx.read(signals::ROTATION)?,
+            euler: ctx.read(signals::ATTITUDE_EULER)?,
+            angular_rate: ctx.read(signals::ANGULAR_RATE)?,
+            body_velocity: ctx.read(signals::BODY_VELOCITY)?,
+            virtual_acceleration: ctx.read(signals::VIRTUAL_ACCELERATION)?,
+            independent: ctx.read(signals::INDEPENDENT_ANGLE_ACCELERATION)?,
+            actuation,
+            desired,
+            command,
+            clipped,
+        }))
+    }
+}
+
+/// Where η̇_d comes from, with the signals that needs.
+enum RateSource {
+    Dirty {
+        time_constant: f64,
+    },
+    Exact {
+        virtual_rate: Signal<[f64; 4]>,
+        jerk: Signal<Vector3<f64>>,
+    },
+}
+
+/// What the cascade computes from the agent bus before any filter state is used.
+struct Resolved {
+    r: Matrix3<f64>,
+    trig: EulerTrig,
+    eta: Vector3<f64>,
+    eta_dot: Vector3<f64>,
+    omega: Vector3<f64>,
+    xi_dot: Vector3<f64>,
+    mu: Vector3<f64>,
+    resolution: super::attitude_resolution::Resolution,
+}
+
+impl AttitudeCascade {
+    fn resolve(&self, bus: &[f64]) -> Resolved {
+        let p = &self.params;
+        let r = self.rotation.get(bus);
+        let eta = self.euler.get(bus);
+        let omega = self.angular_rate.get(bus);
+        let trig = EulerTrig::new(&eta);
+        let xi_dot = r * self.body_velocity.get(bus);
+        let mu = p.inertial_damping(&r) * xi_dot + self.virtual_acceleration.get(bus)
+            - p.weight / p.mass;
+        let resolution = resolve(p.thrust_axis, &mu, &eta);
+        Resolved {
+            r,
+            trig,
+            eta,
+            eta_dot: trig.rate_matrix() * omega,
+            omega,
+            xi_dot,
+            mu,
+            resolution,
+        }
+    }
+
+    /// η̇_d exactly, and the jerk to publish.
+    fn exact_rate(&self, s: &Resolved, virtual_rate: [f64; 4]) -> (Vector3<f64>, Vector3<f64>) {
+        let p = &self.params;
+        let u = s.resolution.thrust;
+        let d_xi = p.inertial_damping(&s.r);
+        let xi_ddot = p.acceleration(&s.r, u, &s.xi_dot);
+        let nu_dot = Vector3::new(virtual_rate[0], virtual_rate[1], virtual_rate[2])
+            - virtual_rate[3] * xi_ddot;
+        let r_dot = s.r * skew(&s.omega);
+        let damping = Matrix3::from_diagonal(&p.linear_damping);
+        let d_xi_dot =
+            (r_dot * damping * s.r.transpose() + s.r * damping * r_dot.transpose()) / p.mass;
+        let mu_dot = d_xi_dot * s.xi_dot + d_xi * xi_ddot + nu_dot;
+        let u_dot = if u > 0.0 { s.mu.dot(&mu_dot) / u } else { 0.0 };
+        let e_k = p.thrust_axis.unit();
+        let jerk = s.r * s.omega.cross(&e_k) * u + s.r * e_k * u_dot
+            - d_xi_dot * s.xi_dot
+            - d_xi * xi_ddot;
+        (
+            resolve_rate(p.thrust_axis, &s.mu, &mu_dot, &s.eta, &s.eta_dot),
+            jerk,
+        )
+    }
+}
+
+impl InnerLoop for AttitudeCascade {
+    fn state_dim(&self) -> usize {
+        match self.rate {
+            RateSource::Dirty { .. } => 2,
+            RateSource::Exact { .. } => 0,
+        }
+    }
+
+    /// q(0) = η_d(0) for the dependent angles.
+    fn init(&self, _t: f64, bus: &[f64], q: &mut [f64]) {
+        if let RateSource::Dirty { .. } = self.rate {
+            let s = self.resolve(bus);
+            for (k, &idx) in self.dependent.iter().enumerate() {
+                q[k] = s.resolution.attitude[idx];
+            }
+        }
+    }
+
+    fn evaluate(&self, io: &mut InnerLoopIo<'_>, q: &[f64], dq: &mut [f64]) {
+        let s = self.resolve(io.agent_bus);
+        let eta_d = s.resolution.attitude;
+        let mut eta_d_dot = Vector3::zeros();
+        match &self.rate {
+            RateSource::Dirty { time_constant } => {
+                for (k, &idx) in self.dependent.iter().enumerate() {
+                    let rate = wrap(eta_d[idx] - q[k]) / time_constant;
+                    dq[k] = rate;
+                    eta_d_dot[idx] = rate;
+                }
+            }
+            RateSource::Exact { virtual_rate, jerk } => {
+                let (rate, j) = self.exact_rate(&s, virtual_rate.get(io.agent_bus));
+                eta_d_dot = rate;
+                jerk.set(io.message, j);
+            }
+        }
+        let mut tau_tilde = Vector3::zeros();
+        tau_tilde[self.params.thrust_axis.index()] = self.independent.get(io.agent_bus);
+        for (k, &idx) in self.dependent.iter().enumerate() {
+            let error = wrap(s.eta[idx] - eta_d[idx]);
+            let error_rate = s.eta_dot[idx] - eta_d_dot[idx];
+            tau_tilde[idx] = self.tracking[k].command(error, error_rate);
+        }
+        let tau = self
+            .params
+            .torque_for(&s.trig, &s.eta_dot, &s.omega, &tau_tilde);
+        let thrust = self.params.mass * s.resolution.thrust;
+        self.actuation
+            .set(io.agent_bus, [thrust, tau.x, tau.y, tau.z]);
+        self.desired.set(io.agent_bus, eta_d);
+        self.command.set(io.agent_bus, tau_tilde);
+        self.clipped
+            .set(io.agent_bus, if s.resolution.clipped { 1.0 } else { 0.0 });
+    }
+}

@@ -1,0 +1,242 @@
+//! Attitude resolution, Section 4.1, (26)–(34): the thrust and the two dependent angles that
+//! realise a desired acceleration.
+//!
+//! Given μ_i = D_ξ(η_i) ξ̇_i + ν_i − G_i/m_i, choose the thrust magnitude u and the desired
+//! attitude η_d (its independent angle taken equal to the current one) so that
+//! R(η_d) u e_k = μ, with e_k the thrust axis. In every case u = |μ| ((26), (29), (32)); then,
+//! with the errata's readings (arcsin arguments clipped to [−1, 1], arctangents as atan2, yaw
+//! unwrapped to the branch nearest the current yaw):
+//!
+//! | case | thrust | given | dependent angles |
+//! |---|---|---|---|
+//! | 1 | body x | φ | θ_d = asin(−μ_z/u) (27), ψ_d = atan2(μ_y, μ_x) (28) |
+//! | 2 | body y | θ | φ_d = asin(μ_z / (u cos θ)) (30), ψ_d = atan2(μ_y, μ_x) − atan2(cos φ_d, sin φ_d sin θ) (31) |
+//! | 3 | body z | ψ | φ_d = asin((μ_x sin ψ − μ_y cos ψ)/u) (33), θ_d = atan2(μ_x cos ψ + μ_y sin ψ, μ_z) (34) |
+//!
+//! Case 2's yaw follows from R(η) e_2 = (a cψ − b sψ, a sψ + b cψ, sφ cθ) with a = sφ sθ and
+//! b = cφ: the horizontal part is (a, b) turned by ψ, so ψ = atan2(μ_y, μ_x) − atan2(b, a); this
+//! atan2 form keeps the sign that the arccos of (31) loses.
+//!
+//! [`resolve_rate`] differentiates the same formulas, for the exact derivative η̇_d.
+
+use nalgebra::Vector3;
+
+use cohort::angle::unwrap_near;
+
+use crate::vehicle::Axis;
+
+/// The outcome of the resolution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolution {
+    /// u = |μ|, the thrust acceleration, m/s².
+    pub thrust: f64,
+    /// η_d; its independent angle is the current one.
+    pub attitude: Vector3<f64>,
+    /// Whether an arcsin argument was clipped, or μ = 0 left the attitude undetermined.
+    pub clipped: bool,
+}
+
+fn asin_clipped(x: f64) -> (f64, bool) {
+    if x > 1.0 {
+        (std::f64::consts::FRAC_PI_2, true)
+    } else if x < -1.0 {
+        (-std::f64::consts::FRAC_PI_2, true)
+    } else {
+        (x.asin(), false)
+    }
+}
+
+/// The resolution for a vehicle with thrust along `axis`, desired acceleration term `mu` and
+/// current attitude `eta`.
+pub fn resolve(axis: Axis, mu: &Vector3<f64>, eta: &Vector3<f64>) -> Resolution {
+    let u = mu.norm();
+    if u == 0.0 || !u.is_finite() {
+        return Resolution {
+            thrust: 0.0,
+            attitude: *eta,
+            clipped: true,
+        };
+    }
+    let (phi, theta, psi) = (eta.x, eta.y, eta.z);
+    match axis {
+        Axis::X => {
+            let (theta_d, clipped) = asin_clipped(-mu.z / u);
+            let psi_d = unwrap_near(mu.y.atan2(mu.x), psi);
+            Resolution {
+                thrust: u,
+                attitude: Vector3::new(phi, theta_d, psi_d),
+                clipped,
+            }
+        }
+        Axis::Y => {
+            let (phi_d, clipped) = asin_clipped(mu.z / (u * theta.cos()));
+            let (sphi, cphi) = phi_d.sin_cos();
+            let psi_d = unwrap_near(mu.y.atan2(mu.x) - cphi.atan2(sphi * theta.sin()), psi);
+            Resolution {
+                thrust: u,
+                attitude: Vector3::new(phi_d, theta, psi_d),
+                clipped,
+            }
+        }
+        Axis::Z => {
+            let (spsi, cpsi) = psi.sin_cos();
+            let (phi_d, clipped) = asin_clipped((mu.x * spsi - mu.y * cpsi) / u);
+            let theta_d = (mu.x * cpsi + mu.y * spsi).atan2(mu.z);
+            Resolution {
+                thrust: u,
+                attitude: Vector3::new(phi_d, theta_d, psi),
+                clipped,
+            }
+        }
+    }
+}
+
+/// d/dt asin(n/d) for n/d inside (−1, 1); zero where the argument is clipped.
+fn asin_rate(n: f64, n_dot: f64, d: f64, d_dot: f64) -> f64 {
+    let s = n / d;
+    if s.abs() >= 1.0 {
+        return 0.0;
+    }
+    let s_dot = (n_dot * d - n * d_dot) / (d * d);
+    s_dot / (1.0 - s * s).sqrt()
+}
+
+/// d/dt atan2(n, d).
+fn atan2_rate(n: f64, n_dot: f64, d: f64, d_dot: f64) -> f64 {
+    let q = n * n + d * d;
+    if q == 0.0 {
+        0.0
+    } else {
+        (n_dot * d - n * d_dot) / q
+    }
+}
+
+/// η̇_d, the time derivative of [`resolve`]'s attitude along μ̇ and η̇ (the independent angle's
+/// rate is η̇'s).
+pub fn resolve_rate(
+    axis: Axis,
+    mu: &Vector3<f64>,
+    mu_dot: &Vector3<f64>,
+    eta: &Vector3<f64>,
+    eta_dot: &Vector3<f64>,
+) -> Vector3<f64> {
+    let u = mu.norm();
+    if u == 0.0 || !u.is_finite() {
+        return *eta_dot;
+    }
+    let u_dot = mu.dot(mu_dot) / u;
+    let (theta, psi) = (eta.y, eta.z);
+    match axis {
+        Axis::X => Vector3::new(
+            eta_dot.x,
+            asin_rate(-mu.z, -mu_dot.z, u, u_dot),
+            atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x),
+        ),
+        Axis::Y => {
+            let (st, ct) = theta.sin_cos();
+            let d = u * ct;
+            let d_dot = u_dot * ct - u * st * eta_dot.y;
+            let phi_d = asin_clipped(mu.z / d).0;
+            let phi_d_dot = asin_rate(mu.z, mu_dot.z, d, d_dot);
+            let (sp, cp) = phi_d.sin_cos();
+            let (a, b) = (sp * st, cp);
+            let a_dot = cp * phi_d_dot * st + sp * ct * eta_dot.y;
+            let b_dot = -sp * phi_d_dot;
+            let psi_d_dot =
+                atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x) - atan2_rate(b, b_dot, a, a_dot);
+            Vector3::new(phi_d_dot, eta_dot.y, psi_d_dot)
+        }
+        Axis::Z => {
+            let (sp, cp) = psi.sin_cos();
+            let psi_dot = eta_dot.z;
+            let n = mu.x * sp - mu.y * cp;
+            let n_dot = mu_dot.x * sp + mu.x * cp * psi_dot - mu_dot.y * cp + mu.y * sp * psi_dot;
+            let c = mu.x * cp + mu.y * sp;
+            let c_dot = mu_dot.x * cp - mu.x * sp * psi_dot + mu_dot.y * sp + mu.y * cp * psi_dot;
+            Vector3::new(
+                asin_rate(n, n_dot, u, u_dot),
+                atan2_rate(c, c_dot, mu.z, mu_dot.z),
+                psi_dot,
+            )
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::euler::EulerTrig;
+    use proptest::prelude::*;
+
+    fn axis_strategy() -> impl Strategy<Value = Axis> {
+        prop_oneof![Just(Axis::X), Just(Axis::Y), Just(Axis::Z)]
+    }
+
+    fn v3(r: std::ops::Range<f64>) -> impl Strategy<Value = Vector3<f64>> {
+        proptest::array::uniform3(r).prop_map(Vector3::from)
+    }
+
+    /// A μ that case `axis` can realise with the given independent angle: R(η) u e_k for some
+    /// attitude η with that angle, so that no arcsin argument leaves [−1, 1].
+    fn realisable(axis: Axis, eta: Vector3<f64>, u: f64) -> Vector3<f64> {
+        EulerTrig::new(&eta).rotation().column(axis.index()) * u
+    }
+
+    proptest! {
+        /// (26)–(34): R(η_d) u e_k = μ for every case.
+        #[test]
+        fn the_resolved_attitude_realises_mu(axis in axis_strategy(), eta in v3(-1.2..1.2), guess in v3(-1.2..1.2), u in 0.5f64..30.0) {
+            let mu = realisable(axis, eta, u);
+            // the independent angle is the true one; the dependent ones start elsewhere
+            let mut current = guess;
+            current[axis.index()] = eta[axis.index()];
+            let res = resolve(axis, &mu, &current);
+            prop_assert!(!res.clipped);
+            let achieved = EulerTrig::new(&res.attitude).rotation().column(axis.index()) * res.thrust;
+            prop_assert!((achieved - mu).norm() < 1e-9 * u, "case {:?}: {} vs {}", axis, achieved, mu);
+            prop_assert!(res.attitude.x.abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
+            prop_assert!(res.attitude.y.abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
+        }
+
+        /// A μ out of reach is clipped, and the clip is reported.
+        #[test]
+        fn an_unreachable_mu_is_clipped_and_reported(u in 1.0f64..10.0, theta in 0.3f64..1.2) {
+            // case 2 with θ given: μ_z = u (straight up) needs sin φ cos θ = 1, impossible
+            let res = resolve(Axis::Y, &Vector3::new(0.0, 0.0, u), &Vector3::new(0.0, theta, 0.0));
+            prop_assert!(res.clipped);
+            prop_assert!((res.attitude.x - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        }
+
+        /// η̇_d of `resolve_rate` against a central difference of `resolve`.
+        #[test]
+        fn resolve_rate_is_the_derivative_of_resolve(
+            axis in axis_strategy(), eta in v3(-1.0..1.0), eta_dot in v3(-1.0..1.0),
+            mu_dot in v3(-3.0..3.0), u in 2.0f64..20.0,
+        ) {
+            let mu = realisable(axis, eta, u);
+            let h = 1e-6;
+            let at = |s: f64| resolve(axis, &(mu + s * mu_dot), &(eta + s * eta_dot)).attitude;
+            let fd = (at(h) - at(-h)) / (2.0 * h);
+            let exact = resolve_rate(axis, &mu, &mu_dot, &eta, &eta_dot);
+            prop_assert!((fd - exact).norm() < 1e-5 * (1.0 + exact.norm()), "case {:?}: fd {} exact {}", axis, fd, exact);
+        }
+    }
+
+    #[test]
+    fn yaw_is_unwrapped_next_to_the_current_yaw() {
+        // an AUV heading just past −π seen from a yaw of 3.1 rad: ψ_d stays near 3.1 + small
+        let mu = Vector3::new(-1.0, -0.01, 0.0);
+        let res = resolve(Axis::X, &mu, &Vector3::new(0.0, 0.0, 3.1));
+        assert!(
+            (res.attitude.z - (std::f64::consts::PI + 0.01f64.atan())).abs() < 1e-9,
+            "{}",
+            res.attitude.z
+        );
+        let far = resolve(
+            Axis::X,
+            &mu,
+            &Vector3::new(0.0, 0.0, 3.1 + 4.0 * std::f64::consts::PI),
+        );
+        assert!((far.attitude.z - res.attitude.z - 4.0 * std::f64::consts::PI).abs() < 1e-9);
+    }
+}

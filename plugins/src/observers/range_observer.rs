@@ -1,0 +1,200 @@
+//! The finite-time sliding-mode range observer of Section 3, Proposition 1.
+//!
+//! On the edge i←j it estimates the range r_ij = |ζ_ij| from the bearing σ_ij (12), the
+//! receiver's angular rate ω_i and body velocity ν_i, and the sender's inertial velocity ξ̇_j
+//! (communicated), through w_ij = R(η_i)ᵀ ξ̇_j − ν_i of (14).
+//!
+//! Filters (the states of G_1 = αs/(s+α) and G_2 = 1/(s+α), Lemma 2):
+//!
+//! ```text
+//! ẏ = α (σ − y)                      y = α/(s+α)[σ],     G_1[σ] = α (σ − y)
+//! ṗ = −α p + ω × σ                   p = G_2[ω × σ]
+//! ȧ = −α a + (σᵀ w) Φ                a = G_2[σᵀ w Φ]
+//! ḃ = −α b + (I − σ σᵀ) w            b = G_2[(I − σσᵀ) w]
+//! Φ = G_1[σ] + α G_2[ω × σ] = α (σ − y) + α p                         (after (18))
+//! ```
+//!
+//! Observer (19) and output (20):
+//!
+//! ```text
+//! dr̂/dt = σᵀ w − γ sign(Φᵀ (Φ r̂ − a − α b))        ζ̂ = σ r̂
+//! ```
+//!
+//! With y(0) = σ(0) and the other filter states zero, (18) holds exactly from t = 0: the
+//! residual e = r Φ − a − α b obeys ė = −α e with e(0) = 0 (ERRATA.md). Then (19) is
+//! dr̃/dt = −γ sign(ΦᵀΦ r̃), which reaches r̃ = 0 in finite time wherever ΦᵀΦ > 0: the time
+//! spent with ΦᵀΦ > 0 before convergence is |r̃(0)|/γ (Proposition 1, with the errata's reading of
+//! its proof). With sign replaced by tanh(k·), the approach is exponential near zero at rate
+//! γ k ΦᵀΦ.
+//!
+//! State layout: `[r̂, y (3), p (3), a (3), b (3)]`.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::sign::Sign;
+use crate::signals;
+
+/// How r̂(0) is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum InitialRange {
+    /// |d_ij|, the desired range of the formation.
+    Desired,
+    /// A given value, m.
+    Value(f64),
+}
+
+/// The range observer, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeObserverSpec {
+    /// α > 0, the filters' pole, 1/s.
+    pub alpha: f64,
+    /// γ > 0, the sliding gain, m/s: the convergence time is at most |r̃(0)|/γ of excitation.
+    pub gamma: f64,
+    /// sign(·) in (19), or its approximation.
+    pub sign: Sign,
+    /// r̂(0).
+    #[serde(default = "desired")]
+    pub initial_range: InitialRange,
+}
+
+fn desired() -> InitialRange {
+    InitialRange::Desired
+}
+
+/// The built observer.
+pub struct RangeObserver {
+    alpha: f64,
+    gamma: f64,
+    sign: Sign,
+    initial_range: InitialRange,
+    bearing: Signal<Vector3<f64>>,
+    bearing_rate: Option<Signal<Vector3<f64>>>,
+    rotation: Signal<Matrix3<f64>>,
+    angular_rate: Signal<Vector3<f64>>,
+    body_velocity: Signal<Vector3<f64>>,
+    offset: Signal<Vector3<f64>>,
+    neighbor_velocity: Signal<Vector3<f64>>,
+    relative_position: Signal<Vector3<f64>>,
+    relative_position_rate: Option<Signal<Vector3<f64>>>,
+    range_estimate: Signal<f64>,
+}
+
+#[typetag::serde(name = "RangeObserver")]
+impl ObserverSpec for RangeObserverSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeObserver>, BuildError> {
+        ensure_positive("alpha", self.alpha)?;
+        ensure_positive("gamma", self.gamma)?;
+        self.sign.validate("sign")?;
+        if let InitialRange::Value(r) = self.initial_range {
+            ensure_positive("initial_range", r)?;
+        }
+        let wants_rate = ctx.is_read(Bus::Edge, signals::RELATIVE_POSITION_RATE);
+        let relative_position_rate = if wants_rate {
+            Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?)
+        } else {
+            None
+        };
+        let bearing_rate = if wants_rate {
+            Some(ctx.read_edge(signals::BEARING_RATE)?)
+        } else {
+            None
+        };
+        let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
+        ctx.record(
+            Bus::Edge,
+            signals::RANGE_ESTIMATE,
+            &["range_estimate"],
+            Role::Trace,
+        )?;
+        Ok(Box::new(RangeObserver {
+            alpha: self.alpha,
+            gamma: self.gamma,
+            sign: self.sign,
+            initial_range: self.initial_range,
+            bearing: ctx.read_edge(signals::BEARING)?,
+            bearing_rate,
+            rotation: ctx.read(signals::ROTATION)?,
+            angular_rate: ctx.read(signals::ANGULAR_RATE)?,
+            body_velocity: ctx.read(signals::BODY_VELOCITY)?,
+            offset: ctx.read_edge(cohort::build::FORMATION_OFFSET)?,
+            neighbor_velocity: ctx.subscribe(signals::VELOCITY)?,
+            relative_position: ctx.write_edge(signals::RELATIVE_POSITION)?,
+            relative_position_rate,
+            range_estimate,
+        }))
+    }
+}
+
+#[inline]
+fn v3(z: &[f64], at: usize) -> Vector3<f64> {
+    Vector3::new(z[at], z[at + 1], z[at + 2])
+}
+
+impl RangeObserver {
+    /// w_ij = R(η_i)ᵀ ξ̇_j − ν_i of (14), from what is on board and what j sends.
+    fn relative_velocity(&self, io: &EdgeIo<'_>) -> Vector3<f64> {
+        let r = self.rotation.get(io.agent_bus);
+        r.transpose() * io.neighbor.get(self.neighbor_velocity)
+            - self.body_velocity.get(io.agent_bus)
+    }
+
+    fn start_filters(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
+        let sigma = self.bearing.get(io.edge_bus);
+        z[1..4].copy_from_slice(sigma.as_slice());
+        z[4..13].fill(0.0);
+    }
+}
+
+impl EdgeObserver for RangeObserver {
+    fn state_dim(&self) -> usize {
+        13
+    }
+
+    fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
+        z[0] = match self.initial_range {
+            InitialRange::Desired => self.offset.get(io.edge_bus).norm(),
+            InitialRange::Value(r) => r,
+        };
+        self.start_filters(io, z);
+    }
+
+    /// Under the freeze policy: the filters restart as at t = 0, r̂ is kept.
+    fn restart(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
+        self.start_filters(io, z);
+    }
+
+    fn evaluate(&self, io: &mut EdgeIo<'_>, z: &[f64], dz: &mut [f64]) {
+        let alpha = self.alpha;
+        let sigma = self.bearing.get(io.edge_bus);
+        let omega = self.angular_rate.get(io.agent_bus);
+        let w = self.relative_velocity(io);
+        let (r_hat, y, p, a, b) = (z[0], v3(z, 1), v3(z, 4), v3(z, 7), v3(z, 10));
+
+        let phi = alpha * (sigma - y) + alpha * p;
+        let sw = sigma.dot(&w);
+        let projected_w = w - sigma * sw; // (I − σσᵀ) w
+        let surface = phi.dot(&(phi * r_hat - a - alpha * b));
+        let r_hat_dot = sw - self.gamma * self.sign.apply(surface);
+
+        dz[0] = r_hat_dot;
+        let y_dot = alpha * (sigma - y);
+        let p_dot = -alpha * p + omega.cross(&sigma);
+        let a_dot = -alpha * a + phi * sw;
+        let b_dot = -alpha * b + projected_w;
+        dz[1..4].copy_from_slice(y_dot.as_slice());
+        dz[4..7].copy_from_slice(p_dot.as_slice());
+        dz[7..10].copy_from_slice(a_dot.as_slice());
+        dz[10..13].copy_from_slice(b_dot.as_slice());
+
+        self.relative_position.set(io.edge_bus, sigma * r_hat);
+        self.range_estimate.set(io.edge_bus, r_hat);
+        if let (Some(rate), Some(bearing_rate)) = (self.relative_position_rate, self.bearing_rate) {
+            let sigma_dot = bearing_rate.get(io.edge_bus);
+            rate.set(io.edge_bus, sigma_dot * r_hat + sigma * r_hat_dot);
+        }
+    }
+}

@@ -1,0 +1,5 @@
+//! Consensus protocols.
+
+mod slotine_li_formation;
+
+pub use slotine_li_formation::{Angle, SlotineLiFormation, SlotineLiFormationSpec};

@@ -1,0 +1,255 @@
+//! The observer-based generalized Slotine–Li formation law of Section 4.3: (44) for the
+//! position chain ξ_i and (45) for the independently controlled angle χ_i (φ in Case 1, θ in
+//! Case 2, ψ in Case 3).
+//!
+//! Position, (44) with the errata's reading (z_1i is an integrated state):
+//!
+//! ```text
+//! ż_1i = (1/Ξ_i) Σ_j a_ij [ ξ̈_j − (α_1 + 1)(ξ̇_i − ξ̇_j) + α_1 (R(η_i) ζ̂_ij + d_ij) ]
+//! s_1i = ξ̇_i − z_1i,        ν_i = ż_1i − k_1i s_1i
+//! ```
+//!
+//! where ζ̂_ij is the observer's estimate (20) (or the exact relative position, for a leader's
+//! reference), so that R(η_i) ζ̂_ij + d_ij ≈ −(ξ_i − ξ_j − d_ij), and ν_i is the virtual input
+//! of (25), the desired acceleration. Independent angle, (45):
+//!
+//! ```text
+//! ż_2i = (1/Ξ_i) Σ_j a_ij [ χ̈_j − (α_2 + 1)(χ̇_i − χ̇_j) − α_2 (χ_i − χ_j) ]
+//! s_2i = χ̇_i − z_2i,        τ̃_χi = ż_2i − k_2i s_2i
+//! ```
+//!
+//! with angle differences wrapped to (−π, π]. On the sliding manifolds these are the
+//! first-order consensus (43) of q = ẋ + α x, which switching directed graphs with a spanning
+//! tree do not upset (Theorem 1). z_1i(0) = ξ̇_i(0) and z_2i(0) = χ̇_i(0) (s(0) = 0; both zero
+//! for a vehicle at rest). An agent with no neighbour at some time holds its references
+//! (ż = 0) and damps its velocity (ν = −k_1 s_1).
+//!
+//! When the inner loop asks for it (exact derivative of the desired attitude), the law also
+//! gives ν̇_i = A − B ξ̈_i, affine in the agent's own acceleration (which the inner loop knows):
+//! A = (1/Ξ_i) Σ_j a_ij [ξ⃛_j + (α_1 + 1) ξ̈_j + α_1 d/dt(R(η_i) ζ̂_ij)] + k_1 ż_1i and
+//! B = α_1 + 1 + k_1, from differentiating (44).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::angle::wrap;
+use cohort::build::FORMATION_OFFSET;
+use cohort::prelude::*;
+
+use crate::signals;
+use crate::vehicle::SpatialVehicle;
+use crate::vehicle::euler::EulerTrig;
+
+/// An Euler angle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Angle {
+    /// φ
+    Roll,
+    /// θ
+    Pitch,
+    /// ψ
+    Yaw,
+}
+
+impl Angle {
+    fn index(self) -> usize {
+        match self {
+            Angle::Roll => 0,
+            Angle::Pitch => 1,
+            Angle::Yaw => 2,
+        }
+    }
+}
+
+/// The generalized Slotine–Li formation law, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotineLiFormationSpec {
+    /// α_1 > 0 of (44).
+    pub alpha_1: f64,
+    /// k_1 > 0 of (44).
+    pub k_1: f64,
+    /// α_2 > 0 of (45).
+    pub alpha_2: f64,
+    /// k_2 > 0 of (45).
+    pub k_2: f64,
+    /// The independently controlled angle; by default the one the `SpatialVehicle`'s thrust
+    /// axis fixes (x: roll, y: pitch, z: yaw).
+    #[serde(default)]
+    pub angle: Option<Angle>,
+}
+
+/// The built law.
+pub struct SlotineLiFormation {
+    alpha_1: f64,
+    k_1: f64,
+    alpha_2: f64,
+    k_2: f64,
+    chi: usize,
+    rotation: Signal<Matrix3<f64>>,
+    body_velocity: Signal<Vector3<f64>>,
+    euler: Signal<Vector3<f64>>,
+    angular_rate: Signal<Vector3<f64>>,
+    relative_position: Signal<Vector3<f64>>,
+    offset: Signal<Vector3<f64>>,
+    velocity: Signal<Vector3<f64>>,
+    acceleration: Signal<Vector3<f64>>,
+    neighbor_euler: Signal<Vector3<f64>>,
+    neighbor_euler_rate: Signal<Vector3<f64>>,
+    neighbor_euler_acceleration: Signal<Vector3<f64>>,
+    virtual_acceleration: Signal<Vector3<f64>>,
+    angle_acceleration: Signal<f64>,
+    rates: Option<Rates>,
+}
+
+/// What the exact derivative of ν_i needs.
+struct Rates {
+    jerk: Signal<Vector3<f64>>,
+    relative_position_rate: Signal<Vector3<f64>>,
+    out: Signal<[f64; 4]>,
+}
+
+#[typetag::serde(name = "SlotineLiFormation")]
+impl ProtocolSpec for SlotineLiFormationSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
+        for (name, v) in [
+            ("alpha_1", self.alpha_1),
+            ("k_1", self.k_1),
+            ("alpha_2", self.alpha_2),
+            ("k_2", self.k_2),
+        ] {
+            ensure_positive(name, v)?;
+        }
+        let chi = match self.angle {
+            Some(a) => a.index(),
+            None => ctx
+                .plant_as::<SpatialVehicle>()
+                .map_err(|_| {
+                    BuildError::field(
+                        "angle",
+                        "must be given (Roll, Pitch or Yaw) when the plant is not a SpatialVehicle",
+                    )
+                })?
+                .params()
+                .thrust_axis
+                .index(),
+        };
+        let rates = if ctx.is_read(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE) {
+            Some(Rates {
+                jerk: ctx.subscribe(signals::JERK)?,
+                relative_position_rate: ctx.read_edge(signals::RELATIVE_POSITION_RATE)?,
+                out: ctx.write(signals::VIRTUAL_ACCELERATION_RATE)?,
+            })
+        } else {
+            None
+        };
+        let virtual_acceleration = ctx.write(signals::VIRTUAL_ACCELERATION)?;
+        ctx.record(
+            Bus::Agent,
+            signals::VIRTUAL_ACCELERATION,
+            &["nu_x", "nu_y", "nu_z"],
+            Role::Trace,
+        )?;
+        Ok(Box::new(SlotineLiFormation {
+            alpha_1: self.alpha_1,
+            k_1: self.k_1,
+            alpha_2: self.alpha_2,
+            k_2: self.k_2,
+            chi,
+            rotation: ctx.read(signals::ROTATION)?,
+            body_velocity: ctx.read(signals::BODY_VELOCITY)?,
+            euler: ctx.read(signals::ATTITUDE_EULER)?,
+            angular_rate: ctx.read(signals::ANGULAR_RATE)?,
+            relative_position: ctx.read_edge(signals::RELATIVE_POSITION)?,
+            offset: ctx.read_edge(FORMATION_OFFSET)?,
+            velocity: ctx.subscribe(signals::VELOCITY)?,
+            acceleration: ctx.subscribe(signals::ACCELERATION)?,
+            neighbor_euler: ctx.subscribe(signals::EULER)?,
+            neighbor_euler_rate: ctx.subscribe(signals::EULER_RATE)?,
+            neighbor_euler_acceleration: ctx.subscribe(signals::EULER_ACCELERATION)?,
+            virtual_acceleration,
+            angle_acceleration: ctx.write(signals::INDEPENDENT_ANGLE_ACCELERATION)?,
+            rates,
+        }))
+    }
+}
+
+impl SlotineLiFormation {
+    /// ξ̇_i and η̇_i from the on-board measurements.
+    fn own_rates(&self, bus: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let r = self.rotation.get(bus);
+        let eta = self.euler.get(bus);
+        let eta_dot = EulerTrig::new(&eta).rate_matrix() * self.angular_rate.get(bus);
+        (r * self.body_velocity.get(bus), eta_dot)
+    }
+}
+
+impl Protocol for SlotineLiFormation {
+    fn state_dim(&self) -> usize {
+        4
+    }
+
+    fn init(&self, _t: f64, bus: &[f64], z: &mut [f64]) {
+        let (xi_dot, eta_dot) = self.own_rates(bus);
+        z[..3].copy_from_slice(xi_dot.as_slice());
+        z[3] = eta_dot[self.chi];
+    }
+
+    fn evaluate(&self, io: &mut ProtocolIo<'_>, z: &[f64], dz: &mut [f64]) {
+        let bus = &*io.agent_bus;
+        let r = self.rotation.get(bus);
+        let omega = self.angular_rate.get(bus);
+        let (xi_dot, eta_dot) = self.own_rates(bus);
+        let c = self.chi;
+        let chi = self.euler.get(bus)[c];
+        let chi_dot = eta_dot[c];
+        let (a1, a2) = (self.alpha_1, self.alpha_2);
+
+        let mut sum_1 = Vector3::zeros();
+        let mut sum_2 = 0.0;
+        let mut sum_rate = Vector3::zeros();
+        let mut total = 0.0;
+        for n in io.neighbors.iter() {
+            let a = n.weight;
+            total += a;
+            let zeta_hat = self.relative_position.get(n.edge_bus);
+            let d = self.offset.get(n.edge_bus);
+            let xi_dot_j = n.message.get(self.velocity);
+            let xi_ddot_j = n.message.get(self.acceleration);
+            sum_1 += a * (xi_ddot_j - (a1 + 1.0) * (xi_dot - xi_dot_j) + a1 * (r * zeta_hat + d));
+            let chi_j = n.message.get(self.neighbor_euler)[c];
+            let chi_dot_j = n.message.get(self.neighbor_euler_rate)[c];
+            let chi_ddot_j = n.message.get(self.neighbor_euler_acceleration)[c];
+            sum_2 += a * (chi_ddot_j - (a2 + 1.0) * (chi_dot - chi_dot_j) - a2 * wrap(chi - chi_j));
+            if let Some(rates) = &self.rates {
+                let zeta_hat_dot = rates.relative_position_rate.get(n.edge_bus);
+                let rho_dot = r * (omega.cross(&zeta_hat) + zeta_hat_dot);
+                sum_rate += a * (n.message.get(rates.jerk) + (a1 + 1.0) * xi_ddot_j + a1 * rho_dot);
+            }
+        }
+        let (z1_dot, z2_dot, rate_sum) = if total > 0.0 {
+            (sum_1 / total, sum_2 / total, sum_rate / total)
+        } else {
+            (Vector3::zeros(), 0.0, Vector3::zeros())
+        };
+        let z1 = Vector3::new(z[0], z[1], z[2]);
+        let nu = z1_dot - self.k_1 * (xi_dot - z1);
+        let tau_chi = z2_dot - self.k_2 * (chi_dot - z[3]);
+
+        dz[..3].copy_from_slice(z1_dot.as_slice());
+        dz[3] = z2_dot;
+        self.virtual_acceleration.set(io.agent_bus, nu);
+        self.angle_acceleration.set(io.agent_bus, tau_chi);
+        if let Some(rates) = &self.rates {
+            let big_a = rate_sum + self.k_1 * z1_dot;
+            let big_b = if total > 0.0 {
+                a1 + 1.0 + self.k_1
+            } else {
+                self.k_1
+            };
+            rates
+                .out
+                .set(io.agent_bus, [big_a.x, big_a.y, big_a.z, big_b]);
+        }
+    }
+}

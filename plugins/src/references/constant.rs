@@ -1,0 +1,55 @@
+//! A reference at rest: a fixed position and attitude.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use super::ReferenceSignals;
+
+/// The constant reference, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstantSpec {
+    /// The position, m.
+    pub position: [f64; 3],
+    /// Roll, pitch, yaw, rad.
+    #[serde(default)]
+    pub euler: [f64; 3],
+}
+
+/// The built reference.
+pub struct Constant {
+    position: Vector3<f64>,
+    euler: Vector3<f64>,
+    signals: ReferenceSignals,
+}
+
+#[typetag::serde(name = "Constant")]
+impl ReferenceSpec for ConstantSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
+        if !self
+            .position
+            .iter()
+            .chain(self.euler.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err(BuildError::field(
+                "position",
+                "position and euler must be finite numbers",
+            ));
+        }
+        Ok(Box::new(Constant {
+            position: Vector3::from(self.position),
+            euler: Vector3::from(self.euler),
+            signals: ReferenceSignals::declare(ctx)?,
+        }))
+    }
+}
+
+impl Reference for Constant {
+    fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {
+        self.signals
+            .publish(message, self.position, [Vector3::zeros(); 3], self.euler)
+    }
+}

@@ -1,0 +1,40 @@
+//! One graph for all time.
+
+use serde::{Deserialize, Serialize};
+
+use cohort::graph::{CommGraph, GraphSpec};
+use cohort::prelude::*;
+
+/// A fixed graph, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedSpec {
+    /// The graph.
+    pub graph: GraphSpec,
+}
+
+/// The built schedule.
+pub struct Fixed {
+    graphs: Vec<CommGraph>,
+}
+
+#[typetag::serde(name = "Fixed")]
+impl ScheduleSpec for FixedSpec {
+    fn build(&self, agents: &[String]) -> Result<Box<dyn GraphSchedule>, BuildError> {
+        Ok(Box::new(Fixed {
+            graphs: super::build_graphs(std::slice::from_ref(&self.graph), agents)?,
+        }))
+    }
+}
+
+impl GraphSchedule for Fixed {
+    fn graphs(&self) -> &[CommGraph] {
+        &self.graphs
+    }
+    fn graph_at(&self, _t: f64) -> usize {
+        0
+    }
+    fn next_switch(&self, _t: f64) -> Option<f64> {
+        None
+    }
+}

@@ -1,0 +1,30 @@
+//! Graph schedules.
+
+mod fixed;
+mod periodic;
+
+pub use fixed::{Fixed, FixedSpec};
+pub use periodic::{Periodic, PeriodicSpec};
+
+use cohort::error::BuildError;
+use cohort::graph::{CommGraph, GraphSpec};
+
+/// Builds the graphs of a schedule, naming the failing one in errors.
+pub(crate) fn build_graphs(
+    graphs: &[GraphSpec],
+    agents: &[String],
+) -> Result<Vec<CommGraph>, BuildError> {
+    graphs
+        .iter()
+        .enumerate()
+        .map(|(k, g)| {
+            CommGraph::from_spec(g, agents).map_err(|e| match e {
+                BuildError::Field { field, message } => BuildError::Field {
+                    field: format!("graphs[{k}] ({}).{field}", g.name),
+                    message,
+                },
+                other => other,
+            })
+        })
+        .collect()
+}

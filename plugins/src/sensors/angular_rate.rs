@@ -1,0 +1,33 @@
+//! The gyro: ω_i in the body frame.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::signals;
+
+/// Measures the agent's body angular velocity (noise-free).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AngularRateSpec {}
+
+/// The built sensor.
+pub struct AngularRate {
+    rate: Signal<Vector3<f64>>,
+}
+
+#[typetag::serde(name = "AngularRate")]
+impl SensorSpec for AngularRateSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
+        Ok(Box::new(AngularRate {
+            rate: ctx.write(signals::ANGULAR_RATE)?,
+        }))
+    }
+}
+
+impl Sensor for AngularRate {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+        self.rate.set(bus, body.angular_velocity);
+    }
+}

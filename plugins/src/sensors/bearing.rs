@@ -1,0 +1,59 @@
+//! The bearing sensor (a camera): the direction of neighbour j in i's body frame,
+//! σ_ij = ζ_ij / |ζ_ij| with ζ_ij = R(η_i)ᵀ (ξ_j − ξ_i), (11)–(12).
+//!
+//! When a later part needs it (the exact derivative of the desired attitude), it also gives
+//! the bearing rate of (15): σ̇_ij = −ω_i × σ_ij + (I − σ_ij σ_ijᵀ) w_ij / r_ij with
+//! w_ij = R(η_i)ᵀ (ξ̇_j − ξ̇_i).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::signals;
+
+/// Measures the bearing of the neighbour (noise-free). At zero range the bearing is undefined
+/// and the sensor writes zero.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingSpec {}
+
+/// The built sensor.
+pub struct Bearing {
+    bearing: Signal<Vector3<f64>>,
+    rate: Option<Signal<Vector3<f64>>>,
+}
+
+#[typetag::serde(name = "Bearing")]
+impl EdgeSensorSpec for BearingSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
+        let rate = if ctx.is_read(Bus::Edge, signals::BEARING_RATE) {
+            Some(ctx.write_edge(signals::BEARING_RATE)?)
+        } else {
+            None
+        };
+        Ok(Box::new(Bearing {
+            bearing: ctx.write_edge(signals::BEARING)?,
+            rate,
+        }))
+    }
+}
+
+impl EdgeSensor for Bearing {
+    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+        let zeta = own.rotation.transpose() * (other.position - own.position);
+        let r = zeta.norm();
+        let sigma = if r > 0.0 { zeta / r } else { Vector3::zeros() };
+        self.bearing.set(bus, sigma);
+        if let Some(rate) = self.rate {
+            let w = own.rotation.transpose() * (other.velocity - own.velocity);
+            let sigma_dot = if r > 0.0 {
+                -own.angular_velocity.cross(&sigma)
+                    + (Matrix3::identity() - sigma * sigma.transpose()) * w / r
+            } else {
+                Vector3::zeros()
+            };
+            rate.set(bus, sigma_dot);
+        }
+    }
+}

@@ -1,0 +1,33 @@
+//! The body-velocity sensor: ν_i = R(η_i)ᵀ ξ̇_i (a Doppler velocity log, or visual odometry).
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::signals;
+
+/// Measures the agent's velocity in its body frame (noise-free).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyVelocitySpec {}
+
+/// The built sensor.
+pub struct BodyVelocity {
+    velocity: Signal<Vector3<f64>>,
+}
+
+#[typetag::serde(name = "BodyVelocity")]
+impl SensorSpec for BodyVelocitySpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
+        Ok(Box::new(BodyVelocity {
+            velocity: ctx.write(signals::BODY_VELOCITY)?,
+        }))
+    }
+}
+
+impl Sensor for BodyVelocity {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+        self.velocity.set(bus, body.body_velocity());
+    }
+}

@@ -1,0 +1,50 @@
+//! The exact relative position ζ_ij = R(η_i)ᵀ (ξ_j − ξ_i) of (11), in i's body frame: what the
+//! paper's leader knows of its reference ("relative position known exactly, no observer").
+//!
+//! When a later part needs it, also dζ_ij/dt = −ω_i × ζ_ij + R(η_i)ᵀ (ξ̇_j − ξ̇_i).
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::signals;
+
+/// Measures the exact relative position of the other node.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RelativePositionSpec {}
+
+/// The built sensor.
+pub struct RelativePosition {
+    position: Signal<Vector3<f64>>,
+    rate: Option<Signal<Vector3<f64>>>,
+}
+
+#[typetag::serde(name = "RelativePosition")]
+impl EdgeSensorSpec for RelativePositionSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
+        let rate = if ctx.is_read(Bus::Edge, signals::RELATIVE_POSITION_RATE) {
+            Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?)
+        } else {
+            None
+        };
+        Ok(Box::new(RelativePosition {
+            position: ctx.write_edge(signals::RELATIVE_POSITION)?,
+            rate,
+        }))
+    }
+}
+
+impl EdgeSensor for RelativePosition {
+    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+        let rt = own.rotation.transpose();
+        let zeta = rt * (other.position - own.position);
+        self.position.set(bus, zeta);
+        if let Some(rate) = self.rate {
+            let zeta_dot: Vector3<f64> =
+                -own.angular_velocity.cross(&zeta) + rt * (other.velocity - own.velocity);
+            rate.set(bus, zeta_dot);
+        }
+    }
+}

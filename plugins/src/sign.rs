@@ -1,0 +1,44 @@
+//! The signum function of the sliding-mode laws, and its smooth approximation.
+
+use serde::{Deserialize, Serialize};
+
+use cohort::error::BuildError;
+
+/// sign(x) as a sliding-mode law uses it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Sign {
+    /// The discontinuous sign(x) (with sign(0) = 0).
+    Discontinuous,
+    /// tanh(k x) with slope k > 0, which the paper uses "to avoid excessive chattering".
+    Tanh(f64),
+}
+
+impl Sign {
+    /// sign(x), or its approximation.
+    #[inline]
+    pub fn apply(&self, x: f64) -> f64 {
+        match *self {
+            Sign::Discontinuous => {
+                if x > 0.0 {
+                    1.0
+                } else if x < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            Sign::Tanh(k) => (k * x).tanh(),
+        }
+    }
+
+    /// Checks the slope.
+    pub fn validate(&self, field: &str) -> Result<(), BuildError> {
+        match self {
+            Sign::Tanh(k) if !(k.is_finite() && *k > 0.0) => Err(BuildError::field(
+                field,
+                format!("Tanh slope must be a positive number, got {k}"),
+            )),
+            _ => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,53 @@
+//! The names of the signals the paper's plugins exchange (see `cohort::signal`).
+//!
+//! Frames: *inertial* is the earth-fixed frame {I} (z up in the paper's scenario); *body* is the
+//! frame {B_i} of the agent that holds the signal. Angles are roll φ, pitch θ, yaw ψ (ZYX, (3)).
+
+/// Message: inertial velocity ξ̇_j, m/s (state-derived).
+pub const VELOCITY: &str = "velocity";
+/// Message: inertial acceleration ξ̈_j, m/s² (input-derived: the sender's actual acceleration).
+pub const ACCELERATION: &str = "acceleration";
+/// Message: inertial jerk ξ⃛_j, m/s³ (published only when a receiver needs exact derivatives).
+pub const JERK: &str = "jerk";
+/// Message: Euler angles η_j, rad (state-derived).
+pub const EULER: &str = "euler";
+/// Message: Euler angle rates η̇_j, rad/s (state-derived).
+pub const EULER_RATE: &str = "euler_rate";
+/// Message: Euler angle accelerations η̈_j, rad/s² (input-derived).
+pub const EULER_ACCELERATION: &str = "euler_acceleration";
+
+/// Agent bus: Euler angles η_i, rad (attitude sensor).
+pub const ATTITUDE_EULER: &str = "euler";
+/// Agent bus: rotation R(η_i), body to inertial (attitude sensor).
+pub const ROTATION: &str = "rotation";
+/// Agent bus: angular velocity ω_i in the body frame, rad/s (gyro).
+pub const ANGULAR_RATE: &str = "angular_rate";
+/// Agent bus: velocity ν_i in the body frame, m/s.
+pub const BODY_VELOCITY: &str = "body_velocity";
+/// Agent bus: the virtual input ν_i of (25): the desired inertial acceleration, m/s².
+pub const VIRTUAL_ACCELERATION: &str = "virtual_acceleration";
+/// Agent bus: (A, B) with ν̇_i = A − B ξ̈_i, for the exact derivative of the desired attitude.
+pub const VIRTUAL_ACCELERATION_RATE: &str = "virtual_acceleration_rate";
+/// Agent bus: τ̃ for the independently controlled angle, from (45), rad/s².
+pub const INDEPENDENT_ANGLE_ACCELERATION: &str = "independent_angle_acceleration";
+/// Agent bus: the vehicle's physical inputs (F, τ_φ, τ_θ, τ_ψ): thrust along the thrust axis in
+/// N and body torques in N m.
+pub const ACTUATION: &str = "actuation";
+/// Agent bus: the desired attitude η_d of (26)–(34), rad.
+pub const DESIRED_ATTITUDE: &str = "desired_attitude";
+/// Agent bus: the new inputs τ̃ = η̈ of (7) the inner loop commands, rad/s².
+pub const EULER_ACCELERATION_COMMAND: &str = "euler_acceleration_command";
+/// Agent bus: 1 when an arcsin argument of the attitude resolution had to be clipped to [−1, 1].
+pub const ATTITUDE_CLIPPED: &str = "attitude_clipped";
+
+/// Edge bus: the bearing σ_ij of (12), a unit vector in i's body frame.
+pub const BEARING: &str = "bearing";
+/// Edge bus: σ̇_ij of (15), in i's body frame, 1/s.
+pub const BEARING_RATE: &str = "bearing_rate";
+/// Edge bus: the relative position ζ_ij = R(η_i)ᵀ(ξ_j − ξ_i) of (11), or its estimate ζ̂_ij of
+/// (20), in i's body frame, m.
+pub const RELATIVE_POSITION: &str = "relative_position";
+/// Edge bus: dζ_ij/dt (or dζ̂_ij/dt), the time derivative of the body-frame coordinates, m/s.
+pub const RELATIVE_POSITION_RATE: &str = "relative_position_rate";
+/// Edge bus: the range estimate r̂_ij of (19), m.
+pub const RANGE_ESTIMATE: &str = "range_estimate";

@@ -1,0 +1,439 @@
+//! The spatial underactuated vehicle: one thrust along a body axis and three torques.
+//!
+//! Rigid-body model, (2) and (5), state (ξ, η, ν, ω):
+//!
+//! ```text
+//! ξ̇ = R(η) ν                     η̇ = T(η) ω
+//! m ν̇ + ω × (m ν) + D_ν ν = F + R(η)ᵀ G
+//! I ω̇ + ω × (I ω) + D_ω ω = τ
+//! ```
+//!
+//! Reduced model, (6) and (7), state (ξ, η, ξ̇, η̇):
+//!
+//! ```text
+//! ξ̈ = R(η) u + G/m − D_ξ(η) ξ̇,   D_ξ = R D_ν Rᵀ / m,   u = F/m
+//! η̈ = τ̃ = Ṫ(η) ω − T(η) I⁻¹ [ω × (I ω) + D_ω ω − τ]
+//! ```
+//!
+//! Both are driven by the same physical inputs (thrust F along the thrust axis, torques τ); the
+//! reduced model turns τ into τ̃ by the definition after (7). They are the same system in two
+//! coordinates, so their trajectories agree to the integrator's accuracy.
+//!
+//! G = m g − B ĝ is gravity with the buoyancy B (N) opposed to it; the world's gravity vector g
+//! comes from the spec's `world`.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use super::euler::EulerTrig;
+use crate::signals;
+
+/// The body axis along which the thrust acts, which fixes the paper's case and the
+/// independently controlled angle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Axis {
+    /// Case 1 (an AUV): thrust along body x; roll φ is independently controlled.
+    X,
+    /// Case 2: thrust along body y; pitch θ is independently controlled.
+    Y,
+    /// Case 3 (a quadrotor): thrust along body z; yaw ψ is independently controlled.
+    Z,
+}
+
+impl Axis {
+    /// 0, 1 or 2: the thrust's body axis, and the index in η of the independent angle.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+
+    /// The unit vector e_k of the axis.
+    pub fn unit(self) -> Vector3<f64> {
+        let mut e = Vector3::zeros();
+        e[self.index()] = 1.0;
+        e
+    }
+}
+
+/// Which equations integrate the vehicle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum VehicleModel {
+    /// The rigid body (2)–(5), state (ξ, η, ν, ω).
+    #[default]
+    RigidBody,
+    /// The reduced model (6)–(7), state (ξ, η, ξ̇, η̇).
+    Reduced,
+}
+
+/// A spatial underactuated vehicle, as written in a spec.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialVehicleSpec {
+    /// m, kg.
+    pub mass: f64,
+    /// The diagonal of the inertia matrix I, kg m².
+    pub inertia: [f64; 3],
+    /// The diagonal of D_ν, N s/m.
+    #[serde(default)]
+    pub linear_damping: [f64; 3],
+    /// The diagonal of D_ω, N m s.
+    #[serde(default)]
+    pub angular_damping: [f64; 3],
+    /// The buoyancy force B, N, opposed to gravity.
+    #[serde(default)]
+    pub buoyancy: f64,
+    /// The body axis of the thrust.
+    pub thrust_axis: Axis,
+    /// The equations that integrate it.
+    #[serde(default)]
+    pub model: VehicleModel,
+}
+
+/// The physical parameters of a vehicle, as its controllers need them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleParams {
+    /// m, kg.
+    pub mass: f64,
+    /// diag(I), kg m².
+    pub inertia: Vector3<f64>,
+    /// diag(D_ν).
+    pub linear_damping: Vector3<f64>,
+    /// diag(D_ω).
+    pub angular_damping: Vector3<f64>,
+    /// G = m g − B ĝ, N (inertial).
+    pub weight: Vector3<f64>,
+    /// The thrust axis.
+    pub thrust_axis: Axis,
+}
+
+impl VehicleParams {
+    /// D_ξ(η) = R D_ν Rᵀ / m of (6).
+    #[inline]
+    pub fn inertial_damping(&self, r: &Matrix3<f64>) -> Matrix3<f64> {
+        r * Matrix3::from_diagonal(&self.linear_damping) * r.transpose() / self.mass
+    }
+
+    /// τ from τ̃ (the definition after (7), solved for τ):
+    /// τ = ω × (I ω) + D_ω ω + I T(η)⁻¹ (τ̃ − Ṫ(η) ω).
+    pub fn torque_for(
+        &self,
+        trig: &EulerTrig,
+        eta_dot: &Vector3<f64>,
+        omega: &Vector3<f64>,
+        tau_tilde: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let i_omega = self.inertia.component_mul(omega);
+        let t_dot = trig.rate_matrix_derivative(eta_dot);
+        omega.cross(&i_omega)
+            + self.angular_damping.component_mul(omega)
+            + self
+                .inertia
+                .component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot * omega)))
+    }
+
+    /// τ̃ = Ṫ(η) ω − T(η) I⁻¹ [ω × (I ω) + D_ω ω − τ], the definition after (7).
+    pub fn euler_acceleration_for(
+        &self,
+        trig: &EulerTrig,
+        eta_dot: &Vector3<f64>,
+        omega: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let i_omega = self.inertia.component_mul(omega);
+        let rhs = omega.cross(&i_omega) + self.angular_damping.component_mul(omega) - tau;
+        trig.rate_matrix_derivative(eta_dot) * omega
+            - trig.rate_matrix() * rhs.component_div(&self.inertia)
+    }
+
+    /// The inertial acceleration (6) under thrust acceleration u (m/s²) along the thrust axis.
+    #[inline]
+    pub fn acceleration(
+        &self,
+        r: &Matrix3<f64>,
+        thrust_accel: f64,
+        velocity: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        r.column(self.thrust_axis.index()) * thrust_accel + self.weight / self.mass
+            - self.inertial_damping(r) * velocity
+    }
+}
+
+/// The built vehicle.
+pub struct SpatialVehicle {
+    params: VehicleParams,
+    model: VehicleModel,
+    actuation: Signal<[f64; 4]>,
+    velocity: Signal<Vector3<f64>>,
+    euler: Signal<Vector3<f64>>,
+    euler_rate: Signal<Vector3<f64>>,
+    acceleration: Signal<Vector3<f64>>,
+    euler_acceleration: Signal<Vector3<f64>>,
+}
+
+impl SpatialVehicle {
+    /// The vehicle's parameters (for the controllers that need its model).
+    pub fn params(&self) -> &VehicleParams {
+        &self.params
+    }
+
+    /// The model that integrates it.
+    pub fn model(&self) -> VehicleModel {
+        self.model
+    }
+}
+
+#[typetag::serde(name = "SpatialVehicle")]
+impl PlantSpec for SpatialVehicleSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
+        ensure_positive("mass", self.mass)?;
+        for (k, v) in self.inertia.iter().enumerate() {
+            ensure_positive(&format!("inertia[{k}]"), *v)?;
+        }
+        for (k, v) in self.linear_damping.iter().enumerate() {
+            ensure_non_negative(&format!("linear_damping[{k}]"), *v)?;
+        }
+        for (k, v) in self.angular_damping.iter().enumerate() {
+            ensure_non_negative(&format!("angular_damping[{k}]"), *v)?;
+        }
+        ensure_non_negative("buoyancy", self.buoyancy)?;
+        let g = ctx.world().gravity;
+        let up = if g.norm() > 0.0 {
+            -g / g.norm()
+        } else {
+            Vector3::zeros()
+        };
+        if self.buoyancy > 0.0 && g.norm() == 0.0 {
+            return Err(BuildError::field(
+                "buoyancy",
+                "needs a gravity to oppose; `world.gravity` is zero",
+            ));
+        }
+        let params = VehicleParams {
+            mass: self.mass,
+            inertia: Vector3::from(self.inertia),
+            linear_damping: Vector3::from(self.linear_damping),
+            angular_damping: Vector3::from(self.angular_damping),
+            weight: self.mass * g + self.buoyancy * up,
+            thrust_axis: self.thrust_axis,
+        };
+        let actuation = ctx.read(signals::ACTUATION)?;
+        ctx.record(
+            Bus::Agent,
+            signals::ACTUATION,
+            &["thrust", "tau_phi", "tau_theta", "tau_psi"],
+            Role::Input,
+        )?;
+        Ok(Box::new(SpatialVehicle {
+            params,
+            model: self.model,
+            actuation,
+            velocity: ctx.publish_state(signals::VELOCITY)?,
+            euler: ctx.publish_state(signals::EULER)?,
+            euler_rate: ctx.publish_state(signals::EULER_RATE)?,
+            acceleration: ctx.publish(signals::ACCELERATION)?,
+            euler_acceleration: ctx.publish(signals::EULER_ACCELERATION)?,
+        }))
+    }
+}
+
+#[inline]
+fn v3(x: &[f64], at: usize) -> Vector3<f64> {
+    Vector3::new(x[at], x[at + 1], x[at + 2])
+}
+
+#[inline]
+fn put(dx: &mut [f64], at: usize, v: &Vector3<f64>) {
+    dx[at..at + 3].copy_from_slice(v.as_slice());
+}
+
+impl Plant for SpatialVehicle {
+    fn state_dim(&self) -> usize {
+        12
+    }
+
+    fn state_labels(&self) -> Vec<String> {
+        let names: [&str; 12] = match self.model {
+            VehicleModel::RigidBody => [
+                "x", "y", "z", "phi", "theta", "psi", "nu_x", "nu_y", "nu_z", "omega_x", "omega_y",
+                "omega_z",
+            ],
+            VehicleModel::Reduced => [
+                "x",
+                "y",
+                "z",
+                "phi",
+                "theta",
+                "psi",
+                "vx",
+                "vy",
+                "vz",
+                "phi_dot",
+                "theta_dot",
+                "psi_dot",
+            ],
+        };
+        names.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn initial_state(&self, init: &InitialCondition, x: &mut [f64]) -> Result<(), BuildError> {
+        let eta = Vector3::from(init.euler);
+        if !(eta.y.abs() < std::f64::consts::FRAC_PI_2) {
+            return Err(BuildError::field(
+                "euler",
+                format!(
+                    "pitch must lie in (−π/2, π/2) where T(η) of (4) is defined, got {}",
+                    eta.y
+                ),
+            ));
+        }
+        for (name, v) in [
+            ("position", init.position),
+            ("euler", init.euler),
+            ("velocity", init.velocity),
+            ("angular_velocity", init.angular_velocity),
+        ] {
+            if !v.iter().all(|c| c.is_finite()) {
+                return Err(BuildError::field(name, "must be finite numbers"));
+            }
+        }
+        let trig = EulerTrig::new(&eta);
+        let velocity = Vector3::from(init.velocity);
+        let omega = Vector3::from(init.angular_velocity);
+        put(x, 0, &Vector3::from(init.position));
+        put(x, 3, &eta);
+        match self.model {
+            VehicleModel::RigidBody => {
+                put(x, 6, &(trig.rotation().transpose() * velocity));
+                put(x, 9, &omega);
+            }
+            VehicleModel::Reduced => {
+                put(x, 6, &velocity);
+                put(x, 9, &(trig.rate_matrix() * omega));
+            }
+        }
+        Ok(())
+    }
+
+    fn body(&self, x: &[f64]) -> BodyState {
+        let eta = v3(x, 3);
+        let trig = EulerTrig::new(&eta);
+        let rotation = trig.rotation();
+        let (velocity, angular_velocity) = match self.model {
+            VehicleModel::RigidBody => (rotation * v3(x, 6), v3(x, 9)),
+            VehicleModel::Reduced => (v3(x, 6), trig.rate_matrix_inverse() * v3(x, 9)),
+        };
+        BodyState {
+            position: v3(x, 0),
+            rotation,
+            euler: eta,
+            velocity,
+            angular_velocity,
+        }
+    }
+
+    fn publish_state(&self, x: &[f64], body: &BodyState, message: &mut [f64]) {
+        self.velocity.set(message, body.velocity);
+        self.euler.set(message, body.euler);
+        let eta_dot = match self.model {
+            VehicleModel::RigidBody => EulerTrig::new(&body.euler).rate_matrix() * v3(x, 9),
+            VehicleModel::Reduced => v3(x, 9),
+        };
+        self.euler_rate.set(message, eta_dot);
+    }
+
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64],
+        agent_bus: &[f64],
+        dx: &mut [f64],
+        message: &mut [f64],
+    ) {
+        let [thrust, tx, ty, tz] = self.actuation.get(agent_bus);
+        let tau = Vector3::new(tx, ty, tz);
+        let p = &self.params;
+        let eta = v3(x, 3);
+        let trig = EulerTrig::new(&eta);
+        let r = trig.rotation();
+        let t = trig.rate_matrix();
+        let (accel, eta_ddot) = match self.model {
+            VehicleModel::RigidBody => {
+                let nu = v3(x, 6);
+                let omega = v3(x, 9);
+                let force = p.thrust_axis.unit() * thrust + r.transpose() * p.weight;
+                let nu_dot =
+                    (force - omega.cross(&(p.mass * nu)) - p.linear_damping.component_mul(&nu))
+                        / p.mass;
+                let i_omega = p.inertia.component_mul(&omega);
+                let omega_dot =
+                    (tau - omega.cross(&i_omega) - p.angular_damping.component_mul(&omega))
+                        .component_div(&p.inertia);
+                let eta_dot = t * omega;
+                put(dx, 0, &(r * nu));
+                put(dx, 3, &eta_dot);
+                put(dx, 6, &nu_dot);
+                put(dx, 9, &omega_dot);
+                (
+                    r * (nu_dot + omega.cross(&nu)),
+                    trig.rate_matrix_derivative(&eta_dot) * omega + t * omega_dot,
+                )
+            }
+            VehicleModel::Reduced => {
+                let velocity = v3(x, 6);
+                let eta_dot = v3(x, 9);
+                let omega = trig.rate_matrix_inverse() * eta_dot;
+                let accel = p.acceleration(&r, thrust / p.mass, &velocity);
+                let eta_ddot = p.euler_acceleration_for(&trig, &eta_dot, &omega, &tau);
+                put(dx, 0, &velocity);
+                put(dx, 3, &eta_dot);
+                put(dx, 6, &accel);
+                put(dx, 9, &eta_ddot);
+                (accel, eta_ddot)
+            }
+        };
+        self.acceleration.set(message, accel);
+        self.euler_acceleration.set(message, eta_ddot);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn params() -> VehicleParams {
+        VehicleParams {
+            mass: 11.85,
+            inertia: Vector3::new(0.26, 2.51, 0.27),
+            linear_damping: Vector3::new(0.85, 3.11, 0.24),
+            angular_damping: Vector3::new(0.01, 1.61, 1.28),
+            weight: Vector3::new(0.0, 0.0, -(11.85 * 9.81 - 114.2)),
+            thrust_axis: Axis::X,
+        }
+    }
+
+    proptest! {
+        /// The physical torque computed from τ̃ gives back τ̃ through the definition after (7).
+        #[test]
+        fn torque_and_euler_acceleration_are_inverse(
+            eta in proptest::array::uniform3(-1.2f64..1.2),
+            w in proptest::array::uniform3(-2.0f64..2.0),
+            tt in proptest::array::uniform3(-20.0f64..20.0),
+        ) {
+            let p = params();
+            let eta = Vector3::from(eta);
+            let trig = EulerTrig::new(&eta);
+            let omega = Vector3::from(w);
+            let eta_dot = trig.rate_matrix() * omega;
+            let tau_tilde = Vector3::from(tt);
+            let tau = p.torque_for(&trig, &eta_dot, &omega, &tau_tilde);
+            let back = p.euler_acceleration_for(&trig, &eta_dot, &omega, &tau);
+            prop_assert!((back - tau_tilde).norm() < 1e-9 * (1.0 + tau_tilde.norm()));
+        }
+    }
+}

@@ -1,0 +1,4 @@
+//! The commands of the `cohort` program.
+
+pub mod report;
+pub mod run;

@@ -1,0 +1,41 @@
+//! `cohort`: run, check and inspect multi-agent control specs.
+//!
+//! Exit codes: 0 success; 1 a run that stopped (non-finite state, a file that could not be
+//! written); 2 a spec that cannot be read, parsed or assembled.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+// Link the paper's plugins so that their typetag registrations are present.
+use cohort_plugins as _;
+
+mod cli;
+
+/// Multi-agent control systems from RON specs.
+#[derive(Parser)]
+#[command(name = "cohort", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a spec: write its time histories (CSV) and summary, print the summary.
+    Run(cli::run::RunArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        Command::Run(args) => cli::run::run(args),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            cli::report::print(&failure);
+            ExitCode::from(failure.exit_code())
+        }
+    }
+}
