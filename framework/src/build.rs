@@ -133,14 +133,7 @@ impl<'a> BuildContext<'a> {
         layouts: &'a mut SignalLayouts,
         ports: &'a mut Vec<Port>,
     ) -> Self {
-        BuildContext {
-            node,
-            part,
-            world,
-            plant,
-            layouts,
-            ports,
-        }
+        BuildContext { node, part, world, plant, layouts, ports }
     }
 
     /// The name of the node (agent or reference) being built.
@@ -166,16 +159,11 @@ impl<'a> BuildContext<'a> {
     /// The agent's plant as a concrete type, for parts that need its model (for instance an
     /// attitude controller that needs the vehicle's mass and inertia).
     pub fn plant_as<T: Plant>(&self) -> Result<&'a T, BuildError> {
-        let plant = self.plant.ok_or_else(|| {
-            BuildError::Other(format!("the {} needs the agent's plant", self.part))
-        })?;
+        let plant =
+            self.plant.ok_or_else(|| BuildError::Other(format!("the {} needs the agent's plant", self.part)))?;
         let any: &dyn Any = plant;
         any.downcast_ref::<T>().ok_or_else(|| {
-            BuildError::Other(format!(
-                "the {} works only with a `{}` plant",
-                self.part,
-                short_type_name::<T>()
-            ))
+            BuildError::Other(format!("the {} works only with a `{}` plant", self.part, short_type_name::<T>()))
         })
     }
 
@@ -190,11 +178,7 @@ impl<'a> BuildContext<'a> {
         // A reference is a function of time: its signals are never stale, so it does not fix
         // whether a signal is state- or input-derived.
         let input_derived = match (bus, access) {
-            (Bus::Message, Access::Write)
-                if !matches!(self.part, Part::Reference | Part::Engine) =>
-            {
-                Some(true)
-            }
+            (Bus::Message, Access::Write) if !matches!(self.part, Part::Reference | Part::Engine) => Some(true),
             _ => None,
         };
         self.check_access(bus, name, access)?;
@@ -202,18 +186,9 @@ impl<'a> BuildContext<'a> {
             .layouts
             .bus_mut(bus)
             .declare(bus, name, dim, type_name, input_derived)
-            .map_err(|message| BuildError::Signal {
-                bus,
-                name: name.to_string(),
-                message,
-            })?;
+            .map_err(|message| BuildError::Signal { bus, name: name.to_string(), message })?;
         let offset = entry.offset;
-        self.ports.push(Port {
-            part: self.part,
-            bus,
-            name: name.to_string(),
-            access,
-        });
+        self.ports.push(Port { part: self.part, bus, name: name.to_string(), access });
         Ok(offset)
     }
 
@@ -221,10 +196,9 @@ impl<'a> BuildContext<'a> {
         let part = self.part;
         let allowed = match (bus, access) {
             (Bus::Message, Access::Write) => true,
-            (Bus::Message, Access::Read) => matches!(
-                part,
-                Part::Protocol | Part::EdgeObserver | Part::ReferenceObserver
-            ),
+            (Bus::Message, Access::Read) => {
+                matches!(part, Part::Protocol | Part::EdgeObserver | Part::ReferenceObserver)
+            }
             (Bus::Agent, Access::Write) => !matches!(part, Part::Reference | Part::Plant),
             (Bus::Agent, Access::Read) => part != Part::Reference,
             (Bus::Edge, Access::Write) => matches!(
@@ -235,28 +209,17 @@ impl<'a> BuildContext<'a> {
                     | Part::ReferenceSensor(_)
                     | Part::ReferenceObserver
             ),
-            (Bus::Edge, Access::Read) => matches!(
-                part,
-                Part::EdgeObserver | Part::ReferenceObserver | Part::Protocol
-            ),
+            (Bus::Edge, Access::Read) => matches!(part, Part::EdgeObserver | Part::ReferenceObserver | Part::Protocol),
         };
         if !allowed {
-            let verb = if access == Access::Write {
-                "write"
-            } else {
-                "read"
-            };
+            let verb = if access == Access::Write { "write" } else { "read" };
             return Err(BuildError::Signal {
                 bus,
                 name: name.to_string(),
                 message: format!("a {part} may not {verb} signals on the {bus} bus"),
             });
         }
-        if bus == Bus::Edge
-            && access == Access::Write
-            && part != Part::Engine
-            && name == FORMATION_OFFSET
-        {
+        if bus == Bus::Edge && access == Access::Write && part != Part::Engine && name == FORMATION_OFFSET {
             return Err(BuildError::Signal {
                 bus,
                 name: name.to_string(),
@@ -281,35 +244,17 @@ impl<'a> BuildContext<'a> {
             return Err(BuildError::Signal {
                 bus: Bus::Message,
                 name: name.into(),
-                message: format!(
-                    "only a plant or a reference publishes from its state, not the {}",
-                    self.part
-                ),
+                message: format!("only a plant or a reference publishes from its state, not the {}", self.part),
             });
         }
         self.check_access(Bus::Message, name, Access::Write)?;
         let entry = self
             .layouts
             .message
-            .declare(
-                Bus::Message,
-                name,
-                T::DIM,
-                T::TYPE_NAME,
-                (self.part == Part::Plant).then_some(false),
-            )
-            .map_err(|message| BuildError::Signal {
-                bus: Bus::Message,
-                name: name.to_string(),
-                message,
-            })?;
+            .declare(Bus::Message, name, T::DIM, T::TYPE_NAME, (self.part == Part::Plant).then_some(false))
+            .map_err(|message| BuildError::Signal { bus: Bus::Message, name: name.to_string(), message })?;
         let o = entry.offset;
-        self.ports.push(Port {
-            part: self.part,
-            bus: Bus::Message,
-            name: name.into(),
-            access: Access::Write,
-        });
+        self.ports.push(Port { part: self.part, bus: Bus::Message, name: name.into(), access: Access::Write });
         Ok(Signal::new(o))
     }
 
@@ -344,13 +289,7 @@ impl<'a> BuildContext<'a> {
     }
 
     /// Declares a signal whose length is known only now, on any bus.
-    pub fn slice(
-        &mut self,
-        bus: Bus,
-        name: &str,
-        dim: usize,
-        access: Access,
-    ) -> Result<SliceSignal, BuildError> {
+    pub fn slice(&mut self, bus: Bus, name: &str, dim: usize, access: Access) -> Result<SliceSignal, BuildError> {
         let o = self.declare(bus, name, dim, "slice", access)?;
         Ok(SliceSignal::new(o, dim))
     }
@@ -358,27 +297,15 @@ impl<'a> BuildContext<'a> {
     /// Whether a part built before this one reads the signal: an optional output is worth
     /// computing only if it is read.
     pub fn is_read(&self, bus: Bus, name: &str) -> bool {
-        self.ports
-            .iter()
-            .any(|p| p.bus == bus && p.access == Access::Read && p.name == name)
+        self.ports.iter().any(|p| p.bus == bus && p.access == Access::Read && p.name == name)
     }
 
     /// Records a signal this part writes, with one column label per number.
-    pub fn record(
-        &mut self,
-        bus: Bus,
-        name: &str,
-        labels: &[&str],
-        role: Role,
-    ) -> Result<(), BuildError> {
+    pub fn record(&mut self, bus: Bus, name: &str, labels: &[&str], role: Role) -> Result<(), BuildError> {
         self.layouts
             .bus_mut(bus)
             .set_record(name, labels.iter().map(|s| s.to_string()).collect(), role)
-            .map_err(|message| BuildError::Signal {
-                bus,
-                name: name.to_string(),
-                message,
-            })
+            .map_err(|message| BuildError::Signal { bus, name: name.to_string(), message })
     }
 }
 

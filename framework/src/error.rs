@@ -33,10 +33,7 @@ pub enum BuildError {
 impl BuildError {
     /// A field error: `BuildError::field("mass", "must be positive, got -1")`.
     pub fn field(field: impl Into<String>, message: impl Into<String>) -> Self {
-        BuildError::Field {
-            field: field.into(),
-            message: message.into(),
-        }
+        BuildError::Field { field: field.into(), message: message.into() }
     }
 }
 
@@ -45,10 +42,7 @@ pub fn ensure_positive(field: &str, value: f64) -> Result<f64, BuildError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(BuildError::field(
-            field,
-            format!("must be a positive number, got {value}"),
-        ))
+        Err(BuildError::field(field, format!("must be a positive number, got {value}")))
     }
 }
 
@@ -57,10 +51,7 @@ pub fn ensure_non_negative(field: &str, value: f64) -> Result<f64, BuildError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(BuildError::field(
-            field,
-            format!("must be a finite number >= 0, got {value}"),
-        ))
+        Err(BuildError::field(field, format!("must be a finite number >= 0, got {value}")))
     }
 }
 
@@ -69,10 +60,7 @@ pub fn ensure_finite(field: &str, value: f64) -> Result<f64, BuildError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(BuildError::field(
-            field,
-            format!("must be a finite number, got {value}"),
-        ))
+        Err(BuildError::field(field, format!("must be a finite number, got {value}")))
     }
 }
 
@@ -123,20 +111,14 @@ pub enum SpecError {
 }
 
 fn at_field(field: &str) -> String {
-    if field.is_empty() || field == "." {
-        String::new()
-    } else {
-        format!(" (at `{field}`)")
-    }
+    if field.is_empty() || field == "." { String::new() } else { format!(" (at `{field}`)") }
 }
 
 /// A run stopped before its end.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// A number of the state or of a recorded signal became NaN or infinite.
-    #[error(
-        "at t = {t} s, {what} became {value}; the run stopped (everything recorded until then was kept)"
-    )]
+    #[error("at t = {t} s, {what} became {value}; the run stopped (everything recorded until then was kept)")]
     NonFinite {
         /// Simulated time.
         t: f64,

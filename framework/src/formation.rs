@@ -37,10 +37,7 @@ pub struct ConstantFormation {
 impl ConstantFormation {
     /// Offsets p_i, one row of length `dim` per agent.
     pub fn new(dim: usize, offsets: Vec<f64>) -> Self {
-        assert!(
-            dim == 0 || offsets.len() % dim == 0,
-            "offsets of dimension {dim}"
-        );
+        assert!(dim == 0 || offsets.len().is_multiple_of(dim), "offsets of dimension {dim}");
         ConstantFormation { dim, offsets }
     }
 }

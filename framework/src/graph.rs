@@ -80,16 +80,12 @@ impl CommGraph {
         for _ in 0..n {
             graph.add_node(());
         }
-        CommGraph {
-            name: name.into(),
-            graph,
-        }
+        CommGraph { name: name.into(), graph }
     }
 
     /// Adds the edge j→i (i receives from j) with weight a_ij.
     pub fn add_edge(&mut self, sender: usize, receiver: usize, weight: f64) {
-        self.graph
-            .add_edge(NodeIndex::new(sender), NodeIndex::new(receiver), weight);
+        self.graph.add_edge(NodeIndex::new(sender), NodeIndex::new(receiver), weight);
     }
 
     /// Builds a graph from its spec, checking names and weights.
@@ -98,10 +94,7 @@ impl CommGraph {
             agents.iter().position(|a| a == name).ok_or_else(|| {
                 BuildError::field(
                     format!("receives.{role}"),
-                    format!(
-                        "names `{name}`, which is not an agent; the agents are {}",
-                        list(agents)
-                    ),
+                    format!("names `{name}`, which is not an agent; the agents are {}", list(agents)),
                 )
             })
         };
@@ -119,10 +112,7 @@ impl CommGraph {
                     ));
                 }
                 if seen.contains(&j) {
-                    return Err(BuildError::field(
-                        format!("receives.{receiver}"),
-                        format!("lists `{sender}` twice"),
-                    ));
+                    return Err(BuildError::field(format!("receives.{receiver}"), format!("lists `{sender}` twice")));
                 }
                 if !(w.is_finite() && w > 0.0) {
                     return Err(BuildError::field(
@@ -165,11 +155,8 @@ impl CommGraph {
 
     /// All edges as (sender j, receiver i, a_ij).
     pub fn edges(&self) -> Vec<(usize, usize, f64)> {
-        let mut v: Vec<_> = self
-            .graph
-            .edge_references()
-            .map(|e| (e.source().index(), e.target().index(), *e.weight()))
-            .collect();
+        let mut v: Vec<_> =
+            self.graph.edge_references().map(|e| (e.source().index(), e.target().index(), *e.weight())).collect();
         v.sort_by_key(|&(j, i, _)| (i, j));
         v
     }
@@ -184,10 +171,7 @@ impl CommGraph {
             seen[r] = true;
         }
         while let Some(j) = queue.pop_front() {
-            for i in self
-                .graph
-                .neighbors_directed(NodeIndex::new(j), Direction::Outgoing)
-            {
+            for i in self.graph.neighbors_directed(NodeIndex::new(j), Direction::Outgoing) {
                 if !seen[i.index()] {
                     seen[i.index()] = true;
                     queue.push_back(i.index());
@@ -235,34 +219,20 @@ impl CommGraph {
         for (p, &k) in order.iter().enumerate() {
             position[k] = p;
         }
-        EvaluationOrder {
-            order,
-            position,
-            has_cycle,
-        }
+        EvaluationOrder { order, position, has_cycle }
     }
 
     /// Kahn's algorithm, always taking the smallest ready index: deterministic and readable.
     fn kahn_by_index(&self) -> Vec<usize> {
         let n = self.node_count();
-        let mut indegree: Vec<usize> = (0..n)
-            .map(|i| {
-                self.graph
-                    .neighbors_directed(NodeIndex::new(i), Direction::Incoming)
-                    .count()
-            })
-            .collect();
-        let mut ready: std::collections::BinaryHeap<std::cmp::Reverse<usize>> = (0..n)
-            .filter(|&i| indegree[i] == 0)
-            .map(std::cmp::Reverse)
-            .collect();
+        let mut indegree: Vec<usize> =
+            (0..n).map(|i| self.graph.neighbors_directed(NodeIndex::new(i), Direction::Incoming).count()).collect();
+        let mut ready: std::collections::BinaryHeap<std::cmp::Reverse<usize>> =
+            (0..n).filter(|&i| indegree[i] == 0).map(std::cmp::Reverse).collect();
         let mut order = Vec::with_capacity(n);
         while let Some(std::cmp::Reverse(j)) = ready.pop() {
             order.push(j);
-            for i in self
-                .graph
-                .neighbors_directed(NodeIndex::new(j), Direction::Outgoing)
-            {
+            for i in self.graph.neighbors_directed(NodeIndex::new(j), Direction::Outgoing) {
                 indegree[i.index()] -= 1;
                 if indegree[i.index()] == 0 {
                     ready.push(std::cmp::Reverse(i.index()));
@@ -275,11 +245,7 @@ impl CommGraph {
 
 /// `a, b, c` with each name in backticks.
 pub(crate) fn list(names: &[String]) -> String {
-    names
-        .iter()
-        .map(|n| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
 }
 
 #[cfg(test)]
@@ -318,10 +284,7 @@ mod tests {
         assert!(o.has_cycle);
         assert_eq!(o.order, vec![0, 1, 2]);
         assert!(o.is_fresh(1, 2));
-        assert!(
-            !o.is_fresh(2, 1),
-            "the edge that closes the cycle is delayed"
-        );
+        assert!(!o.is_fresh(2, 1), "the edge that closes the cycle is delayed");
     }
 
     #[test]
@@ -331,27 +294,11 @@ mod tests {
             name: "G".into(),
             receives: [(r.to_string(), vec![s])].into_iter().collect(),
         };
-        let err = CommGraph::from_spec(&spec("a2", NeighborSpec::Name("a9".into())), &agents)
-            .unwrap_err();
-        assert!(
-            err.to_string().contains("`a9`") && err.to_string().contains("`a1`, `a2`, `a3`"),
-            "{err}"
-        );
-        assert!(
-            CommGraph::from_spec(&spec("a2", NeighborSpec::Name("a2".into())), &agents).is_err()
-        );
-        assert!(
-            CommGraph::from_spec(
-                &spec("a2", NeighborSpec::Weighted("a1".into(), -1.0)),
-                &agents
-            )
-            .is_err()
-        );
-        let g = CommGraph::from_spec(
-            &spec("a2", NeighborSpec::Weighted("a1".into(), 0.5)),
-            &agents,
-        )
-        .unwrap();
+        let err = CommGraph::from_spec(&spec("a2", NeighborSpec::Name("a9".into())), &agents).unwrap_err();
+        assert!(err.to_string().contains("`a9`") && err.to_string().contains("`a1`, `a2`, `a3`"), "{err}");
+        assert!(CommGraph::from_spec(&spec("a2", NeighborSpec::Name("a2".into())), &agents).is_err());
+        assert!(CommGraph::from_spec(&spec("a2", NeighborSpec::Weighted("a1".into(), -1.0)), &agents).is_err());
+        let g = CommGraph::from_spec(&spec("a2", NeighborSpec::Weighted("a1".into(), 0.5)), &agents).unwrap();
         assert_eq!(g.in_neighbors(1), vec![(0, 0.5)]);
     }
 }

@@ -28,13 +28,7 @@ pub struct Rk4 {
 impl Rk4 {
     /// A stepper for systems of dimension `dim`.
     pub fn new(dim: usize) -> Self {
-        Rk4 {
-            k1: vec![0.0; dim],
-            k2: vec![0.0; dim],
-            k3: vec![0.0; dim],
-            k4: vec![0.0; dim],
-            tmp: vec![0.0; dim],
-        }
+        Rk4 { k1: vec![0.0; dim], k2: vec![0.0; dim], k3: vec![0.0; dim], k4: vec![0.0; dim], tmp: vec![0.0; dim] }
     }
 
     /// Advances x from t to t + h.
@@ -50,20 +44,8 @@ impl Rk4 {
     }
 
     /// Advances x from t to t + h, with k1 = F(t, x) already in [`k1_mut`](Rk4::k1_mut).
-    pub fn step_from_k1<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        h: f64,
-        x: &mut [f64],
-    ) {
-        let Rk4 {
-            k1,
-            k2,
-            k3,
-            k4,
-            tmp,
-        } = self;
+    pub fn step_from_k1<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        let Rk4 { k1, k2, k3, k4, tmp } = self;
         axpy(tmp, x, 0.5 * h, k1);
         sys.derivative(t + 0.5 * h, tmp, k2);
         axpy(tmp, x, 0.5 * h, k2);

@@ -36,6 +36,7 @@ pub mod build;
 pub mod error;
 pub mod formation;
 pub mod graph;
+pub mod harness;
 pub mod inner_loop;
 pub mod integrate;
 pub mod network;
@@ -54,9 +55,7 @@ pub mod spec;
 pub mod prelude {
     pub use crate::body::BodyState;
     pub use crate::build::{Access, BuildContext, Part, World};
-    pub use crate::error::{
-        BuildError, RunError, SpecError, ensure_finite, ensure_non_negative, ensure_positive,
-    };
+    pub use crate::error::{BuildError, RunError, SpecError, ensure_finite, ensure_non_negative, ensure_positive};
     pub use crate::formation::{Formation, FormationSpec};
     pub use crate::graph::{CommGraph, GraphSpec};
     pub use crate::inner_loop::{InnerLoop, InnerLoopIo, InnerLoopSpec};

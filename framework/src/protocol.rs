@@ -78,12 +78,7 @@ impl<'a> Neighbors<'a> {
         edge_stride: usize,
         mailbox: Mailbox<'a>,
     ) -> Self {
-        Neighbors {
-            edges,
-            edge_buses,
-            edge_stride,
-            mailbox,
-        }
+        Neighbors { edges, edge_buses, edge_stride, mailbox }
     }
 
     /// The number of neighbours.
@@ -103,12 +98,7 @@ impl<'a> Neighbors<'a> {
 
     /// The neighbours, in a fixed order.
     pub fn iter(&self) -> impl Iterator<Item = Neighbor<'a>> + 'a {
-        let Neighbors {
-            edges,
-            edge_buses,
-            edge_stride,
-            mailbox,
-        } = *self;
+        let Neighbors { edges, edge_buses, edge_stride, mailbox } = *self;
         edges.iter().map(move |e| {
             let o = e.edge as usize * edge_stride;
             Neighbor {

@@ -133,10 +133,7 @@ impl<T> fmt::Debug for Signal<T> {
 
 impl<T: SignalValue> Signal<T> {
     pub(crate) fn new(offset: usize) -> Self {
-        Signal {
-            offset: offset as u32,
-            _type: PhantomData,
-        }
+        Signal { offset: offset as u32, _type: PhantomData }
     }
 
     /// The signal's offset in its bus buffer.
@@ -169,10 +166,7 @@ pub struct SliceSignal {
 
 impl SliceSignal {
     pub(crate) fn new(offset: usize, dim: usize) -> Self {
-        SliceSignal {
-            offset: offset as u32,
-            dim: dim as u32,
-        }
+        SliceSignal { offset: offset as u32, dim: dim as u32 }
     }
 
     /// The number of `f64` in the signal.
@@ -274,8 +268,7 @@ impl BusLayout {
     ) -> Result<&SignalEntry, String> {
         if let Some(i) = self.index(name) {
             let e = &mut self.entries[i];
-            let types_differ =
-                e.type_name != type_name && e.type_name != "slice" && type_name != "slice";
+            let types_differ = e.type_name != type_name && e.type_name != "slice" && type_name != "slice";
             if e.dim != dim || types_differ {
                 return Err(format!(
                     "declared as {} of {} numbers here, but as {} of {} numbers elsewhere on the {bus} bus",
@@ -285,17 +278,9 @@ impl BusLayout {
             match (e.input_derived, input_derived) {
                 (Some(old), Some(new)) if old != new => {
                     let how = |d: bool| {
-                        if d {
-                            "while the control is computed"
-                        } else {
-                            "from a plant's state"
-                        }
+                        if d { "while the control is computed" } else { "from a plant's state" }
                     };
-                    return Err(format!(
-                        "published {} here, but {} elsewhere",
-                        how(new),
-                        how(old)
-                    ));
+                    return Err(format!("published {} here, but {} elsewhere", how(new), how(old)));
                 }
                 (None, Some(new)) => e.input_derived = Some(new),
                 _ => {}
@@ -317,28 +302,18 @@ impl BusLayout {
         Ok(self.entries.last().expect("just pushed"))
     }
 
-    pub(crate) fn set_record(
-        &mut self,
-        name: &str,
-        labels: Vec<String>,
-        role: Role,
-    ) -> Result<(), String> {
+    pub(crate) fn set_record(&mut self, name: &str, labels: Vec<String>, role: Role) -> Result<(), String> {
         let Some(i) = self.index(name) else {
             return Err("cannot be recorded before it is declared".into());
         };
         let e = &mut self.entries[i];
         if labels.len() != e.dim {
-            return Err(format!(
-                "{} column labels given for a signal of {} numbers",
-                labels.len(),
-                e.dim
-            ));
+            return Err(format!("{} column labels given for a signal of {} numbers", labels.len(), e.dim));
         }
         match &e.record {
-            Some((old, old_role)) if *old != labels || *old_role != role => Err(format!(
-                "recorded as {:?} ({:?}) elsewhere, and as {:?} ({:?}) here",
-                old, old_role, labels, role
-            )),
+            Some((old, old_role)) if *old != labels || *old_role != role => {
+                Err(format!("recorded as {:?} ({:?}) elsewhere, and as {:?} ({:?}) here", old, old_role, labels, role))
+            }
             _ => {
                 e.record = Some((labels, role));
                 Ok(())
@@ -394,18 +369,8 @@ pub struct MessageView<'a> {
 impl<'a> MessageView<'a> {
     /// A view of a sender's current and delayed message buffers; `input_derived` marks the
     /// numbers of input-derived signals ([`BusLayout::input_derived_mask`]).
-    pub fn new(
-        current: &'a [f64],
-        delayed: &'a [f64],
-        input_derived: &'a [bool],
-        fresh: bool,
-    ) -> Self {
-        MessageView {
-            current,
-            delayed,
-            input_derived,
-            fresh,
-        }
+    pub fn new(current: &'a [f64], delayed: &'a [f64], input_derived: &'a [bool], fresh: bool) -> Self {
+        MessageView { current, delayed, input_derived, fresh }
     }
 
     /// Whether input-derived signals are the sender's current ones.
@@ -442,37 +407,16 @@ mod tests {
     #[test]
     fn declarations_share_offsets_and_reject_conflicts() {
         let mut layout = BusLayout::default();
-        let a = layout
-            .declare(Bus::Agent, "velocity", 3, "vector", None)
-            .unwrap()
-            .offset;
+        let a = layout.declare(Bus::Agent, "velocity", 3, "vector", None).unwrap().offset;
         let mut message = BusLayout::default();
-        message
-            .declare(Bus::Message, "acceleration", 3, "vector", None)
-            .unwrap(); // a reference
-        message
-            .declare(Bus::Message, "acceleration", 3, "vector", Some(true))
-            .unwrap(); // a protocol
-        assert!(
-            message
-                .declare(Bus::Message, "acceleration", 3, "vector", Some(false))
-                .is_err()
-        );
+        message.declare(Bus::Message, "acceleration", 3, "vector", None).unwrap(); // a reference
+        message.declare(Bus::Message, "acceleration", 3, "vector", Some(true)).unwrap(); // a protocol
+        assert!(message.declare(Bus::Message, "acceleration", 3, "vector", Some(false)).is_err());
         assert_eq!(message.input_derived_mask(), vec![true; 3]);
-        let b = layout
-            .declare(Bus::Agent, "mass", 1, "f64", None)
-            .unwrap()
-            .offset;
-        let a2 = layout
-            .declare(Bus::Agent, "velocity", 3, "vector", None)
-            .unwrap()
-            .offset;
+        let b = layout.declare(Bus::Agent, "mass", 1, "f64", None).unwrap().offset;
+        let a2 = layout.declare(Bus::Agent, "velocity", 3, "vector", None).unwrap().offset;
         assert_eq!((a, b, a2, layout.stride()), (0, 3, 0, 4));
-        assert!(
-            layout
-                .declare(Bus::Agent, "velocity", 1, "f64", None)
-                .is_err()
-        );
+        assert!(layout.declare(Bus::Agent, "velocity", 1, "f64", None).is_err());
     }
 
     #[test]

@@ -36,12 +36,7 @@ impl Simulation {
     pub fn new(mut network: Network, time: TimeSpec) -> Self {
         let x = network.initial_state();
         let rk4 = Rk4::new(x.len());
-        Simulation {
-            network,
-            x,
-            time,
-            rk4,
-        }
+        Simulation { network, x, time, rk4 }
     }
 
     /// The network.
@@ -132,11 +127,7 @@ impl Simulation {
             let switch = net.next_switch(t);
             let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(t_end);
             let grid = grid_start + (grid_k + 1) as f64 * dt;
-            let (t_next, landed) = if grid >= b - eps {
-                (b, true)
-            } else {
-                (grid, false)
-            };
+            let (t_next, landed) = if grid >= b - eps { (b, true) } else { (grid, false) };
             self.rk4.step_from_k1(net, t, t_next - t, &mut self.x);
             stats.steps += 1;
             stats.evaluations += 3;
@@ -147,11 +138,7 @@ impl Simulation {
             }
             t = t_next;
             if let Some(k) = self.x.iter().position(|v| !v.is_finite()) {
-                return Err(RunError::NonFinite {
-                    t,
-                    what: net.describe_state_index(k),
-                    value: self.x[k],
-                });
+                return Err(RunError::NonFinite { t, what: net.describe_state_index(k), value: self.x[k] });
             }
             if landed && switch.is_some_and(|s| (s - t).abs() <= eps) {
                 net.switch_graph(t, &mut self.x);

@@ -34,10 +34,9 @@ impl Sign {
     /// Checks the slope.
     pub fn validate(&self, field: &str) -> Result<(), BuildError> {
         match self {
-            Sign::Tanh(k) if !(k.is_finite() && *k > 0.0) => Err(BuildError::field(
-                field,
-                format!("Tanh slope must be a positive number, got {k}"),
-            )),
+            Sign::Tanh(k) if !(k.is_finite() && *k > 0.0) => {
+                Err(BuildError::field(field, format!("Tanh slope must be a positive number, got {k}")))
+            }
             _ => Ok(()),
         }
     }

@@ -35,6 +35,8 @@ pub const INDEPENDENT_ANGLE_ACCELERATION: &str = "independent_angle_acceleration
 pub const ACTUATION: &str = "actuation";
 /// Agent bus: the desired attitude η_d of (26)–(34), rad.
 pub const DESIRED_ATTITUDE: &str = "desired_attitude";
+/// Agent bus: η̇_d as the inner loop uses it (filtered or exact), rad/s.
+pub const DESIRED_ATTITUDE_RATE: &str = "desired_attitude_rate";
 /// Agent bus: the new inputs τ̃ = η̈ of (7) the inner loop commands, rad/s².
 pub const EULER_ACCELERATION_COMMAND: &str = "euler_acceleration_command";
 /// Agent bus: 1 when an arcsin argument of the attitude resolution had to be clipped to [−1, 1].

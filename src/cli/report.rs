@@ -48,20 +48,14 @@ struct SpecDiagnostic {
 
 impl Diagnostic for SpecDiagnostic {
     fn help<'a>(&'a self) -> Option<Box<dyn std::fmt::Display + 'a>> {
-        self.help
-            .as_ref()
-            .map(|h| Box::new(h) as Box<dyn std::fmt::Display>)
+        self.help.as_ref().map(|h| Box::new(h) as Box<dyn std::fmt::Display>)
     }
     fn source_code(&self) -> Option<&dyn miette::SourceCode> {
         self.code.as_ref().map(|s| s as &dyn miette::SourceCode)
     }
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
         let (offset, text) = self.label.as_ref()?;
-        Some(Box::new(std::iter::once(LabeledSpan::new(
-            Some(text.clone()),
-            *offset,
-            1,
-        ))))
+        Some(Box::new(std::iter::once(LabeledSpan::new(Some(text.clone()), *offset, 1))))
     }
 }
 
@@ -70,22 +64,14 @@ fn spec_diagnostic(e: &SpecError) -> SpecDiagnostic {
         let source = std::fs::read_to_string(file).ok()?;
         let location = location?;
         let offset = Locator::new(&source).offset(location);
-        Some((
-            NamedSource::new(file.display().to_string(), source),
-            (offset, text.to_string()),
-        ))
+        Some((NamedSource::new(file.display().to_string(), source), (offset, text.to_string())))
     };
     match e {
-        SpecError::Parse {
-            file,
-            location,
-            field,
-            ..
-        } => {
+        SpecError::Parse { file, location, .. } => {
             let found = with_source(file, Some(location), "here");
             SpecDiagnostic {
                 message: e.to_string(),
-                help: (!field.is_empty()).then(|| format!("while reading `{field}`")),
+                help: None,
                 code: found.as_ref().map(|f| f.0.clone()),
                 label: found.map(|f| f.1),
             }
@@ -99,12 +85,7 @@ fn spec_diagnostic(e: &SpecError) -> SpecDiagnostic {
                 label: found.map(|f| f.1),
             }
         }
-        SpecError::Io { .. } => SpecDiagnostic {
-            message: e.to_string(),
-            help: None,
-            code: None,
-            label: None,
-        },
+        SpecError::Io { .. } => SpecDiagnostic { message: e.to_string(), help: None, code: None, label: None },
     }
 }
 
@@ -114,13 +95,11 @@ pub fn print(failure: &Failure) {
         Failure::Spec(e) => {
             let diagnostic = spec_diagnostic(e);
             let mut out = String::new();
-            let handler = GraphicalReportHandler::new_themed(
-                if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-                    GraphicalTheme::unicode()
-                } else {
-                    GraphicalTheme::unicode_nocolor()
-                },
-            );
+            let handler = GraphicalReportHandler::new_themed(if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+                GraphicalTheme::unicode()
+            } else {
+                GraphicalTheme::unicode_nocolor()
+            });
             if handler.render_report(&mut out, &diagnostic).is_ok() {
                 eprintln!("error: invalid spec\n{out}");
             } else {

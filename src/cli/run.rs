@@ -27,12 +27,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
     let name = loaded.name();
     let network = Network::assemble(&loaded)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(&name));
-    std::fs::create_dir_all(&out)
-        .map_err(|e| Failure::Output(format!("cannot create {}: {e}", out.display())))?;
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    std::fs::create_dir_all(&out).map_err(|e| Failure::Output(format!("cannot create {}: {e}", out.display())))?;
 
     let time = loaded.spec.time.clone();
     let mut sim = Simulation::new(network, time.clone());
@@ -47,14 +43,9 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         }
     });
     bar.finish_and_clear();
-    let stats = result.map_err(|error| Failure::Run {
-        error,
-        kept: Some(out.clone()),
-    })?;
+    let stats = result.map_err(|error| Failure::Run { error, kept: Some(out.clone()) })?;
 
-    let mut summary = summary
-        .into_summary()
-        .ok_or_else(|| Failure::Output("no summary was made".into()))?;
+    let mut summary = summary.into_summary().ok_or_else(|| Failure::Output("no summary was made".into()))?;
     summary.wall_time_s = stats.wall_time.as_secs_f64();
     let json = serde_json::json!({
         "spec": args.spec.display().to_string(),
@@ -64,17 +55,11 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         "summary": summary,
     });
     let path = out.join("summary.json");
-    std::fs::write(
-        &path,
-        serde_json::to_string_pretty(&json).unwrap_or_default(),
-    )
-    .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
+    std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap_or_default())
+        .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
     if !args.quiet {
         print!("{}", summary.table());
-        println!(
-            "\n  wrote {}/agents.csv, edges.csv, summary.json",
-            out.display()
-        );
+        println!("\n  wrote {}/agents.csv, edges.csv, summary.json", out.display());
     }
     Ok(())
 }

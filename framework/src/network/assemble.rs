@@ -60,12 +60,7 @@ impl Reporter<'_> {
         let mut tokens: Vec<String> = anchors.to_vec();
         tokens.extend(path_tokens(path));
         let location = locate_best(&locator, &tokens);
-        SpecError::Invalid {
-            file: self.loaded.file.clone(),
-            field: field.into(),
-            message: message.into(),
-            location,
-        }
+        SpecError::Invalid { file: self.loaded.file.clone(), field: field.into(), message: message.into(), location }
     }
 
     fn build(&self, context: String, anchors: &[String], err: BuildError) -> SpecError {
@@ -93,11 +88,7 @@ fn locate_best(locator: &Locator<'_>, tokens: &[String]) -> Option<crate::error:
     let mut found: Vec<String> = Vec::new();
     let mut at = None;
     for t in tokens {
-        let quoted = if t.starts_with('"') {
-            t.clone()
-        } else {
-            format!("\"{t}\"")
-        };
+        let quoted = if t.starts_with('"') { t.clone() } else { format!("\"{t}\"") };
         for candidate in [quoted, t.trim_matches('"').to_string()] {
             let mut seq: Vec<&str> = found.iter().map(String::as_str).collect();
             seq.push(&candidate);
@@ -112,10 +103,7 @@ fn locate_best(locator: &Locator<'_>, tokens: &[String]) -> Option<crate::error:
 }
 
 fn valid_name(name: &str) -> bool {
-    !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
 /// The parts of one agent, each with where it was written.
@@ -201,23 +189,10 @@ impl Network {
         check_time(spec, &report)?;
         let g = spec.world.gravity;
         if !g.iter().all(|v| v.is_finite()) {
-            return Err(report.invalid(
-                "world.gravity",
-                "must be three finite numbers",
-                &none,
-                "gravity",
-            ));
+            return Err(report.invalid("world.gravity", "must be three finite numbers", &none, "gravity"));
         }
-        let world = World {
-            gravity: Vector3::from(g),
-        };
-        for (k, tol) in spec
-            .report
-            .formation_tolerances
-            .iter()
-            .chain(spec.report.range_tolerance.iter())
-            .enumerate()
-        {
+        let world = World { gravity: Vector3::from(g) };
+        for (k, tol) in spec.report.formation_tolerances.iter().chain(spec.report.range_tolerance.iter()).enumerate() {
             if !(tol.is_finite() && *tol > 0.0) {
                 return Err(report.invalid(
                     format!("report (tolerance {k})"),
@@ -228,12 +203,7 @@ impl Network {
             }
         }
         if spec.agents.is_empty() {
-            return Err(report.invalid(
-                "agents",
-                "the network has no agent; list at least one",
-                &none,
-                "agents",
-            ));
+            return Err(report.invalid("agents", "the network has no agent; list at least one", &none, "agents"));
         }
         let agent_names: Vec<String> = spec.agents.iter().map(|a| a.name.clone()).collect();
         let reference_names: Vec<String> = spec.references.keys().cloned().collect();
@@ -295,31 +265,20 @@ impl Network {
         // ----- schedule and formation -----
         let schedule = spec.topology.schedule.build(&agent_names).map_err(|e| {
             report.build(
-                format!(
-                    "topology.schedule ({})",
-                    spec.topology.schedule.typetag_name()
-                ),
+                format!("topology.schedule ({})", spec.topology.schedule.typetag_name()),
                 &["topology".into(), "schedule".into()],
                 e,
             )
         })?;
         if schedule.graphs().is_empty() {
-            return Err(report.invalid(
-                "topology.schedule",
-                "has no graph",
-                &["topology".into()],
-                "schedule",
-            ));
+            return Err(report.invalid("topology.schedule", "has no graph", &["topology".into()], "schedule"));
         }
         let formation = match &spec.formation {
             None => None,
-            Some(f) => Some(f.build(&agent_names).map_err(|e| {
-                report.build(
-                    format!("formation ({})", f.typetag_name()),
-                    &["formation".into()],
-                    e,
-                )
-            })?),
+            Some(f) => Some(
+                f.build(&agent_names)
+                    .map_err(|e| report.build(format!("formation ({})", f.typetag_name()), &["formation".into()], e))?,
+            ),
         };
 
         // ----- edges: the union of the graphs, then each leader's reference -----
@@ -332,31 +291,15 @@ impl Network {
         let mut edges = Vec::new();
         let mut agent_edges = Vec::with_capacity(n);
         let mut reference_weight = Vec::new();
-        for i in 0..n {
+        for (i, leader) in leader_of.iter().enumerate() {
             let start = edges.len();
             for &(_, j) in union.range((i, 0)..(i + 1, 0)) {
-                edges.push(Edge {
-                    receiver: i,
-                    sender: j,
-                    reference: false,
-                    observer_x: 0..0,
-                });
+                edges.push(Edge { receiver: i, sender: j, reference: false, observer_x: 0..0 });
                 reference_weight.push(0.0);
             }
-            if let Some(node) = leader_of[i] {
-                edges.push(Edge {
-                    receiver: i,
-                    sender: node,
-                    reference: true,
-                    observer_x: 0..0,
-                });
-                reference_weight.push(
-                    spec.agents[i]
-                        .reference
-                        .as_ref()
-                        .map(|l| l.weight)
-                        .unwrap_or(1.0),
-                );
+            if let Some(node) = *leader {
+                edges.push(Edge { receiver: i, sender: node, reference: true, observer_x: 0..0 });
+                reference_weight.push(spec.agents[i].reference.as_ref().map(|l| l.weight).unwrap_or(1.0));
             }
             agent_edges.push(start..edges.len());
         }
@@ -376,14 +319,7 @@ impl Network {
         let mut ports: Vec<Vec<Port>> = vec![Vec::new(); n + reference_names.len()];
         let mut references = Vec::new();
         for (r, (name, rspec)) in spec.references.iter().enumerate() {
-            let mut ctx = BuildContext::new(
-                name,
-                Part::Reference,
-                &world,
-                None,
-                &mut layouts,
-                &mut ports[n + r],
-            );
+            let mut ctx = BuildContext::new(name, Part::Reference, &world, None, &mut layouts, &mut ports[n + r]);
             let built = rspec.build(&mut ctx).map_err(|e| {
                 report.build(
                     format!("references `{name}` ({})", rspec.typetag_name()),
@@ -400,14 +336,7 @@ impl Network {
             agents.push(parts);
             plant_x0.push(x0);
         }
-        validate_wiring(
-            &agent_names,
-            &reference_names,
-            &ports,
-            &edges,
-            &agent_edges,
-            &report,
-        )?;
+        validate_wiring(&agent_names, &reference_names, &ports, &edges, &agent_edges, &report)?;
 
         // ----- state layout -----
         let mut offset = 0;
@@ -442,20 +371,11 @@ impl Network {
         for graph in schedule.graphs() {
             let topo = Topology::compile(graph, &edges, &agent_edges, &reference_weight, &leaders);
             if !topo.unreachable().is_empty() && !spec.topology.allow_unreachable {
-                let missing: Vec<String> = topo
-                    .unreachable()
-                    .iter()
-                    .map(|&k| agent_names[k].clone())
-                    .collect();
+                let missing: Vec<String> = topo.unreachable().iter().map(|&k| agent_names[k].clone()).collect();
                 let root = if leaders.is_empty() {
                     "any agent".to_string()
                 } else {
-                    list(
-                        &leaders
-                            .iter()
-                            .map(|&k| agent_names[k].clone())
-                            .collect::<Vec<_>>(),
-                    )
+                    list(&leaders.iter().map(|&k| agent_names[k].clone()).collect::<Vec<_>>())
                 };
                 return Err(report.invalid(
                     format!("topology.schedule, graph `{}`", graph.name()),
@@ -507,11 +427,7 @@ impl Network {
 
 fn check_time(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError> {
     let t = &spec.time;
-    for (field, v) in [
-        ("step", t.step),
-        ("duration", t.duration),
-        ("sample_period", t.sample_period),
-    ] {
+    for (field, v) in [("step", t.step), ("duration", t.duration), ("sample_period", t.sample_period)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(report.invalid(
                 format!("time.{field}"),
@@ -536,10 +452,7 @@ fn check_time(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError
     Ok(())
 }
 
-fn resolve_templates<'s>(
-    spec: &'s NetworkSpec,
-    report: &Reporter<'_>,
-) -> Result<Vec<Resolved<'s>>, SpecError> {
+fn resolve_templates<'s>(spec: &'s NetworkSpec, report: &Reporter<'_>) -> Result<Vec<Resolved<'s>>, SpecError> {
     let mut out = Vec::new();
     for a in &spec.agents {
         let template = match &a.template {
@@ -552,11 +465,7 @@ fn resolve_templates<'s>(
                         format!("agents `{}`.template", a.name),
                         format!(
                             "names `{t}`, which is not a template; the templates are {}",
-                            if names.is_empty() {
-                                "none".into()
-                            } else {
-                                list(&names)
-                            }
+                            if names.is_empty() { "none".into() } else { list(&names) }
                         ),
                         &["agents".into(), format!("\"{}\"", a.name)],
                         "template",
@@ -565,9 +474,7 @@ fn resolve_templates<'s>(
             )),
         };
         let own = PartSpecs::of_agent(a);
-        let from_template = template
-            .map(|(_, t)| PartSpecs::of_template(t))
-            .unwrap_or_default();
+        let from_template = template.map(|(_, t)| PartSpecs::of_template(t)).unwrap_or_default();
         let source = |own: bool, in_template: bool| -> Option<Source<'s>> {
             if own {
                 Some(Source::Agent(&a.name))
@@ -578,40 +485,13 @@ fn resolve_templates<'s>(
             }
         };
         let parts = [
-            (
-                source(own.plant.is_some(), from_template.plant.is_some()),
-                "plant",
-            ),
-            (
-                source(own.sensors.is_some(), from_template.sensors.is_some()),
-                "sensors",
-            ),
-            (
-                source(
-                    own.agent_observer.is_some(),
-                    from_template.agent_observer.is_some(),
-                ),
-                "agent_observer",
-            ),
-            (
-                source(
-                    own.edge_sensors.is_some(),
-                    from_template.edge_sensors.is_some(),
-                ),
-                "edge_sensors",
-            ),
-            (
-                source(own.observer.is_some(), from_template.observer.is_some()),
-                "observer",
-            ),
-            (
-                source(own.protocol.is_some(), from_template.protocol.is_some()),
-                "protocol",
-            ),
-            (
-                source(own.inner_loop.is_some(), from_template.inner_loop.is_some()),
-                "inner_loop",
-            ),
+            (source(own.plant.is_some(), from_template.plant.is_some()), "plant"),
+            (source(own.sensors.is_some(), from_template.sensors.is_some()), "sensors"),
+            (source(own.agent_observer.is_some(), from_template.agent_observer.is_some()), "agent_observer"),
+            (source(own.edge_sensors.is_some(), from_template.edge_sensors.is_some()), "edge_sensors"),
+            (source(own.observer.is_some(), from_template.observer.is_some()), "observer"),
+            (source(own.protocol.is_some(), from_template.protocol.is_some()), "protocol"),
+            (source(own.inner_loop.is_some(), from_template.inner_loop.is_some()), "inner_loop"),
         ];
         if parts[PLANT].0.is_none() {
             return Err(report.invalid(
@@ -621,11 +501,7 @@ fn resolve_templates<'s>(
                 "",
             ));
         }
-        out.push(Resolved {
-            spec: a,
-            parts,
-            specs: own.or(from_template),
-        });
+        out.push(Resolved { spec: a, parts, specs: own.or(from_template) });
     }
     Ok(out)
 }
@@ -642,30 +518,18 @@ fn build_agent(
         let src = res.source(k);
         let mut anchors = src.anchors();
         anchors.push(res.parts[k].1.to_string());
-        report.build(
-            src.describe(name, &format!("{} ({plugin})", res.parts[k].1)),
-            &anchors,
-            e,
-        )
+        report.build(src.describe(name, &format!("{} ({plugin})", res.parts[k].1)), &anchors, e)
     };
     let specs = res.specs;
     let plant_spec = specs.plant.expect("checked when templates were resolved");
     let plant: Box<dyn Plant> = {
         let mut ctx = BuildContext::new(name, Part::Plant, world, None, layouts, ports);
-        plant_spec
-            .build(&mut ctx)
-            .map_err(|e| ctx_err(PLANT, plant_spec.typetag_name(), e))?
+        plant_spec.build(&mut ctx).map_err(|e| ctx_err(PLANT, plant_spec.typetag_name(), e))?
     };
     let mut x0 = vec![0.0; plant.state_dim()];
     plant
         .initial_state(&res.spec.initial, &mut x0)
-        .map_err(|e| {
-            report.build(
-                format!("agents `{name}`.initial"),
-                &["agents".into(), format!("\"{name}\"")],
-                e,
-            )
-        })?;
+        .map_err(|e| report.build(format!("agents `{name}`.initial"), &["agents".into(), format!("\"{name}\"")], e))?;
     let p: &dyn Plant = plant.as_ref();
     macro_rules! build_one {
         ($k:expr, $part:expr, $spec:expr) => {{
@@ -673,10 +537,7 @@ fn build_agent(
                 None => None,
                 Some(s) => {
                     let mut ctx = BuildContext::new(name, $part, world, Some(p), layouts, ports);
-                    Some(
-                        s.build(&mut ctx)
-                            .map_err(|e| ctx_err($k, s.typetag_name(), e))?,
-                    )
+                    Some(s.build(&mut ctx).map_err(|e| ctx_err($k, s.typetag_name(), e))?)
                 }
             }
         }};
@@ -685,12 +546,8 @@ fn build_agent(
         ($k:expr, $part:ident, $specs:expr) => {{
             let mut out = Vec::new();
             for (idx, s) in $specs.iter().enumerate() {
-                let mut ctx =
-                    BuildContext::new(name, Part::$part(idx), world, Some(p), layouts, ports);
-                out.push(
-                    s.build(&mut ctx)
-                        .map_err(|e| ctx_err($k, s.typetag_name(), e))?,
-                );
+                let mut ctx = BuildContext::new(name, Part::$part(idx), world, Some(p), layouts, ports);
+                out.push(s.build(&mut ctx).map_err(|e| ctx_err($k, s.typetag_name(), e))?);
             }
             out
         }};
@@ -698,17 +555,10 @@ fn build_agent(
     let inner_loop = build_one!(INNER_LOOP, Part::InnerLoop, specs.inner_loop);
     let protocol = build_one!(PROTOCOL, Part::Protocol, specs.protocol);
     let link = res.spec.reference.as_ref();
-    let reference_observer = build_one!(
-        OBSERVER,
-        Part::ReferenceObserver,
-        link.and_then(|l| l.observer.as_deref())
-    );
+    let reference_observer = build_one!(OBSERVER, Part::ReferenceObserver, link.and_then(|l| l.observer.as_deref()));
     let edge_observer = build_one!(OBSERVER, Part::EdgeObserver, specs.observer);
-    let reference_sensors = build_list!(
-        EDGE_SENSORS,
-        ReferenceSensor,
-        link.map(|l| l.sensors.as_slice()).unwrap_or(&[])
-    );
+    let reference_sensors =
+        build_list!(EDGE_SENSORS, ReferenceSensor, link.map(|l| l.sensors.as_slice()).unwrap_or(&[]));
     let edge_sensors = build_list!(EDGE_SENSORS, EdgeSensor, specs.edge_sensors.unwrap_or(&[]));
     let agent_observer = build_one!(AGENT_OBSERVER, Part::AgentObserver, specs.agent_observer);
     let sensors = build_list!(SENSORS, Sensor, specs.sensors.unwrap_or(&[]));
@@ -746,11 +596,7 @@ fn validate_wiring(
 ) -> Result<(), SpecError> {
     let n = agents.len();
     let node_name = |k: usize| {
-        if k < n {
-            agents[k].as_str()
-        } else {
-            references[k - n].as_str()
-        }
+        if k < n { agents[k].as_str() } else { references[k - n].as_str() }
     };
     let anchors = |i: usize| vec!["agents".to_string(), format!("\"{}\"", agents[i])];
     let writers = |node: usize, bus: Bus, name: &str| -> Vec<Part> {
@@ -760,9 +606,9 @@ fn validate_wiring(
             .map(|p| p.part)
             .collect()
     };
-    for node in 0..ports.len() {
+    for (node, node_ports) in ports.iter().enumerate() {
         let mut names = BTreeSet::new();
-        for p in ports[node].iter().filter(|p| p.access == Access::Write) {
+        for p in node_ports.iter().filter(|p| p.access == Access::Write) {
             // a list of sensors may legitimately repeat a sensor kind; two writers still clash
             if !names.insert((p.bus, p.name.clone(), edge_kind(p.part))) {
                 let w = writers(node, p.bus, &p.name);
@@ -796,7 +642,10 @@ fn validate_wiring(
                         };
                         return Err(report.invalid(
                             format!("agents `{}`.{}", agents[i], p.part),
-                            format!("reads `{}` on the agent bus, but {hint}; add a sensor or part that provides it", p.name),
+                            format!(
+                                "reads `{}` on the agent bus, but {hint}; add a sensor or part that provides it",
+                                p.name
+                            ),
                             &anchors(i),
                             part_token(p.part),
                         ));
@@ -806,9 +655,7 @@ fn validate_wiring(
                     if p.name == FORMATION_OFFSET {
                         continue;
                     }
-                    for (kind_is_reference, present) in
-                        [(false, has_agent_edges), (true, has_reference)]
-                    {
+                    for (kind_is_reference, present) in [(false, has_agent_edges), (true, has_reference)] {
                         let applies = match p.part {
                             Part::Protocol => true,
                             Part::EdgeObserver => !kind_is_reference,
@@ -833,10 +680,7 @@ fn validate_wiring(
                             };
                             return Err(report.invalid(
                                 format!("agents `{}`.{}", agents[i], p.part),
-                                format!(
-                                    "reads `{}` on the edge bus, but nothing writes it on {which}",
-                                    p.name
-                                ),
+                                format!("reads `{}` on the edge bus, but nothing writes it on {which}", p.name),
                                 &anchors(i),
                                 part_token(p.part),
                             ));

@@ -18,16 +18,7 @@ impl Network {
         self.active = self.schedule.graph_at(0.0);
         self.write_formation(0.0);
         self.phase_a(0.0, &x);
-        let Network {
-            agents,
-            edges,
-            topologies,
-            buffers,
-            active,
-            policy,
-            layouts,
-            ..
-        } = self;
+        let Network { agents, edges, topologies, buffers, active, policy, layouts, .. } = self;
         let topo = &topologies[*active];
         let strides = Strides::of(layouts);
         let mut dx = std::mem::take(&mut buffers.scratch);
@@ -92,14 +83,7 @@ impl Network {
             return;
         }
         self.phase_a(t, x);
-        let Network {
-            agents,
-            edges,
-            topologies,
-            buffers,
-            layouts,
-            ..
-        } = self;
+        let Network { agents, edges, topologies, buffers, layouts, .. } = self;
         let strides = Strides::of(layouts);
         let (old, new) = (&topologies[previous], &topologies[next]);
         for (i, a) in agents.iter().enumerate() {
@@ -129,12 +113,7 @@ impl Network {
             self.write_formation(t);
         }
         let n = self.agent_count();
-        let Buffers {
-            bodies,
-            message,
-            agent_bus,
-            ..
-        } = &mut self.buffers;
+        let Buffers { bodies, message, agent_bus, .. } = &mut self.buffers;
         let ms = self.layouts.message.stride();
         let bs = self.layouts.agent.stride();
         for (r, reference) in self.references.iter().enumerate() {
@@ -145,8 +124,7 @@ impl Network {
             let xp = &x[a.plant_x.clone()];
             let body = a.plant.body(xp);
             bodies[i] = body;
-            a.plant
-                .publish_state(xp, &body, &mut message[i * ms..(i + 1) * ms]);
+            a.plant.publish_state(xp, &body, &mut message[i * ms..(i + 1) * ms]);
             let bus = &mut agent_bus[i * bs..(i + 1) * bs];
             for s in &a.sensors {
                 s.measure(t, &body, bus);
@@ -186,16 +164,7 @@ impl OdeSystem for Network {
     /// F(t, x): one evaluation of the whole network (see the module documentation).
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.phase_a(t, x);
-        let Network {
-            agents,
-            edges,
-            topologies,
-            buffers,
-            active,
-            policy,
-            layouts,
-            ..
-        } = self;
+        let Network { agents, edges, topologies, buffers, active, policy, layouts, .. } = self;
         let topo = &topologies[*active];
         let strides = Strides::of(layouts);
         for &i in topo.order() {
@@ -214,11 +183,7 @@ impl OdeSystem for Network {
 impl AgentParts {
     /// The observer that runs on an edge of this agent, if any.
     fn observer_for(&self, edge: &Edge) -> Option<&dyn crate::observer::EdgeObserver> {
-        if edge.reference {
-            self.reference_observer.as_deref()
-        } else {
-            self.edge_observer.as_deref()
-        }
+        if edge.reference { self.reference_observer.as_deref() } else { self.edge_observer.as_deref() }
     }
 }
 
@@ -231,11 +196,7 @@ struct Strides {
 
 impl Strides {
     fn of(layouts: &crate::signal::SignalLayouts) -> Self {
-        Strides {
-            message: layouts.message.stride(),
-            agent: layouts.agent.stride(),
-            edge: layouts.edge.stride(),
-        }
+        Strides { message: layouts.message.stride(), agent: layouts.agent.stride(), edge: layouts.edge.stride() }
     }
 }
 
@@ -253,15 +214,7 @@ struct Stage<'b> {
 
 impl<'b> Stage<'b> {
     fn new(t: f64, i: usize, buffers: &'b mut Buffers, s: Strides) -> Self {
-        let Buffers {
-            bodies,
-            message,
-            delayed,
-            agent_bus,
-            edge_bus,
-            input_derived,
-            ..
-        } = buffers;
+        let Buffers { bodies, message, delayed, agent_bus, edge_bus, input_derived, .. } = buffers;
         let (before, rest) = message.split_at_mut(i * s.message);
         let (own_message, after) = rest.split_at_mut(s.message);
         Stage {
@@ -284,11 +237,7 @@ impl<'b> Stage<'b> {
     }
 
     fn measure_edge(&mut self, a: &AgentParts, e: usize, edge: &Edge) {
-        let sensors = if edge.reference {
-            &a.reference_sensors
-        } else {
-            &a.edge_sensors
-        };
+        let sensors = if edge.reference { &a.reference_sensors } else { &a.edge_sensors };
         let s = self.edge_stride;
         let bus = &mut self.edge_bus[e * s..(e + 1) * s];
         let other = &self.bodies[edge.sender];
@@ -345,12 +294,7 @@ impl<'b> Stage<'b> {
         let mut io = ProtocolIo {
             t: self.t,
             agent_bus: self.agent_bus,
-            neighbors: Neighbors::new(
-                topo.in_edges(i),
-                self.edge_bus,
-                self.edge_stride,
-                self.mailbox,
-            ),
+            neighbors: Neighbors::new(topo.in_edges(i), self.edge_bus, self.edge_stride, self.mailbox),
             message: self.own_message,
         };
         p.evaluate(&mut io, &x[r.clone()], &mut dx[r]);
@@ -359,23 +303,13 @@ impl<'b> Stage<'b> {
     fn inner_loop(&mut self, a: &AgentParts, x: &[f64], dx: &mut [f64]) {
         let Some(l) = &a.inner_loop else { return };
         let r = a.inner_loop_x.clone();
-        let mut io = InnerLoopIo {
-            t: self.t,
-            agent_bus: self.agent_bus,
-            message: self.own_message,
-        };
+        let mut io = InnerLoopIo { t: self.t, agent_bus: self.agent_bus, message: self.own_message };
         l.evaluate(&mut io, &x[r.clone()], &mut dx[r]);
     }
 
     fn plant(&mut self, a: &AgentParts, x: &[f64], dx: &mut [f64]) {
         let r = a.plant_x.clone();
-        a.plant.derivative(
-            self.t,
-            &x[r.clone()],
-            self.agent_bus,
-            &mut dx[r],
-            self.own_message,
-        );
+        a.plant.derivative(self.t, &x[r.clone()], self.agent_bus, &mut dx[r], self.own_message);
     }
 
     fn mailbox_receiver(&self) -> usize {

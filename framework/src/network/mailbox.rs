@@ -38,14 +38,7 @@ impl<'a> Mailbox<'a> {
         input_derived: &'a [bool],
         stride: usize,
     ) -> Self {
-        Mailbox {
-            before,
-            after,
-            receiver,
-            delayed,
-            input_derived,
-            stride,
-        }
+        Mailbox { before, after, receiver, delayed, input_derived, stride }
     }
 
     /// The receiving agent.
@@ -60,18 +53,10 @@ impl<'a> Mailbox<'a> {
         let current = if sender < self.receiver {
             &self.before[sender * s..(sender + 1) * s]
         } else {
-            debug_assert!(
-                sender != self.receiver,
-                "an agent does not receive from itself"
-            );
+            debug_assert!(sender != self.receiver, "an agent does not receive from itself");
             let k = sender - self.receiver - 1;
             &self.after[k * s..(k + 1) * s]
         };
-        MessageView::new(
-            current,
-            &self.delayed[sender * s..(sender + 1) * s],
-            self.input_derived,
-            fresh,
-        )
+        MessageView::new(current, &self.delayed[sender * s..(sender + 1) * s], self.input_derived, fresh)
     }
 }

@@ -146,11 +146,7 @@ impl Network {
     /// The name of a node (agent or reference).
     pub fn node_name(&self, node: usize) -> &str {
         let n = self.agent_count();
-        if node < n {
-            &self.agent_names[node]
-        } else {
-            &self.reference_names[node - n]
-        }
+        if node < n { &self.agent_names[node] } else { &self.reference_names[node - n] }
     }
 
     /// The dimension of the network's state.
@@ -170,9 +166,9 @@ impl Network {
 
     /// Whether agent `agent` writes the agent-bus signal `name`.
     pub fn agent_writes(&self, agent: usize, name: &str) -> bool {
-        self.ports[agent].iter().any(|p| {
-            p.bus == Bus::Agent && p.access == crate::build::Access::Write && p.name == name
-        })
+        self.ports[agent]
+            .iter()
+            .any(|p| p.bus == Bus::Agent && p.access == crate::build::Access::Write && p.name == name)
     }
 
     /// The graph schedule.
@@ -193,6 +189,11 @@ impl Network {
     /// What observers of inactive edges do.
     pub fn policy(&self) -> InactiveEdgePolicy {
         self.policy
+    }
+
+    /// The number of edges that may carry information.
+    pub fn edge_count(&self) -> usize {
+        self.edges.len()
     }
 
     /// All edges that may carry information.
@@ -225,11 +226,7 @@ impl Network {
             (Part::Protocol, a.protocol_x.len()),
             (Part::InnerLoop, a.inner_loop_x.len()),
         ];
-        let obs: usize = a
-            .edges
-            .clone()
-            .map(|e| self.edges[e].observer_x.len())
-            .sum();
+        let obs: usize = a.edges.clone().map(|e| self.edges[e].observer_x.len()).sum();
         v.push((Part::EdgeObserver, obs));
         v
     }
@@ -241,10 +238,7 @@ impl Network {
             if a.plant_x.contains(&k) {
                 let labels = a.plant.state_labels();
                 let local = k - a.plant_x.start;
-                let label = labels
-                    .get(local)
-                    .cloned()
-                    .unwrap_or_else(|| format!("[{local}]"));
+                let label = labels.get(local).cloned().unwrap_or_else(|| format!("[{local}]"));
                 return format!("agent `{name}`, plant state `{label}`");
             }
             for (part, r) in [
@@ -338,36 +332,18 @@ impl Network {
     pub fn first_non_finite_output(&self) -> Option<(String, f64)> {
         for node in 0..self.buffers.bodies.len() {
             if !self.buffers.bodies[node].is_finite() {
-                return Some((
-                    format!("the pose or velocity of `{}`", self.node_name(node)),
-                    f64::NAN,
-                ));
+                return Some((format!("the pose or velocity of `{}`", self.node_name(node)), f64::NAN));
             }
         }
-        for entry in self
-            .layouts
-            .agent
-            .entries()
-            .iter()
-            .filter(|e| e.record.is_some())
-        {
+        for entry in self.layouts.agent.entries().iter().filter(|e| e.record.is_some()) {
             for i in 0..self.agent_count() {
                 let v = &self.agent_bus(i)[entry.offset..entry.offset + entry.dim];
                 if let Some(bad) = v.iter().find(|v| !v.is_finite()) {
-                    return Some((
-                        format!("signal `{}` of agent `{}`", entry.name, self.agent_names[i]),
-                        *bad,
-                    ));
+                    return Some((format!("signal `{}` of agent `{}`", entry.name, self.agent_names[i]), *bad));
                 }
             }
         }
-        for entry in self
-            .layouts
-            .edge
-            .entries()
-            .iter()
-            .filter(|e| e.record.is_some())
-        {
+        for entry in self.layouts.edge.entries().iter().filter(|e| e.record.is_some()) {
             for e in 0..self.edges.len() {
                 let v = &self.edge_bus(e)[entry.offset..entry.offset + entry.dim];
                 if let Some(bad) = v.iter().find(|v| !v.is_finite()) {

@@ -36,10 +36,10 @@ impl Topology {
         let mut edge_fresh = vec![false; edges.len()];
         let mut in_edges = Vec::new();
         let mut in_ranges = Vec::with_capacity(n);
-        for i in 0..n {
+        for (i, own) in agent_edges.iter().enumerate().take(n) {
             let start = in_edges.len() as u32;
             let neighbors = graph.in_neighbors(i);
-            for e in agent_edges[i].clone() {
+            for e in own.clone() {
                 let edge = &edges[e];
                 if edge.reference {
                     edge_active[e] = true;
@@ -58,7 +58,7 @@ impl Topology {
                     });
                 }
             }
-            for e in agent_edges[i].clone() {
+            for e in own.clone() {
                 if edges[e].reference {
                     in_edges.push(ActiveEdge {
                         edge: e as u32,
@@ -71,11 +71,8 @@ impl Topology {
             }
             in_ranges.push(start..in_edges.len() as u32);
         }
-        let unreachable = if leaders.is_empty() {
-            graph.unreachable_from_any_root()
-        } else {
-            graph.unreachable_from(leaders)
-        };
+        let unreachable =
+            if leaders.is_empty() { graph.unreachable_from_any_root() } else { graph.unreachable_from(leaders) };
         Topology {
             name: graph.name().to_string(),
             order: order.order.iter().map(|&k| k as u32).collect(),

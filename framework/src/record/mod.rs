@@ -4,9 +4,7 @@ mod csv_files;
 mod summary;
 
 pub use csv_files::CsvRecorder;
-pub use summary::{
-    AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError,
-};
+pub use summary::{AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError};
 
 use crate::error::RecordError;
 use crate::network::Network;

@@ -97,6 +97,8 @@ pub struct Summary {
     pub formation: Vec<SettleTime>,
     /// Range estimation, when the network has range observers.
     pub range: Option<RangeSummary>,
+    /// The recorded plant inputs, in the order their plants declare them.
+    pub inputs: Vec<String>,
     /// Per agent.
     pub agents: Vec<AgentSummary>,
     /// Flags raised during the run.
@@ -115,10 +117,7 @@ struct Settle {
 
 impl Settle {
     fn new() -> Self {
-        Settle {
-            since: None,
-            never_violated: true,
-        }
+        Settle { since: None, never_violated: true }
     }
     fn push(&mut self, t: f64, ok: bool) {
         if ok {
@@ -131,10 +130,7 @@ impl Settle {
         }
     }
     fn result(&self, tolerance: f64) -> SettleTime {
-        SettleTime {
-            tolerance,
-            after: self.since,
-        }
+        SettleTime { tolerance, after: self.since }
     }
 }
 
@@ -148,7 +144,7 @@ pub struct SummaryRecorder {
     has_range: bool,
     inputs: Vec<(usize, usize, String)>,
     flags: Vec<(usize, usize, String)>,
-    flag_state: BTreeMap<(usize, String), (f64, u64)>,
+    flag_state: Vec<Option<(f64, u64)>>,
     last_graph: Option<usize>,
 }
 
@@ -156,11 +152,7 @@ impl SummaryRecorder {
     /// A summary of the run `name` with the spec's report settings.
     pub fn new(name: impl Into<String>, report: ReportSpec) -> Self {
         SummaryRecorder {
-            formation: report
-                .formation_tolerances
-                .iter()
-                .map(|_| Settle::new())
-                .collect(),
+            formation: report.formation_tolerances.iter().map(|_| Settle::new()).collect(),
             report,
             name: name.into(),
             summary: None,
@@ -168,7 +160,7 @@ impl SummaryRecorder {
             has_range: false,
             inputs: Vec::new(),
             flags: Vec::new(),
-            flag_state: BTreeMap::new(),
+            flag_state: Vec::new(),
             last_graph: None,
         }
     }
@@ -186,7 +178,8 @@ impl SummaryRecorder {
     fn max_range_error(net: &Network) -> Option<f64> {
         let entry = net.layouts().edge.find("range_estimate")?;
         let mut max: Option<f64> = None;
-        for (e, info) in net.edges().iter().enumerate() {
+        for e in 0..net.edge_count() {
+            let info = net.edge_info(e);
             if !info.has_observer || info.from_reference || !net.edge_active(e) {
                 continue;
             }
@@ -202,11 +195,7 @@ impl SummaryRecorder {
             s.unreachable.push(UnreachableInterval {
                 from: t,
                 graph: topo.name().to_string(),
-                agents: topo
-                    .unreachable()
-                    .iter()
-                    .map(|&k| net.agent_names()[k].clone())
-                    .collect(),
+                agents: topo.unreachable().iter().map(|&k| net.agent_names()[k].clone()).collect(),
             });
         }
     }
@@ -238,6 +227,7 @@ impl Recorder for SummaryRecorder {
                 }
             }
         }
+        self.flag_state = vec![None; self.flags.len()];
         self.has_range = net.layouts().edge.find("range_estimate").is_some();
         self.summary = Some(Summary {
             name: self.name.clone(),
@@ -249,6 +239,15 @@ impl Recorder for SummaryRecorder {
                 after_switches: Vec::new(),
                 final_max_error: 0.0,
             }),
+            inputs: {
+                let mut labels: Vec<String> = Vec::new();
+                for (_, _, l) in &self.inputs {
+                    if !labels.contains(l) {
+                        labels.push(l.clone());
+                    }
+                }
+                labels
+            },
             agents: net
                 .agent_names()
                 .iter()
@@ -265,20 +264,19 @@ impl Recorder for SummaryRecorder {
             unreachable: Vec::new(),
             wall_time_s: 0.0,
         });
+        if let Some(s) = self.summary.as_mut() {
+            for (i, _, label) in &self.inputs {
+                s.agents[*i].peak_inputs.insert(label.clone(), 0.0);
+            }
+        }
         Ok(())
     }
 
     fn switched(&mut self, t: f64, net: &Network) -> Result<(), RecordError> {
         let max = Self::max_range_error(net);
         let graph = net.topologies()[net.active_graph()].name().to_string();
-        if let (Some(s), Some(max)) = (self.summary.as_mut(), max) {
-            if let Some(r) = s.range.as_mut() {
-                r.after_switches.push(SwitchError {
-                    t,
-                    graph,
-                    max_range_error: max,
-                });
-            }
+        if let (Some(r), Some(max)) = (self.summary.as_mut().and_then(|s| s.range.as_mut()), max) {
+            r.after_switches.push(SwitchError { t, graph, max_range_error: max });
         }
         self.note_unreachable(t, net);
         Ok(())
@@ -291,9 +289,7 @@ impl Recorder for SummaryRecorder {
         self.last_graph = Some(net.active_graph());
         let max_range = Self::max_range_error(net);
         let Some(s) = self.summary.as_mut() else {
-            return Err(RecordError::Other(
-                "the summary recorder was not started".into(),
-            ));
+            return Err(RecordError::Other("the summary recorder was not started".into()));
         };
         s.duration = t;
         s.samples += 1;
@@ -308,22 +304,18 @@ impl Recorder for SummaryRecorder {
                 max_formation = max_formation.max(e);
             }
         }
-        for (settle, tol) in self
-            .formation
-            .iter_mut()
-            .zip(&self.report.formation_tolerances)
-        {
+        for (settle, tol) in self.formation.iter_mut().zip(&self.report.formation_tolerances) {
             settle.push(t, max_formation < *tol);
         }
         for (i, offset, label) in &self.inputs {
             let v = net.agent_bus(*i)[*offset].abs();
-            let peak = s.agents[*i].peak_inputs.entry(label.clone()).or_insert(0.0);
-            *peak = peak.max(v);
+            if let Some(peak) = s.agents[*i].peak_inputs.get_mut(label.as_str()) {
+                *peak = peak.max(v);
+            }
         }
-        for (i, offset, label) in &self.flags {
+        for ((i, offset, _), state) in self.flags.iter().zip(self.flag_state.iter_mut()) {
             if net.agent_bus(*i)[*offset] != 0.0 {
-                let e = self.flag_state.entry((*i, label.clone())).or_insert((t, 0));
-                e.1 += 1;
+                state.get_or_insert((t, 0)).1 += 1;
             }
         }
         if let (Some(r), Some(max)) = (s.range.as_mut(), max_range) {
@@ -339,23 +331,22 @@ impl Recorder for SummaryRecorder {
         let Some(s) = self.summary.as_mut() else {
             return Ok(());
         };
-        s.formation = self
-            .formation
-            .iter()
-            .zip(&self.report.formation_tolerances)
-            .map(|(st, tol)| st.result(*tol))
-            .collect();
+        s.formation =
+            self.formation.iter().zip(&self.report.formation_tolerances).map(|(st, tol)| st.result(*tol)).collect();
         if let (Some(r), Some(tol)) = (s.range.as_mut(), self.report.range_tolerance) {
             r.settle = Some(self.range.result(tol));
         }
         s.flags = self
-            .flag_state
+            .flags
             .iter()
-            .map(|((i, label), (first, n))| FlagSummary {
-                agent: net.agent_names()[*i].clone(),
-                flag: label.clone(),
-                first: *first,
-                samples: *n,
+            .zip(&self.flag_state)
+            .filter_map(|((i, _, label), state)| {
+                state.map(|(first, samples)| FlagSummary {
+                    agent: net.agent_names()[*i].clone(),
+                    flag: label.clone(),
+                    first,
+                    samples,
+                })
             })
             .collect();
         Ok(())
@@ -363,8 +354,7 @@ impl Recorder for SummaryRecorder {
 }
 
 fn opt_time(t: Option<f64>) -> String {
-    t.map(|t| format!("{t:.2} s"))
-        .unwrap_or_else(|| "not reached".into())
+    t.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "not reached".into())
 }
 
 impl Summary {
@@ -377,21 +367,11 @@ impl Summary {
             self.name, self.duration, self.samples, self.wall_time_s
         );
         for f in &self.formation {
-            let _ = writeln!(
-                out,
-                "  every formation error < {} m after {}",
-                f.tolerance,
-                opt_time(f.after)
-            );
+            let _ = writeln!(out, "  every formation error < {} m after {}", f.tolerance, opt_time(f.after));
         }
         if let Some(r) = &self.range {
             if let Some(st) = &r.settle {
-                let _ = writeln!(
-                    out,
-                    "  every active range error < {} m after {}",
-                    st.tolerance,
-                    opt_time(st.after)
-                );
+                let _ = writeln!(out, "  every active range error < {} m after {}", st.tolerance, opt_time(st.after));
             }
             for s in &r.after_switches {
                 let _ = writeln!(
@@ -400,31 +380,19 @@ impl Summary {
                     s.graph, s.t, s.max_range_error
                 );
             }
-            let _ = writeln!(
-                out,
-                "  largest active range error at the end: {:.3e} m",
-                r.final_max_error
-            );
+            let _ = writeln!(out, "  largest active range error at the end: {:.3e} m", r.final_max_error);
         }
-        let labels: Vec<String> = {
-            let mut l: Vec<String> = self
-                .agents
-                .iter()
-                .flat_map(|a| a.peak_inputs.keys().cloned())
-                .collect();
-            l.sort();
-            l.dedup();
-            l
-        };
+        let labels = &self.inputs;
         let _ = write!(
             out,
             "\n  {:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11}",
             "agent", "max|phi|", "max|theta|", "phi(T)", "theta(T)", "psi(T)", "form.err(T)"
         );
-        for l in &labels {
+        for l in labels {
             let _ = write!(out, " {:>11}", format!("peak {l}"));
         }
         let _ = writeln!(out);
+        let _ = writeln!(out, "  (angles in rad, errors in m, inputs as recorded: thrust in N, torques in N m)");
         for a in &self.agents {
             let _ = write!(
                 out,
@@ -435,16 +403,10 @@ impl Summary {
                 a.final_euler[0],
                 a.final_euler[1],
                 a.final_euler[2],
-                a.final_formation_error
-                    .map(|e| format!("{e:.2e}"))
-                    .unwrap_or_else(|| "-".into())
+                a.final_formation_error.map(|e| format!("{e:.2e}")).unwrap_or_else(|| "-".into())
             );
-            for l in &labels {
-                let v = a
-                    .peak_inputs
-                    .get(l)
-                    .map(|v| format!("{v:.3}"))
-                    .unwrap_or_else(|| "-".into());
+            for l in labels {
+                let v = a.peak_inputs.get(l).map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
                 let _ = write!(out, " {v:>11}");
             }
             let _ = writeln!(out);

@@ -22,10 +22,7 @@ impl LoadedSpec {
     /// The run's name: the spec's `name`, else the file's stem.
     pub fn name(&self) -> String {
         self.spec.name.clone().unwrap_or_else(|| {
-            self.file
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "run".into())
+            self.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "run".into())
         })
     }
 }
@@ -33,10 +30,7 @@ impl LoadedSpec {
 /// Reads and parses a spec file.
 pub fn load_spec(path: impl AsRef<Path>) -> Result<LoadedSpec, SpecError> {
     let path = path.as_ref();
-    let source = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let source = std::fs::read_to_string(path).map_err(|source| SpecError::Io { path: path.to_path_buf(), source })?;
     parse_spec(source, path)
 }
 
@@ -49,15 +43,11 @@ pub fn parse_spec(source: String, file: impl AsRef<Path>) -> Result<LoadedSpec, 
     let options = ron::Options::default().with_default_extension(Extensions::IMPLICIT_SOME);
     let spanned = |e: ron::error::SpannedError, field: String| SpecError::Parse {
         file: file.clone(),
-        location: Location {
-            line: e.span.start.line,
-            column: e.span.start.col,
-        },
+        location: Location { line: e.span.start.line, column: e.span.start.col },
         field,
         message: e.code.to_string(),
     };
-    let mut de = ron::Deserializer::from_str_with_options(&source, &options)
-        .map_err(|e| spanned(e, String::new()))?;
+    let mut de = ron::Deserializer::from_str_with_options(&source, &options).map_err(|e| spanned(e, String::new()))?;
     let parsed: Result<NetworkSpec, _> = serde_path_to_error::deserialize(&mut de);
     let spec = match parsed {
         Ok(spec) => spec,

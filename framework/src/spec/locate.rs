@@ -87,15 +87,9 @@ mod tests {
     fn finds_a_field_after_its_owner_and_skips_comments() {
         let text = "// mass: 3\n(\n  \"a\": (mass: 1.0),\n  \"b\": (mass: -1.0, massive: 2),\n)";
         let l = Locator::new(text);
-        assert_eq!(
-            l.find(&["\"b\"", "mass"]),
-            Some(Location { line: 4, column: 9 })
-        );
+        assert_eq!(l.find(&["\"b\"", "mass"]), Some(Location { line: 4, column: 9 }));
         assert_eq!(l.find(&["mass"]), Some(Location { line: 3, column: 9 }));
         assert_eq!(l.find(&["\"c\""]), None);
-        assert_eq!(
-            l.offset(&Location { line: 4, column: 9 }),
-            text.find("mass: -1").unwrap()
-        );
+        assert_eq!(l.offset(&Location { line: 4, column: 9 }), text.find("mass: -1").unwrap());
     }
 }

@@ -11,7 +11,7 @@ use cohort::prelude::*;
 
 /// Offsets by agent name, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Offsets", deny_unknown_fields)]
 pub struct OffsetsSpec {
     /// p_i for every agent, m.
     pub offsets: BTreeMap<String, [f64; 3]>,
@@ -24,26 +24,17 @@ impl FormationSpec for OffsetsSpec {
             if !agents.contains(name) {
                 return Err(BuildError::field(
                     format!("offsets.{name}"),
-                    format!(
-                        "names `{name}`, which is not an agent; the agents are {}",
-                        agents.join(", ")
-                    ),
+                    format!("names `{name}`, which is not an agent; the agents are {}", agents.join(", ")),
                 ));
             }
         }
         let mut flat = Vec::with_capacity(3 * agents.len());
         for a in agents {
             let p = self.offsets.get(a).ok_or_else(|| {
-                BuildError::field(
-                    "offsets",
-                    format!("has no offset for agent `{a}`; every agent needs one"),
-                )
+                BuildError::field("offsets", format!("has no offset for agent `{a}`; every agent needs one"))
             })?;
             if !p.iter().all(|v| v.is_finite()) {
-                return Err(BuildError::field(
-                    format!("offsets.{a}"),
-                    "must be finite numbers",
-                ));
+                return Err(BuildError::field(format!("offsets.{a}"), "must be finite numbers"));
             }
             flat.extend_from_slice(p);
         }

@@ -42,7 +42,7 @@ pub enum DesiredRate {
 
 /// The attitude cascade, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "AttitudeCascade", deny_unknown_fields)]
 pub struct AttitudeCascadeSpec {
     /// λ_1 > 0 of (46), for the first dependent angle.
     pub lambda_1: f64,
@@ -72,6 +72,7 @@ pub struct AttitudeCascade {
     independent: Signal<f64>,
     actuation: Signal<[f64; 4]>,
     desired: Signal<Vector3<f64>>,
+    desired_rate: Signal<Vector3<f64>>,
     command: Signal<Vector3<f64>>,
     clipped: Signal<f64>,
 }
@@ -79,12 +80,9 @@ pub struct AttitudeCascade {
 #[typetag::serde(name = "AttitudeCascade")]
 impl InnerLoopSpec for AttitudeCascadeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError> {
-        for (name, v) in [
-            ("lambda_1", self.lambda_1),
-            ("k_3", self.k_3),
-            ("lambda_2", self.lambda_2),
-            ("k_4", self.k_4),
-        ] {
+        for (name, v) in
+            [("lambda_1", self.lambda_1), ("k_3", self.k_3), ("lambda_2", self.lambda_2), ("k_4", self.k_4)]
+        {
             ensure_positive(name, v)?;
         }
         self.sign.validate("sign")?;
@@ -107,10 +105,12 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
         };
         let actuation = ctx.write(signals::ACTUATION)?;
         let desired = ctx.write(signals::DESIRED_ATTITUDE)?;
+        ctx.record(Bus::Agent, signals::DESIRED_ATTITUDE, &["phi_d", "theta_d", "psi_d"], Role::Trace)?;
+        let desired_rate = ctx.write(signals::DESIRED_ATTITUDE_RATE)?;
         ctx.record(
             Bus::Agent,
-            signals::DESIRED_ATTITUDE,
-            &["phi_d", "theta_d", "psi_d"],
+            signals::DESIRED_ATTITUDE_RATE,
+            &["phi_d_dot", "theta_d_dot", "psi_d_dot"],
             Role::Trace,
         )?;
         let command = ctx.write(signals::EULER_ACCELERATION_COMMAND)?;
@@ -121,26 +121,13 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
             Role::Trace,
         )?;
         let clipped = ctx.write(signals::ATTITUDE_CLIPPED)?;
-        ctx.record(
-            Bus::Agent,
-            signals::ATTITUDE_CLIPPED,
-            &["attitude_clipped"],
-            Role::Flag,
-        )?;
+        ctx.record(Bus::Agent, signals::ATTITUDE_CLIPPED, &["attitude_clipped"], Role::Flag)?;
         Ok(Box::new(AttitudeCascade {
             params,
             dependent,
             tracking: [
-                SlidingModeTracking {
-                    lambda: self.lambda_1,
-                    k: self.k_3,
-                    sign: self.sign,
-                },
-                SlidingModeTracking {
-                    lambda: self.lambda_2,
-                    k: self.k_4,
-                    sign: self.sign,
-                },
+                SlidingModeTracking { lambda: self.lambda_1, k: self.k_3, sign: self.sign },
+                SlidingModeTracking { lambda: self.lambda_2, k: self.k_4, sign: self.sign },
             ],
             rate,
             rotation: ctx.read(signals::ROTATION)?,
@@ -151,6 +138,7 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
             independent: ctx.read(signals::INDEPENDENT_ANGLE_ACCELERATION)?,
             actuation,
             desired,
+            desired_rate,
             command,
             clipped,
         }))
@@ -159,13 +147,8 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
 
 /// Where η̇_d comes from, with the signals that needs.
 enum RateSource {
-    Dirty {
-        time_constant: f64,
-    },
-    Exact {
-        virtual_rate: Signal<[f64; 4]>,
-        jerk: Signal<Vector3<f64>>,
-    },
+    Dirty { time_constant: f64 },
+    Exact { virtual_rate: Signal<[f64; 4]>, jerk: Signal<Vector3<f64>> },
 }
 
 /// What the cascade computes from the agent bus before any filter state is used.
@@ -188,19 +171,9 @@ impl AttitudeCascade {
         let omega = self.angular_rate.get(bus);
         let trig = EulerTrig::new(&eta);
         let xi_dot = r * self.body_velocity.get(bus);
-        let mu = p.inertial_damping(&r) * xi_dot + self.virtual_acceleration.get(bus)
-            - p.weight / p.mass;
+        let mu = p.inertial_damping(&r) * xi_dot + self.virtual_acceleration.get(bus) - p.weight / p.mass;
         let resolution = resolve(p.thrust_axis, &mu, &eta);
-        Resolved {
-            r,
-            trig,
-            eta,
-            eta_dot: trig.rate_matrix() * omega,
-            omega,
-            xi_dot,
-            mu,
-            resolution,
-        }
+        Resolved { r, trig, eta, eta_dot: trig.rate_matrix() * omega, omega, xi_dot, mu, resolution }
     }
 
     /// η̇_d exactly, and the jerk to publish.
@@ -209,22 +182,15 @@ impl AttitudeCascade {
         let u = s.resolution.thrust;
         let d_xi = p.inertial_damping(&s.r);
         let xi_ddot = p.acceleration(&s.r, u, &s.xi_dot);
-        let nu_dot = Vector3::new(virtual_rate[0], virtual_rate[1], virtual_rate[2])
-            - virtual_rate[3] * xi_ddot;
+        let nu_dot = Vector3::new(virtual_rate[0], virtual_rate[1], virtual_rate[2]) - virtual_rate[3] * xi_ddot;
         let r_dot = s.r * skew(&s.omega);
         let damping = Matrix3::from_diagonal(&p.linear_damping);
-        let d_xi_dot =
-            (r_dot * damping * s.r.transpose() + s.r * damping * r_dot.transpose()) / p.mass;
+        let d_xi_dot = (r_dot * damping * s.r.transpose() + s.r * damping * r_dot.transpose()) / p.mass;
         let mu_dot = d_xi_dot * s.xi_dot + d_xi * xi_ddot + nu_dot;
         let u_dot = if u > 0.0 { s.mu.dot(&mu_dot) / u } else { 0.0 };
         let e_k = p.thrust_axis.unit();
-        let jerk = s.r * s.omega.cross(&e_k) * u + s.r * e_k * u_dot
-            - d_xi_dot * s.xi_dot
-            - d_xi * xi_ddot;
-        (
-            resolve_rate(p.thrust_axis, &s.mu, &mu_dot, &s.eta, &s.eta_dot),
-            jerk,
-        )
+        let jerk = s.r * s.omega.cross(&e_k) * u + s.r * e_k * u_dot - d_xi_dot * s.xi_dot - d_xi * xi_ddot;
+        (resolve_rate(p.thrust_axis, &s.mu, &mu_dot, &s.eta, &s.eta_dot), jerk)
     }
 }
 
@@ -271,15 +237,13 @@ impl InnerLoop for AttitudeCascade {
             let error_rate = s.eta_dot[idx] - eta_d_dot[idx];
             tau_tilde[idx] = self.tracking[k].command(error, error_rate);
         }
-        let tau = self
-            .params
-            .torque_for(&s.trig, &s.eta_dot, &s.omega, &tau_tilde);
+        let tau = self.params.torque_for(&s.trig, &s.eta_dot, &s.omega, &tau_tilde);
         let thrust = self.params.mass * s.resolution.thrust;
-        self.actuation
-            .set(io.agent_bus, [thrust, tau.x, tau.y, tau.z]);
+        self.actuation.set(io.agent_bus, [thrust, tau.x, tau.y, tau.z]);
         self.desired.set(io.agent_bus, eta_d);
+        eta_d_dot[self.params.thrust_axis.index()] = s.eta_dot[self.params.thrust_axis.index()];
+        self.desired_rate.set(io.agent_bus, eta_d_dot);
         self.command.set(io.agent_bus, tau_tilde);
-        self.clipped
-            .set(io.agent_bus, if s.resolution.clipped { 1.0 } else { 0.0 });
+        self.clipped.set(io.agent_bus, if s.resolution.clipped { 1.0 } else { 0.0 });
     }
 }

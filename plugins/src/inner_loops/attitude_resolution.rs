@@ -51,42 +51,26 @@ fn asin_clipped(x: f64) -> (f64, bool) {
 pub fn resolve(axis: Axis, mu: &Vector3<f64>, eta: &Vector3<f64>) -> Resolution {
     let u = mu.norm();
     if u == 0.0 || !u.is_finite() {
-        return Resolution {
-            thrust: 0.0,
-            attitude: *eta,
-            clipped: true,
-        };
+        return Resolution { thrust: 0.0, attitude: *eta, clipped: true };
     }
     let (phi, theta, psi) = (eta.x, eta.y, eta.z);
     match axis {
         Axis::X => {
             let (theta_d, clipped) = asin_clipped(-mu.z / u);
             let psi_d = unwrap_near(mu.y.atan2(mu.x), psi);
-            Resolution {
-                thrust: u,
-                attitude: Vector3::new(phi, theta_d, psi_d),
-                clipped,
-            }
+            Resolution { thrust: u, attitude: Vector3::new(phi, theta_d, psi_d), clipped }
         }
         Axis::Y => {
             let (phi_d, clipped) = asin_clipped(mu.z / (u * theta.cos()));
             let (sphi, cphi) = phi_d.sin_cos();
             let psi_d = unwrap_near(mu.y.atan2(mu.x) - cphi.atan2(sphi * theta.sin()), psi);
-            Resolution {
-                thrust: u,
-                attitude: Vector3::new(phi_d, theta, psi_d),
-                clipped,
-            }
+            Resolution { thrust: u, attitude: Vector3::new(phi_d, theta, psi_d), clipped }
         }
         Axis::Z => {
             let (spsi, cpsi) = psi.sin_cos();
             let (phi_d, clipped) = asin_clipped((mu.x * spsi - mu.y * cpsi) / u);
             let theta_d = (mu.x * cpsi + mu.y * spsi).atan2(mu.z);
-            Resolution {
-                thrust: u,
-                attitude: Vector3::new(phi_d, theta_d, psi),
-                clipped,
-            }
+            Resolution { thrust: u, attitude: Vector3::new(phi_d, theta_d, psi), clipped }
         }
     }
 }
@@ -104,11 +88,7 @@ fn asin_rate(n: f64, n_dot: f64, d: f64, d_dot: f64) -> f64 {
 /// d/dt atan2(n, d).
 fn atan2_rate(n: f64, n_dot: f64, d: f64, d_dot: f64) -> f64 {
     let q = n * n + d * d;
-    if q == 0.0 {
-        0.0
-    } else {
-        (n_dot * d - n * d_dot) / q
-    }
+    if q == 0.0 { 0.0 } else { (n_dot * d - n * d_dot) / q }
 }
 
 /// η̇_d, the time derivative of [`resolve`]'s attitude along μ̇ and η̇ (the independent angle's
@@ -127,11 +107,9 @@ pub fn resolve_rate(
     let u_dot = mu.dot(mu_dot) / u;
     let (theta, psi) = (eta.y, eta.z);
     match axis {
-        Axis::X => Vector3::new(
-            eta_dot.x,
-            asin_rate(-mu.z, -mu_dot.z, u, u_dot),
-            atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x),
-        ),
+        Axis::X => {
+            Vector3::new(eta_dot.x, asin_rate(-mu.z, -mu_dot.z, u, u_dot), atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x))
+        }
         Axis::Y => {
             let (st, ct) = theta.sin_cos();
             let d = u * ct;
@@ -142,8 +120,7 @@ pub fn resolve_rate(
             let (a, b) = (sp * st, cp);
             let a_dot = cp * phi_d_dot * st + sp * ct * eta_dot.y;
             let b_dot = -sp * phi_d_dot;
-            let psi_d_dot =
-                atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x) - atan2_rate(b, b_dot, a, a_dot);
+            let psi_d_dot = atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x) - atan2_rate(b, b_dot, a, a_dot);
             Vector3::new(phi_d_dot, eta_dot.y, psi_d_dot)
         }
         Axis::Z => {
@@ -153,11 +130,7 @@ pub fn resolve_rate(
             let n_dot = mu_dot.x * sp + mu.x * cp * psi_dot - mu_dot.y * cp + mu.y * sp * psi_dot;
             let c = mu.x * cp + mu.y * sp;
             let c_dot = mu_dot.x * cp - mu.x * sp * psi_dot + mu_dot.y * sp + mu.y * cp * psi_dot;
-            Vector3::new(
-                asin_rate(n, n_dot, u, u_dot),
-                atan2_rate(c, c_dot, mu.z, mu_dot.z),
-                psi_dot,
-            )
+            Vector3::new(asin_rate(n, n_dot, u, u_dot), atan2_rate(c, c_dot, mu.z, mu_dot.z), psi_dot)
         }
     }
 }
@@ -227,16 +200,8 @@ mod tests {
         // an AUV heading just past −π seen from a yaw of 3.1 rad: ψ_d stays near 3.1 + small
         let mu = Vector3::new(-1.0, -0.01, 0.0);
         let res = resolve(Axis::X, &mu, &Vector3::new(0.0, 0.0, 3.1));
-        assert!(
-            (res.attitude.z - (std::f64::consts::PI + 0.01f64.atan())).abs() < 1e-9,
-            "{}",
-            res.attitude.z
-        );
-        let far = resolve(
-            Axis::X,
-            &mu,
-            &Vector3::new(0.0, 0.0, 3.1 + 4.0 * std::f64::consts::PI),
-        );
+        assert!((res.attitude.z - (std::f64::consts::PI + 0.01f64.atan())).abs() < 1e-9, "{}", res.attitude.z);
+        let far = resolve(Axis::X, &mu, &Vector3::new(0.0, 0.0, 3.1 + 4.0 * std::f64::consts::PI));
         assert!((far.attitude.z - res.attitude.z - 4.0 * std::f64::consts::PI).abs() < 1e-9);
     }
 }

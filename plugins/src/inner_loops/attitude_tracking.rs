@@ -40,11 +40,7 @@ mod tests {
     /// time and then ã decays at rate λ.
     #[test]
     fn tracks_a_constant_target_on_a_double_integrator() {
-        let law = SlidingModeTracking {
-            lambda: 3.0,
-            k: 20.0,
-            sign: Sign::Discontinuous,
-        };
+        let law = SlidingModeTracking { lambda: 3.0, k: 20.0, sign: Sign::Discontinuous };
         let (mut a, mut v) = (1.0f64, 0.0f64);
         let h = 1e-5;
         let mut t = 0.0;

@@ -48,7 +48,7 @@ pub enum InitialRange {
 
 /// The range observer, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "RangeObserver", deny_unknown_fields)]
 pub struct RangeObserverSpec {
     /// α > 0, the filters' pole, 1/s.
     pub alpha: f64,
@@ -93,23 +93,11 @@ impl ObserverSpec for RangeObserverSpec {
             ensure_positive("initial_range", r)?;
         }
         let wants_rate = ctx.is_read(Bus::Edge, signals::RELATIVE_POSITION_RATE);
-        let relative_position_rate = if wants_rate {
-            Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?)
-        } else {
-            None
-        };
-        let bearing_rate = if wants_rate {
-            Some(ctx.read_edge(signals::BEARING_RATE)?)
-        } else {
-            None
-        };
+        let relative_position_rate =
+            if wants_rate { Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?) } else { None };
+        let bearing_rate = if wants_rate { Some(ctx.read_edge(signals::BEARING_RATE)?) } else { None };
         let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
-        ctx.record(
-            Bus::Edge,
-            signals::RANGE_ESTIMATE,
-            &["range_estimate"],
-            Role::Trace,
-        )?;
+        ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Trace)?;
         Ok(Box::new(RangeObserver {
             alpha: self.alpha,
             gamma: self.gamma,
@@ -138,8 +126,7 @@ impl RangeObserver {
     /// w_ij = R(η_i)ᵀ ξ̇_j − ν_i of (14), from what is on board and what j sends.
     fn relative_velocity(&self, io: &EdgeIo<'_>) -> Vector3<f64> {
         let r = self.rotation.get(io.agent_bus);
-        r.transpose() * io.neighbor.get(self.neighbor_velocity)
-            - self.body_velocity.get(io.agent_bus)
+        r.transpose() * io.neighbor.get(self.neighbor_velocity) - self.body_velocity.get(io.agent_bus)
     }
 
     fn start_filters(&self, io: &EdgeIo<'_>, z: &mut [f64]) {

@@ -63,7 +63,7 @@ impl Angle {
 
 /// The generalized Slotine–Li formation law, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "SlotineLiFormation", deny_unknown_fields)]
 pub struct SlotineLiFormationSpec {
     /// α_1 > 0 of (44).
     pub alpha_1: f64,
@@ -112,12 +112,7 @@ struct Rates {
 #[typetag::serde(name = "SlotineLiFormation")]
 impl ProtocolSpec for SlotineLiFormationSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
-        for (name, v) in [
-            ("alpha_1", self.alpha_1),
-            ("k_1", self.k_1),
-            ("alpha_2", self.alpha_2),
-            ("k_2", self.k_2),
-        ] {
+        for (name, v) in [("alpha_1", self.alpha_1), ("k_1", self.k_1), ("alpha_2", self.alpha_2), ("k_2", self.k_2)] {
             ensure_positive(name, v)?;
         }
         let chi = match self.angle {
@@ -144,12 +139,7 @@ impl ProtocolSpec for SlotineLiFormationSpec {
             None
         };
         let virtual_acceleration = ctx.write(signals::VIRTUAL_ACCELERATION)?;
-        ctx.record(
-            Bus::Agent,
-            signals::VIRTUAL_ACCELERATION,
-            &["nu_x", "nu_y", "nu_z"],
-            Role::Trace,
-        )?;
+        ctx.record(Bus::Agent, signals::VIRTUAL_ACCELERATION, &["nu_x", "nu_y", "nu_z"], Role::Trace)?;
         Ok(Box::new(SlotineLiFormation {
             alpha_1: self.alpha_1,
             k_1: self.k_1,
@@ -242,14 +232,8 @@ impl Protocol for SlotineLiFormation {
         self.angle_acceleration.set(io.agent_bus, tau_chi);
         if let Some(rates) = &self.rates {
             let big_a = rate_sum + self.k_1 * z1_dot;
-            let big_b = if total > 0.0 {
-                a1 + 1.0 + self.k_1
-            } else {
-                self.k_1
-            };
-            rates
-                .out
-                .set(io.agent_bus, [big_a.x, big_a.y, big_a.z, big_b]);
+            let big_b = if total > 0.0 { a1 + 1.0 + self.k_1 } else { self.k_1 };
+            rates.out.set(io.agent_bus, [big_a.x, big_a.y, big_a.z, big_b]);
         }
     }
 }

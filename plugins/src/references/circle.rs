@@ -10,7 +10,7 @@ use super::ReferenceSignals;
 
 /// The circle, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Circle", deny_unknown_fields)]
 pub struct CircleSpec {
     /// c, m.
     pub center: [f64; 3],
@@ -42,16 +42,8 @@ impl ReferenceSpec for CircleSpec {
         ensure_positive("radius", self.radius)?;
         ensure_finite("angular_rate", self.angular_rate)?;
         ensure_finite("phase", self.phase)?;
-        if !self
-            .center
-            .iter()
-            .chain(self.euler.iter())
-            .all(|v| v.is_finite())
-        {
-            return Err(BuildError::field(
-                "center",
-                "center and euler must be finite numbers",
-            ));
+        if !self.center.iter().chain(self.euler.iter()).all(|v| v.is_finite()) {
+            return Err(BuildError::field("center", "center and euler must be finite numbers"));
         }
         Ok(Box::new(Circle {
             center: Vector3::from(self.center),
@@ -72,11 +64,6 @@ impl Reference for Circle {
         let velocity = Vector3::new(-r * w * s, r * w * c, 0.0);
         let acceleration = Vector3::new(-r * w * w * c, -r * w * w * s, 0.0);
         let jerk = Vector3::new(r * w * w * w * s, -r * w * w * w * c, 0.0);
-        self.signals.publish(
-            message,
-            position,
-            [velocity, acceleration, jerk],
-            self.euler,
-        )
+        self.signals.publish(message, position, [velocity, acceleration, jerk], self.euler)
     }
 }

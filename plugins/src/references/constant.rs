@@ -9,7 +9,7 @@ use super::ReferenceSignals;
 
 /// The constant reference, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Constant", deny_unknown_fields)]
 pub struct ConstantSpec {
     /// The position, m.
     pub position: [f64; 3],
@@ -28,16 +28,8 @@ pub struct Constant {
 #[typetag::serde(name = "Constant")]
 impl ReferenceSpec for ConstantSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
-        if !self
-            .position
-            .iter()
-            .chain(self.euler.iter())
-            .all(|v| v.is_finite())
-        {
-            return Err(BuildError::field(
-                "position",
-                "position and euler must be finite numbers",
-            ));
+        if !self.position.iter().chain(self.euler.iter()).all(|v| v.is_finite()) {
+            return Err(BuildError::field("position", "position and euler must be finite numbers"));
         }
         Ok(Box::new(Constant {
             position: Vector3::from(self.position),
@@ -49,7 +41,6 @@ impl ReferenceSpec for ConstantSpec {
 
 impl Reference for Constant {
     fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {
-        self.signals
-            .publish(message, self.position, [Vector3::zeros(); 3], self.euler)
+        self.signals.publish(message, self.position, [Vector3::zeros(); 3], self.euler)
     }
 }

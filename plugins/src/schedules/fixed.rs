@@ -7,7 +7,7 @@ use cohort::prelude::*;
 
 /// A fixed graph, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Fixed", deny_unknown_fields)]
 pub struct FixedSpec {
     /// The graph.
     pub graph: GraphSpec,
@@ -21,9 +21,7 @@ pub struct Fixed {
 #[typetag::serde(name = "Fixed")]
 impl ScheduleSpec for FixedSpec {
     fn build(&self, agents: &[String]) -> Result<Box<dyn GraphSchedule>, BuildError> {
-        Ok(Box::new(Fixed {
-            graphs: super::build_graphs(std::slice::from_ref(&self.graph), agents)?,
-        }))
+        Ok(Box::new(Fixed { graphs: super::build_graphs(std::slice::from_ref(&self.graph), agents)? }))
     }
 }
 

@@ -10,19 +10,15 @@ use cohort::error::BuildError;
 use cohort::graph::{CommGraph, GraphSpec};
 
 /// Builds the graphs of a schedule, naming the failing one in errors.
-pub(crate) fn build_graphs(
-    graphs: &[GraphSpec],
-    agents: &[String],
-) -> Result<Vec<CommGraph>, BuildError> {
+pub(crate) fn build_graphs(graphs: &[GraphSpec], agents: &[String]) -> Result<Vec<CommGraph>, BuildError> {
     graphs
         .iter()
         .enumerate()
         .map(|(k, g)| {
             CommGraph::from_spec(g, agents).map_err(|e| match e {
-                BuildError::Field { field, message } => BuildError::Field {
-                    field: format!("graphs[{k}] ({}).{field}", g.name),
-                    message,
-                },
+                BuildError::Field { field, message } => {
+                    BuildError::Field { field: format!("graphs[{k}] ({}).{field}", g.name), message }
+                }
                 other => other,
             })
         })

@@ -9,7 +9,7 @@ use cohort::prelude::*;
 
 /// The periodic schedule, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Periodic", deny_unknown_fields)]
 pub struct PeriodicSpec {
     /// P > 0, the time each graph lasts, s.
     pub period: f64,
@@ -30,10 +30,7 @@ impl ScheduleSpec for PeriodicSpec {
         if self.graphs.is_empty() {
             return Err(BuildError::field("graphs", "must list at least one graph"));
         }
-        Ok(Box::new(Periodic {
-            period: self.period,
-            graphs: super::build_graphs(&self.graphs, agents)?,
-        }))
+        Ok(Box::new(Periodic { period: self.period, graphs: super::build_graphs(&self.graphs, agents)? }))
     }
 }
 
@@ -69,19 +66,10 @@ mod tests {
     #[test]
     fn cycles_through_its_graphs_and_switches_on_the_period() {
         let agents: Vec<String> = vec!["a".into(), "b".into()];
-        let g = |name: &str| GraphSpec {
-            name: name.into(),
-            receives: Default::default(),
-        };
-        let spec = PeriodicSpec {
-            period: 5.0,
-            graphs: vec![g("G1"), g("G2"), g("G3")],
-        };
+        let g = |name: &str| GraphSpec { name: name.into(), receives: Default::default() };
+        let spec = PeriodicSpec { period: 5.0, graphs: vec![g("G1"), g("G2"), g("G3")] };
         let s = spec.build(&agents).unwrap();
-        assert_eq!(
-            [0.0, 4.999, 5.0, 10.0, 15.0, 16.0].map(|t| s.graph_at(t)),
-            [0, 0, 1, 2, 0, 0]
-        );
+        assert_eq!([0.0, 4.999, 5.0, 10.0, 15.0, 16.0].map(|t| s.graph_at(t)), [0, 0, 1, 2, 0, 0]);
         assert_eq!(s.next_switch(0.0), Some(5.0));
         assert_eq!(s.next_switch(5.0), Some(10.0));
         assert_eq!(s.switches_until(20.0), vec![5.0, 10.0, 15.0, 20.0]);

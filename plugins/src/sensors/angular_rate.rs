@@ -9,7 +9,7 @@ use crate::signals;
 
 /// Measures the agent's body angular velocity (noise-free).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "AngularRate", deny_unknown_fields)]
 pub struct AngularRateSpec {}
 
 /// The built sensor.
@@ -20,9 +20,7 @@ pub struct AngularRate {
 #[typetag::serde(name = "AngularRate")]
 impl SensorSpec for AngularRateSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
-        Ok(Box::new(AngularRate {
-            rate: ctx.write(signals::ANGULAR_RATE)?,
-        }))
+        Ok(Box::new(AngularRate { rate: ctx.write(signals::ANGULAR_RATE)? }))
     }
 }
 

@@ -9,7 +9,7 @@ use crate::signals;
 
 /// Measures the agent's Euler angles and rotation matrix (noise-free).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Attitude", deny_unknown_fields)]
 pub struct AttitudeSpec {}
 
 /// The built sensor.
@@ -21,10 +21,7 @@ pub struct Attitude {
 #[typetag::serde(name = "Attitude")]
 impl SensorSpec for AttitudeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
-        Ok(Box::new(Attitude {
-            euler: ctx.write(signals::ATTITUDE_EULER)?,
-            rotation: ctx.write(signals::ROTATION)?,
-        }))
+        Ok(Box::new(Attitude { euler: ctx.write(signals::ATTITUDE_EULER)?, rotation: ctx.write(signals::ROTATION)? }))
     }
 }
 

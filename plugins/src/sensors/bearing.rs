@@ -15,7 +15,7 @@ use crate::signals;
 /// Measures the bearing of the neighbour (noise-free). At zero range the bearing is undefined
 /// and the sensor writes zero.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Bearing", deny_unknown_fields)]
 pub struct BearingSpec {}
 
 /// The built sensor.
@@ -32,10 +32,7 @@ impl EdgeSensorSpec for BearingSpec {
         } else {
             None
         };
-        Ok(Box::new(Bearing {
-            bearing: ctx.write_edge(signals::BEARING)?,
-            rate,
-        }))
+        Ok(Box::new(Bearing { bearing: ctx.write_edge(signals::BEARING)?, rate }))
     }
 }
 
@@ -48,8 +45,7 @@ impl EdgeSensor for Bearing {
         if let Some(rate) = self.rate {
             let w = own.rotation.transpose() * (other.velocity - own.velocity);
             let sigma_dot = if r > 0.0 {
-                -own.angular_velocity.cross(&sigma)
-                    + (Matrix3::identity() - sigma * sigma.transpose()) * w / r
+                -own.angular_velocity.cross(&sigma) + (Matrix3::identity() - sigma * sigma.transpose()) * w / r
             } else {
                 Vector3::zeros()
             };

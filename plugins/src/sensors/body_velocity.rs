@@ -9,7 +9,7 @@ use crate::signals;
 
 /// Measures the agent's velocity in its body frame (noise-free).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "BodyVelocity", deny_unknown_fields)]
 pub struct BodyVelocitySpec {}
 
 /// The built sensor.
@@ -20,9 +20,7 @@ pub struct BodyVelocity {
 #[typetag::serde(name = "BodyVelocity")]
 impl SensorSpec for BodyVelocitySpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
-        Ok(Box::new(BodyVelocity {
-            velocity: ctx.write(signals::BODY_VELOCITY)?,
-        }))
+        Ok(Box::new(BodyVelocity { velocity: ctx.write(signals::BODY_VELOCITY)? }))
     }
 }
 

@@ -12,7 +12,7 @@ use crate::signals;
 
 /// Measures the exact relative position of the other node.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "RelativePosition", deny_unknown_fields)]
 pub struct RelativePositionSpec {}
 
 /// The built sensor.
@@ -29,10 +29,7 @@ impl EdgeSensorSpec for RelativePositionSpec {
         } else {
             None
         };
-        Ok(Box::new(RelativePosition {
-            position: ctx.write_edge(signals::RELATIVE_POSITION)?,
-            rate,
-        }))
+        Ok(Box::new(RelativePosition { position: ctx.write_edge(signals::RELATIVE_POSITION)?, rate }))
     }
 }
 
@@ -42,8 +39,7 @@ impl EdgeSensor for RelativePosition {
         let zeta = rt * (other.position - own.position);
         self.position.set(bus, zeta);
         if let Some(rate) = self.rate {
-            let zeta_dot: Vector3<f64> =
-                -own.angular_velocity.cross(&zeta) + rt * (other.velocity - own.velocity);
+            let zeta_dot: Vector3<f64> = -own.angular_velocity.cross(&zeta) + rt * (other.velocity - own.velocity);
             rate.set(bus, zeta_dot);
         }
     }

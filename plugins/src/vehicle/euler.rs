@@ -29,27 +29,13 @@ impl EulerTrig {
         let (sphi, cphi) = eta.x.sin_cos();
         let (stheta, ctheta) = eta.y.sin_cos();
         let (spsi, cpsi) = eta.z.sin_cos();
-        EulerTrig {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-            spsi,
-            cpsi,
-        }
+        EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
     }
 
     /// R(η) of (3): body to inertial.
     #[inline]
     pub fn rotation(&self) -> Matrix3<f64> {
-        let EulerTrig {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-            spsi,
-            cpsi,
-        } = *self;
+        let EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi } = *self;
         Matrix3::new(
             ctheta * cpsi,
             sphi * stheta * cpsi - cphi * spsi,
@@ -66,60 +52,22 @@ impl EulerTrig {
     /// T(η) of (4): η̇ = T(η) ω.
     #[inline]
     pub fn rate_matrix(&self) -> Matrix3<f64> {
-        let EulerTrig {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-            ..
-        } = *self;
+        let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
         let ttheta = stheta / ctheta;
-        Matrix3::new(
-            1.0,
-            sphi * ttheta,
-            cphi * ttheta,
-            0.0,
-            cphi,
-            -sphi,
-            0.0,
-            sphi / ctheta,
-            cphi / ctheta,
-        )
+        Matrix3::new(1.0, sphi * ttheta, cphi * ttheta, 0.0, cphi, -sphi, 0.0, sphi / ctheta, cphi / ctheta)
     }
 
     /// T(η)⁻¹: ω = T(η)⁻¹ η̇ (defined for every θ).
     #[inline]
     pub fn rate_matrix_inverse(&self) -> Matrix3<f64> {
-        let EulerTrig {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-            ..
-        } = *self;
-        Matrix3::new(
-            1.0,
-            0.0,
-            -stheta,
-            0.0,
-            cphi,
-            sphi * ctheta,
-            0.0,
-            -sphi,
-            cphi * ctheta,
-        )
+        let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
+        Matrix3::new(1.0, 0.0, -stheta, 0.0, cphi, sphi * ctheta, 0.0, -sphi, cphi * ctheta)
     }
 
     /// Ṫ(η, η̇) = dT(η(t))/dt.
     #[inline]
     pub fn rate_matrix_derivative(&self, eta_dot: &Vector3<f64>) -> Matrix3<f64> {
-        let EulerTrig {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-            ..
-        } = *self;
+        let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
         let (dphi, dtheta) = (eta_dot.x, eta_dot.y);
         let ttheta = stheta / ctheta;
         let sec2 = 1.0 / (ctheta * ctheta);

@@ -72,7 +72,7 @@ pub enum VehicleModel {
 
 /// A spatial underactuated vehicle, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "SpatialVehicle", deny_unknown_fields)]
 pub struct SpatialVehicleSpec {
     /// m, kg.
     pub mass: f64,
@@ -131,9 +131,7 @@ impl VehicleParams {
         let t_dot = trig.rate_matrix_derivative(eta_dot);
         omega.cross(&i_omega)
             + self.angular_damping.component_mul(omega)
-            + self
-                .inertia
-                .component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot * omega)))
+            + self.inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot * omega)))
     }
 
     /// τ̃ = Ṫ(η) ω − T(η) I⁻¹ [ω × (I ω) + D_ω ω − τ], the definition after (7).
@@ -146,18 +144,12 @@ impl VehicleParams {
     ) -> Vector3<f64> {
         let i_omega = self.inertia.component_mul(omega);
         let rhs = omega.cross(&i_omega) + self.angular_damping.component_mul(omega) - tau;
-        trig.rate_matrix_derivative(eta_dot) * omega
-            - trig.rate_matrix() * rhs.component_div(&self.inertia)
+        trig.rate_matrix_derivative(eta_dot) * omega - trig.rate_matrix() * rhs.component_div(&self.inertia)
     }
 
     /// The inertial acceleration (6) under thrust acceleration u (m/s²) along the thrust axis.
     #[inline]
-    pub fn acceleration(
-        &self,
-        r: &Matrix3<f64>,
-        thrust_accel: f64,
-        velocity: &Vector3<f64>,
-    ) -> Vector3<f64> {
+    pub fn acceleration(&self, r: &Matrix3<f64>, thrust_accel: f64, velocity: &Vector3<f64>) -> Vector3<f64> {
         r.column(self.thrust_axis.index()) * thrust_accel + self.weight / self.mass
             - self.inertial_damping(r) * velocity
     }
@@ -202,16 +194,9 @@ impl PlantSpec for SpatialVehicleSpec {
         }
         ensure_non_negative("buoyancy", self.buoyancy)?;
         let g = ctx.world().gravity;
-        let up = if g.norm() > 0.0 {
-            -g / g.norm()
-        } else {
-            Vector3::zeros()
-        };
+        let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::zeros() };
         if self.buoyancy > 0.0 && g.norm() == 0.0 {
-            return Err(BuildError::field(
-                "buoyancy",
-                "needs a gravity to oppose; `world.gravity` is zero",
-            ));
+            return Err(BuildError::field("buoyancy", "needs a gravity to oppose; `world.gravity` is zero"));
         }
         let params = VehicleParams {
             mass: self.mass,
@@ -222,12 +207,7 @@ impl PlantSpec for SpatialVehicleSpec {
             thrust_axis: self.thrust_axis,
         };
         let actuation = ctx.read(signals::ACTUATION)?;
-        ctx.record(
-            Bus::Agent,
-            signals::ACTUATION,
-            &["thrust", "tau_phi", "tau_theta", "tau_psi"],
-            Role::Input,
-        )?;
+        ctx.record(Bus::Agent, signals::ACTUATION, &["thrust", "tau_phi", "tau_theta", "tau_psi"], Role::Input)?;
         Ok(Box::new(SpatialVehicle {
             params,
             model: self.model,
@@ -258,37 +238,22 @@ impl Plant for SpatialVehicle {
 
     fn state_labels(&self) -> Vec<String> {
         let names: [&str; 12] = match self.model {
-            VehicleModel::RigidBody => [
-                "x", "y", "z", "phi", "theta", "psi", "nu_x", "nu_y", "nu_z", "omega_x", "omega_y",
-                "omega_z",
-            ],
-            VehicleModel::Reduced => [
-                "x",
-                "y",
-                "z",
-                "phi",
-                "theta",
-                "psi",
-                "vx",
-                "vy",
-                "vz",
-                "phi_dot",
-                "theta_dot",
-                "psi_dot",
-            ],
+            VehicleModel::RigidBody => {
+                ["x", "y", "z", "phi", "theta", "psi", "nu_x", "nu_y", "nu_z", "omega_x", "omega_y", "omega_z"]
+            }
+            VehicleModel::Reduced => {
+                ["x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "phi_dot", "theta_dot", "psi_dot"]
+            }
         };
         names.iter().map(|s| s.to_string()).collect()
     }
 
     fn initial_state(&self, init: &InitialCondition, x: &mut [f64]) -> Result<(), BuildError> {
         let eta = Vector3::from(init.euler);
-        if !(eta.y.abs() < std::f64::consts::FRAC_PI_2) {
+        if eta.y.is_nan() || eta.y.abs() >= std::f64::consts::FRAC_PI_2 {
             return Err(BuildError::field(
                 "euler",
-                format!(
-                    "pitch must lie in (−π/2, π/2) where T(η) of (4) is defined, got {}",
-                    eta.y
-                ),
+                format!("pitch must lie in (−π/2, π/2) where T(η) of (4) is defined, got {}", eta.y),
             ));
         }
         for (name, v) in [
@@ -327,13 +292,7 @@ impl Plant for SpatialVehicle {
             VehicleModel::RigidBody => (rotation * v3(x, 6), v3(x, 9)),
             VehicleModel::Reduced => (v3(x, 6), trig.rate_matrix_inverse() * v3(x, 9)),
         };
-        BodyState {
-            position: v3(x, 0),
-            rotation,
-            euler: eta,
-            velocity,
-            angular_velocity,
-        }
+        BodyState { position: v3(x, 0), rotation, euler: eta, velocity, angular_velocity }
     }
 
     fn publish_state(&self, x: &[f64], body: &BodyState, message: &mut [f64]) {
@@ -346,14 +305,7 @@ impl Plant for SpatialVehicle {
         self.euler_rate.set(message, eta_dot);
     }
 
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64],
-        agent_bus: &[f64],
-        dx: &mut [f64],
-        message: &mut [f64],
-    ) {
+    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
         let [thrust, tx, ty, tz] = self.actuation.get(agent_bus);
         let tau = Vector3::new(tx, ty, tz);
         let p = &self.params;
@@ -366,22 +318,16 @@ impl Plant for SpatialVehicle {
                 let nu = v3(x, 6);
                 let omega = v3(x, 9);
                 let force = p.thrust_axis.unit() * thrust + r.transpose() * p.weight;
-                let nu_dot =
-                    (force - omega.cross(&(p.mass * nu)) - p.linear_damping.component_mul(&nu))
-                        / p.mass;
+                let nu_dot = (force - omega.cross(&(p.mass * nu)) - p.linear_damping.component_mul(&nu)) / p.mass;
                 let i_omega = p.inertia.component_mul(&omega);
                 let omega_dot =
-                    (tau - omega.cross(&i_omega) - p.angular_damping.component_mul(&omega))
-                        .component_div(&p.inertia);
+                    (tau - omega.cross(&i_omega) - p.angular_damping.component_mul(&omega)).component_div(&p.inertia);
                 let eta_dot = t * omega;
                 put(dx, 0, &(r * nu));
                 put(dx, 3, &eta_dot);
                 put(dx, 6, &nu_dot);
                 put(dx, 9, &omega_dot);
-                (
-                    r * (nu_dot + omega.cross(&nu)),
-                    trig.rate_matrix_derivative(&eta_dot) * omega + t * omega_dot,
-                )
+                (r * (nu_dot + omega.cross(&nu)), trig.rate_matrix_derivative(&eta_dot) * omega + t * omega_dot)
             }
             VehicleModel::Reduced => {
                 let velocity = v3(x, 6);
@@ -404,7 +350,70 @@ impl Plant for SpatialVehicle {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use cohort::harness::Harness;
     use proptest::prelude::*;
+
+    fn auv_spec(model: VehicleModel) -> SpatialVehicleSpec {
+        SpatialVehicleSpec {
+            mass: 11.85,
+            inertia: [0.26, 2.51, 0.27],
+            linear_damping: [0.85, 3.11, 0.24],
+            angular_damping: [0.01, 1.61, 1.28],
+            buoyancy: 114.2,
+            thrust_axis: Axis::X,
+            model,
+        }
+    }
+
+    /// Builds the vehicle, applies the physical inputs that realise `tau_tilde` and `thrust`
+    /// at the given physical state, and returns the acceleration and η̈ it publishes.
+    fn respond(
+        model: VehicleModel,
+        init: &InitialCondition,
+        thrust: f64,
+        tau_tilde: Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>, VehicleParams, BodyState) {
+        let mut h = Harness::new([0.0, 0.0, -9.81]);
+        let plant = auv_spec(model).build(&mut h.context("auv", Part::Plant, None)).unwrap();
+        let vehicle = (plant.as_ref() as &dyn std::any::Any).downcast_ref::<SpatialVehicle>().unwrap();
+        let p = vehicle.params().clone();
+        let mut x = vec![0.0; 12];
+        plant.initial_state(init, &mut x).unwrap();
+        let body = plant.body(&x);
+        let trig = EulerTrig::new(&body.euler);
+        let eta_dot = trig.rate_matrix() * body.angular_velocity;
+        let tau = p.torque_for(&trig, &eta_dot, &body.angular_velocity, &tau_tilde);
+        let mut bus = h.buffer(Bus::Agent);
+        let mut message = h.buffer(Bus::Message);
+        h.signal::<[f64; 4]>(Bus::Agent, signals::ACTUATION).unwrap().set(&mut bus, [thrust, tau.x, tau.y, tau.z]);
+        let mut dx = vec![0.0; 12];
+        plant.derivative(0.0, &x, &bus, &mut dx, &mut message);
+        let accel = h.signal::<Vector3<f64>>(Bus::Message, signals::ACCELERATION).unwrap().get(&message);
+        let eta_ddot = h.signal::<Vector3<f64>>(Bus::Message, signals::EULER_ACCELERATION).unwrap().get(&message);
+        (accel, eta_ddot, p, body)
+    }
+
+    proptest! {
+        /// Driven by the torque computed from τ̃, both models give η̈ = τ̃ (7) and the
+        /// acceleration of (6).
+        #[test]
+        fn physical_torques_reproduce_tau_tilde(
+            eta in proptest::array::uniform3(-1.2f64..1.2),
+            v in proptest::array::uniform3(-3.0f64..3.0),
+            w in proptest::array::uniform3(-2.0f64..2.0),
+            tt in proptest::array::uniform3(-20.0f64..20.0),
+            thrust in 0.0f64..200.0,
+        ) {
+            let init = InitialCondition { position: [1.0, 2.0, 3.0], euler: eta, velocity: v, angular_velocity: w };
+            let tau_tilde = Vector3::from(tt);
+            for model in [VehicleModel::RigidBody, VehicleModel::Reduced] {
+                let (accel, eta_ddot, p, body) = respond(model, &init, thrust, tau_tilde);
+                prop_assert!((eta_ddot - tau_tilde).norm() < 1e-9 * (1.0 + tau_tilde.norm()), "{:?}: {} vs {}", model, eta_ddot, tau_tilde);
+                let expected = p.acceleration(&body.rotation, thrust / p.mass, &body.velocity);
+                prop_assert!((accel - expected).norm() < 1e-10 * (1.0 + expected.norm()));
+            }
+        }
+    }
 
     fn params() -> VehicleParams {
         VehicleParams {

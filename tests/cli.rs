@@ -1,0 +1,67 @@
+//! The README's main command: `cohort run specs/paper_section5.ron` writes the time histories
+//! and the summary, and prints the summary.
+
+mod util;
+
+use std::process::Command;
+
+#[test]
+fn the_paper_run_writes_its_csv_files_and_summary() {
+    let out_dir = std::env::temp_dir().join(format!("cohort-cli-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_cohort"))
+        .args(["run", "specs/paper_section5.ron", "--out"])
+        .arg(&out_dir)
+        .current_dir(util::root())
+        .output()
+        .expect("cohort runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("every formation error < 0.01 m after"), "{stdout}");
+
+    let mut agents = csv::Reader::from_path(out_dir.join("agents.csv")).unwrap();
+    let header: Vec<String> = agents.headers().unwrap().iter().map(String::from).collect();
+    for column in [
+        "t",
+        "agent",
+        "x",
+        "y",
+        "z",
+        "vx",
+        "vy",
+        "vz",
+        "phi",
+        "theta",
+        "psi",
+        "thrust",
+        "tau_phi",
+        "tau_theta",
+        "tau_psi",
+        "formation_error",
+    ] {
+        assert!(header.iter().any(|h| h == column), "agents.csv has `{column}`: {header:?}");
+    }
+    let rows: Vec<csv::StringRecord> = agents.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2001 * 5, "one row per sample per agent, t = 0 and t = 20 included");
+    assert_eq!((&rows[0][0], &rows[0][1]), ("0", "uav1"));
+    assert_eq!((&rows[rows.len() - 1][0], &rows[rows.len() - 1][1]), ("20", "auv5"));
+    assert!(rows.iter().all(|r| r.iter().all(|c| c != "NaN" && c != "inf")));
+
+    let mut edges = csv::Reader::from_path(out_dir.join("edges.csv")).unwrap();
+    let header: Vec<String> = edges.headers().unwrap().iter().map(String::from).collect();
+    for column in ["t", "agent", "neighbor", "active", "range", "range_estimate"] {
+        assert!(header.iter().any(|h| h == column), "edges.csv has `{column}`");
+    }
+    assert_eq!(edges.records().count(), 2001 * 13);
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
+    let s = &summary["summary"];
+    assert_eq!(s["samples"], 2001);
+    assert_eq!(s["formation"][0]["tolerance"], 0.05);
+    assert!(s["formation"][1]["after"].as_f64().unwrap() < 10.0);
+    assert_eq!(s["range"]["after_switches"].as_array().unwrap().len(), 4);
+    assert_eq!(s["agents"].as_array().unwrap().len(), 5);
+    assert!(s["agents"][0]["peak_inputs"]["thrust"].as_f64().unwrap() > 9.81);
+    assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
+    std::fs::remove_dir_all(&out_dir).ok();
+}

@@ -1,0 +1,255 @@
+//! Bad specs get clear errors: where (file, line, column, field) and what would be valid; the
+//! program exits with code 2 and never panics on a spec.
+
+mod util;
+
+use std::process::Command;
+
+use cohort::error::SpecError;
+use cohort::prelude::*;
+use proptest::prelude::*;
+
+/// The 1-based line of the first occurrence of `needle` in `text`.
+fn line_of(text: &str, needle: &str) -> usize {
+    let at = text.find(needle).unwrap_or_else(|| panic!("`{needle}` is in the text"));
+    text[..at].matches('\n').count() + 1
+}
+
+fn error_of(text: &str) -> SpecError {
+    match parse_spec(text.to_string(), "broken.ron").and_then(|l| Network::assemble(&l).map(|_| ())) {
+        Ok(()) => panic!("the spec should be rejected"),
+        Err(e) => e,
+    }
+}
+
+fn broken(from: &str, to: &str) -> String {
+    let text = util::paper_text();
+    assert!(text.contains(from), "the paper spec has `{from}`");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn an_unknown_plugin_names_its_place_and_the_valid_names() {
+    let text = broken("{\"SpatialVehicle\": (", "{\"SpatialVehicel\": (");
+    let line = line_of(&text, "SpatialVehicel");
+    match error_of(&text) {
+        SpecError::Parse { location, message, field, .. } => {
+            assert_eq!(location.line, line);
+            assert!(message.contains("`SpatialVehicel`") && message.contains("`SpatialVehicle`"), "{message}");
+            assert!(field.contains("templates") && field.contains("plant"), "{field}");
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_missing_field_is_named() {
+    let text = broken("                mass: 1.0,\n", "");
+    match error_of(&text) {
+        SpecError::Parse { message, field, location, .. } => {
+            assert!(message.contains("`mass`"), "{message}");
+            assert!(field.contains("SpatialVehicle"), "{field}");
+            assert!(location.line > 1);
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_wrong_type_is_located_at_the_value() {
+    let text = broken("mass: 1.0", "mass: \"heavy\"");
+    let line = line_of(&text, "\"heavy\"");
+    match error_of(&text) {
+        SpecError::Parse { message, field, location, .. } => {
+            assert_eq!(location.line, line);
+            assert!(field.ends_with("mass"), "{field}");
+            assert!(message.to_lowercase().contains("float"), "{message}");
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_negative_mass_names_the_field_and_its_line() {
+    let text = broken("mass: 11.85", "mass: -11.85");
+    let line = line_of(&text, "mass: -11.85");
+    match error_of(&text) {
+        SpecError::Invalid { field, message, location, .. } => {
+            assert!(field.contains("templates `auv`.plant (SpatialVehicle)"), "{field}");
+            assert!(
+                message.contains("`mass`") && message.contains("positive") && message.contains("-11.85"),
+                "{message}"
+            );
+            assert_eq!(location.map(|l| l.line), Some(line));
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_non_positive_step_names_the_field() {
+    let e = error_of(&broken("step: 0.001", "step: 0.0"));
+    assert!(e.to_string().contains("time.step") && e.to_string().contains("positive"), "{e}");
+    let e = error_of(&broken("step: 0.001", "step: -1e-3"));
+    assert!(e.to_string().contains("time.step"), "{e}");
+}
+
+#[test]
+fn a_neighbour_that_names_no_agent_lists_the_agents() {
+    let text = broken("\"uav2\": [\"uav3\"]", "\"uav2\": [\"uav7\"]");
+    let e = error_of(&text);
+    let s = e.to_string();
+    assert!(s.contains("graphs[1] (G2)") && s.contains("`uav7`"), "{s}");
+    assert!(s.contains("`uav1`, `uav2`, `uav3`, `uav4`, `auv5`"), "{s}");
+    if let SpecError::Invalid { location, .. } = e {
+        assert_eq!(location.map(|l| l.line), Some(line_of(&text, "uav7")));
+    }
+}
+
+#[test]
+fn a_graph_without_a_spanning_tree_from_the_leader_is_rejected() {
+    let e = error_of(&broken("\"auv5\": [\"uav3\"]", "\"auv5\": []")).to_string();
+    assert!(
+        e.contains("graph `G3`") && e.contains("spanning tree") && e.contains("`uav1`") && e.contains("`auv5`"),
+        "{e}"
+    );
+    // the explicit flag runs it anyway, and the summary reports the interval
+    let text = broken("\"auv5\": [\"uav3\"]", "\"auv5\": []")
+        .replace("inactive_edges: Run,", "inactive_edges: Run, allow_unreachable: true,");
+    assert!(Network::assemble(&util::parse(&text)).is_ok());
+}
+
+#[test]
+fn an_unknown_template_or_reference_lists_the_valid_ones() {
+    let e = error_of(&broken("template: \"auv\"", "template: \"auvv\"")).to_string();
+    assert!(e.contains("`auvv`") && e.contains("`auv`, `quadrotor`"), "{e}");
+    let e = error_of(&broken("(name: \"circle\"", "(name: \"circel\"")).to_string();
+    assert!(e.contains("`circel`") && e.contains("`circle`"), "{e}");
+}
+
+fn cohort(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cohort")).args(args).output().expect("the cohort binary runs")
+}
+
+#[test]
+fn the_program_exits_with_2_and_shows_the_place() {
+    let dir = std::env::temp_dir().join(format!("cohort-spec-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        ("unknown_plugin.ron", broken("{\"SpatialVehicle\": (", "{\"SpatialVehicel\": ("), "SpatialVehicel"),
+        ("negative_mass.ron", broken("mass: 1.0", "mass: -1.0"), "must be a positive number"),
+        ("zero_step.ron", broken("step: 0.001", "step: 0.0"), "time.step"),
+        ("bad_neighbour.ron", broken("\"uav2\": [\"uav3\"]", "\"uav2\": [\"uav7\"]"), "uav7"),
+        ("syntax.ron", broken("agents: [", "agents: [[["), "broken"),
+    ];
+    for (name, text, needle) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, &text).unwrap();
+        let out = cohort(&["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        assert!(stderr.contains(name), "{name}: the file is named: {stderr}");
+        if needle != "broken" {
+            assert!(stderr.contains(needle), "{name}: {stderr}");
+        }
+    }
+    let out = cohort(&["run", dir.join("missing.ron").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A mutation of the paper spec's text.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Delete(usize, usize),
+    Insert(usize, String),
+    Negate(usize),
+    Duplicate(usize, usize),
+}
+
+fn apply(text: &str, m: &Mutation) -> String {
+    let clamp = |k: usize| {
+        let mut k = k % (text.len() + 1);
+        while !text.is_char_boundary(k) {
+            k -= 1;
+        }
+        k
+    };
+    match m {
+        Mutation::Delete(a, len) => {
+            let (a, b) = (clamp(*a), clamp(a + len));
+            format!("{}{}", &text[..a.min(b)], &text[b.max(a)..])
+        }
+        Mutation::Insert(a, s) => {
+            let a = clamp(*a);
+            format!("{}{}{}", &text[..a], s, &text[a..])
+        }
+        Mutation::Negate(k) => {
+            // put a minus sign before the k-th number
+            let digits: Vec<usize> = text
+                .char_indices()
+                .filter(|(i, c)| {
+                    c.is_ascii_digit()
+                        && (*i == 0
+                            || !text.as_bytes()[i - 1].is_ascii_alphanumeric() && text.as_bytes()[i - 1] != b'.')
+                })
+                .map(|(i, _)| i)
+                .collect();
+            let at = digits[k % digits.len()];
+            format!("{}-{}", &text[..at], &text[at..])
+        }
+        Mutation::Duplicate(a, len) => {
+            let (a, b) = (clamp(*a), clamp(a + len));
+            let (a, b) = (a.min(b), a.max(b));
+            format!("{}{}{}", &text[..b], &text[a..b], &text[b..])
+        }
+    }
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        (any::<usize>(), 1usize..40).prop_map(|(a, l)| Mutation::Delete(a, l)),
+        (
+            any::<usize>(),
+            prop_oneof![
+                Just("0".to_string()),
+                Just("-".to_string()),
+                Just(",".to_string()),
+                Just("(".to_string()),
+                Just("]".to_string()),
+                Just("\"".to_string()),
+                Just("1e308".to_string()),
+                Just("NaN".to_string()),
+                Just("inf".to_string()),
+                "[a-z]{1,6}".prop_map(|s| s),
+            ]
+        )
+            .prop_map(|(a, s)| Mutation::Insert(a, s)),
+        any::<usize>().prop_map(Mutation::Negate),
+        (any::<usize>(), 1usize..200).prop_map(|(a, l)| Mutation::Duplicate(a, l)),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+    /// No mutation of a spec makes the library panic: it is rejected with an error, or it
+    /// assembles and runs a few steps (stopping cleanly if its numbers go non-finite).
+    #[test]
+    fn mutated_specs_never_panic(m in mutation()) {
+        let text = apply(&util::paper_text(), &m);
+        let outcome = std::panic::catch_unwind(|| {
+            let Ok(loaded) = parse_spec(text.clone(), "mutated.ron") else { return };
+            let Ok(net) = Network::assemble(&loaded) else { return };
+            let mut time = loaded.spec.time.clone();
+            time.duration = time.duration.min(10.0 * time.step).min(0.05);
+            if time.duration / time.step > 1e4 {
+                return;
+            }
+            let mut sim = Simulation::new(net, time);
+            let _ = sim.run(&mut [], |_| {});
+        });
+        prop_assert!(outcome.is_ok(), "panicked on mutation {:?}", m);
+    }
+}

@@ -1,0 +1,171 @@
+//! Shared helpers of the integration tests: load the paper spec (or a variant of it), run it in
+//! memory, and keep the time histories a test asserts on.
+#![allow(dead_code)]
+
+pub mod toys;
+
+use std::path::PathBuf;
+
+use cohort::prelude::*;
+use cohort::signal::SignalEntry;
+use nalgebra::Vector3;
+
+// Link the paper's plugins.
+use cohort_plugins as _;
+
+/// The repository's root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The text of the paper's spec.
+pub fn paper_text() -> String {
+    std::fs::read_to_string(root().join("specs/paper_section5.ron")).expect("the paper spec is readable")
+}
+
+/// The paper's spec with each `(from, to)` replaced everywhere; every `from` must occur.
+pub fn paper_variant(replacements: &[(&str, &str)]) -> String {
+    let mut text = paper_text();
+    for (from, to) in replacements {
+        assert!(text.contains(from), "the paper spec has no `{from}`");
+        text = text.replace(from, to);
+    }
+    text
+}
+
+/// Parses spec text.
+pub fn parse(text: &str) -> LoadedSpec {
+    parse_spec(text.to_string(), "test.ron").unwrap_or_else(|e| panic!("the spec parses: {e}"))
+}
+
+/// One edge with an observer, over time.
+#[derive(Debug, Default)]
+pub struct EdgeTrace {
+    pub receiver: String,
+    pub sender: String,
+    pub active: Vec<bool>,
+    pub range: Vec<f64>,
+    pub estimate: Vec<f64>,
+}
+
+impl EdgeTrace {
+    pub fn error(&self, k: usize) -> f64 {
+        (self.estimate[k] - self.range[k]).abs()
+    }
+}
+
+/// One agent over time.
+#[derive(Debug, Default)]
+pub struct AgentTrace {
+    pub name: String,
+    pub position: Vec<Vector3<f64>>,
+    pub euler: Vec<Vector3<f64>>,
+    pub formation_error: Vec<f64>,
+    pub desired: Vec<Vector3<f64>>,
+    pub desired_rate: Vec<Vector3<f64>>,
+}
+
+/// What a run recorded at its samples, and right after its switches.
+#[derive(Debug, Default)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    pub graph: Vec<usize>,
+    pub agents: Vec<AgentTrace>,
+    pub edges: Vec<EdgeTrace>,
+    /// (t, largest active-edge range error) right after each switch.
+    pub after_switch: Vec<(f64, f64)>,
+    edge_ids: Vec<usize>,
+    estimate: Option<SignalEntry>,
+    desired: Option<SignalEntry>,
+    desired_rate: Option<SignalEntry>,
+}
+
+impl Trace {
+    pub fn agent(&self, name: &str) -> &AgentTrace {
+        self.agents.iter().find(|a| a.name == name).unwrap_or_else(|| panic!("no agent {name}"))
+    }
+
+    /// The index of the sample at time t.
+    pub fn at(&self, t: f64) -> usize {
+        self.t.iter().position(|s| (s - t).abs() < 1e-9).unwrap_or_else(|| panic!("no sample at {t}"))
+    }
+
+    /// The largest range error over the edges active at sample k.
+    pub fn max_active_range_error(&self, k: usize) -> f64 {
+        self.edges.iter().filter(|e| e.active[k]).map(|e| e.error(k)).fold(0.0, f64::max)
+    }
+
+    pub fn max_formation_error(&self, k: usize) -> f64 {
+        self.agents.iter().map(|a| a.formation_error[k]).fold(0.0, f64::max)
+    }
+}
+
+impl Recorder for Trace {
+    fn start(&mut self, net: &Network) -> Result<(), cohort::error::RecordError> {
+        self.agents = net.agent_names().iter().map(|n| AgentTrace { name: n.clone(), ..Default::default() }).collect();
+        self.estimate = net.layouts().edge.find("range_estimate").cloned();
+        self.desired = net.layouts().agent.find("desired_attitude").cloned();
+        self.desired_rate = net.layouts().agent.find("desired_attitude_rate").cloned();
+        for (k, e) in net.edges().iter().enumerate() {
+            if e.has_observer && !e.from_reference {
+                self.edge_ids.push(k);
+                self.edges.push(EdgeTrace {
+                    receiver: net.node_name(e.receiver).to_string(),
+                    sender: net.node_name(e.sender).to_string(),
+                    ..Default::default()
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn switched(&mut self, t: f64, net: &Network) -> Result<(), cohort::error::RecordError> {
+        let estimate = self.estimate.as_ref().map(|e| e.offset).unwrap_or(0);
+        let worst = self
+            .edge_ids
+            .iter()
+            .filter(|&&e| net.edge_active(e))
+            .map(|&e| (net.edge_bus(e)[estimate] - net.edge_range(e)).abs())
+            .fold(0.0, f64::max);
+        self.after_switch.push((t, worst));
+        Ok(())
+    }
+
+    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+        self.t.push(t);
+        self.graph.push(net.active_graph());
+        for (i, a) in self.agents.iter_mut().enumerate() {
+            let b = net.body(i);
+            a.position.push(b.position);
+            a.euler.push(b.euler);
+            a.formation_error.push(net.formation_error(i, t).map(|e| e.norm()).unwrap_or(f64::NAN));
+            let bus = net.agent_bus(i);
+            let read = |e: &SignalEntry| Vector3::new(bus[e.offset], bus[e.offset + 1], bus[e.offset + 2]);
+            if let (Some(d), Some(r)) = (&self.desired, &self.desired_rate) {
+                a.desired.push(read(d));
+                a.desired_rate.push(read(r));
+            }
+        }
+        let estimate = self.estimate.as_ref().map(|e| e.offset);
+        for (trace, &e) in self.edges.iter_mut().zip(&self.edge_ids) {
+            trace.active.push(net.edge_active(e));
+            trace.range.push(net.edge_range(e));
+            trace.estimate.push(estimate.map(|o| net.edge_bus(e)[o]).unwrap_or(f64::NAN));
+        }
+        Ok(())
+    }
+}
+
+/// Assembles and runs a spec, keeping its trace.
+pub fn run(loaded: &LoadedSpec) -> Trace {
+    let network = Network::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let mut sim = Simulation::new(network, loaded.spec.time.clone());
+    let mut trace = Trace::default();
+    sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    trace
+}
+
+/// Runs spec text.
+pub fn run_text(text: &str) -> Trace {
+    run(&parse(text))
+}
