@@ -65,3 +65,25 @@ fn the_paper_run_writes_its_csv_files_and_summary() {
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
     std::fs::remove_dir_all(&out_dir).ok();
 }
+
+#[test]
+fn a_run_that_diverges_stops_with_exit_code_1_and_keeps_its_samples() {
+    // a thousandfold λ_1 makes (46) explode within a few steps
+    let text = util::paper_variant(&[("lambda_1: 3.0, k_3: 20.0", "lambda_1: 3000.0, k_3: 20.0")]);
+    let dir = std::env::temp_dir().join(format!("cohort-diverge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("diverging.ron");
+    std::fs::write(&spec, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cohort"))
+        .args(["run", spec.to_str().unwrap(), "--out", dir.join("run").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("became NaN") && stderr.contains("agent `"), "{stderr}");
+    let agents = std::fs::read_to_string(dir.join("run/agents.csv")).unwrap();
+    let rows: Vec<&str> = agents.lines().skip(1).collect();
+    assert!(rows.len() >= 5 && rows.len() % 5 == 0, "whole samples were kept: {} rows", rows.len());
+    assert!(!agents.contains("NaN") && !agents.contains("inf"), "no non-finite number was written");
+    std::fs::remove_dir_all(&dir).ok();
+}

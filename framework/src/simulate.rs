@@ -151,12 +151,3 @@ impl Simulation {
         Ok(())
     }
 }
-
-impl Simulation {
-    /// Evaluates F at the current state (for tools that inspect a network without running it).
-    pub fn evaluate_now(&mut self, t: f64) -> Vec<f64> {
-        let mut dx = vec![0.0; self.network.dim()];
-        self.network.derivative(t, &self.x, &mut dx);
-        dx
-    }
-}

@@ -14,7 +14,7 @@ use super::report::Failure;
 pub struct RunArgs {
     /// The spec file (RON).
     pub spec: PathBuf,
-    /// Where to write the run (default: `runs/<spec name>`).
+    /// Where to write the run (default: `runs/<spec file stem>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print nothing but errors.
@@ -27,7 +27,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
     let name = loaded.name();
     let network = Network::assemble(&loaded)?;
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    let stem = args.spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| name.clone());
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(stem));
     std::fs::create_dir_all(&out).map_err(|e| Failure::Output(format!("cannot create {}: {e}", out.display())))?;
 
     let time = loaded.spec.time.clone();

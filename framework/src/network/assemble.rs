@@ -400,6 +400,7 @@ impl Network {
             agent_bus: vec![0.0; n * layouts.agent.stride()],
             edge_bus: vec![0.0; edges.len() * layouts.edge.stride()],
             scratch: vec![0.0; state_dim],
+            offsets: vec![0.0; 2 * formation.as_ref().map_or(0, |f| f.dim())],
         };
         let mut net = Network {
             agent_names,

@@ -139,14 +139,13 @@ impl Network {
         };
         let es = self.layouts.edge.stride();
         let dim = f.dim();
-        let mut p_i = vec![0.0; dim];
-        let mut p_j = vec![0.0; dim];
+        let (p_i, p_j) = self.buffers.offsets.split_at_mut(dim);
         for (e, edge) in self.edges.iter().enumerate() {
-            f.offset(edge.receiver, t, &mut p_i);
+            f.offset(edge.receiver, t, p_i);
             if edge.reference {
                 p_j.fill(0.0);
             } else {
-                f.offset(edge.sender, t, &mut p_j);
+                f.offset(edge.sender, t, p_j);
             }
             let out = sig.get_mut(&mut self.buffers.edge_bus[e * es..(e + 1) * es]);
             for k in 0..dim {

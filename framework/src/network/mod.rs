@@ -84,6 +84,7 @@ struct Buffers {
     agent_bus: Vec<f64>,
     edge_bus: Vec<f64>,
     scratch: Vec<f64>,
+    offsets: Vec<f64>,
 }
 
 /// The parts of one agent and where its state lies.

@@ -171,6 +171,22 @@ mod tests {
             prop_assert!(res.attitude.y.abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
         }
 
+        /// For any μ (not only realisable ones): Cases 1 and 3 always realise it; Case 2
+        /// realises it exactly when |μ_z| ≤ |μ| cos θ, and reports the clip otherwise.
+        #[test]
+        fn any_mu_is_realised_or_reported(axis in axis_strategy(), mu in v3(-20.0..20.0), eta in v3(-1.2..1.2)) {
+            prop_assume!(mu.norm() > 1e-3);
+            let res = resolve(axis, &mu, &eta);
+            let achieved = EulerTrig::new(&res.attitude).rotation().column(axis.index()) * res.thrust;
+            let reachable = axis != Axis::Y || mu.z.abs() <= mu.norm() * eta.y.cos();
+            if reachable {
+                prop_assert!(!res.clipped);
+                prop_assert!((achieved - mu).norm() < 1e-9 * mu.norm(), "case {:?}: {} vs {}", axis, achieved, mu);
+            } else {
+                prop_assert!(res.clipped);
+            }
+        }
+
         /// A μ out of reach is clipped, and the clip is reported.
         #[test]
         fn an_unreachable_mu_is_clipped_and_reported(u in 1.0f64..10.0, theta in 0.3f64..1.2) {
