@@ -83,7 +83,7 @@ fn a_run_that_diverges_stops_with_exit_code_1_and_keeps_its_samples() {
     assert!(stderr.contains("became NaN") && stderr.contains("agent `"), "{stderr}");
     let agents = std::fs::read_to_string(dir.join("run/agents.csv")).unwrap();
     let rows: Vec<&str> = agents.lines().skip(1).collect();
-    assert!(rows.len() >= 5 && rows.len() % 5 == 0, "whole samples were kept: {} rows", rows.len());
+    assert!(rows.len() >= 5 && rows.len().is_multiple_of(5), "whole samples were kept: {} rows", rows.len());
     assert!(!agents.contains("NaN") && !agents.contains("inf"), "no non-finite number was written");
     std::fs::remove_dir_all(&dir).ok();
 }
