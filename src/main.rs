@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 use cohort_plugins as _;
 
 mod cli;
+mod figures;
 
 /// Multi-agent control systems from RON specs.
 #[derive(Parser)]
@@ -22,14 +23,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a spec: write its time histories (CSV) and summary, print the summary.
+    /// Run a spec: write its time histories (CSV), summary and figures, print the summary.
     Run(cli::run::RunArgs),
+    /// Draw the paper-style figures (PNG) of a run folder.
+    Plot(cli::plot::PlotArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
         Command::Run(args) => cli::run::run(args),
+        Command::Plot(args) => cli::plot::plot(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

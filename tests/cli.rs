@@ -63,7 +63,26 @@ fn the_paper_run_writes_its_csv_files_and_summary() {
     assert_eq!(s["agents"].as_array().unwrap().len(), 5);
     assert!(s["agents"][0]["peak_inputs"]["thrust"].as_f64().unwrap() > 9.81);
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
+
+    // the paper-style figures, drawn at the end of the run and again by `cohort plot`
+    for name in ["fig4_paths", "fig5_errors", "fig6_euler", "fig7_ranges", "fig8_inputs"] {
+        let png = std::fs::read(out_dir.join(format!("figures/{name}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{name}");
+        assert!(png.len() > 50_000, "{name} has content: {} bytes", png.len());
+    }
+    let plot = Command::new(env!("CARGO_BIN_EXE_cohort")).arg("plot").arg(&out_dir).output().unwrap();
+    assert!(plot.status.success());
+    assert_eq!(String::from_utf8_lossy(&plot.stdout).lines().count(), 5);
     std::fs::remove_dir_all(&out_dir).ok();
+}
+
+#[test]
+fn plotting_a_folder_that_is_not_a_run_says_so() {
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_cohort")).args(["plot", "specs"]).current_dir(util::root()).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr.contains("specs/agents.csv"), "{stderr}");
 }
 
 #[test]

@@ -50,6 +50,7 @@ pub mod sensor;
 pub mod signal;
 pub mod simulate;
 pub mod spec;
+pub mod visual;
 
 /// The names a plugin or a driver usually needs.
 pub mod prelude {

@@ -45,6 +45,11 @@ pub trait Plant: Any + Send + Sync {
     /// they are available to every receiver, whatever the evaluation order.
     fn publish_state(&self, _x: &[f64], _body: &BodyState, _message: &mut [f64]) {}
 
+    /// How the plant looks in a 3D view (by default a small sphere).
+    fn visual(&self) -> crate::visual::Visual {
+        crate::visual::Visual::default()
+    }
+
     /// Computes dx = f(t, x, u) with u read from the agent bus, and publishes the message signals
     /// that depend on the inputs (for instance the acceleration).
     fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]);

@@ -199,6 +199,18 @@ pub enum Role {
     /// A 0/1 flag raised when something noteworthy happens (a saturation, a clip): the summary
     /// reports when it was first raised and how often.
     Flag,
+    /// Agent bus: roll, pitch, yaw (rad) that belong next to the agent's own Euler angles in a
+    /// plot (a desired attitude, an estimated one).
+    Attitude,
+    /// Edge bus: an estimate of the edge's range |ξ_j − ξ_i| (m), compared with the true range
+    /// in plots and in the summary.
+    Range,
+    /// Edge bus: a unit vector in the receiver's body frame pointing at the sender (a bearing),
+    /// drawn as a ray from the receiver.
+    Direction,
+    /// Edge bus: the sender's position relative to the receiver in the receiver's body frame (an
+    /// estimate), drawn where it puts the sender.
+    RelativePosition,
 }
 
 /// One signal of a bus layout.

@@ -15,7 +15,7 @@ pub struct RunStats {
     pub steps: u64,
     /// Evaluations of F(t, x) (four per step, plus one per sample where no step starts).
     pub evaluations: u64,
-    /// Samples recorded.
+    /// Sampling times (at which at least one recorder sampled).
     pub samples: u64,
     /// The simulated time reached, s.
     pub t_final: f64,
@@ -91,11 +91,11 @@ impl Simulation {
     ) -> Result<(), RunError> {
         let dt = self.time.step;
         let t_end = self.time.duration;
-        let period = self.time.sample_period;
         let eps = 1e-9 * dt;
+        let periods: Vec<f64> = recorders.iter().map(|r| r.period().unwrap_or(self.time.sample_period)).collect();
+        let mut next: Vec<u64> = vec![0; recorders.len()];
+        let time_of = |k: u64, period: f64| (k as f64 * period).min(t_end);
         let mut t = 0.0;
-        let mut sample_k: u64 = 0;
-        let mut next_sample = 0.0;
         let (mut grid_start, mut grid_k) = (0.0, 0u64);
         let net = &mut self.network;
         let mut just_switched = false;
@@ -110,22 +110,26 @@ impl Simulation {
                 }
                 just_switched = false;
             }
-            if (t - next_sample).abs() <= eps || t >= t_end - eps {
+            let at_end = t >= t_end - eps;
+            let due = |r: usize, next: &[u64]| at_end || (t - time_of(next[r], periods[r])).abs() <= eps;
+            if (0..recorders.len()).any(|r| due(r, &next)) {
                 if let Some((what, value)) = net.first_non_finite_output() {
                     return Err(RunError::NonFinite { t, what, value });
                 }
-                for r in recorders.iter_mut() {
-                    r.sample(t, net, &self.x)?;
+                for r in 0..recorders.len() {
+                    if due(r, &next) {
+                        recorders[r].sample(t, net, &self.x)?;
+                        next[r] += 1;
+                    }
                 }
                 stats.samples += 1;
-                sample_k += 1;
-                next_sample = (sample_k as f64 * period).min(t_end);
             }
-            if t >= t_end - eps {
+            if at_end {
                 break;
             }
+            let next_sample = (0..recorders.len()).map(|r| time_of(next[r], periods[r])).fold(t_end, f64::min);
             let switch = net.next_switch(t);
-            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(t_end);
+            let b = next_sample.min(switch.unwrap_or(f64::INFINITY));
             let grid = grid_start + (grid_k + 1) as f64 * dt;
             let (t_next, landed) = if grid >= b - eps { (b, true) } else { (grid, false) };
             self.rk4.step_from_k1(net, t, t_next - t, &mut self.x);

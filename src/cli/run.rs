@@ -20,6 +20,29 @@ pub struct RunArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Do not draw the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Where to write the Rerun recording (default: `recording.rrd` in the run folder).
+    #[cfg(feature = "rerun")]
+    #[arg(long, value_name = "PATH")]
+    pub rrd: Option<PathBuf>,
+    /// Write no Rerun recording file.
+    #[cfg(feature = "rerun")]
+    #[arg(long, conflicts_with = "rrd")]
+    pub no_rrd: bool,
+    /// Also start the Rerun viewer and stream the run to it (`rerun` must be installed).
+    #[cfg(feature = "rerun")]
+    #[arg(long)]
+    pub spawn: bool,
+    /// Also stream the run to a running viewer (default URL: rerun+http://127.0.0.1:9876/proxy).
+    #[cfg(feature = "rerun")]
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = cohort::record::rerun::DEFAULT_URL)]
+    pub connect: Option<String>,
+    /// How long to wait at the end for a live viewer to take the data, s.
+    #[cfg(feature = "rerun")]
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
+    pub viewer_timeout: f64,
 }
 
 /// Runs a spec.
@@ -35,9 +58,16 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let mut sim = Simulation::new(network, time.clone());
     let mut csv = CsvRecorder::new(&out);
     let mut summary = SummaryRecorder::new(&name, loaded.spec.report.clone());
+    let mut recorders: Vec<&mut dyn Recorder> = vec![&mut csv, &mut summary];
+    #[cfg(feature = "rerun")]
+    let (mut rerun, rrd) = rerun_recorder(&args, &loaded, &name, &out)?;
+    #[cfg(feature = "rerun")]
+    if let Some(r) = rerun.as_mut() {
+        recorders.push(r);
+    }
     let bar = progress_bar(time.duration, args.quiet);
     let mut last = 0.0;
-    let result = sim.run(&mut [&mut csv, &mut summary], |t| {
+    let result = sim.run(&mut recorders, |t| {
         if t - last >= 0.05 * time.duration || t >= time.duration {
             bar.set_position((t * 1000.0) as u64);
             last = t;
@@ -58,11 +88,49 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let path = out.join("summary.json");
     std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap_or_default())
         .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
+    let figures = if args.no_figures {
+        Vec::new()
+    } else {
+        crate::figures::draw_all(&out).map_err(|e| Failure::Output(e.to_string()))?
+    };
     if !args.quiet {
-        print!("{}", summary.table());
-        println!("\n  wrote {}/agents.csv, edges.csv, summary.json", out.display());
+        super::say(summary.table());
+        super::say(format!("\n  wrote {}/agents.csv, edges.csv, summary.json\n", out.display()));
+        #[cfg(feature = "rerun")]
+        if let Some(path) = &rrd {
+            super::say(format!("  recorded {} (open it with `rerun {}`)\n", path.display(), path.display()));
+        }
+        if !figures.is_empty() {
+            super::say(format!("  drew {} figures in {}\n", figures.len(), out.join("figures").display()));
+        }
     }
     Ok(())
+}
+
+/// The Rerun recorder the arguments ask for, and the file it writes.
+#[cfg(feature = "rerun")]
+fn rerun_recorder(
+    args: &RunArgs,
+    loaded: &LoadedSpec,
+    name: &str,
+    out: &std::path::Path,
+) -> Result<(Option<cohort::record::rerun::RerunRecorder>, Option<PathBuf>), Failure> {
+    use cohort::record::rerun::{RerunRecorder, RerunSink};
+    let file = (!args.no_rrd).then(|| args.rrd.clone().unwrap_or_else(|| out.join("recording.rrd")));
+    let mut sinks: Vec<RerunSink> = file.iter().cloned().map(RerunSink::File).collect();
+    if args.spawn {
+        sinks.push(RerunSink::Spawn);
+    }
+    if let Some(url) = &args.connect {
+        sinks.push(RerunSink::Connect(url.clone()));
+    }
+    if sinks.is_empty() {
+        return Ok((None, None));
+    }
+    let recorder = RerunRecorder::new(name, loaded.spec.time.duration, &loaded.spec.recording, &sinks)
+        .map_err(|e| Failure::Output(e.to_string()))?
+        .with_flush_timeout(std::time::Duration::from_secs_f64(args.viewer_timeout.max(0.0)));
+    Ok((Some(recorder), file))
 }
 
 fn progress_bar(duration: f64, quiet: bool) -> ProgressBar {

@@ -169,3 +169,39 @@ pub fn run(loaded: &LoadedSpec) -> Trace {
 pub fn run_text(text: &str) -> Trace {
     run(&parse(text))
 }
+
+/// A spec of `n` paper quadrotors on a square grid 3 m apart, the first one following the
+/// paper's circle, agent k receiving from agent (k − 1)/2 (a binary tree), for `duration` s at
+/// `step`.
+pub fn swarm_text(n: usize, step: f64, duration: f64) -> String {
+    let text = paper_text();
+    let start = text.find("    templates: {").expect("the paper spec has templates");
+    let end = text.find("        // AUV:").expect("the quadrotor template comes first");
+    let quadrotor = &text[start..end];
+    let side = (n as f64).sqrt().ceil() as usize;
+    let slot = |k: usize| (3.0 * (k % side) as f64, -3.0 * (k / side) as f64);
+    let mut agents = String::new();
+    let mut offsets = String::new();
+    let mut receives = String::new();
+    for k in 0..n {
+        let (x, y) = slot(k);
+        let reference =
+            if k == 0 { ", reference: (name: \"circle\", sensors: [{\"RelativePosition\": ()}])" } else { "" };
+        agents.push_str(&format!(
+            "(name: \"q{k}\", template: \"quadrotor\", initial: (position: ({:?}, {:?}, 7.0)){reference}),\n",
+            x + 1.0 + 0.3 * ((k * 7) % 5) as f64,
+            y + 0.2 * ((k * 3) % 4) as f64
+        ));
+        offsets.push_str(&format!("\"q{k}\": ({x:?}, {y:?}, 0.0), "));
+        if k > 0 {
+            receives.push_str(&format!("\"q{k}\": [\"q{}\"], ", (k - 1) / 2));
+        }
+    }
+    format!(
+        "(name: \"swarm{n}\", time: (step: {step:?}, duration: {duration:?}, sample_period: {step:?}),\n\
+         world: (gravity: (0.0, 0.0, -9.81)),\n{quadrotor}    }},\n\
+         references: {{\"circle\": {{\"Circle\": (center: (0.0, 0.0, 10.0), radius: 1.0, angular_rate: 1.0, euler: (0.0, 0.0, 1.0))}}}},\n\
+         agents: [{agents}],\n formation: {{\"Offsets\": (offsets: {{{offsets}}})}},\n\
+         topology: (schedule: {{\"Fixed\": (graph: (name: \"tree\", receives: {{{receives}}}))}}))"
+    )
+}

@@ -265,6 +265,28 @@ impl Network {
         format!("state [{k}]")
     }
 
+    /// How agent `agent` looks (its plant's [`crate::visual::Visual`]).
+    pub fn visual(&self, agent: usize) -> crate::visual::Visual {
+        self.agents[agent].plant.visual()
+    }
+
+    /// The body of reference `r` at time t, evaluated apart from any run (`scratch` is its
+    /// message buffer), to draw the reference's whole path.
+    pub fn reference_body(&self, r: usize, t: f64, scratch: &mut Vec<f64>) -> BodyState {
+        scratch.resize(self.layouts.message.stride(), 0.0);
+        self.references[r].evaluate(t, scratch)
+    }
+
+    /// The formation offset p_i of agent `agent` at time t (zero without a formation).
+    pub fn formation_offset(&self, agent: usize, t: f64) -> Vector3<f64> {
+        let mut p = [0.0; 3];
+        match &self.formation {
+            Some(f) if f.dim() == 3 => f.offset(agent, t, &mut p),
+            _ => {}
+        }
+        Vector3::from(p)
+    }
+
     // ----- what the last evaluation computed (valid after `derivative` or `initial_state`) ----
 
     /// The ground truth of a node at the last evaluation.

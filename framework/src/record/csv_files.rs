@@ -14,7 +14,7 @@ use crate::signal::{Bus, SignalEntry};
 
 /// Writes `agents.csv` and `edges.csv` in a folder.
 ///
-/// `agents.csv`: `t, agent, x, y, z, vx, vy, vz, phi, theta, psi, formation_error,
+/// `agents.csv`: `t, agent, graph, x, y, z, vx, vy, vz, phi, theta, psi, formation_error,
 /// formation_error_x, formation_error_y, formation_error_z`, then every recorded agent-bus
 /// signal (for a vehicle: `thrust, tau_phi, tau_theta, tau_psi`, desired angles, ...). Positions
 /// in m, velocities in m/s (inertial), angles in rad; a cell is empty where the agent has no such
@@ -59,6 +59,10 @@ impl CsvRecorder {
     }
 }
 
+/// The columns of `agents.csv` that every agent has, before its recorded signals.
+const AGENT_COLUMNS: &str = "t, agent, graph, x, y, z, vx, vy, vz, phi, theta, psi, \
+     formation_error, formation_error_x, formation_error_y, formation_error_z";
+
 fn recorded(entries: &[SignalEntry]) -> Vec<SignalEntry> {
     entries.iter().filter(|e| e.record.is_some()).cloned().collect()
 }
@@ -101,26 +105,7 @@ impl Recorder for CsvRecorder {
             .collect();
 
         let mut agents = self.open("agents.csv")?;
-        let mut header: Vec<String> = [
-            "t",
-            "agent",
-            "x",
-            "y",
-            "z",
-            "vx",
-            "vy",
-            "vz",
-            "phi",
-            "theta",
-            "psi",
-            "formation_error",
-            "formation_error_x",
-            "formation_error_y",
-            "formation_error_z",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        let mut header: Vec<String> = AGENT_COLUMNS.split(", ").map(String::from).collect();
         for s in &self.agent_signals {
             header.extend(s.record.as_ref().expect("recorded").0.iter().cloned());
         }
@@ -146,6 +131,7 @@ impl Recorder for CsvRecorder {
                 let b = net.body(i);
                 push_number(w, cell, t)?;
                 w.write_field(net.agent_names()[i].as_bytes())?;
+                w.write_field(net.topologies()[net.active_graph()].name().as_bytes())?;
                 for v in b.position.iter().chain(b.velocity.iter()).chain(b.euler.iter()) {
                     push_number(w, cell, *v)?;
                 }

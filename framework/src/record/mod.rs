@@ -1,6 +1,8 @@
 //! Recording a run: what is sampled, and where it goes (CSV files, a summary, a viewer).
 
 mod csv_files;
+#[cfg(feature = "rerun")]
+pub mod rerun;
 mod summary;
 
 pub use csv_files::CsvRecorder;
@@ -14,6 +16,13 @@ use crate::network::Network;
 /// Every call comes right after an evaluation of the network at exactly (t, x), so everything
 /// the network shows (bodies, buses, the active graph) belongs to that instant.
 pub trait Recorder {
+    /// The recorder's sampling period, s; `None` for the spec's `sample_period`. Every sampling
+    /// time is a time the integrator lands on: a period that is a multiple of the step leaves
+    /// the trajectory exactly as without the recorder.
+    fn period(&self) -> Option<f64> {
+        None
+    }
+
     /// Called once before the first sample.
     fn start(&mut self, _network: &Network) -> Result<(), RecordError> {
         Ok(())

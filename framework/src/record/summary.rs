@@ -32,7 +32,7 @@ pub struct SwitchError {
     pub max_range_error: f64,
 }
 
-/// Range estimation over the run (edges whose observer records `range_estimate`).
+/// Range estimation over the run (edges whose observer records a [`Role::Range`] signal).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct RangeSummary {
     /// When every active edge's |r̂ − r| stayed below the report's tolerance.
@@ -176,7 +176,7 @@ impl SummaryRecorder {
     }
 
     fn max_range_error(net: &Network) -> Option<f64> {
-        let entry = net.layouts().edge.find("range_estimate")?;
+        let entry = range_entry(net)?;
         let mut max: Option<f64> = None;
         for e in 0..net.edge_count() {
             let info = net.edge_info(e);
@@ -223,12 +223,12 @@ impl Recorder for SummaryRecorder {
                             self.flags.push((i, entry.offset + k, l.clone()));
                         }
                     }
-                    Role::Trace => {}
+                    _ => {}
                 }
             }
         }
         self.flag_state = vec![None; self.flags.len()];
-        self.has_range = net.layouts().edge.find("range_estimate").is_some();
+        self.has_range = range_entry(net).is_some();
         self.summary = Some(Summary {
             name: self.name.clone(),
             duration: 0.0,
@@ -351,6 +351,11 @@ impl Recorder for SummaryRecorder {
             .collect();
         Ok(())
     }
+}
+
+/// The edge signal that estimates the range, if some observer records one ([`Role::Range`]).
+fn range_entry(net: &Network) -> Option<&crate::signal::SignalEntry> {
+    net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Range))))
 }
 
 fn opt_time(t: Option<f64>) -> String {

@@ -53,6 +53,75 @@ pub struct NetworkSpec {
     /// What the run's summary reports.
     #[serde(default)]
     pub report: ReportSpec,
+    /// What the recording for the Rerun viewer holds.
+    #[serde(default)]
+    pub recording: RecordingSpec,
+}
+
+/// The recording for the Rerun viewer (see `record::rerun`, behind the `rerun` feature).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordingSpec {
+    /// The recording period, s (default: the spec's sample period). Any positive period works;
+    /// the integrator lands on every recording time.
+    pub period: Option<f64>,
+    /// The trails behind the agents.
+    pub trail: TrailSpec,
+    /// The time-series panels of the layout, in order.
+    pub panels: Vec<Panel>,
+    /// Above this many agents, the 3D view draws all agents as one batched entity and the
+    /// plots show aggregates plus the first `max_series` agents.
+    pub max_agent_entities: usize,
+    /// The most agents (or edges) drawn one by one in a plot.
+    pub max_series: usize,
+    /// The length of the bearing rays drawn from each agent, m.
+    pub bearing_length: f64,
+}
+
+impl Default for RecordingSpec {
+    fn default() -> Self {
+        RecordingSpec {
+            period: None,
+            trail: TrailSpec::default(),
+            panels: vec![Panel::Formation, Panel::Attitude, Panel::Ranges, Panel::Inputs, Panel::Graph],
+            max_agent_entities: 50,
+            max_series: 12,
+            bearing_length: 2.0,
+        }
+    }
+}
+
+/// Trails: the path of each agent over the last `length` seconds, one point every `period`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrailSpec {
+    /// How far back the trail reaches, s (0: no trail).
+    pub length: f64,
+    /// The time between trail points (and trail updates), s.
+    pub period: f64,
+}
+
+impl Default for TrailSpec {
+    fn default() -> Self {
+        TrailSpec { length: 10.0, period: 0.1 }
+    }
+}
+
+/// A time-series panel of the recording's layout.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub enum Panel {
+    /// |ξ_i − ξ_id| per agent (the paper's Fig. 5).
+    Formation,
+    /// Euler angles with their desired values, one tab per angle (Fig. 6).
+    Attitude,
+    /// Range estimates against true ranges per receiving agent, and their errors (Fig. 7).
+    Ranges,
+    /// The plants' inputs, one tab per input (Fig. 8).
+    Inputs,
+    /// The index of the active graph.
+    Graph,
+    /// Every other recorded signal, one tab per signal.
+    Signals,
 }
 
 /// The time grid of a run.

@@ -105,7 +105,7 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
         };
         let actuation = ctx.write(signals::ACTUATION)?;
         let desired = ctx.write(signals::DESIRED_ATTITUDE)?;
-        ctx.record(Bus::Agent, signals::DESIRED_ATTITUDE, &["phi_d", "theta_d", "psi_d"], Role::Trace)?;
+        ctx.record(Bus::Agent, signals::DESIRED_ATTITUDE, &["phi_d", "theta_d", "psi_d"], Role::Attitude)?;
         let desired_rate = ctx.write(signals::DESIRED_ATTITUDE_RATE)?;
         ctx.record(
             Bus::Agent,

@@ -97,7 +97,14 @@ impl ObserverSpec for RangeObserverSpec {
             if wants_rate { Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?) } else { None };
         let bearing_rate = if wants_rate { Some(ctx.read_edge(signals::BEARING_RATE)?) } else { None };
         let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
-        ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Trace)?;
+        ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Range)?;
+        let relative_position = ctx.write_edge(signals::RELATIVE_POSITION)?;
+        ctx.record(
+            Bus::Edge,
+            signals::RELATIVE_POSITION,
+            &["zeta_hat_x", "zeta_hat_y", "zeta_hat_z"],
+            Role::RelativePosition,
+        )?;
         Ok(Box::new(RangeObserver {
             alpha: self.alpha,
             gamma: self.gamma,
@@ -110,7 +117,7 @@ impl ObserverSpec for RangeObserverSpec {
             body_velocity: ctx.read(signals::BODY_VELOCITY)?,
             offset: ctx.read_edge(cohort::build::FORMATION_OFFSET)?,
             neighbor_velocity: ctx.subscribe(signals::VELOCITY)?,
-            relative_position: ctx.write_edge(signals::RELATIVE_POSITION)?,
+            relative_position,
             relative_position_rate,
             range_estimate,
         }))

@@ -32,7 +32,9 @@ impl EdgeSensorSpec for BearingSpec {
         } else {
             None
         };
-        Ok(Box::new(Bearing { bearing: ctx.write_edge(signals::BEARING)?, rate }))
+        let bearing = ctx.write_edge(signals::BEARING)?;
+        ctx.record(Bus::Edge, signals::BEARING, &["bearing_x", "bearing_y", "bearing_z"], Role::Direction)?;
+        Ok(Box::new(Bearing { bearing, rate }))
     }
 }
 

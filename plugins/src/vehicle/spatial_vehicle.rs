@@ -26,6 +26,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
+use cohort::visual::{Shape, SignalArrow, Tint, Visual};
 
 use super::euler::EulerTrig;
 use crate::signals;
@@ -92,6 +93,14 @@ pub struct SpatialVehicleSpec {
     /// The equations that integrate it.
     #[serde(default)]
     pub model: VehicleModel,
+    /// The size of the vehicle as drawn in a 3D view (1: a quadrotor 1 m across, a hull 1.6 m
+    /// long). Drawing only.
+    #[serde(default = "one")]
+    pub visual_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// The physical parameters of a vehicle, as its controllers need them.
@@ -159,6 +168,7 @@ impl VehicleParams {
 pub struct SpatialVehicle {
     params: VehicleParams,
     model: VehicleModel,
+    visual_scale: f64,
     actuation: Signal<[f64; 4]>,
     velocity: Signal<Vector3<f64>>,
     euler: Signal<Vector3<f64>>,
@@ -193,6 +203,7 @@ impl PlantSpec for SpatialVehicleSpec {
             ensure_non_negative(&format!("angular_damping[{k}]"), *v)?;
         }
         ensure_non_negative("buoyancy", self.buoyancy)?;
+        ensure_positive("visual_scale", self.visual_scale)?;
         let g = ctx.world().gravity;
         let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::zeros() };
         if self.buoyancy > 0.0 && g.norm() == 0.0 {
@@ -211,6 +222,7 @@ impl PlantSpec for SpatialVehicleSpec {
         Ok(Box::new(SpatialVehicle {
             params,
             model: self.model,
+            visual_scale: self.visual_scale,
             actuation,
             velocity: ctx.publish_state(signals::VELOCITY)?,
             euler: ctx.publish_state(signals::EULER)?,
@@ -305,6 +317,66 @@ impl Plant for SpatialVehicle {
         self.euler_rate.set(message, eta_dot);
     }
 
+    /// A quadrotor (thrust along z: a hub, two arms, four rotors) or a hull along the thrust
+    /// axis (x or y) with a darker nose; an arrow shows the thrust, one body length per
+    /// twice the vehicle's weight.
+    fn visual(&self) -> Visual {
+        let s = self.visual_scale;
+        let axis = self.params.thrust_axis;
+        let rotor = Tint::Rgb(70, 70, 70);
+        let shapes = match axis {
+            Axis::Z => {
+                let l = 0.5 * s;
+                let mut shapes = vec![
+                    Shape::Box { center: [0.0; 3], half_size: [0.1 * s, 0.1 * s, 0.04 * s], tint: Tint::Agent },
+                    Shape::Box { center: [0.0; 3], half_size: [l, 0.025 * s, 0.015 * s], tint: Tint::Agent },
+                    Shape::Box { center: [0.0; 3], half_size: [0.025 * s, l, 0.015 * s], tint: Tint::Agent },
+                ];
+                for (x, y) in [(l, 0.0), (-l, 0.0), (0.0, l), (0.0, -l)] {
+                    shapes.push(Shape::Ellipsoid {
+                        center: [x, y, 0.03 * s],
+                        half_size: [0.18 * s, 0.18 * s, 0.01 * s],
+                        tint: rotor,
+                    });
+                }
+                shapes
+            }
+            Axis::X | Axis::Y => {
+                let along = |long: f64, short: f64| {
+                    let mut h = [short; 3];
+                    h[axis.index()] = long;
+                    h
+                };
+                let mut nose = [0.0; 3];
+                nose[axis.index()] = 0.62 * s;
+                let mut fin = [0.0; 3];
+                fin[axis.index()] = -0.65 * s;
+                fin[2] = 0.15 * s;
+                vec![
+                    Shape::Ellipsoid { center: [0.0; 3], half_size: along(0.8 * s, 0.18 * s), tint: Tint::Agent },
+                    Shape::Ellipsoid { center: nose, half_size: along(0.2 * s, 0.1 * s), tint: rotor },
+                    Shape::Box {
+                        center: fin,
+                        half_size: along(0.1 * s, 0.01 * s).map(|v| v.max(0.01 * s)),
+                        tint: rotor,
+                    },
+                ]
+            }
+        };
+        let weight = self.params.weight.norm().max(self.params.mass);
+        Visual {
+            shapes,
+            axis_length: 0.8 * s,
+            arrows: vec![SignalArrow {
+                signal: signals::ACTUATION.to_string(),
+                component: 0,
+                direction: axis.unit().into(),
+                scale: s / (2.0 * weight),
+                label: "thrust".into(),
+            }],
+        }
+    }
+
     fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
         let [thrust, tx, ty, tz] = self.actuation.get(agent_bus);
         let tau = Vector3::new(tx, ty, tz);
@@ -362,6 +434,7 @@ mod tests {
             buoyancy: 114.2,
             thrust_axis: Axis::X,
             model,
+            visual_scale: 1.0,
         }
     }
 

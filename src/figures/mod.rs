@@ -1,0 +1,65 @@
+//! Figures like the paper's Figs. 4–8, drawn from a run's CSV files with plotters.
+//!
+//! | file | figure | what |
+//! |---|---|---|
+//! | `fig4_paths.png` | Fig. 4 | 3D paths and top view, the formation at the final time |
+//! | `fig5_errors.png` | Fig. 5 | formation errors \|ξ_i − ξ_id\| and attitude tracking errors \|η − η_d\| |
+//! | `fig6_euler.png` | Fig. 6 | roll, pitch, yaw with their desired values |
+//! | `fig7_ranges.png` | Fig. 7 | range estimation errors per receiving agent |
+//! | `fig8_inputs.png` | Fig. 8 | thrust and torques |
+//!
+//! Axes carry units, each agent has one colour in every figure, and switching times are dashed
+//! grey lines.
+
+mod data;
+mod draw;
+mod paths;
+mod series;
+
+use std::path::{Path, PathBuf};
+
+pub use data::RunData;
+
+/// Why figures could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// A CSV file is missing or malformed.
+    #[error("{}: {message}", path.display())]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Drawing or writing a PNG failed.
+    #[error("drawing {}: {message}", path.display())]
+    Draw {
+        /// The figure.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// Draws every figure of the run in `run_dir` into `run_dir/figures`, returning their paths.
+pub fn draw_all(run_dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    let data = RunData::read(run_dir)?;
+    let out = run_dir.join("figures");
+    std::fs::create_dir_all(&out).map_err(|e| FigureError::Draw { path: out.clone(), message: e.to_string() })?;
+    draw::register_fonts();
+    type Draw = fn(&RunData, &Path) -> Result<(), String>;
+    let figures: [(&str, Draw); 5] = [
+        ("fig4_paths.png", paths::draw),
+        ("fig5_errors.png", series::errors),
+        ("fig6_euler.png", series::euler),
+        ("fig7_ranges.png", series::ranges),
+        ("fig8_inputs.png", series::inputs),
+    ];
+    let mut written = Vec::new();
+    for (name, draw) in figures {
+        let path = out.join(name);
+        draw(&data, &path).map_err(|message| FigureError::Draw { path: path.clone(), message })?;
+        written.push(path);
+    }
+    Ok(written)
+}
