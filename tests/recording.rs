@@ -298,3 +298,27 @@ fn a_thousand_agents_are_drawn_as_one_batch_with_aggregated_plots() {
     assert_eq!(errors[0].1.len(), 14, "12 agents, then the maximum and the mean over all 1000");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_spec_chooses_its_panels_and_its_recording_rate() {
+    let dir = std::env::temp_dir().join(format!("cohort-panels-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("panels.ron");
+    let text = util::paper_variant(&[(
+        "    report: (formation_tolerances",
+        "    recording: (period: 0.05, panels: [Formation, Graph]),\n    report: (formation_tolerances",
+    )]);
+    std::fs::write(&spec, text).unwrap();
+    let out =
+        cohort(&["run", spec.to_str().unwrap(), "--no-figures", "-q", "--out", dir.join("run").to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (store, _) = recording(&dir.join("run/recording.rrd"));
+    let entities: BTreeSet<String> = store.iter_physical_chunks().map(|c| c.entity_path().to_string()).collect();
+    let plots: Vec<&String> = entities.iter().filter(|e| e.starts_with("/plots/")).collect();
+    assert_eq!(plots, vec!["/plots/formation_error", "/plots/graph"]);
+    assert_eq!(scalars(&store, "/plots/formation_error").len(), 401, "every 50 ms over 20 s");
+    // the CSV files keep the spec's own sample period
+    let rows = std::fs::read_to_string(dir.join("run/agents.csv")).unwrap().lines().count();
+    assert_eq!(rows, 2001 * 5 + 1);
+    std::fs::remove_dir_all(&dir).ok();
+}
