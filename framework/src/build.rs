@@ -101,6 +101,28 @@ pub enum Access {
     Read,
 }
 
+/// Which of the nodes an agent receives from a message read applies to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Senders {
+    /// Every node: agents and references.
+    All,
+    /// The other agents only.
+    Agents,
+    /// The agent's reference only.
+    References,
+}
+
+impl Senders {
+    /// Whether a read applies to a sender of this kind.
+    pub fn includes(self, reference: bool) -> bool {
+        match self {
+            Senders::All => true,
+            Senders::Agents => !reference,
+            Senders::References => reference,
+        }
+    }
+}
+
 /// One declared use of a signal by one part of one node.
 #[derive(Clone, Debug)]
 pub struct Port {
@@ -112,6 +134,8 @@ pub struct Port {
     pub name: String,
     /// Write or read.
     pub access: Access,
+    /// For a message read: which senders it is read from.
+    pub from: Senders,
 }
 
 /// The context a part is built in.
@@ -188,7 +212,7 @@ impl<'a> BuildContext<'a> {
             .declare(bus, name, dim, type_name, input_derived)
             .map_err(|message| BuildError::Signal { bus, name: name.to_string(), message })?;
         let offset = entry.offset;
-        self.ports.push(Port { part: self.part, bus, name: name.to_string(), access });
+        self.ports.push(Port { part: self.part, bus, name: name.to_string(), access, from: Senders::All });
         Ok(offset)
     }
 
@@ -219,7 +243,11 @@ impl<'a> BuildContext<'a> {
                 message: format!("a {part} may not {verb} signals on the {bus} bus"),
             });
         }
-        if bus == Bus::Edge && access == Access::Write && part != Part::Engine && name == FORMATION_OFFSET {
+        if bus == Bus::Edge
+            && access == Access::Write
+            && part != Part::Engine
+            && (name == FORMATION_OFFSET || name == FORMATION_OFFSET_DERIVATIVES)
+        {
             return Err(BuildError::Signal {
                 bus,
                 name: name.to_string(),
@@ -254,7 +282,13 @@ impl<'a> BuildContext<'a> {
             .declare(Bus::Message, name, T::DIM, T::TYPE_NAME, (self.part == Part::Plant).then_some(false))
             .map_err(|message| BuildError::Signal { bus: Bus::Message, name: name.to_string(), message })?;
         let o = entry.offset;
-        self.ports.push(Port { part: self.part, bus: Bus::Message, name: name.into(), access: Access::Write });
+        self.ports.push(Port {
+            part: self.part,
+            bus: Bus::Message,
+            name: name.into(),
+            access: Access::Write,
+            from: Senders::All,
+        });
         Ok(Signal::new(o))
     }
 
@@ -262,6 +296,25 @@ impl<'a> BuildContext<'a> {
     pub fn subscribe<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
         let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
         Ok(Signal::new(o))
+    }
+
+    /// Reads a signal of the messages of some of the nodes this agent receives from (other
+    /// agents only, or its reference only): a sender of the other kind need not publish it.
+    pub fn subscribe_from<T: SignalValue>(&mut self, name: &str, from: Senders) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
+        if let Some(p) = self.ports.last_mut() {
+            p.from = from;
+        }
+        Ok(Signal::new(o))
+    }
+
+    /// Like [`slice`](BuildContext::slice) for a message read from some senders only.
+    pub fn subscribe_slice_from(&mut self, name: &str, dim: usize, from: Senders) -> Result<SliceSignal, BuildError> {
+        let s = self.slice(Bus::Message, name, dim, Access::Read)?;
+        if let Some(p) = self.ports.last_mut() {
+            p.from = from;
+        }
+        Ok(s)
     }
 
     /// Writes a signal on the agent bus.
@@ -312,6 +365,11 @@ impl<'a> BuildContext<'a> {
 /// The edge-bus signal the engine writes on every edge i←j: the desired offset
 /// d_ij = p_i − p_j of the formation (for an edge from a reference, d = p_i).
 pub const FORMATION_OFFSET: &str = "formation_offset";
+
+/// The edge-bus signal with d_ij and its time derivatives up to order
+/// [`crate::formation::MAX_OFFSET_ORDER`], `dim` numbers per order (zero beyond the first for a
+/// constant formation).
+pub const FORMATION_OFFSET_DERIVATIVES: &str = "formation_offset_derivatives";
 
 /// The last segment of a type's path (`SpatialVehicle` for `cohort_plugins::vehicle::SpatialVehicle`).
 pub fn short_type_name<T: ?Sized>() -> &'static str {

@@ -4,12 +4,16 @@
 use std::fmt::Debug;
 
 use crate::error::BuildError;
+use crate::schedule::Outline;
+
+/// The highest derivative of the offsets the engine provides (on `formation_offset_derivatives`).
+pub const MAX_OFFSET_ORDER: usize = 6;
 
 /// The spec of a formation shape.
 #[typetag::serde]
 pub trait FormationSpec: Debug + Send + Sync {
     /// Builds the formation for the agents of the network, in their order.
-    fn build(&self, agents: &[String]) -> Result<Box<dyn Formation>, BuildError>;
+    fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError>;
 }
 
 /// The desired offsets p_i(t) ∈ R^n of the agents, relative to the formation's origin (where
@@ -21,6 +25,16 @@ pub trait Formation: Send + Sync {
 
     /// Writes p_i(t) for agent `agent` (its index in the spec).
     fn offset(&self, agent: usize, t: f64, out: &mut [f64]);
+
+    /// Writes the k-th time derivative of p_i at t (k ≤ [`MAX_OFFSET_ORDER`]); by default p_i
+    /// for k = 0 and zero otherwise, as for constant offsets.
+    fn offset_derivative(&self, agent: usize, t: f64, k: usize, out: &mut [f64]) {
+        if k == 0 {
+            self.offset(agent, t, out);
+        } else {
+            out.fill(0.0);
+        }
+    }
 
     /// Whether the offsets do not depend on time (the engine then writes them once).
     fn is_constant(&self) -> bool {

@@ -243,8 +243,8 @@ impl CommGraph {
     }
 }
 
-/// `a, b, c` with each name in backticks.
-pub(crate) fn list(names: &[String]) -> String {
+/// `a`, `b`, `c`: names in backticks, for error messages.
+pub fn list(names: &[String]) -> String {
     names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
 }
 

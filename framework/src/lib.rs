@@ -55,7 +55,7 @@ pub mod visual;
 /// The names a plugin or a driver usually needs.
 pub mod prelude {
     pub use crate::body::BodyState;
-    pub use crate::build::{Access, BuildContext, Part, World};
+    pub use crate::build::{Access, BuildContext, Part, Senders, World};
     pub use crate::error::{BuildError, RunError, SpecError, ensure_finite, ensure_non_negative, ensure_positive};
     pub use crate::formation::{Formation, FormationSpec};
     pub use crate::graph::{CommGraph, GraphSpec};

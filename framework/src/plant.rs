@@ -67,4 +67,7 @@ pub struct InitialCondition {
     pub velocity: [f64; 3],
     /// Angular velocity in the body frame, rad/s.
     pub angular_velocity: [f64; 3],
+    /// The plant's whole initial state, for plants whose state is not a rigid body's (an
+    /// integrator chain: x, ẋ, …); empty for the others.
+    pub state: Vec<f64>,
 }

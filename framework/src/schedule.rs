@@ -2,18 +2,47 @@
 
 use std::fmt::Debug;
 
+use crate::body::BodyState;
 use crate::error::BuildError;
 use crate::graph::CommGraph;
+
+/// What a schedule or a formation is built for: the network's agents, its leaders, its length.
+#[derive(Clone, Copy, Debug)]
+pub struct Outline<'a> {
+    /// The agents' names, in order (graph nodes are these indices).
+    pub agents: &'a [String],
+    /// The agents that follow a reference.
+    pub leaders: &'a [usize],
+    /// The simulated duration, s.
+    pub duration: f64,
+}
+
+impl Outline<'_> {
+    /// The index of an agent by name, or an error that lists the agents.
+    pub fn agent(&self, name: &str, field: &str) -> Result<usize, BuildError> {
+        self.agents.iter().position(|a| a == name).ok_or_else(|| {
+            BuildError::field(
+                field,
+                format!("names `{name}`, which is not an agent; the agents are {}", crate::graph::list(self.agents)),
+            )
+        })
+    }
+}
 
 /// The spec of a graph schedule.
 #[typetag::serde]
 pub trait ScheduleSpec: Debug + Send + Sync {
     /// Builds the schedule over the network's agents (graph nodes are agent indices).
-    fn build(&self, agents: &[String]) -> Result<Box<dyn GraphSchedule>, BuildError>;
+    fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError>;
 }
 
 /// A piecewise-constant communication graph G(t): a finite list of graphs, and which one is
 /// active on each interval [t_k, t_{k+1}) between switching times.
+///
+/// A schedule whose graph depends on the state (range-limited communication) says so with
+/// [`possible_edges`](GraphSchedule::possible_edges) and changes its graph in
+/// [`update`](GraphSchedule::update), which the run calls after every step: such a switch
+/// happens at the end of the step in which its condition became true.
 pub trait GraphSchedule: Send + Sync {
     /// The distinct graphs the schedule uses.
     fn graphs(&self) -> &[CommGraph];
@@ -24,6 +53,19 @@ pub trait GraphSchedule: Send + Sync {
 
     /// The first switching time strictly after t, if any.
     fn next_switch(&self, t: f64) -> Option<f64>;
+
+    /// For a state-dependent schedule, every directed edge (sender j, receiver i) that may ever
+    /// appear, so that the observers of all of them can be laid out in advance; `None` for a
+    /// schedule of fixed graphs (the union of [`graphs`](GraphSchedule::graphs) is used).
+    fn possible_edges(&self) -> Option<Vec<(usize, usize)>> {
+        None
+    }
+
+    /// For a state-dependent schedule: given the bodies after a step ending at t, the new graph
+    /// if it changed (its index in the network's list of graphs is chosen by the network).
+    fn update(&mut self, _t: f64, _bodies: &[BodyState]) -> Option<CommGraph> {
+        None
+    }
 
     /// The switching times in (0, t_end], in order.
     fn switches_until(&self, t_end: f64) -> Vec<f64> {

@@ -169,6 +169,11 @@ impl SliceSignal {
         SliceSignal { offset: offset as u32, dim: dim as u32 }
     }
 
+    /// The signal's offset in its bus buffer.
+    pub fn offset(&self) -> usize {
+        self.offset as usize
+    }
+
     /// The number of `f64` in the signal.
     pub fn dim(&self) -> usize {
         self.dim as usize

@@ -9,6 +9,15 @@ pub const VELOCITY: &str = "velocity";
 pub const ACCELERATION: &str = "acceleration";
 /// Message: inertial jerk ξ⃛_j, m/s³ (published only when a receiver needs exact derivatives).
 pub const JERK: &str = "jerk";
+/// Message: a reference's position and its time derivatives, orders 0 to 6, 3 numbers each
+/// (m, m/s, m/s², …): what an integrator chain of any order follows.
+pub const POSITION_DERIVATIVES: &str = "position_derivatives";
+/// Message: an integrator chain's x, ẋ, …, x^(m−1), n numbers each (state-derived).
+pub const CHAIN_STATE: &str = "chain_state";
+/// Message: an integrator chain's x^(m) = u, n numbers (input-derived).
+pub const CHAIN_TOP: &str = "chain_top";
+/// Agent bus: an integrator chain's input u = x^(m), n numbers.
+pub const CHAIN_INPUT: &str = "chain_input";
 /// Message: Euler angles η_j, rad (state-derived).
 pub const EULER: &str = "euler";
 /// Message: Euler angle rates η̇_j, rad/s (state-derived).

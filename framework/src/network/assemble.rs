@@ -8,13 +8,15 @@ use nalgebra::Vector3;
 
 use super::{AgentParts, Buffers, Edge, Network, Topology};
 use crate::body::BodyState;
-use crate::build::{Access, BuildContext, FORMATION_OFFSET, Part, Port, World};
+use crate::build::{Access, BuildContext, FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, Part, Port, World};
+use crate::formation::MAX_OFFSET_ORDER;
 use crate::error::{BuildError, SpecError};
 use crate::graph::list;
 use crate::inner_loop::InnerLoopSpec;
 use crate::observer::{AgentObserverSpec, ObserverSpec};
 use crate::plant::Plant;
 use crate::plant::PlantSpec;
+use crate::schedule::Outline;
 use crate::protocol::ProtocolSpec;
 use crate::sensor::{EdgeSensorSpec, SensorSpec};
 use crate::signal::{Bus, SignalLayouts, SliceSignal};
@@ -263,7 +265,8 @@ impl Network {
         let leaders: Vec<usize> = (0..n).filter(|&i| leader_of[i].is_some()).collect();
 
         // ----- schedule and formation -----
-        let schedule = spec.topology.schedule.build(&agent_names).map_err(|e| {
+        let outline = Outline { agents: &agent_names, leaders: &leaders, duration: spec.time.duration };
+        let schedule = spec.topology.schedule.build(&outline).map_err(|e| {
             report.build(
                 format!("topology.schedule ({})", spec.topology.schedule.typetag_name()),
                 &["topology".into(), "schedule".into()],
@@ -276,16 +279,21 @@ impl Network {
         let formation = match &spec.formation {
             None => None,
             Some(f) => Some(
-                f.build(&agent_names)
+                f.build(&outline)
                     .map_err(|e| report.build(format!("formation ({})", f.typetag_name()), &["formation".into()], e))?,
             ),
         };
 
         // ----- edges: the union of the graphs, then each leader's reference -----
         let mut union = BTreeSet::new();
-        for graph in schedule.graphs() {
-            for (j, i, _) in graph.edges() {
-                union.insert((i, j));
+        match schedule.possible_edges() {
+            Some(pairs) => union.extend(pairs.into_iter().map(|(j, i)| (i, j))),
+            None => {
+                for graph in schedule.graphs() {
+                    for (j, i, _) in graph.edges() {
+                        union.insert((i, j));
+                    }
+                }
             }
         }
         let mut edges = Vec::new();
@@ -308,11 +316,16 @@ impl Network {
         let mut layouts = SignalLayouts::default();
         let formation_signal = match &formation {
             Some(f) => {
-                let e = layouts
-                    .edge
-                    .declare(Bus::Edge, FORMATION_OFFSET, f.dim(), "slice", None)
-                    .map_err(|m| report.invalid("formation", m, &none, "formation"))?;
-                Some(SliceSignal::new(e.offset, f.dim()))
+                let mut declare = |name: &str, dim: usize| {
+                    layouts
+                        .edge
+                        .declare(Bus::Edge, name, dim, "slice", None)
+                        .map(|e| SliceSignal::new(e.offset, dim))
+                        .map_err(|m| report.invalid("formation", m, &none, "formation"))
+                };
+                let offset = declare(FORMATION_OFFSET, f.dim())?;
+                let derivatives = declare(FORMATION_OFFSET_DERIVATIVES, f.dim() * (MAX_OFFSET_ORDER + 1))?;
+                Some((offset, derivatives))
             }
             None => None,
         };
@@ -653,7 +666,7 @@ fn validate_wiring(
                     }
                 }
                 Bus::Edge => {
-                    if p.name == FORMATION_OFFSET {
+                    if p.name == FORMATION_OFFSET || p.name == FORMATION_OFFSET_DERIVATIVES {
                         continue;
                     }
                     for (kind_is_reference, present) in [(false, has_agent_edges), (true, has_reference)] {
@@ -691,12 +704,13 @@ fn validate_wiring(
                 Bus::Message => {
                     for e in agent_edges[i].clone() {
                         let edge = &edges[e];
-                        let applies = match p.part {
-                            Part::Protocol => true,
-                            Part::EdgeObserver => !edge.reference,
-                            Part::ReferenceObserver => edge.reference,
-                            _ => false,
-                        };
+                        let applies = p.from.includes(edge.reference)
+                            && match p.part {
+                                Part::Protocol => true,
+                                Part::EdgeObserver => !edge.reference,
+                                Part::ReferenceObserver => edge.reference,
+                                _ => false,
+                            };
                         if !applies || !writers(edge.sender, Bus::Message, &p.name).is_empty() {
                             continue;
                         }

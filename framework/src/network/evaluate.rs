@@ -6,6 +6,7 @@ use crate::body::BodyState;
 use crate::inner_loop::InnerLoopIo;
 use crate::integrate::OdeSystem;
 use crate::observer::{EdgeIo, InactiveEdgePolicy};
+use crate::formation::MAX_OFFSET_ORDER;
 use crate::protocol::{Neighbors, ProtocolIo};
 
 impl Network {
@@ -132,25 +133,27 @@ impl Network {
         }
     }
 
-    /// Writes d_ij(t) on every edge's bus.
+    /// Writes d_ij(t) and its derivatives on every edge's bus.
     pub(super) fn write_formation(&mut self, t: f64) {
-        let (Some(f), Some(sig)) = (&self.formation, self.formation_signal) else {
-            return;
-        };
+        let (Some(f), Some((offset, derivatives))) = (&self.formation, self.formation_signal) else { return };
         let es = self.layouts.edge.stride();
         let dim = f.dim();
         let (p_i, p_j) = self.buffers.offsets.split_at_mut(dim);
         for (e, edge) in self.edges.iter().enumerate() {
-            f.offset(edge.receiver, t, p_i);
-            if edge.reference {
-                p_j.fill(0.0);
-            } else {
-                f.offset(edge.sender, t, p_j);
+            let bus = &mut self.buffers.edge_bus[e * es..(e + 1) * es];
+            for k in 0..=MAX_OFFSET_ORDER {
+                f.offset_derivative(edge.receiver, t, k, p_i);
+                if edge.reference {
+                    p_j.fill(0.0);
+                } else {
+                    f.offset_derivative(edge.sender, t, k, p_j);
+                }
+                let out = &mut derivatives.get_mut(bus)[k * dim..(k + 1) * dim];
+                for c in 0..dim {
+                    out[c] = p_i[c] - p_j[c];
+                }
             }
-            let out = sig.get_mut(&mut self.buffers.edge_bus[e * es..(e + 1) * es]);
-            for k in 0..dim {
-                out[k] = p_i[k] - p_j[k];
-            }
+            bus.copy_within(derivatives.offset()..derivatives.offset() + dim, offset.offset());
         }
     }
 }

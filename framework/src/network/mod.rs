@@ -66,7 +66,7 @@ pub struct Network {
     active: usize,
     policy: InactiveEdgePolicy,
     formation: Option<Box<dyn Formation>>,
-    formation_signal: Option<SliceSignal>,
+    formation_signal: Option<(SliceSignal, SliceSignal)>,
     layouts: SignalLayouts,
     ports: Vec<Vec<Port>>,
     state_dim: usize,

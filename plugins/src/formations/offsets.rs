@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::formation::ConstantFormation;
 use cohort::prelude::*;
+use cohort::schedule::Outline;
 
 /// Offsets by agent name, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -19,7 +20,8 @@ pub struct OffsetsSpec {
 
 #[typetag::serde(name = "Offsets")]
 impl FormationSpec for OffsetsSpec {
-    fn build(&self, agents: &[String]) -> Result<Box<dyn Formation>, BuildError> {
+    fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
+        let agents = outline.agents;
         for name in self.offsets.keys() {
             if !agents.contains(name) {
                 return Err(BuildError::field(

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::ReferenceSignals;
+use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
 /// The circle, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -57,13 +57,16 @@ impl ReferenceSpec for CircleSpec {
 }
 
 impl Reference for Circle {
+    /// d^k/dt^k of ρ (cos θ, sin θ) with θ = ωt + φ_0 is ρ ω^k (cos(θ + kπ/2), sin(θ + kπ/2)).
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
-        let (s, c) = (self.rate * t + self.phase).sin_cos();
-        let (r, w) = (self.radius, self.rate);
-        let position = self.center + Vector3::new(r * c, r * s, 0.0);
-        let velocity = Vector3::new(-r * w * s, r * w * c, 0.0);
-        let acceleration = Vector3::new(-r * w * w * c, -r * w * w * s, 0.0);
-        let jerk = Vector3::new(r * w * w * w * s, -r * w * w * w * c, 0.0);
-        self.signals.publish(message, position, [velocity, acceleration, jerk], self.euler)
+        let theta = self.rate * t + self.phase;
+        let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
+        for (k, dk) in d.iter_mut().enumerate() {
+            let (s, c) = (theta + k as f64 * std::f64::consts::FRAC_PI_2).sin_cos();
+            let a = self.radius * self.rate.powi(k as i32);
+            *dk = Vector3::new(a * c, a * s, 0.0);
+        }
+        d[0] += self.center;
+        self.signals.publish(message, &d, self.euler)
     }
 }

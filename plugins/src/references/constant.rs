@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::ReferenceSignals;
+use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
 /// The constant reference, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -41,6 +41,8 @@ impl ReferenceSpec for ConstantSpec {
 
 impl Reference for Constant {
     fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {
-        self.signals.publish(message, self.position, [Vector3::zeros(); 3], self.euler)
+        let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
+        d[0] = self.position;
+        self.signals.publish(message, &d, self.euler)
     }
 }

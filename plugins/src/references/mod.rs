@@ -13,9 +13,17 @@ use cohort::prelude::*;
 use crate::signals;
 use crate::vehicle::euler::EulerTrig;
 
-/// The signals a reference publishes as a virtual neighbour: position derivatives and an
+/// The highest derivative of its position a reference gives (on `position_derivatives`).
+pub const MAX_ORDER: usize = 6;
+
+/// ξ_r(t) and its time derivatives, order 0 to [`MAX_ORDER`].
+pub type Derivatives = [Vector3<f64>; MAX_ORDER + 1];
+
+/// The signals a reference publishes as a virtual neighbour: its position derivatives (the
+/// first three by name for the vehicles' laws, all of them for integrator chains) and an
 /// attitude with zero rates.
 pub(crate) struct ReferenceSignals {
+    derivatives: SliceSignal,
     velocity: Signal<Vector3<f64>>,
     acceleration: Signal<Vector3<f64>>,
     jerk: Signal<Vector3<f64>>,
@@ -27,6 +35,7 @@ pub(crate) struct ReferenceSignals {
 impl ReferenceSignals {
     pub(crate) fn declare(ctx: &mut BuildContext<'_>) -> Result<Self, BuildError> {
         Ok(ReferenceSignals {
+            derivatives: ctx.slice(Bus::Message, signals::POSITION_DERIVATIVES, 3 * (MAX_ORDER + 1), Access::Write)?,
             velocity: ctx.publish(signals::VELOCITY)?,
             acceleration: ctx.publish(signals::ACCELERATION)?,
             jerk: ctx.publish(signals::JERK)?,
@@ -36,16 +45,14 @@ impl ReferenceSignals {
         })
     }
 
-    /// Publishes ξ_r and its first three derivatives with a constant attitude, and returns the
-    /// reference's body.
-    pub(crate) fn publish(
-        &self,
-        message: &mut [f64],
-        position: Vector3<f64>,
-        derivatives: [Vector3<f64>; 3],
-        euler: Vector3<f64>,
-    ) -> BodyState {
-        let [velocity, acceleration, jerk] = derivatives;
+    /// Publishes ξ_r and its derivatives with a constant attitude, and returns the reference's
+    /// body.
+    pub(crate) fn publish(&self, message: &mut [f64], d: &Derivatives, euler: Vector3<f64>) -> BodyState {
+        let out = self.derivatives.get_mut(message);
+        for (k, v) in d.iter().enumerate() {
+            out[3 * k..3 * k + 3].copy_from_slice(v.as_slice());
+        }
+        let (position, velocity, acceleration, jerk) = (d[0], d[1], d[2], d[3]);
         self.velocity.set(message, velocity);
         self.acceleration.set(message, acceleration);
         self.jerk.set(message, jerk);

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::graph::{CommGraph, GraphSpec};
 use cohort::prelude::*;
+use cohort::schedule::Outline;
 
 /// A fixed graph, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -20,8 +21,8 @@ pub struct Fixed {
 
 #[typetag::serde(name = "Fixed")]
 impl ScheduleSpec for FixedSpec {
-    fn build(&self, agents: &[String]) -> Result<Box<dyn GraphSchedule>, BuildError> {
-        Ok(Box::new(Fixed { graphs: super::build_graphs(std::slice::from_ref(&self.graph), agents)? }))
+    fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
+        Ok(Box::new(Fixed { graphs: super::build_graphs(std::slice::from_ref(&self.graph), outline.agents)? }))
     }
 }
 

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::graph::{CommGraph, GraphSpec};
 use cohort::prelude::*;
+use cohort::schedule::Outline;
 
 /// The periodic schedule, as written in a spec.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -25,12 +26,12 @@ pub struct Periodic {
 
 #[typetag::serde(name = "Periodic")]
 impl ScheduleSpec for PeriodicSpec {
-    fn build(&self, agents: &[String]) -> Result<Box<dyn GraphSchedule>, BuildError> {
+    fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         ensure_positive("period", self.period)?;
         if self.graphs.is_empty() {
             return Err(BuildError::field("graphs", "must list at least one graph"));
         }
-        Ok(Box::new(Periodic { period: self.period, graphs: super::build_graphs(&self.graphs, agents)? }))
+        Ok(Box::new(Periodic { period: self.period, graphs: super::build_graphs(&self.graphs, outline.agents)? }))
     }
 }
 
@@ -68,7 +69,7 @@ mod tests {
         let agents: Vec<String> = vec!["a".into(), "b".into()];
         let g = |name: &str| GraphSpec { name: name.into(), receives: Default::default() };
         let spec = PeriodicSpec { period: 5.0, graphs: vec![g("G1"), g("G2"), g("G3")] };
-        let s = spec.build(&agents).unwrap();
+        let s = spec.build(&Outline { agents: &agents, leaders: &[0], duration: 20.0 }).unwrap();
         assert_eq!([0.0, 4.999, 5.0, 10.0, 15.0, 16.0].map(|t| s.graph_at(t)), [0, 0, 1, 2, 0, 0]);
         assert_eq!(s.next_switch(0.0), Some(5.0));
         assert_eq!(s.next_switch(5.0), Some(10.0));

@@ -477,7 +477,7 @@ mod tests {
             tt in proptest::array::uniform3(-20.0f64..20.0),
             thrust in 0.0f64..200.0,
         ) {
-            let init = InitialCondition { position: [1.0, 2.0, 3.0], euler: eta, velocity: v, angular_velocity: w };
+            let init = InitialCondition { position: [1.0, 2.0, 3.0], euler: eta, velocity: v, angular_velocity: w, state: Vec::new() };
             let tau_tilde = Vector3::from(tt);
             for model in [VehicleModel::RigidBody, VehicleModel::Reduced] {
                 let (accel, eta_ddot, p, body) = respond(model, &init, thrust, tau_tilde);
