@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::BuildError;
 
 /// One in-neighbour in a graph spec: a name (weight 1) or a name with its weight.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum NeighborSpec {
     /// A neighbour with weight 1.
@@ -38,7 +38,7 @@ impl NeighborSpec {
 }
 
 /// A graph as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GraphSpec {
     /// A name to show (`G1`).

@@ -45,6 +45,7 @@ pub mod plant;
 pub mod protocol;
 pub mod record;
 pub mod reference;
+pub mod registry;
 pub mod schedule;
 pub mod sensor;
 pub mod signal;

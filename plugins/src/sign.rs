@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use cohort::error::BuildError;
 
 /// sign(x) as a sliding-mode law uses it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum Sign {
     /// The discontinuous sign(x) (with sign(0) = 0).
     Discontinuous,

@@ -3,10 +3,10 @@
 use super::mailbox::Mailbox;
 use super::{AgentParts, Buffers, Edge, Network, Topology};
 use crate::body::BodyState;
+use crate::formation::MAX_OFFSET_ORDER;
 use crate::inner_loop::InnerLoopIo;
 use crate::integrate::OdeSystem;
 use crate::observer::{EdgeIo, InactiveEdgePolicy};
-use crate::formation::MAX_OFFSET_ORDER;
 use crate::protocol::{Neighbors, ProtocolIo};
 
 impl Network {

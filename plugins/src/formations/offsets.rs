@@ -10,8 +10,9 @@ use cohort::formation::ConstantFormation;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
-/// Offsets by agent name, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// Desired offsets p_i given per agent, relative to the formation's origin (the reference):
+/// d_ij = p_i − p_j.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Offsets", deny_unknown_fields)]
 pub struct OffsetsSpec {
     /// p_i for every agent, m.
@@ -43,3 +44,5 @@ impl FormationSpec for OffsetsSpec {
         Ok(Box::new(ConstantFormation::new(3, flat)))
     }
 }
+
+cohort::register_plugin!(Formation, "Offsets", OffsetsSpec);

@@ -29,7 +29,7 @@ use crate::vehicle::euler::{EulerTrig, skew};
 use crate::vehicle::{SpatialVehicle, VehicleParams};
 
 /// How the inner loop obtains η̇_d.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum DesiredRate {
     /// A dirty-derivative filter with time constant τ_f > 0, s.
     DirtyDerivative {
@@ -40,8 +40,9 @@ pub enum DesiredRate {
     Exact,
 }
 
-/// The attitude cascade, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// Attitude resolution (26)–(34) and sliding-mode attitude tracking (46)–(47): from the
+/// virtual acceleration to the thrust and body torques of a `SpatialVehicle`.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "AttitudeCascade", deny_unknown_fields)]
 pub struct AttitudeCascadeSpec {
     /// λ_1 > 0 of (46), for the first dependent angle.
@@ -144,6 +145,8 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
         }))
     }
 }
+
+cohort::register_plugin!(InnerLoop, "AttitudeCascade", AttitudeCascadeSpec);
 
 /// Where η̇_d comes from, with the signals that needs.
 enum RateSource {

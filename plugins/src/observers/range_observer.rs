@@ -38,7 +38,7 @@ use crate::sign::Sign;
 use crate::signals;
 
 /// How r̂(0) is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum InitialRange {
     /// |d_ij|, the desired range of the formation.
     Desired,
@@ -46,8 +46,10 @@ pub enum InitialRange {
     Value(f64),
 }
 
-/// The range observer, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// The finite-time sliding-mode range observer (16)–(20) of an edge: the range to the
+/// neighbour from its bearing, the agent's rates and velocity and the neighbour's velocity.
+/// Writes `relative_position` (ζ̂ = σ r̂) and `range_estimate`.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "RangeObserver", deny_unknown_fields)]
 pub struct RangeObserverSpec {
     /// α > 0, the filters' pole, 1/s.
@@ -123,6 +125,8 @@ impl ObserverSpec for RangeObserverSpec {
         }))
     }
 }
+
+cohort::register_plugin!(Observer, "RangeObserver", RangeObserverSpec);
 
 #[inline]
 fn v3(z: &[f64], at: usize) -> Vector3<f64> {

@@ -41,7 +41,7 @@ use crate::vehicle::SpatialVehicle;
 use crate::vehicle::euler::EulerTrig;
 
 /// An Euler angle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum Angle {
     /// φ
     Roll,
@@ -61,8 +61,10 @@ impl Angle {
     }
 }
 
-/// The generalized Slotine–Li formation law, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// The observer-based generalized Slotine–Li formation law: (44) for the position, with the
+/// observers' relative positions and the formation offsets, and (45) for the independently
+/// controlled angle. Writes the virtual acceleration ν of (25) and τ̃ of the independent angle.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "SlotineLiFormation", deny_unknown_fields)]
 pub struct SlotineLiFormationSpec {
     /// α_1 > 0 of (44).
@@ -163,6 +165,8 @@ impl ProtocolSpec for SlotineLiFormationSpec {
         }))
     }
 }
+
+cohort::register_plugin!(Protocol, "SlotineLiFormation", SlotineLiFormationSpec);
 
 impl SlotineLiFormation {
     /// ξ̇_i and η̇_i from the on-board measurements.

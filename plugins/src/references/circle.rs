@@ -8,8 +8,8 @@ use cohort::prelude::*;
 
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
-/// The circle, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// A horizontal circle ξ_r = c + ρ (cos(ωt + φ_0), sin(ωt + φ_0), 0), with a constant attitude.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Circle", deny_unknown_fields)]
 pub struct CircleSpec {
     /// c, m.
@@ -55,6 +55,8 @@ impl ReferenceSpec for CircleSpec {
         }))
     }
 }
+
+cohort::register_plugin!(Reference, "Circle", CircleSpec);
 
 impl Reference for Circle {
     /// d^k/dt^k of ρ (cos θ, sin θ) with θ = ωt + φ_0 is ρ ω^k (cos(θ + kπ/2), sin(θ + kπ/2)).

@@ -7,8 +7,8 @@ use cohort::prelude::*;
 
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
-/// The constant reference, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// A reference at rest: a fixed position and attitude.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Constant", deny_unknown_fields)]
 pub struct ConstantSpec {
     /// The position, m.
@@ -38,6 +38,8 @@ impl ReferenceSpec for ConstantSpec {
         }))
     }
 }
+
+cohort::register_plugin!(Reference, "Constant", ConstantSpec);
 
 impl Reference for Constant {
     fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {

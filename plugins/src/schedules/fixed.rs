@@ -6,8 +6,8 @@ use cohort::graph::{CommGraph, GraphSpec};
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
-/// A fixed graph, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// One graph for all time.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Fixed", deny_unknown_fields)]
 pub struct FixedSpec {
     /// The graph.
@@ -25,6 +25,8 @@ impl ScheduleSpec for FixedSpec {
         Ok(Box::new(Fixed { graphs: super::build_graphs(std::slice::from_ref(&self.graph), outline.agents)? }))
     }
 }
+
+cohort::register_plugin!(Schedule, "Fixed", FixedSpec);
 
 impl GraphSchedule for Fixed {
     fn graphs(&self) -> &[CommGraph] {

@@ -8,8 +8,8 @@ use cohort::graph::{CommGraph, GraphSpec};
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
-/// The periodic schedule, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// Cycles through a list of graphs, each for `period` seconds (the paper's Section 5).
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Periodic", deny_unknown_fields)]
 pub struct PeriodicSpec {
     /// P > 0, the time each graph lasts, s.
@@ -34,6 +34,8 @@ impl ScheduleSpec for PeriodicSpec {
         Ok(Box::new(Periodic { period: self.period, graphs: super::build_graphs(&self.graphs, outline.agents)? }))
     }
 }
+
+cohort::register_plugin!(Schedule, "Periodic", PeriodicSpec);
 
 impl Periodic {
     /// The index of the interval [kP, (k+1)P) holding t (a time within 1e-9 P of a switch

@@ -8,7 +8,7 @@ use cohort::prelude::*;
 use crate::signals;
 
 /// Measures the agent's body angular velocity (noise-free).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "AngularRate", deny_unknown_fields)]
 pub struct AngularRateSpec {}
 
@@ -23,6 +23,8 @@ impl SensorSpec for AngularRateSpec {
         Ok(Box::new(AngularRate { rate: ctx.write(signals::ANGULAR_RATE)? }))
     }
 }
+
+cohort::register_plugin!(Sensor, "AngularRate", AngularRateSpec);
 
 impl Sensor for AngularRate {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

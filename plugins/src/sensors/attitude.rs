@@ -8,7 +8,7 @@ use cohort::prelude::*;
 use crate::signals;
 
 /// Measures the agent's Euler angles and rotation matrix (noise-free).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Attitude", deny_unknown_fields)]
 pub struct AttitudeSpec {}
 
@@ -24,6 +24,8 @@ impl SensorSpec for AttitudeSpec {
         Ok(Box::new(Attitude { euler: ctx.write(signals::ATTITUDE_EULER)?, rotation: ctx.write(signals::ROTATION)? }))
     }
 }
+
+cohort::register_plugin!(Sensor, "Attitude", AttitudeSpec);
 
 impl Sensor for Attitude {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

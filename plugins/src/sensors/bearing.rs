@@ -14,7 +14,7 @@ use crate::signals;
 
 /// Measures the bearing of the neighbour (noise-free). At zero range the bearing is undefined
 /// and the sensor writes zero.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Bearing", deny_unknown_fields)]
 pub struct BearingSpec {}
 
@@ -37,6 +37,8 @@ impl EdgeSensorSpec for BearingSpec {
         Ok(Box::new(Bearing { bearing, rate }))
     }
 }
+
+cohort::register_plugin!(EdgeSensor, "Bearing", BearingSpec);
 
 impl EdgeSensor for Bearing {
     fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {

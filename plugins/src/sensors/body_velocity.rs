@@ -8,7 +8,7 @@ use cohort::prelude::*;
 use crate::signals;
 
 /// Measures the agent's velocity in its body frame (noise-free).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "BodyVelocity", deny_unknown_fields)]
 pub struct BodyVelocitySpec {}
 
@@ -23,6 +23,8 @@ impl SensorSpec for BodyVelocitySpec {
         Ok(Box::new(BodyVelocity { velocity: ctx.write(signals::BODY_VELOCITY)? }))
     }
 }
+
+cohort::register_plugin!(Sensor, "BodyVelocity", BodyVelocitySpec);
 
 impl Sensor for BodyVelocity {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

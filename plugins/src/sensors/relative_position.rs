@@ -11,7 +11,7 @@ use cohort::prelude::*;
 use crate::signals;
 
 /// Measures the exact relative position of the other node.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "RelativePosition", deny_unknown_fields)]
 pub struct RelativePositionSpec {}
 
@@ -32,6 +32,8 @@ impl EdgeSensorSpec for RelativePositionSpec {
         Ok(Box::new(RelativePosition { position: ctx.write_edge(signals::RELATIVE_POSITION)?, rate }))
     }
 }
+
+cohort::register_plugin!(EdgeSensor, "RelativePosition", RelativePositionSpec);
 
 impl EdgeSensor for RelativePosition {
     fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {

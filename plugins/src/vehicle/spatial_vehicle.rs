@@ -33,7 +33,7 @@ use crate::signals;
 
 /// The body axis along which the thrust acts, which fixes the paper's case and the
 /// independently controlled angle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum Axis {
     /// Case 1 (an AUV): thrust along body x; roll φ is independently controlled.
     X,
@@ -62,7 +62,7 @@ impl Axis {
 }
 
 /// Which equations integrate the vehicle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum VehicleModel {
     /// The rigid body (2)–(5), state (ξ, η, ν, ω).
     #[default]
@@ -71,8 +71,11 @@ pub enum VehicleModel {
     Reduced,
 }
 
-/// A spatial underactuated vehicle, as written in a spec.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// A 6-DOF rigid body with one thrust along a body axis (x: an AUV, Case 1; y: Case 2; z: a
+/// quadrotor, Case 3) and three body torques, integrated as the rigid body (2)–(5) or the reduced
+/// model (6)–(7). It reads `actuation` (thrust, torques) and publishes its velocities,
+/// accelerations and Euler angles.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "SpatialVehicle", deny_unknown_fields)]
 pub struct SpatialVehicleSpec {
     /// m, kg.
@@ -232,6 +235,8 @@ impl PlantSpec for SpatialVehicleSpec {
         }))
     }
 }
+
+cohort::register_plugin!(Plant, "SpatialVehicle", SpatialVehicleSpec);
 
 #[inline]
 fn v3(x: &[f64], at: usize) -> Vector3<f64> {

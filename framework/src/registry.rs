@@ -1,0 +1,265 @@
+//! The registry of plugins: every part a spec can name, with what it is and its parameters,
+//! for `cohort list-plugins` and the generated spec reference.
+//!
+//! typetag makes a plugin nameable in RON; this registry makes it describable. A plugin crate
+//! registers each spec type once, next to its typetag name:
+//!
+//! ```ignore
+//! #[derive(Serialize, Deserialize, schemars::JsonSchema)]
+//! /// A unicycle: planar position and heading, driven by speed and turn rate.
+//! struct UnicycleSpec { /* fields with doc comments, units at the end: "…, m" */ }
+//!
+//! #[typetag::serde(name = "Unicycle")]
+//! impl PlantSpec for UnicycleSpec { /* … */ }
+//!
+//! cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec);
+//! ```
+//!
+//! The parameters (name, type, default, description) come from the spec type's JSON schema,
+//! derived by schemars from the serde attributes and the doc comments, so they cannot drift from
+//! the code.
+
+use std::fmt;
+
+pub use inventory;
+pub use schemars;
+
+/// The kinds of plugins.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Kind {
+    /// [`crate::plant::PlantSpec`]
+    Plant,
+    /// [`crate::sensor::SensorSpec`]
+    Sensor,
+    /// [`crate::sensor::EdgeSensorSpec`]
+    EdgeSensor,
+    /// [`crate::observer::AgentObserverSpec`]
+    AgentObserver,
+    /// [`crate::observer::ObserverSpec`]
+    Observer,
+    /// [`crate::protocol::ProtocolSpec`]
+    Protocol,
+    /// [`crate::inner_loop::InnerLoopSpec`]
+    InnerLoop,
+    /// [`crate::reference::ReferenceSpec`]
+    Reference,
+    /// [`crate::schedule::ScheduleSpec`]
+    Schedule,
+    /// [`crate::formation::FormationSpec`]
+    Formation,
+}
+
+impl Kind {
+    /// Every kind, in the order of a spec.
+    pub const ALL: [Kind; 10] = [
+        Kind::Plant,
+        Kind::Sensor,
+        Kind::EdgeSensor,
+        Kind::AgentObserver,
+        Kind::Observer,
+        Kind::Protocol,
+        Kind::InnerLoop,
+        Kind::Reference,
+        Kind::Schedule,
+        Kind::Formation,
+    ];
+
+    /// Where in a spec plugins of this kind are written.
+    pub fn spec_field(self) -> &'static str {
+        match self {
+            Kind::Plant => "plant",
+            Kind::Sensor => "sensors",
+            Kind::EdgeSensor => "edge_sensors, reference.sensors",
+            Kind::AgentObserver => "agent_observer",
+            Kind::Observer => "observer, reference.observer",
+            Kind::Protocol => "protocol",
+            Kind::InnerLoop => "inner_loop",
+            Kind::Reference => "references",
+            Kind::Schedule => "topology.schedule",
+            Kind::Formation => "formation",
+        }
+    }
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Kind::Plant => "plants",
+            Kind::Sensor => "sensors",
+            Kind::EdgeSensor => "edge sensors",
+            Kind::AgentObserver => "agent observers",
+            Kind::Observer => "edge observers",
+            Kind::Protocol => "protocols",
+            Kind::InnerLoop => "inner loops",
+            Kind::Reference => "references",
+            Kind::Schedule => "graph schedules",
+            Kind::Formation => "formations",
+        })
+    }
+}
+
+/// One registered plugin.
+pub struct PluginInfo {
+    /// Its kind.
+    pub kind: Kind,
+    /// Its name in RON (its typetag name).
+    pub name: &'static str,
+    /// The JSON schema of its spec type.
+    pub schema: fn() -> schemars::Schema,
+}
+
+inventory::collect!(PluginInfo);
+
+/// Registers a plugin's spec type under its kind and RON name (see the module documentation).
+#[macro_export]
+macro_rules! register_plugin {
+    ($kind:ident, $name:literal, $spec:ty) => {
+        $crate::registry::inventory::submit! {
+            $crate::registry::PluginInfo {
+                kind: $crate::registry::Kind::$kind,
+                name: $name,
+                schema: || $crate::registry::schemars::schema_for!($spec),
+            }
+        }
+    };
+}
+
+/// One parameter of a plugin.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// Its name in RON.
+    pub name: String,
+    /// Its type, in words (`number`, `[number; 3]`, `Tanh(number) | Discontinuous`, …).
+    pub ty: String,
+    /// Its default, as JSON, if it may be left out.
+    pub default: Option<String>,
+    /// What it is, with its unit.
+    pub description: String,
+}
+
+/// A registered plugin, described.
+#[derive(Clone, Debug)]
+pub struct Described {
+    /// Its kind.
+    pub kind: Kind,
+    /// Its name in RON.
+    pub name: &'static str,
+    /// One paragraph on what it is.
+    pub summary: String,
+    /// Its parameters, in the order of the spec type.
+    pub params: Vec<Param>,
+}
+
+/// Every registered plugin, by kind then name.
+pub fn plugins() -> Vec<Described> {
+    let mut out: Vec<Described> = inventory::iter::<PluginInfo>.into_iter().map(describe).collect();
+    out.sort_by(|a, b| (a.kind, a.name).cmp(&(b.kind, b.name)));
+    out
+}
+
+fn describe(info: &PluginInfo) -> Described {
+    let schema = (info.schema)();
+    let root = schema.as_value();
+    let defs = root.get("$defs").cloned().unwrap_or_default();
+    let summary = root.get("description").and_then(|d| d.as_str()).unwrap_or("").replace('\n', " ");
+    let required: Vec<&str> = root
+        .get("required")
+        .and_then(|r| r.as_array())
+        .map(|r| r.iter().filter_map(|v| v.as_str()).collect())
+        .unwrap_or_default();
+    let mut params = Vec::new();
+    if let Some(props) = root.get("properties").and_then(|p| p.as_object()) {
+        for (name, prop) in props {
+            let description = prop
+                .get("description")
+                .and_then(|d| d.as_str())
+                .or_else(|| resolve(prop, &defs).and_then(|d| d.get("description")).and_then(|d| d.as_str()))
+                .unwrap_or("")
+                .replace('\n', " ");
+            let default = prop
+                .get("default")
+                .map(|d| d.to_string())
+                .or_else(|| (!required.contains(&name.as_str())).then(|| "(optional)".to_string()));
+            params.push(Param { name: name.clone(), ty: type_name(prop, &defs), default, description });
+        }
+    }
+    Described { kind: info.kind, name: info.name, summary, params }
+}
+
+fn resolve<'a>(v: &'a serde_json::Value, defs: &'a serde_json::Value) -> Option<&'a serde_json::Value> {
+    let r = v.get("$ref")?.as_str()?;
+    defs.get(r.rsplit('/').next()?)
+}
+
+/// A short human name of a schema type.
+fn type_name(v: &serde_json::Value, defs: &serde_json::Value) -> String {
+    if let Some(target) = resolve(v, defs) {
+        let name = v["$ref"].as_str().unwrap_or("").rsplit('/').next().unwrap_or("").to_string();
+        return if target.get("oneOf").is_some() || target.get("enum").is_some() {
+            variants_of(target, defs).unwrap_or(name)
+        } else {
+            name
+        };
+    }
+    if let Some(any) = v.get("anyOf").and_then(|a| a.as_array()) {
+        let parts: Vec<String> =
+            any.iter().filter(|s| s.get("type") != Some(&"null".into())).map(|s| type_name(s, defs)).collect();
+        return parts.join(" | ");
+    }
+    if v.get("oneOf").is_some() || v.get("enum").is_some() {
+        return variants_of(v, defs).unwrap_or_else(|| "enum".into());
+    }
+    match v.get("type") {
+        Some(serde_json::Value::String(t)) => match t.as_str() {
+            "array" => {
+                let item = v.get("items").map(|i| type_name(i, defs)).unwrap_or_else(|| "value".into());
+                match (v.get("minItems"), v.get("maxItems")) {
+                    (Some(a), Some(b)) if a == b => format!("({item} × {a})"),
+                    _ => format!("[{item}]"),
+                }
+            }
+            "object" => match v.get("additionalProperties") {
+                Some(inner) if inner.is_object() => format!("{{name: {}}}", type_name(inner, defs)),
+                _ => "struct".into(),
+            },
+            "integer" => "integer".into(),
+            other => other.into(),
+        },
+        Some(serde_json::Value::Array(ts)) => {
+            ts.iter().filter_map(|t| t.as_str()).filter(|t| *t != "null").collect::<Vec<_>>().join(" | ")
+        }
+        _ => "value".into(),
+    }
+}
+
+/// `A | B(number) | C(...)` for an enum schema.
+fn variants_of(v: &serde_json::Value, defs: &serde_json::Value) -> Option<String> {
+    if let Some(values) = v.get("enum").and_then(|e| e.as_array()) {
+        return Some(values.iter().filter_map(|x| x.as_str()).collect::<Vec<_>>().join(" | "));
+    }
+    let variants = v.get("oneOf")?.as_array()?;
+    let names: Vec<String> = variants
+        .iter()
+        .map(|var| {
+            if let Some(c) = var.get("const").and_then(|c| c.as_str()) {
+                return c.to_string();
+            }
+            if let Some(values) = var.get("enum").and_then(|e| e.as_array()) {
+                return values.iter().filter_map(|x| x.as_str()).collect::<Vec<_>>().join(" | ");
+            }
+            if let Some(props) = var.get("properties").and_then(|p| p.as_object())
+                && let Some((name, inner)) = props.iter().next()
+            {
+                // a struct variant shows its fields, a newtype variant its type
+                if let Some(fields) = inner.get("properties").and_then(|f| f.as_object()) {
+                    let fields: Vec<String> =
+                        fields.iter().map(|(f, t)| format!("{f}: {}", type_name(t, defs))).collect();
+                    return format!("{name}({})", fields.join(", "));
+                }
+                return format!("{name}({})", type_name(inner, defs));
+            }
+            "…".into()
+        })
+        .collect();
+    Some(names.join(" | "))
+}
