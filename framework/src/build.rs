@@ -53,6 +53,15 @@ pub enum Part {
 }
 
 impl Part {
+    /// The stage at which the part's writes on a bus are done: a plant writes the agent bus
+    /// from its state, before any control law ([`crate::plant::Plant::measure_state`]).
+    pub fn write_stage(&self, bus: Bus) -> u8 {
+        match (self, bus) {
+            (Part::Plant, Bus::Agent) => 0,
+            _ => self.stage(),
+        }
+    }
+
     /// The position of the part in an agent's evaluation: a part may read what parts of a
     /// smaller stage wrote in the same evaluation.
     pub fn stage(&self) -> u8 {
@@ -223,7 +232,7 @@ impl<'a> BuildContext<'a> {
             (Bus::Message, Access::Read) => {
                 matches!(part, Part::Protocol | Part::EdgeObserver | Part::ReferenceObserver)
             }
-            (Bus::Agent, Access::Write) => !matches!(part, Part::Reference | Part::Plant),
+            (Bus::Agent, Access::Write) => part != Part::Reference,
             (Bus::Agent, Access::Read) => part != Part::Reference,
             (Bus::Edge, Access::Write) => matches!(
                 part,

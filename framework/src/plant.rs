@@ -50,6 +50,11 @@ pub trait Plant: Any + Send + Sync {
         crate::visual::Visual::default()
     }
 
+    /// Writes on the agent bus what the agent knows exactly of its own state (for a plant that
+    /// is its own measurement, such as an integrator chain); available to every part, like a
+    /// sensor's measurement. By default nothing.
+    fn measure_state(&self, _x: &[f64], _agent_bus: &mut [f64]) {}
+
     /// Computes dx = f(t, x, u) with u read from the agent bus, and publishes the message signals
     /// that depend on the inputs (for instance the acceleration).
     fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]);

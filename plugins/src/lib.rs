@@ -14,12 +14,16 @@
 //! | protocol | `SlotineLiFormation` | generalized Slotine–Li law for position and the independent angle | (44), (45) |
 //! | inner loop | `AttitudeCascade` | attitude resolution and sliding-mode attitude tracking | (26)–(34), (46), (47) |
 //! | reference | `Circle`, `Constant` | leader references | |
+//! | reference | `Helix` | a circle climbing at a constant vertical speed | |
+//! | reference | `FigureEight` | a horizontal lemniscate of Gerono | |
+//! | reference | `Waypoints` | waypoints joined by minimum-jerk (quintic) segments | |
 //! | schedule | `Periodic`, `Fixed` | graph schedules | |
 //! | formation | `Offsets` | desired offsets per agent | |
 //!
 //! A program that loads specs naming these plugins must link this crate, for instance with
 //! `use cohort_plugins as _;`, or typetag never sees their registrations.
 
+pub mod chains;
 pub mod formations;
 pub mod inner_loops;
 pub mod observers;

@@ -648,7 +648,7 @@ fn validate_wiring(
             match p.bus {
                 Bus::Agent => {
                     let w = writers(i, Bus::Agent, &p.name);
-                    if !w.iter().any(|q| q.stage() < p.part.stage()) {
+                    if !w.iter().any(|q| q.write_stage(Bus::Agent) < p.part.stage()) {
                         let hint = if w.is_empty() {
                             "no part of the agent writes it".to_string()
                         } else {

@@ -127,6 +127,7 @@ impl Network {
             bodies[i] = body;
             a.plant.publish_state(xp, &body, &mut message[i * ms..(i + 1) * ms]);
             let bus = &mut agent_bus[i * bs..(i + 1) * bs];
+            a.plant.measure_state(xp, bus);
             for s in &a.sensors {
                 s.measure(t, &body, bus);
             }

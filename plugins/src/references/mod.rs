@@ -2,9 +2,15 @@
 
 mod circle;
 mod constant;
+mod figure_eight;
+mod helix;
+mod waypoints;
 
 pub use circle::{Circle, CircleSpec};
 pub use constant::{Constant, ConstantSpec};
+pub use figure_eight::{FigureEight, FigureEightSpec};
+pub use helix::{Helix, HelixSpec};
+pub use waypoints::{Waypoints, WaypointsSpec};
 
 use nalgebra::Vector3;
 

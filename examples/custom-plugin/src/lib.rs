@@ -1,0 +1,1 @@
+//! Placeholder: the example crate is being written.

@@ -1,0 +1,148 @@
+//! The m-th order integrator chain x^(m) = u, x ∈ R^n, of Theorem 1.
+//!
+//! State (x, ẋ, …, x^(m−1)), m·n numbers; input u = x^(m) on the agent-bus signal
+//! `chain_input`. The chain is its own exact measurement: it writes its state on the agent bus
+//! (`chain_state`) for its own protocol and publishes it (`chain_state`, state-derived) with its
+//! input (`chain_top`, input-derived) for its neighbours. In a 3D view its first three
+//! coordinates are its position.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::signals;
+
+/// The highest order m of a chain (the references give derivatives up to 6).
+pub const MAX_CHAIN_ORDER: usize = 6;
+
+/// An m-th order integrator chain x^(m) = u in R^n (Theorem 1's agent), with state
+/// (x, ẋ, …, x^(m−1)). Its initial state is the agent's `initial.state` (m·n numbers, x first),
+/// or else x(0) from `initial.position` and ẋ(0) from `initial.velocity` (n ≤ 3), higher
+/// derivatives zero.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename = "IntegratorChain", deny_unknown_fields)]
+pub struct IntegratorChainSpec {
+    /// m, the order of the chain, 1 to 6.
+    pub order: usize,
+    /// n, the dimension of x.
+    pub dim: usize,
+}
+
+/// The built chain.
+pub struct IntegratorChain {
+    order: usize,
+    dim: usize,
+    input: SliceSignal,
+    own_state: SliceSignal,
+    state: SliceSignal,
+    top: SliceSignal,
+}
+
+impl IntegratorChain {
+    /// m.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// n.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+}
+
+#[typetag::serde(name = "IntegratorChain")]
+impl PlantSpec for IntegratorChainSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
+        if !(1..=MAX_CHAIN_ORDER).contains(&self.order) {
+            return Err(BuildError::field("order", format!("must be 1 to {MAX_CHAIN_ORDER}, got {}", self.order)));
+        }
+        if self.dim == 0 {
+            return Err(BuildError::field("dim", "must be at least 1"));
+        }
+        let (m, n) = (self.order, self.dim);
+        let input = ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Read)?;
+        let labels: Vec<String> = (0..n).map(|k| format!("u{k}")).collect();
+        let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+        ctx.record(Bus::Agent, signals::CHAIN_INPUT, &labels, Role::Input)?;
+        Ok(Box::new(IntegratorChain {
+            order: m,
+            dim: n,
+            input,
+            own_state: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Write)?,
+            state: ctx.slice(Bus::Message, signals::CHAIN_STATE, m * n, Access::Write)?,
+            top: ctx.slice(Bus::Message, signals::CHAIN_TOP, n, Access::Write)?,
+        }))
+    }
+}
+
+cohort::register_plugin!(Plant, "IntegratorChain", IntegratorChainSpec);
+
+/// The first three numbers of a block, as a vector (zero beyond the dimension).
+fn first3(block: &[f64]) -> Vector3<f64> {
+    Vector3::new(
+        block.first().copied().unwrap_or(0.0),
+        block.get(1).copied().unwrap_or(0.0),
+        block.get(2).copied().unwrap_or(0.0),
+    )
+}
+
+impl Plant for IntegratorChain {
+    fn state_dim(&self) -> usize {
+        self.order * self.dim
+    }
+
+    fn state_labels(&self) -> Vec<String> {
+        (0..self.order).flat_map(|k| (0..self.dim).map(move |c| format!("x{c}^({k})"))).collect()
+    }
+
+    fn initial_state(&self, init: &InitialCondition, x: &mut [f64]) -> Result<(), BuildError> {
+        let (m, n) = (self.order, self.dim);
+        if !init.state.is_empty() {
+            if init.state.len() != m * n {
+                return Err(BuildError::field(
+                    "state",
+                    format!("needs m·n = {} numbers (x, then ẋ, …, each of {n}), got {}", m * n, init.state.len()),
+                ));
+            }
+            if !init.state.iter().all(|v| v.is_finite()) {
+                return Err(BuildError::field("state", "must be finite numbers"));
+            }
+            x.copy_from_slice(&init.state);
+            return Ok(());
+        }
+        if n > 3 {
+            return Err(BuildError::field("state", format!("a chain of dimension {n} needs its whole initial state")));
+        }
+        x.fill(0.0);
+        x[..n].copy_from_slice(&init.position[..n]);
+        if m > 1 {
+            x[n..2 * n].copy_from_slice(&init.velocity[..n]);
+        }
+        Ok(())
+    }
+
+    fn body(&self, x: &[f64]) -> BodyState {
+        let n = self.dim;
+        let velocity = if self.order > 1 { first3(&x[n..2 * n]) } else { Vector3::zeros() };
+        BodyState { position: first3(&x[..n]), rotation: Matrix3::identity(), velocity, ..Default::default() }
+    }
+
+    fn publish_state(&self, x: &[f64], _body: &BodyState, message: &mut [f64]) {
+        self.state.get_mut(message).copy_from_slice(x);
+    }
+
+    fn measure_state(&self, x: &[f64], agent_bus: &mut [f64]) {
+        self.own_state.get_mut(agent_bus).copy_from_slice(x);
+    }
+
+    /// d/dt x^(k) = x^(k+1) for k < m − 1, and d/dt x^(m−1) = u.
+    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+        let n = self.dim;
+        let top = (self.order - 1) * n;
+        dx[..top].copy_from_slice(&x[n..]);
+        let u = self.input.get(agent_bus);
+        dx[top..].copy_from_slice(u);
+        self.top.get_mut(message).copy_from_slice(u);
+    }
+}

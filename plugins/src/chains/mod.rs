@@ -1,0 +1,5 @@
+//! Integrator chains x^(m) = u in R^n: the plants of Theorem 1.
+
+mod integrator_chain;
+
+pub use integrator_chain::{IntegratorChain, IntegratorChainSpec, MAX_CHAIN_ORDER};

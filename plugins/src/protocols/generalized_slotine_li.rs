@@ -1,0 +1,185 @@
+//! The generalized Slotine–Li consensus law (40)–(41) for m-th order integrator chains,
+//! Theorem 1.
+//!
+//! With the consensus variable q = x^(m−1) + α_{m−1} x^(m−2) + ⋯ + α_1 x, the law makes q
+//! follow the first-order consensus (43) under any switching directed graph with a spanning
+//! tree, and the Hurwitz polynomial of the α's brings x along:
+//!
+//! ```text
+//! z_i^(m−1) = (1/Ξ_i) Σ_j a_ij [ (x_j^(m) + d_ij^(m)) − Σ_{k=0}^{m−1} c_k (x_i^(k) − x_j^(k) − d_ij^(k)) ]
+//! s_i = ẋ_i − z_i,        u_i = z_i^(m−1) − k_1 s_i − ⋯ − k_{m−1} s_i^(m−2)
+//! c_0 = α_1,   c_k = α_k + α_{k+1} (1 ≤ k ≤ m − 2),   c_{m−1} = 1 + α_{m−1}
+//! ```
+//!
+//! (40) with the formation offsets d_ij = p_i − p_j and their derivatives; a reference is a
+//! neighbour whose x^(k) are the derivatives of its position. The reference velocity z_i is
+//! integrated (its m − 1 derivatives below z^(m−1) are the protocol's state), so it stays
+//! continuous when the graph switches, unlike (35). For m = 1 the law is Lemma 1's (9):
+//! u_i = (1/Ξ_i) Σ_j a_ij [ẋ_j − α_1 (x_i − x_j − d_ij)], with no state.
+//!
+//! z(0) = ẋ(0) and its derivatives x^(k+1)(0), so that s and its derivatives start at zero.
+
+use serde::{Deserialize, Serialize};
+
+use cohort::build::FORMATION_OFFSET_DERIVATIVES;
+use cohort::formation::MAX_OFFSET_ORDER;
+use cohort::prelude::*;
+
+use super::hurwitz::is_hurwitz;
+use crate::chains::IntegratorChain;
+use crate::references::MAX_ORDER as REFERENCE_ORDER;
+use crate::signals;
+
+/// The generalized Slotine–Li law (40) for m-th order integrator chains (Theorem 1): consensus
+/// tracking under switching directed graphs with a spanning tree, for any order m.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename = "GeneralizedSlotineLi", deny_unknown_fields)]
+pub struct GeneralizedSlotineLiSpec {
+    /// α_1, …, α_{m−1}: A(α) of (41) must be Hurwitz (for m = 1, one number: Lemma 1's α > 0).
+    pub alpha: Vec<f64>,
+    /// k_1, …, k_{m−1}: A(k) of (41) must be Hurwitz (empty for m = 1).
+    #[serde(default)]
+    pub k: Vec<f64>,
+    /// Accept gains whose companion matrices are not Hurwitz (for experiments outside Theorem 1).
+    #[serde(default)]
+    pub unchecked_gains: bool,
+}
+
+/// The built law.
+pub struct GeneralizedSlotineLi {
+    m: usize,
+    n: usize,
+    c: Vec<f64>,
+    k: Vec<f64>,
+    own: SliceSignal,
+    input: SliceSignal,
+    neighbor_state: SliceSignal,
+    neighbor_top: SliceSignal,
+    reference: SliceSignal,
+    offsets: SliceSignal,
+}
+
+#[typetag::serde(name = "GeneralizedSlotineLi")]
+impl ProtocolSpec for GeneralizedSlotineLiSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
+        let chain = ctx.plant_as::<IntegratorChain>()?;
+        let (m, n) = (chain.order(), chain.dim());
+        let wanted = if m == 1 { 1 } else { m - 1 };
+        if self.alpha.len() != wanted {
+            return Err(BuildError::field(
+                "alpha",
+                format!("needs {wanted} number(s) for a chain of order {m} (α_1, …, α_{{m−1}}), got {}", self.alpha.len()),
+            ));
+        }
+        if self.k.len() != m - 1 {
+            return Err(BuildError::field("k", format!("needs m − 1 = {} numbers, got {}", m - 1, self.k.len())));
+        }
+        if !self.unchecked_gains {
+            let alpha_ok = if m == 1 { self.alpha[0] > 0.0 } else { is_hurwitz(&self.alpha) };
+            if !alpha_ok {
+                return Err(BuildError::field(
+                    "alpha",
+                    format!(
+                        "{:?}: the companion matrix A(α) of (41) is not Hurwitz (λ^{} + α_{} λ^{} + … + α_1 has a root with Re λ ≥ 0); \
+                         Theorem 1 needs it (set `unchecked_gains: true` to run anyway)",
+                        self.alpha,
+                        m - 1,
+                        m - 1,
+                        m.saturating_sub(2)
+                    ),
+                ));
+            }
+            if !is_hurwitz(&self.k) {
+                return Err(BuildError::field(
+                    "k",
+                    format!("{:?}: the companion matrix A(k) of (41) is not Hurwitz; Theorem 1 needs it", self.k),
+                ));
+            }
+        }
+        let a = &self.alpha;
+        let c: Vec<f64> = if m == 1 {
+            vec![a[0]]
+        } else {
+            (0..m)
+                .map(|k| match k {
+                    0 => a[0],
+                    k if k == m - 1 => 1.0 + a[m - 2],
+                    k => a[k - 1] + a[k],
+                })
+                .collect()
+        };
+        Ok(Box::new(GeneralizedSlotineLi {
+            m,
+            n,
+            c,
+            k: self.k.clone(),
+            own: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Read)?,
+            input: ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Write)?,
+            neighbor_state: ctx.subscribe_slice_from(signals::CHAIN_STATE, m * n, Senders::Agents)?,
+            neighbor_top: ctx.subscribe_slice_from(signals::CHAIN_TOP, n, Senders::Agents)?,
+            reference: ctx.subscribe_slice_from(signals::POSITION_DERIVATIVES, 3 * (REFERENCE_ORDER + 1), Senders::References)?,
+            offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, n * (MAX_OFFSET_ORDER + 1), Access::Read)?,
+        }))
+    }
+}
+
+cohort::register_plugin!(Protocol, "GeneralizedSlotineLi", GeneralizedSlotineLiSpec);
+
+impl GeneralizedSlotineLi {
+    /// x_j^(k)[c] of a neighbour: a chain's state or input, or a reference's position derivative
+    /// (a reference has three coordinates; further ones are zero).
+    #[inline]
+    fn neighbor(&self, n: &Neighbor<'_>, k: usize, coord: usize) -> f64 {
+        if n.is_reference {
+            if coord < 3 { n.message.slice(self.reference)[3 * k + coord] } else { 0.0 }
+        } else if k < self.m {
+            n.message.slice(self.neighbor_state)[k * self.n + coord]
+        } else {
+            n.message.slice(self.neighbor_top)[coord]
+        }
+    }
+}
+
+impl Protocol for GeneralizedSlotineLi {
+    fn state_dim(&self) -> usize {
+        (self.m - 1) * self.n
+    }
+
+    /// z^(k)(0) = x^(k+1)(0): s and its derivatives start at zero.
+    fn init(&self, _t: f64, bus: &[f64], z: &mut [f64]) {
+        let x = self.own.get(bus);
+        z.copy_from_slice(&x[self.n..]);
+    }
+
+    fn evaluate(&self, io: &mut ProtocolIo<'_>, z: &[f64], dz: &mut [f64]) {
+        let (m, n) = (self.m, self.n);
+        let total = io.neighbors.total_weight();
+        for coord in 0..n {
+            let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
+            let mut sum = 0.0;
+            for nb in io.neighbors.iter() {
+                let d = self.offsets.get(nb.edge_bus);
+                let dk = |k: usize| d[k * n + coord];
+                let mut term = self.neighbor(&nb, m, coord) + dk(m);
+                for (k, ck) in self.c.iter().enumerate() {
+                    term -= ck * (x(k) - self.neighbor(&nb, k, coord) - dk(k));
+                }
+                sum += nb.weight * term;
+            }
+            // z^(m−1); without neighbours, hold the reference (its top derivative is zero)
+            let top = if total > 0.0 { sum / total } else { 0.0 };
+            let mut u = top;
+            for (k, gain) in self.k.iter().enumerate() {
+                // s^(k) = x^(k+1) − z^(k)
+                u -= gain * (x(k + 1) - z[k * n + coord]);
+            }
+            self.input.get_mut(io.agent_bus)[coord] = u;
+            if m > 1 {
+                for k in 0..m - 2 {
+                    dz[k * n + coord] = z[(k + 1) * n + coord];
+                }
+                dz[(m - 2) * n + coord] = top;
+            }
+        }
+    }
+}
