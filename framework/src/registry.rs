@@ -124,6 +124,12 @@ macro_rules! register_plugin {
     };
 }
 
+/// The schema of a field that holds another plugin (`{"Name": (...)}`), for
+/// `#[schemars(schema_with = "cohort::registry::plugin_field")]` on a `Box<dyn …Spec>` field.
+pub fn plugin_field(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    schemars::json_schema!({ "title": "plugin", "description": "another plugin, written {\"Name\": (field: value, ...)}" })
+}
+
 /// One parameter of a plugin.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Param {
@@ -209,9 +215,16 @@ fn type_name(v: &serde_json::Value, defs: &serde_json::Value) -> String {
     if v.get("oneOf").is_some() || v.get("enum").is_some() {
         return variants_of(v, defs).unwrap_or_else(|| "enum".into());
     }
+    if v.get("title").and_then(|t| t.as_str()) == Some("plugin") {
+        return "plugin".into();
+    }
     match v.get("type") {
         Some(serde_json::Value::String(t)) => match t.as_str() {
             "array" => {
+                if let Some(parts) = v.get("prefixItems").and_then(|p| p.as_array()) {
+                    let parts: Vec<String> = parts.iter().map(|p| type_name(p, defs)).collect();
+                    return format!("({})", parts.join(", "));
+                }
                 let item = v.get("items").map(|i| type_name(i, defs)).unwrap_or_else(|| "value".into());
                 match (v.get("minItems"), v.get("maxItems")) {
                     (Some(a), Some(b)) if a == b => format!("({item} × {a})"),

@@ -148,6 +148,9 @@ impl Simulation {
                 net.switch_graph(t, &mut self.x);
                 just_switched = true;
             }
+            if net.update_graph(t, &mut self.x) {
+                just_switched = true;
+            }
             stats.t_final = t;
             progress(t);
         }

@@ -381,9 +381,12 @@ impl Network {
 
         // ----- topologies -----
         let mut topologies = Vec::new();
+        let dynamic = schedule.possible_edges().is_some();
         for graph in schedule.graphs() {
             let topo = Topology::compile(graph, &edges, &agent_edges, &reference_weight, &leaders);
-            if !topo.unreachable().is_empty() && !spec.topology.allow_unreachable {
+            // a state-dependent schedule's graphs are known only during the run: the summary
+            // reports the intervals without a spanning tree
+            if !topo.unreachable().is_empty() && !spec.topology.allow_unreachable && !dynamic {
                 let missing: Vec<String> = topo.unreachable().iter().map(|&k| agent_names[k].clone()).collect();
                 let root = if leaders.is_empty() {
                     "any agent".to_string()
@@ -424,6 +427,9 @@ impl Network {
             schedule,
             topologies,
             active: 0,
+            dynamic,
+            leaders,
+            reference_weight,
             policy: spec.topology.inactive_edges,
             formation,
             formation_signal,

@@ -17,6 +17,7 @@ impl Network {
     pub fn initial_state(&mut self) -> Vec<f64> {
         let mut x = self.x0.clone();
         self.active = self.schedule.graph_at(0.0);
+        self.update_graph(0.0, &mut x);
         self.write_formation(0.0);
         self.phase_a(0.0, &x);
         let Network { agents, edges, topologies, buffers, active, policy, layouts, .. } = self;
@@ -75,6 +76,40 @@ impl Network {
     /// restarted from the measurements at t.
     pub fn switch_graph(&mut self, t: f64, x: &mut [f64]) {
         let next = self.schedule.graph_at(t);
+        self.activate(next, t, x);
+    }
+
+    /// For a state-dependent schedule (range-limited communication): after a step ending at t,
+    /// asks the schedule for its graph and activates it if it changed. A graph seen before is
+    /// reused; a new one is compiled once. Returns whether the graph changed.
+    pub fn update_graph(&mut self, t: f64, x: &mut [f64]) -> bool {
+        if !self.dynamic {
+            return false;
+        }
+        for (i, a) in self.agents.iter().enumerate() {
+            self.buffers.bodies[i] = a.plant.body(&x[a.plant_x.clone()]);
+        }
+        let Some(graph) = self.schedule.update(t, &self.buffers.bodies) else { return false };
+        let signature = graph.edges();
+        let next = match self.topologies.iter().position(|topo| topo.signature() == signature.as_slice()) {
+            Some(k) => k,
+            None => {
+                let agent_edges: Vec<_> = self.agents.iter().map(|a| a.edges.clone()).collect();
+                let mut topo =
+                    Topology::compile(&graph, &self.edges, &agent_edges, &self.reference_weight, &self.leaders);
+                topo.rename(format!("{}@{t:.3}s", graph.name()));
+                self.topologies.push(topo);
+                self.topologies.len() - 1
+            }
+        };
+        let changed = next != self.active;
+        self.activate(next, t, x);
+        changed
+    }
+
+    /// Makes topology `next` the active one at time t, restarting the observers of the edges
+    /// that become active under the freeze policy.
+    fn activate(&mut self, next: usize, t: f64, x: &mut [f64]) {
         if next == self.active {
             return;
         }

@@ -18,6 +18,7 @@ pub struct Topology {
     edge_fresh: Vec<bool>,
     has_cycle: bool,
     unreachable: Vec<usize>,
+    signature: Vec<(usize, usize, f64)>,
 }
 
 impl Topology {
@@ -74,6 +75,7 @@ impl Topology {
         let unreachable =
             if leaders.is_empty() { graph.unreachable_from_any_root() } else { graph.unreachable_from(leaders) };
         Topology {
+            signature: graph.edges(),
             name: graph.name().to_string(),
             order: order.order.iter().map(|&k| k as u32).collect(),
             in_edges,
@@ -88,6 +90,16 @@ impl Topology {
     /// The graph's name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    pub(super) fn rename(&mut self, name: String) {
+        self.name = name;
+    }
+
+    /// The graph's edges (sender, receiver, weight), sorted: two topologies with the same
+    /// signature are the same graph.
+    pub fn signature(&self) -> &[(usize, usize, f64)] {
+        &self.signature
     }
 
     /// The order in which agents are evaluated.

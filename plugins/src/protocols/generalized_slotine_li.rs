@@ -68,7 +68,10 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
         if self.alpha.len() != wanted {
             return Err(BuildError::field(
                 "alpha",
-                format!("needs {wanted} number(s) for a chain of order {m} (α_1, …, α_{{m−1}}), got {}", self.alpha.len()),
+                format!(
+                    "needs {wanted} number(s) for a chain of order {m} (α_1, …, α_{{m−1}}), got {}",
+                    self.alpha.len()
+                ),
             ));
         }
         if self.k.len() != m - 1 {
@@ -117,7 +120,11 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
             input: ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Write)?,
             neighbor_state: ctx.subscribe_slice_from(signals::CHAIN_STATE, m * n, Senders::Agents)?,
             neighbor_top: ctx.subscribe_slice_from(signals::CHAIN_TOP, n, Senders::Agents)?,
-            reference: ctx.subscribe_slice_from(signals::POSITION_DERIVATIVES, 3 * (REFERENCE_ORDER + 1), Senders::References)?,
+            reference: ctx.subscribe_slice_from(
+                signals::POSITION_DERIVATIVES,
+                3 * (REFERENCE_ORDER + 1),
+                Senders::References,
+            )?,
             offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, n * (MAX_OFFSET_ORDER + 1), Access::Read)?,
         }))
     }

@@ -11,7 +11,10 @@
 //!
 //! where ζ̂_ij is the observer's estimate (20) (or the exact relative position, for a leader's
 //! reference), so that R(η_i) ζ̂_ij + d_ij ≈ −(ξ_i − ξ_j − d_ij), and ν_i is the virtual input
-//! of (25), the desired acceleration. Independent angle, (45):
+//! of (25), the desired acceleration. For a time-varying formation (the paper's closing remark)
+//! the offsets' derivatives enter as they do for the integrator chains of (40): ξ̈_j becomes
+//! ξ̈_j + d̈_ij and ξ̇_i − ξ̇_j becomes ξ̇_i − ξ̇_j − ḋ_ij (both terms vanish for constant offsets).
+//! Independent angle, (45):
 //!
 //! ```text
 //! ż_2i = (1/Ξ_i) Σ_j a_ij [ χ̈_j − (α_2 + 1)(χ̇_i − χ̇_j) − α_2 (χ_i − χ_j) ]
@@ -26,14 +29,16 @@
 //!
 //! When the inner loop asks for it (exact derivative of the desired attitude), the law also
 //! gives ν̇_i = A − B ξ̈_i, affine in the agent's own acceleration (which the inner loop knows):
-//! A = (1/Ξ_i) Σ_j a_ij [ξ⃛_j + (α_1 + 1) ξ̈_j + α_1 d/dt(R(η_i) ζ̂_ij)] + k_1 ż_1i and
+//! A = (1/Ξ_i) Σ_j a_ij [ξ⃛_j + d⃛_ij + (α_1 + 1)(ξ̈_j + d̈_ij) + α_1 (d/dt(R(η_i) ζ̂_ij) + ḋ_ij)]
+//! + k_1 ż_1i and
 //! B = α_1 + 1 + k_1, from differentiating (44).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
-use cohort::build::FORMATION_OFFSET;
+use cohort::build::FORMATION_OFFSET_DERIVATIVES;
+use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
 
 use crate::signals;
@@ -93,7 +98,7 @@ pub struct SlotineLiFormation {
     euler: Signal<Vector3<f64>>,
     angular_rate: Signal<Vector3<f64>>,
     relative_position: Signal<Vector3<f64>>,
-    offset: Signal<Vector3<f64>>,
+    offsets: SliceSignal,
     velocity: Signal<Vector3<f64>>,
     acceleration: Signal<Vector3<f64>>,
     neighbor_euler: Signal<Vector3<f64>>,
@@ -153,7 +158,7 @@ impl ProtocolSpec for SlotineLiFormationSpec {
             euler: ctx.read(signals::ATTITUDE_EULER)?,
             angular_rate: ctx.read(signals::ANGULAR_RATE)?,
             relative_position: ctx.read_edge(signals::RELATIVE_POSITION)?,
-            offset: ctx.read_edge(FORMATION_OFFSET)?,
+            offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,
             velocity: ctx.subscribe(signals::VELOCITY)?,
             acceleration: ctx.subscribe(signals::ACCELERATION)?,
             neighbor_euler: ctx.subscribe(signals::EULER)?,
@@ -207,10 +212,11 @@ impl Protocol for SlotineLiFormation {
             let a = n.weight;
             total += a;
             let zeta_hat = self.relative_position.get(n.edge_bus);
-            let d = self.offset.get(n.edge_bus);
+            let od = self.offsets.get(n.edge_bus);
+            let d = |k: usize| Vector3::new(od[3 * k], od[3 * k + 1], od[3 * k + 2]);
             let xi_dot_j = n.message.get(self.velocity);
             let xi_ddot_j = n.message.get(self.acceleration);
-            sum_1 += a * (xi_ddot_j - (a1 + 1.0) * (xi_dot - xi_dot_j) + a1 * (r * zeta_hat + d));
+            sum_1 += a * (xi_ddot_j + d(2) - (a1 + 1.0) * (xi_dot - xi_dot_j - d(1)) + a1 * (r * zeta_hat + d(0)));
             let chi_j = n.message.get(self.neighbor_euler)[c];
             let chi_dot_j = n.message.get(self.neighbor_euler_rate)[c];
             let chi_ddot_j = n.message.get(self.neighbor_euler_acceleration)[c];
@@ -218,7 +224,8 @@ impl Protocol for SlotineLiFormation {
             if let Some(rates) = &self.rates {
                 let zeta_hat_dot = rates.relative_position_rate.get(n.edge_bus);
                 let rho_dot = r * (omega.cross(&zeta_hat) + zeta_hat_dot);
-                sum_rate += a * (n.message.get(rates.jerk) + (a1 + 1.0) * xi_ddot_j + a1 * rho_dot);
+                sum_rate +=
+                    a * (n.message.get(rates.jerk) + d(3) + (a1 + 1.0) * (xi_ddot_j + d(2)) + a1 * (rho_dot + d(1)));
             }
         }
         let (z1_dot, z2_dot, rate_sum) = if total > 0.0 {
