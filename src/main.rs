@@ -27,6 +27,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Draw the paper-style figures (PNG) of a run folder.
     Plot(cli::plot::PlotArgs),
+    /// Validate a spec without running it, and show the network it assembles.
+    Check(cli::check::CheckArgs),
     /// List every plugin a spec can name, with its parameters.
     ListPlugins(cli::list_plugins::ListArgs),
 }
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Run(args) => cli::run::run(args),
         Command::Plot(args) => cli::plot::plot(args),
+        Command::Check(args) => cli::check::check(args),
         Command::ListPlugins(args) => cli::list_plugins::list(args),
     };
     match outcome {

@@ -5,9 +5,11 @@ mod util;
 
 use std::f64::consts::FRAC_PI_2;
 
+use cohort::prelude::load_spec;
+
 fn run() -> util::Trace {
-    let text = std::fs::read_to_string(util::root().join("specs/mixed_thrust_axes.ron")).unwrap();
-    util::run_text(&text)
+    let loaded = load_spec(util::root().join("specs/mixed_thrust_axes.ron")).unwrap_or_else(|e| panic!("{e}"));
+    util::run(&loaded)
 }
 
 #[test]

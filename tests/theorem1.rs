@@ -180,9 +180,9 @@ fn with_a_fixed_graph_and_alpha_zero_the_law_is_slotine_li_35() {
         s = std::array::from_fn(|i| s[i] + dt / 6.0 * (k1_[i] + 2.0 * (k2_[i] + k3_[i]) + k4_[i]));
     }
     let end = trace.t.len() - 1;
-    for i in 0..3 {
-        let x = trace.agents[i].position[end].x;
-        assert!((x - s[i]).abs() < 1e-9, "a{i}: {x} vs {}", s[i]);
+    for (i, (agent, exact)) in trace.agents.iter().zip(s).enumerate() {
+        let x = agent.position[end].x;
+        assert!((x - exact).abs() < 1e-9, "a{i}: {x} vs {exact}");
     }
     assert!((s[2] - r).abs() < 0.05, "and it does converge");
 }
@@ -222,4 +222,16 @@ fn an_interval_without_a_spanning_tree_is_rejected_or_reported() {
     let from: Vec<f64> = s.unreachable.iter().map(|u| u.from).collect();
     assert_eq!(from, vec![2.0, 8.0, 14.0, 20.0]);
     assert!(s.unreachable.iter().all(|u| u.graph == "T2" && u.agents == ["a5"]));
+}
+
+/// `specs/integrator_chains.ron`: six third-order chains behind a helix, scripted switching
+/// among three trees; after the faster α and k modes are gone the error decays as e^{−t}.
+#[test]
+fn the_shipped_chain_spec_converges_at_the_rate_of_the_q_consensus() {
+    let loaded = load_spec(util::root().join("specs/integrator_chains.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let trace = util::run(&loaded);
+    let e = tracking_errors(&trace);
+    assert!(*e.last().unwrap() < 1e-6 * e[0], "{} from {}", e.last().unwrap(), e[0]);
+    let (rate, r2) = fitted_rate(&trace, &e, 9.5, 16.0);
+    assert!((rate - 1.0).abs() < 0.1 && r2 > 0.98, "fitted rate {rate}, R² = {r2}");
 }

@@ -277,6 +277,16 @@ impl<'a> BuildContext<'a> {
     /// Publishes a signal that a plant computes from its state alone, before any control law of
     /// the stage runs ([`Plant::publish_state`]). Only plants and references may.
     pub fn publish_state<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+        Ok(Signal::new(self.declare_state_message(name, T::DIM, T::TYPE_NAME)?))
+    }
+
+    /// Like [`publish_state`](BuildContext::publish_state) for a signal whose length is known
+    /// only now.
+    pub fn publish_state_slice(&mut self, name: &str, dim: usize) -> Result<SliceSignal, BuildError> {
+        Ok(SliceSignal::new(self.declare_state_message(name, dim, "slice")?, dim))
+    }
+
+    fn declare_state_message(&mut self, name: &str, dim: usize, type_name: &'static str) -> Result<usize, BuildError> {
         if !matches!(self.part, Part::Plant | Part::Reference) {
             return Err(BuildError::Signal {
                 bus: Bus::Message,
@@ -288,7 +298,7 @@ impl<'a> BuildContext<'a> {
         let entry = self
             .layouts
             .message
-            .declare(Bus::Message, name, T::DIM, T::TYPE_NAME, (self.part == Part::Plant).then_some(false))
+            .declare(Bus::Message, name, dim, type_name, (self.part == Part::Plant).then_some(false))
             .map_err(|message| BuildError::Signal { bus: Bus::Message, name: name.to_string(), message })?;
         let o = entry.offset;
         self.ports.push(Port {
@@ -298,7 +308,7 @@ impl<'a> BuildContext<'a> {
             access: Access::Write,
             from: Senders::All,
         });
-        Ok(Signal::new(o))
+        Ok(o)
     }
 
     /// Reads a signal of the messages of the nodes this agent receives from.

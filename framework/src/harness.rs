@@ -13,7 +13,9 @@
 use nalgebra::Vector3;
 
 use crate::build::{BuildContext, Part, Port, World};
+use crate::network::mailbox::{ActiveEdge, Mailbox};
 use crate::plant::Plant;
+use crate::protocol::Neighbors;
 use crate::signal::{Bus, Signal, SignalLayouts, SignalValue};
 
 /// The layouts and wiring of a one-agent network under construction.
@@ -49,8 +51,80 @@ impl Harness {
         (e.dim == T::DIM).then(|| Signal::new(e.offset))
     }
 
+    /// The layout of a bus so far (which signals it holds, and which are input-derived).
+    pub fn layout(&self, bus: Bus) -> &crate::signal::BusLayout {
+        self.layouts.bus(bus)
+    }
+
     /// The uses of signals declared so far.
     pub fn ports(&self) -> &[Port] {
         &self.ports
+    }
+
+    /// An empty set of in-neighbours with this harness's edge and message layouts, to call a
+    /// protocol's [`evaluate`](crate::protocol::Protocol::evaluate) in a test.
+    pub fn neighbors(&self) -> NeighborSet {
+        NeighborSet {
+            edges: Vec::new(),
+            edge_buses: Vec::new(),
+            messages: Vec::new(),
+            input_derived: self.layouts.message.input_derived_mask(),
+            edge_stride: self.layouts.edge.stride(),
+            message_stride: self.layouts.message.stride(),
+        }
+    }
+}
+
+/// In-neighbours made by hand: each with its weight, its edge bus and its message, all fresh.
+///
+/// ```
+/// # use cohort::harness::Harness;
+/// let h = Harness::new([0.0; 3]);
+/// let mut set = h.neighbors();
+/// // fill buses as long as h.buffer(Bus::Edge) and h.buffer(Bus::Message), then
+/// set.add(1.0, false, &[], &[]);
+/// assert_eq!(set.view().len(), 1);
+/// ```
+pub struct NeighborSet {
+    edges: Vec<ActiveEdge>,
+    edge_buses: Vec<f64>,
+    messages: Vec<f64>,
+    input_derived: Vec<bool>,
+    edge_stride: usize,
+    message_stride: usize,
+}
+
+impl NeighborSet {
+    /// Adds the neighbour j with a_ij = `weight`, the bus of the edge i←j and j's message
+    /// (each as long as the harness's layout of that bus, or shorter and padded with zeros).
+    ///
+    /// # Panics
+    /// If a buffer is longer than its bus.
+    pub fn add(&mut self, weight: f64, is_reference: bool, edge_bus: &[f64], message: &[f64]) -> &mut Self {
+        assert!(edge_bus.len() <= self.edge_stride, "the edge bus has {} numbers", self.edge_stride);
+        assert!(message.len() <= self.message_stride, "a message has {} numbers", self.message_stride);
+        let k = self.edges.len() as u32;
+        self.edges.push(ActiveEdge { edge: k, sender: k, weight, fresh: true, reference: is_reference });
+        let pad = |buffer: &mut Vec<f64>, values: &[f64], stride: usize| {
+            buffer.extend_from_slice(values);
+            buffer.resize(buffer.len() + stride - values.len(), 0.0);
+        };
+        pad(&mut self.edge_buses, edge_bus, self.edge_stride);
+        pad(&mut self.messages, message, self.message_stride);
+        self
+    }
+
+    /// The neighbours, as a protocol sees them in [`ProtocolIo`](crate::protocol::ProtocolIo).
+    pub fn view(&self) -> Neighbors<'_> {
+        // The receiver is numbered after every sender, so all their messages come "before" it.
+        let mailbox = Mailbox::new(
+            &self.messages,
+            &[],
+            self.edges.len(),
+            &self.messages,
+            &self.input_derived,
+            self.message_stride,
+        );
+        Neighbors::new(&self.edges, &self.edge_buses, self.edge_stride, mailbox)
     }
 }

@@ -106,6 +106,8 @@ pub struct PluginInfo {
     pub name: &'static str,
     /// The JSON schema of its spec type.
     pub schema: fn() -> schemars::Schema,
+    /// The module that registered it (its crate first).
+    pub module: &'static str,
 }
 
 inventory::collect!(PluginInfo);
@@ -119,6 +121,7 @@ macro_rules! register_plugin {
                 kind: $crate::registry::Kind::$kind,
                 name: $name,
                 schema: || $crate::registry::schemars::schema_for!($spec),
+                module: module_path!(),
             }
         }
     };
@@ -154,6 +157,8 @@ pub struct Described {
     pub summary: String,
     /// Its parameters, in the order of the spec type.
     pub params: Vec<Param>,
+    /// The crate that provides it.
+    pub krate: &'static str,
 }
 
 /// Every registered plugin, by kind then name.
@@ -184,12 +189,36 @@ fn describe(info: &PluginInfo) -> Described {
                 .replace('\n', " ");
             let default = prop
                 .get("default")
-                .map(|d| d.to_string())
+                .map(as_ron)
                 .or_else(|| (!required.contains(&name.as_str())).then(|| "(optional)".to_string()));
             params.push(Param { name: name.clone(), ty: type_name(prop, &defs), default, description });
         }
     }
-    Described { kind: info.kind, name: info.name, summary, params }
+    let krate = info.module.split("::").next().unwrap_or(info.module);
+    Described { kind: info.kind, name: info.name, summary, params, krate }
+}
+
+/// A JSON default as it is written in RON: lists of numbers as tuples, enum variants bare,
+/// `null` as "(optional)".
+fn as_ron(v: &serde_json::Value) -> String {
+    use serde_json::Value;
+    match v {
+        Value::Null => "(optional)".into(),
+        Value::String(s) => s.clone(),
+        Value::Array(items) if items.iter().all(|i| i.is_number()) => {
+            format!("({})", items.iter().map(as_ron).collect::<Vec<_>>().join(", "))
+        }
+        Value::Array(items) => format!("[{}]", items.iter().map(as_ron).collect::<Vec<_>>().join(", ")),
+        Value::Number(n) => {
+            let s = n.to_string();
+            if n.is_f64() && !s.contains(['.', 'e']) { format!("{s}.0") } else { s }
+        }
+        Value::Object(map) => {
+            let fields: Vec<String> = map.iter().map(|(k, v)| format!("{k}: {}", as_ron(v))).collect();
+            format!("({})", fields.join(", "))
+        }
+        Value::Bool(b) => b.to_string(),
+    }
 }
 
 fn resolve<'a>(v: &'a serde_json::Value, defs: &'a serde_json::Value) -> Option<&'a serde_json::Value> {

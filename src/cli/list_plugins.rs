@@ -53,8 +53,9 @@ pub fn markdown(all: &[Described]) -> String {
          Every plugin a spec can name, generated from the code by `cohort list-plugins --markdown`\n\
          (a test checks that this file is up to date). A plugin is written `{\"Name\": (field: value, ...)}`;\n\
          fields with a default may be left out; an `Option` may be written without `Some(...)`.\n\
-         The structure of a spec itself (time, world, templates, agents, topology, report, recording)\n\
-         is described in the README and in `specs/paper_section5.ron`.\n",
+         The structure of a spec itself (time, world, include, templates, references, agents,\n\
+         groups, formation, topology, report, recording) is described in the README and in\n\
+         `specs/paper_section5.ron`; `specs/quadrotor_ring.ron` shows `include` and `groups`.\n",
     );
     for kind in Kind::ALL {
         let of_kind: Vec<&Described> = all.iter().filter(|p| p.kind == kind).collect();

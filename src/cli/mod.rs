@@ -1,5 +1,6 @@
 //! The commands of the `cohort` program.
 
+pub mod check;
 pub mod list_plugins;
 pub mod plot;
 pub mod report;

@@ -41,23 +41,40 @@ pub enum FigureError {
     },
 }
 
-/// Draws every figure of the run in `run_dir` into `run_dir/figures`, returning their paths.
+/// Whether some agent of the run turns or is asked to (point masses and chains do not).
+fn has_attitudes(data: &RunData) -> bool {
+    data.agents.iter().any(|a| {
+        a.column("phi_d").is_some()
+            || ["phi", "theta", "psi"].iter().any(|c| a.column(c).is_some_and(|v| v.iter().any(|x| *x != 0.0)))
+    })
+}
+
+/// Draws the figures of the run in `run_dir` into `run_dir/figures`, returning their paths: the
+/// paths and formation errors always, the attitudes, ranges and thrusts when the run has them.
 pub fn draw_all(run_dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
     let data = RunData::read(run_dir)?;
     let out = run_dir.join("figures");
     std::fs::create_dir_all(&out).map_err(|e| FigureError::Draw { path: out.clone(), message: e.to_string() })?;
     draw::register_fonts();
     type Draw = fn(&RunData, &Path) -> Result<(), String>;
-    let figures: [(&str, Draw); 5] = [
-        ("fig4_paths.png", paths::draw),
-        ("fig5_errors.png", series::errors),
-        ("fig6_euler.png", series::euler),
-        ("fig7_ranges.png", series::ranges),
-        ("fig8_inputs.png", series::inputs),
+    type Applies = fn(&RunData) -> bool;
+    let always: Applies = |_| true;
+    let figures: [(&str, Draw, Applies); 5] = [
+        ("fig4_paths.png", paths::draw, always),
+        ("fig5_errors.png", series::errors, always),
+        ("fig6_euler.png", series::euler, has_attitudes),
+        ("fig7_ranges.png", series::ranges, |data| !data.edges.is_empty()),
+        ("fig8_inputs.png", series::inputs, |data| data.agents.iter().any(|a| a.column("thrust").is_some())),
     ];
     let mut written = Vec::new();
-    for (name, draw) in figures {
+    for (name, draw, applies) in figures {
         let path = out.join(name);
+        if !applies(&data) {
+            // a figure of a run that has nothing to show in it (no attitudes, no range
+            // observers, no thrust): none, rather than empty axes (or a stale one)
+            let _ = std::fs::remove_file(&path);
+            continue;
+        }
         draw(&data, &path).map_err(|message| FigureError::Draw { path: path.clone(), message })?;
         written.push(path);
     }

@@ -149,10 +149,9 @@ fn wrapped(a: f64) -> f64 {
     w.abs()
 }
 
-/// Fig. 5: formation errors (left), attitude tracking errors (right).
+/// Fig. 5: formation errors (left), attitude tracking errors (right) when the run has desired
+/// attitudes.
 pub fn errors(data: &RunData, path: &Path) -> Result<(), String> {
-    let root = canvas(path, (1600, 650))?;
-    let panels = root.split_evenly((1, 2));
     let mut position = Vec::new();
     let mut attitude = Vec::new();
     for (k, a) in data.agents.iter().enumerate() {
@@ -177,8 +176,13 @@ pub fn errors(data: &RunData, path: &Path) -> Result<(), String> {
             attitude.push(Line { t: &a.t, y, color: agent_color(k), dashed: false, label: Some(a.name.clone()) });
         }
     }
+    // without desired attitudes (chains, point masses) the figure is the formation errors alone
+    let root = canvas(path, (if attitude.is_empty() { 900 } else { 1600 }, 650))?;
+    let panels = root.split_evenly((1, if attitude.is_empty() { 1 } else { 2 }));
     panel(&panels[0], "Formation errors |ξ_i − ξ_id|", "error (m)", &position, data, Axis::Log(7.0))?;
-    panel(&panels[1], "Attitude tracking errors |η_i − η_id|", "error (rad)", &attitude, data, Axis::Log(7.0))?;
+    if !attitude.is_empty() {
+        panel(&panels[1], "Attitude tracking errors |η_i − η_id|", "error (rad)", &attitude, data, Axis::Log(7.0))?;
+    }
     finish(root)
 }
 

@@ -10,8 +10,9 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// ẋ = u: state x, input `u` (agent bus); publishes `x` (state) and `x_dot` (input-derived).
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ToyIntegratorSpec {
+    /// x(0).
     pub x0: f64,
     /// Publish no `x_dot`.
     #[serde(default)]
@@ -37,6 +38,8 @@ impl PlantSpec for ToyIntegratorSpec {
     }
 }
 
+cohort::register_plugin!(Plant, "ToyIntegrator", ToyIntegratorSpec);
+
 impl Plant for ToyIntegrator {
     fn state_dim(&self) -> usize {
         1
@@ -61,7 +64,7 @@ impl Plant for ToyIntegrator {
 }
 
 /// Writes the integrator's x on the agent bus as `x`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ToyPositionSpec {}
 
 pub struct ToyPosition {
@@ -75,6 +78,8 @@ impl SensorSpec for ToyPositionSpec {
     }
 }
 
+cohort::register_plugin!(Sensor, "ToyPosition", ToyPositionSpec);
+
 impl Sensor for ToyPosition {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
         self.x.set(bus, body.position.x);
@@ -87,10 +92,13 @@ thread_local! {
 }
 
 /// u_i = −damping x_i + (1/Ξ) Σ a_ij [(x_j − x_i) + feedforward ẋ_j] (no term without neighbours).
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ToyConsensusSpec {
+    /// The gain of −x_i, 1/s.
     pub damping: f64,
+    /// The gain of the neighbours' ẋ_j.
     pub feedforward: f64,
+    /// Log (t, Ξ) of every evaluation (for the engine's tests).
     #[serde(default)]
     pub probe: bool,
 }
@@ -120,6 +128,8 @@ impl ProtocolSpec for ToyConsensusSpec {
     }
 }
 
+cohort::register_plugin!(Protocol, "ToyConsensus", ToyConsensusSpec);
+
 impl Protocol for ToyConsensus {
     fn state_dim(&self) -> usize {
         0
@@ -145,8 +155,9 @@ impl Protocol for ToyConsensus {
 }
 
 /// ż = (x − z)/τ with z(0) = 0, written as `x_filtered`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ToyLowPassSpec {
+    /// τ, s.
     pub time_constant: f64,
 }
 
@@ -165,6 +176,8 @@ impl AgentObserverSpec for ToyLowPassSpec {
         Ok(Box::new(ToyLowPass { tau: self.time_constant, x: ctx.read("x")?, out }))
     }
 }
+
+cohort::register_plugin!(AgentObserver, "ToyLowPass", ToyLowPassSpec);
 
 impl AgentObserver for ToyLowPass {
     fn state_dim(&self) -> usize {
@@ -200,11 +213,15 @@ pub fn toy_spec(step: f64, duration: f64, agents: &[(&str, f64, f64, f64)], sche
 
 /// A body on a scripted path: p(τ) = center + amplitude ⊙ sin(ω τ) (component-wise), yaw
 /// spinning at `spin` rad/s, with τ its one state (τ̇ = 1). Publishes `velocity`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ScriptedMotionSpec {
+    /// The centre of the path, m.
     pub center: [f64; 3],
+    /// The amplitude of each coordinate, m.
     pub amplitude: [f64; 3],
+    /// ω, rad/s.
     pub frequency: f64,
+    /// The yaw rate, rad/s.
     pub spin: f64,
 }
 
@@ -228,6 +245,8 @@ impl PlantSpec for ScriptedMotionSpec {
         }))
     }
 }
+
+cohort::register_plugin!(Plant, "ScriptedMotion", ScriptedMotionSpec);
 
 impl Plant for ScriptedMotion {
     fn state_dim(&self) -> usize {

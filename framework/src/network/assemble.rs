@@ -58,11 +58,10 @@ impl Reporter<'_> {
         anchors: &[String],
         path: &str,
     ) -> SpecError {
-        let locator = Locator::new(&self.loaded.source);
-        let mut tokens: Vec<String> = anchors.to_vec();
+        let (file, source, mut tokens) = self.loaded.text_of(anchors);
         tokens.extend(path_tokens(path));
-        let location = locate_best(&locator, &tokens);
-        SpecError::Invalid { file: self.loaded.file.clone(), field: field.into(), message: message.into(), location }
+        let location = locate_best(&Locator::new(source), &tokens);
+        SpecError::Invalid { file: file.to_path_buf(), field: field.into(), message: message.into(), location }
     }
 
     fn build(&self, context: String, anchors: &[String], err: BuildError) -> SpecError {
@@ -220,11 +219,15 @@ impl Network {
                 ));
             }
             if !seen.insert(name.clone()) {
+                // a group's agent is found through its group, which comes after the agents
+                let from_group = loaded.origin.contains_key(&format!("agents/{name}"));
+                let anchors: Vec<String> =
+                    if from_group { vec!["agents".into(), format!("\"{name}\"")] } else { vec![] };
                 return Err(report.invalid(
                     format!("name `{name}`"),
-                    "is used twice (agents and references share one set of names)",
-                    &none,
-                    &format!("\"{name}\""),
+                    format!("`{name}` is used twice: give each agent and reference a name of its own"),
+                    &anchors,
+                    if from_group { "" } else { name },
                 ));
             }
         }
@@ -416,7 +419,7 @@ impl Network {
             agent_bus: vec![0.0; n * layouts.agent.stride()],
             edge_bus: vec![0.0; edges.len() * layouts.edge.stride()],
             scratch: vec![0.0; state_dim],
-            offsets: vec![0.0; 2 * formation.as_ref().map_or(0, |f| f.dim())],
+            offsets: vec![0.0; n * (MAX_OFFSET_ORDER + 1) * formation.as_ref().map_or(0, |f| f.dim())],
         };
         let mut net = Network {
             agent_names,
@@ -551,12 +554,14 @@ fn build_agent(
         .initial_state(&res.spec.initial, &mut x0)
         .map_err(|e| report.build(format!("agents `{name}`.initial"), &["agents".into(), format!("\"{name}\"")], e))?;
     let p: &dyn Plant = plant.as_ref();
+    let mut names = vec![(Part::Plant, plant_spec.typetag_name())];
     macro_rules! build_one {
         ($k:expr, $part:expr, $spec:expr) => {{
             match $spec {
                 None => None,
                 Some(s) => {
                     let mut ctx = BuildContext::new(name, $part, world, Some(p), layouts, ports);
+                    names.push(($part, s.typetag_name()));
                     Some(s.build(&mut ctx).map_err(|e| ctx_err($k, s.typetag_name(), e))?)
                 }
             }
@@ -567,6 +572,7 @@ fn build_agent(
             let mut out = Vec::new();
             for (idx, s) in $specs.iter().enumerate() {
                 let mut ctx = BuildContext::new(name, Part::$part(idx), world, Some(p), layouts, ports);
+                names.push((Part::$part(idx), s.typetag_name()));
                 out.push(s.build(&mut ctx).map_err(|e| ctx_err($k, s.typetag_name(), e))?);
             }
             out
@@ -599,6 +605,7 @@ fn build_agent(
             protocol_x: empty.clone(),
             inner_loop_x: empty.clone(),
             edges: empty,
+            names,
         },
         x0,
     ))

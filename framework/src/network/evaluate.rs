@@ -174,19 +174,24 @@ impl Network {
         let (Some(f), Some((offset, derivatives))) = (&self.formation, self.formation_signal) else { return };
         let es = self.layouts.edge.stride();
         let dim = f.dim();
-        let (p_i, p_j) = self.buffers.offsets.split_at_mut(dim);
+        // p_i^(k)(t) once per agent, then d_ij^(k) = p_i^(k) − p_j^(k) per edge
+        let block = (MAX_OFFSET_ORDER + 1) * dim;
+        for (i, p) in self.buffers.offsets.chunks_exact_mut(block).enumerate() {
+            for (k, out) in p.chunks_exact_mut(dim).enumerate() {
+                f.offset_derivative(i, t, k, out);
+            }
+        }
+        let offsets = &self.buffers.offsets;
         for (e, edge) in self.edges.iter().enumerate() {
             let bus = &mut self.buffers.edge_bus[e * es..(e + 1) * es];
-            for k in 0..=MAX_OFFSET_ORDER {
-                f.offset_derivative(edge.receiver, t, k, p_i);
-                if edge.reference {
-                    p_j.fill(0.0);
-                } else {
-                    f.offset_derivative(edge.sender, t, k, p_j);
-                }
-                let out = &mut derivatives.get_mut(bus)[k * dim..(k + 1) * dim];
-                for c in 0..dim {
-                    out[c] = p_i[c] - p_j[c];
+            let out = &mut derivatives.get_mut(bus)[..block];
+            let p_i = &offsets[edge.receiver * block..(edge.receiver + 1) * block];
+            if edge.reference {
+                out.copy_from_slice(p_i);
+            } else {
+                let p_j = &offsets[edge.sender * block..(edge.sender + 1) * block];
+                for ((o, a), b) in out.iter_mut().zip(p_i).zip(p_j) {
+                    *o = a - b;
                 }
             }
             bus.copy_within(derivatives.offset()..derivatives.offset() + dim, offset.offset());

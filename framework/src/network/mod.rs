@@ -87,6 +87,7 @@ struct Buffers {
     agent_bus: Vec<f64>,
     edge_bus: Vec<f64>,
     scratch: Vec<f64>,
+    /// p_i^(k)(t) of every agent: orders 0..=MAX_OFFSET_ORDER, `dim` numbers each.
     offsets: Vec<f64>,
 }
 
@@ -106,6 +107,7 @@ struct AgentParts {
     protocol_x: Range<usize>,
     inner_loop_x: Range<usize>,
     edges: Range<usize>,
+    names: Vec<(Part, &'static str)>,
 }
 
 /// One directed edge i←j that may ever carry information: an edge of some graph of the
@@ -219,6 +221,11 @@ impl Network {
     /// Whether an edge is in the active graph (edges from references always are).
     pub fn edge_active(&self, edge: usize) -> bool {
         self.topologies[self.active].edge_active(edge)
+    }
+
+    /// The plugin (typetag) name of each part of agent `agent`, in the order they are built.
+    pub fn part_names(&self, agent: usize) -> &[(Part, &'static str)] {
+        &self.agents[agent].names
     }
 
     /// The state dimension of each part of agent `agent`, for `cohort check`.

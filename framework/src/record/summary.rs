@@ -56,7 +56,7 @@ pub struct AgentSummary {
     pub final_euler: [f64; 3],
     /// |ξ_i − ξ_id| at the final time, m.
     pub final_formation_error: Option<f64>,
-    /// max |u| of each recorded plant input (thrust in N, torques in N m).
+    /// max |u| of each recorded plant input, in its plant's units.
     pub peak_inputs: BTreeMap<String, f64>,
 }
 
@@ -388,28 +388,34 @@ impl Summary {
             let _ = writeln!(out, "  largest active range error at the end: {:.3e} m", r.final_max_error);
         }
         let labels = &self.inputs;
-        let _ = write!(
-            out,
-            "\n  {:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11}",
-            "agent", "max|phi|", "max|theta|", "phi(T)", "theta(T)", "psi(T)", "form.err(T)"
-        );
+        // the angle columns only if some agent turns (chains and point masses do not)
+        let turns = self
+            .agents
+            .iter()
+            .any(|a| a.max_abs_roll != 0.0 || a.max_abs_pitch != 0.0 || a.final_euler.iter().any(|v| *v != 0.0));
+        let _ = write!(out, "\n  {:<8}", "agent");
+        if turns {
+            let _ =
+                write!(out, " {:>9} {:>9} {:>9} {:>9} {:>9}", "max|phi|", "max|theta|", "phi(T)", "theta(T)", "psi(T)");
+        }
+        let _ = write!(out, " {:>11}", "form.err(T)");
         for l in labels {
             let _ = write!(out, " {:>11}", format!("peak {l}"));
         }
         let _ = writeln!(out);
-        let _ = writeln!(out, "  (angles in rad, errors in m, inputs as recorded: thrust in N, torques in N m)");
+        let units = if turns { "angles in rad, errors in m" } else { "errors in m" };
+        let _ = writeln!(out, "  ({units}, inputs in their plants' units)");
         for a in &self.agents {
-            let _ = write!(
-                out,
-                "  {:<8} {:>9.4} {:>10.4} {:>9.4} {:>9.4} {:>9.4} {:>11}",
-                a.name,
-                a.max_abs_roll,
-                a.max_abs_pitch,
-                a.final_euler[0],
-                a.final_euler[1],
-                a.final_euler[2],
-                a.final_formation_error.map(|e| format!("{e:.2e}")).unwrap_or_else(|| "-".into())
-            );
+            let _ = write!(out, "  {:<8}", a.name);
+            if turns {
+                let _ = write!(
+                    out,
+                    " {:>9.4} {:>10.4} {:>9.4} {:>9.4} {:>9.4}",
+                    a.max_abs_roll, a.max_abs_pitch, a.final_euler[0], a.final_euler[1], a.final_euler[2],
+                );
+            }
+            let error = a.final_formation_error.map(|e| format!("{e:.2e}")).unwrap_or_else(|| "-".into());
+            let _ = write!(out, " {error:>11}");
             for l in labels {
                 let v = a.peak_inputs.get(l).map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
                 let _ = write!(out, " {v:>11}");

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use load::{LoadedSpec, load_spec, parse_spec};
+pub use load::{LoadedSpec, Origin, load_spec, parse_spec};
 pub use locate::Locator;
 
 use crate::formation::FormationSpec;
@@ -37,6 +37,9 @@ pub struct NetworkSpec {
     pub time: TimeSpec,
     /// Constants of the world.
     pub world: WorldSpec,
+    /// Files (next to this one) whose templates and references this spec uses.
+    #[serde(default)]
+    pub include: Vec<String>,
     /// Parts shared by several agents, by template name.
     #[serde(default)]
     pub templates: BTreeMap<String, AgentParts>,
@@ -45,6 +48,9 @@ pub struct NetworkSpec {
     pub references: BTreeMap<String, Box<dyn ReferenceSpec>>,
     /// The agents, in order: their index is their number in the graph.
     pub agents: Vec<AgentSpec>,
+    /// Groups of agents of one template, appended to `agents` in order.
+    #[serde(default)]
+    pub groups: Vec<GroupSpec>,
     /// The desired formation (offsets p_i); none means every offset is zero.
     #[serde(default)]
     pub formation: Option<Box<dyn FormationSpec>>,
@@ -208,6 +214,123 @@ pub struct AgentSpec {
     /// Overrides the template's inner loop.
     #[serde(default)]
     pub inner_loop: Option<Box<dyn InnerLoopSpec>>,
+}
+
+/// What an included file may hold: templates and references.
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IncludedSpec {
+    /// Templates, as in a spec.
+    #[serde(default)]
+    pub templates: BTreeMap<String, AgentParts>,
+    /// References, as in a spec.
+    #[serde(default)]
+    pub references: BTreeMap<String, Box<dyn ReferenceSpec>>,
+}
+
+/// `count` agents of one template, named `prefix` followed by `first_index`, `first_index` + 1,
+/// …, with the same initial condition but for their positions, which `layout` spreads from
+/// `initial.position`.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupSpec {
+    /// The names' prefix (`q` gives q1, q2, …).
+    pub prefix: String,
+    /// The number of agents.
+    pub count: usize,
+    /// The number of the first agent.
+    #[serde(default)]
+    pub first_index: usize,
+    /// Their template.
+    pub template: String,
+    /// Their initial condition; its position is where `layout` starts from.
+    #[serde(default)]
+    pub initial: InitialCondition,
+    /// Where the agents start.
+    #[serde(default)]
+    pub layout: GroupLayout,
+}
+
+/// Where the agents of a group start, relative to the group's `initial.position` c.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum GroupLayout {
+    /// Rows of `columns` agents (0: a single row): agent k at c + (k mod columns) `step` +
+    /// ⌊k / columns⌋ `row_step`, m.
+    Grid {
+        /// From one agent to the next in a row, m.
+        #[serde(default)]
+        step: [f64; 3],
+        /// Agents per row (0: all in one row).
+        #[serde(default)]
+        columns: usize,
+        /// From one row to the next, m.
+        #[serde(default)]
+        row_step: [f64; 3],
+    },
+    /// A horizontal circle around c: agent k at c + ρ (cos(φ_0 + kΔ), sin(φ_0 + kΔ), 0).
+    Ring {
+        /// ρ, m.
+        radius: f64,
+        /// φ_0, the first agent's angle, rad.
+        #[serde(default)]
+        phase: f64,
+        /// Δ, the angle from one agent to the next, rad (default 2π / count).
+        #[serde(default)]
+        spacing: Option<f64>,
+    },
+}
+
+impl Default for GroupLayout {
+    fn default() -> Self {
+        GroupLayout::Grid { step: [0.0; 3], columns: 0, row_step: [0.0; 3] }
+    }
+}
+
+impl GroupLayout {
+    /// The displacement of agent k of `count` from the group's position.
+    pub fn displacement(&self, k: usize, count: usize) -> [f64; 3] {
+        match self {
+            GroupLayout::Grid { step, columns, row_step } => {
+                let columns = if *columns == 0 { count.max(1) } else { *columns };
+                let (c, r) = ((k % columns) as f64, (k / columns) as f64);
+                std::array::from_fn(|d| c * step[d] + r * row_step[d])
+            }
+            GroupLayout::Ring { radius, phase, spacing } => {
+                let spacing = spacing.unwrap_or(std::f64::consts::TAU / count.max(1) as f64);
+                let angle = phase + k as f64 * spacing;
+                [radius * angle.cos(), radius * angle.sin(), 0.0]
+            }
+        }
+    }
+}
+
+impl GroupSpec {
+    /// The group's agents.
+    pub fn expand(&self) -> Vec<AgentSpec> {
+        (0..self.count)
+            .map(|k| {
+                let mut initial = self.initial.clone();
+                let shift = self.layout.displacement(k, self.count);
+                for (p, s) in initial.position.iter_mut().zip(shift) {
+                    *p += s;
+                }
+                AgentSpec {
+                    name: format!("{}{}", self.prefix, self.first_index + k),
+                    template: Some(self.template.clone()),
+                    initial,
+                    reference: None,
+                    plant: None,
+                    sensors: None,
+                    agent_observer: None,
+                    edge_sensors: None,
+                    observer: None,
+                    protocol: None,
+                    inner_loop: None,
+                }
+            })
+            .collect()
+    }
 }
 
 /// How a leader receives from its reference.

@@ -70,7 +70,7 @@ impl PlantSpec for IntegratorChainSpec {
             dim: n,
             input,
             own_state: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Write)?,
-            state: ctx.slice(Bus::Message, signals::CHAIN_STATE, m * n, Access::Write)?,
+            state: ctx.publish_state_slice(signals::CHAIN_STATE, m * n)?,
             top: ctx.slice(Bus::Message, signals::CHAIN_TOP, n, Access::Write)?,
         }))
     }
@@ -144,5 +144,27 @@ impl Plant for IntegratorChain {
         let u = self.input.get(agent_bus);
         dx[top..].copy_from_slice(u);
         self.top.get_mut(message).copy_from_slice(u);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use cohort::harness::Harness;
+
+    use super::*;
+
+    /// Neighbours in a cycle read a sender's state-derived messages fresh and its input-derived
+    /// ones one step late: the chain's state must be the former, its top derivative the latter.
+    #[test]
+    fn the_chain_state_is_published_from_the_state_and_the_top_derivative_from_the_input() {
+        let mut h = Harness::new([0.0; 3]);
+        let spec = IntegratorChainSpec { order: 3, dim: 2 };
+        let plant = spec.build(&mut h.context("a", Part::Plant, None)).expect("the chain builds");
+        assert_eq!(plant.state_dim(), 6);
+        let message = h.layout(Bus::Message);
+        let state = message.find(signals::CHAIN_STATE).expect("chain_state is published");
+        let top = message.find(signals::CHAIN_TOP).expect("chain_top is published");
+        assert_eq!((state.dim, state.input_derived), (6, Some(false)));
+        assert_eq!((top.dim, top.input_derived), (2, Some(true)));
     }
 }

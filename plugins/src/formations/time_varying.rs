@@ -87,6 +87,16 @@ impl FormationSpec for BreathingSpec {
 
 cohort::register_plugin!(Formation, "Breathing", BreathingSpec);
 
+/// (sin, cos) of φ + kπ/2 from (sin φ, cos φ), exactly: the k-th derivative of sin and cos.
+fn quarter_turns((s, c): (f64, f64), k: usize) -> (f64, f64) {
+    match k % 4 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 impl Formation for Moving {
     fn dim(&self) -> usize {
         3
@@ -99,10 +109,9 @@ impl Formation for Moving {
     fn offset_derivative(&self, agent: usize, t: f64, k: usize, out: &mut [f64]) {
         let p = self.base[agent];
         debug_assert!(k <= MAX_OFFSET_ORDER);
-        let quarter = k as f64 * std::f64::consts::FRAC_PI_2;
         match self.motion {
             Motion::Rotating { rate } => {
-                let (s, c) = (rate * t + quarter).sin_cos();
+                let (s, c) = quarter_turns((rate * t).sin_cos(), k);
                 let w = rate.powi(k as i32);
                 out[0] = w * (c * p[0] - s * p[1]);
                 out[1] = w * (s * p[0] + c * p[1]);
@@ -112,7 +121,7 @@ impl Formation for Moving {
                 let g = if k == 0 {
                     1.0 + amplitude * (frequency * t).sin()
                 } else {
-                    amplitude * frequency.powi(k as i32) * (frequency * t + quarter).sin()
+                    amplitude * frequency.powi(k as i32) * quarter_turns((frequency * t).sin_cos(), k).0
                 };
                 for c in 0..3 {
                     out[c] = g * p[c];

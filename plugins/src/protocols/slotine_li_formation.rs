@@ -28,10 +28,13 @@
 //! (ż = 0) and damps its velocity (ν = −k_1 s_1).
 //!
 //! When the inner loop asks for it (exact derivative of the desired attitude), the law also
-//! gives ν̇_i = A − B ξ̈_i, affine in the agent's own acceleration (which the inner loop knows):
-//! A = (1/Ξ_i) Σ_j a_ij [ξ⃛_j + d⃛_ij + (α_1 + 1)(ξ̈_j + d̈_ij) + α_1 (d/dt(R(η_i) ζ̂_ij) + ḋ_ij)]
-//! + k_1 ż_1i and
-//! B = α_1 + 1 + k_1, from differentiating (44).
+//! gives ν̇_i = A − B ξ̈_i, affine in the agent's own acceleration (which the inner loop knows),
+//! from differentiating (44):
+//!
+//! ```text
+//! A = (1/Ξ_i) Σ_j a_ij [ξ⃛_j + d⃛_ij + (α_1 + 1)(ξ̈_j + d̈_ij) + α_1 (d/dt(R(η_i) ζ̂_ij) + ḋ_ij)] + k_1 ż_1i
+//! B = α_1 + 1 + k_1
+//! ```
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};

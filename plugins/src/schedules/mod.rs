@@ -2,9 +2,15 @@
 
 mod fixed;
 mod periodic;
+mod random;
+mod range_limited;
+mod scripted;
 
 pub use fixed::{Fixed, FixedSpec};
 pub use periodic::{Periodic, PeriodicSpec};
+pub use random::{RandomSwitching, RandomSwitchingSpec};
+pub use range_limited::{RangeLimited, RangeLimitedSpec};
+pub use scripted::{Scripted, ScriptedSpec};
 
 use cohort::error::BuildError;
 use cohort::graph::{CommGraph, GraphSpec};

@@ -1,0 +1,149 @@
+//! Random switching among random graphs that each contain a directed spanning tree.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use cohort::graph::CommGraph;
+use cohort::prelude::*;
+use cohort::schedule::Outline;
+
+/// Draws `graphs` random directed graphs, each a random spanning tree rooted at the leaders
+/// (agent 0 without leaders) plus every other edge with probability `extra_edges`, and switches
+/// among them at random times (dwell times uniform in [min_dwell, max_dwell]), each time to
+/// another graph drawn uniformly; the same `seed` gives the same schedule. No edge enters a
+/// leader.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename = "RandomSwitching", deny_unknown_fields)]
+pub struct RandomSwitchingSpec {
+    /// The seed of the random draws.
+    pub seed: u64,
+    /// How many distinct graphs to draw.
+    pub graphs: usize,
+    /// The shortest time a graph stays active, s.
+    pub min_dwell: f64,
+    /// The longest time a graph stays active, s.
+    pub max_dwell: f64,
+    /// The probability of each edge beyond the spanning tree, 0 to 1.
+    #[serde(default)]
+    pub extra_edges: f64,
+}
+
+/// The built schedule.
+pub struct RandomSwitching {
+    graphs: Vec<CommGraph>,
+    times: Vec<f64>,
+    index: Vec<usize>,
+}
+
+#[typetag::serde(name = "RandomSwitching")]
+impl ScheduleSpec for RandomSwitchingSpec {
+    fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
+        if self.graphs == 0 {
+            return Err(BuildError::field("graphs", "must be at least 1"));
+        }
+        ensure_positive("min_dwell", self.min_dwell)?;
+        if !(self.max_dwell.is_finite() && self.max_dwell >= self.min_dwell) {
+            return Err(BuildError::field(
+                "max_dwell",
+                format!("must be at least min_dwell = {}, got {}", self.min_dwell, self.max_dwell),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.extra_edges) {
+            return Err(BuildError::field(
+                "extra_edges",
+                format!("is a probability, 0 to 1, got {}", self.extra_edges),
+            ));
+        }
+        let n = outline.agents.len();
+        let roots: Vec<usize> = if outline.leaders.is_empty() { vec![0] } else { outline.leaders.to_vec() };
+        if (outline.duration / self.min_dwell) > 1e7 {
+            return Err(BuildError::field("min_dwell", "gives more than 1e7 switches over the run"));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut graphs = Vec::with_capacity(self.graphs);
+        for k in 0..self.graphs {
+            let mut g = CommGraph::empty(format!("R{}", k + 1), n);
+            // a random tree: every other agent, in a random order, receives from one agent
+            // already reached
+            let mut reached = roots.clone();
+            let mut others: Vec<usize> = (0..n).filter(|i| !roots.contains(i)).collect();
+            for i in (1..others.len()).rev() {
+                others.swap(i, rng.random_range(0..=i));
+            }
+            for &i in &others {
+                let parent = reached[rng.random_range(0..reached.len())];
+                g.add_edge(parent, i, 1.0);
+                reached.push(i);
+            }
+            let tree: Vec<(usize, usize)> = g.edges().iter().map(|&(j, i, _)| (j, i)).collect();
+            for i in others.iter().copied() {
+                for j in 0..n {
+                    if j != i && !tree.contains(&(j, i)) && rng.random::<f64>() < self.extra_edges {
+                        g.add_edge(j, i, 1.0);
+                    }
+                }
+            }
+            graphs.push(g);
+        }
+        let (mut times, mut index) = (vec![0.0], vec![rng.random_range(0..self.graphs)]);
+        while *times.last().expect("one entry") < outline.duration {
+            let dwell = self.min_dwell + (self.max_dwell - self.min_dwell) * rng.random::<f64>();
+            times.push(times.last().expect("one entry") + dwell);
+            // another graph than the current one: a switch always changes the graph
+            let last = *index.last().expect("one entry");
+            let next = if self.graphs > 1 { rng.random_range(0..self.graphs - 1) } else { 0 };
+            index.push(if self.graphs > 1 && next >= last { next + 1 } else { next });
+        }
+        Ok(Box::new(RandomSwitching { graphs, times, index }))
+    }
+}
+
+cohort::register_plugin!(Schedule, "RandomSwitching", RandomSwitchingSpec);
+
+impl RandomSwitching {
+    fn entry(&self, t: f64) -> usize {
+        self.times.partition_point(|&s| s <= t + 1e-12).saturating_sub(1)
+    }
+}
+
+impl GraphSchedule for RandomSwitching {
+    fn graphs(&self) -> &[CommGraph] {
+        &self.graphs
+    }
+
+    fn graph_at(&self, t: f64) -> usize {
+        self.index[self.entry(t)]
+    }
+
+    fn next_switch(&self, t: f64) -> Option<f64> {
+        self.times.get(self.entry(t) + 1).copied()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_graph_is_spanned_from_the_leader_and_the_seed_fixes_the_schedule() {
+        let agents: Vec<String> = (0..12).map(|k| format!("a{k}")).collect();
+        let outline = Outline { agents: &agents, leaders: &[0], duration: 30.0 };
+        let spec = RandomSwitchingSpec { seed: 7, graphs: 6, min_dwell: 0.5, max_dwell: 2.0, extra_edges: 0.2 };
+        let a = spec.build(&outline).unwrap();
+        for g in a.graphs() {
+            assert!(g.unreachable_from(&[0]).is_empty(), "{}", g.name());
+            assert!(g.in_neighbors(0).is_empty(), "no edge enters the leader");
+        }
+        let switches = a.switches_until(30.0);
+        assert!(switches.windows(2).all(|w| (0.5..=2.0 + 1e-12).contains(&(w[1] - w[0]))));
+        for &t in &switches {
+            assert_ne!(a.graph_at(t - 1e-9), a.graph_at(t), "a switch at {t} changes the graph");
+        }
+        let b = spec.build(&outline).unwrap();
+        assert_eq!(switches, b.switches_until(30.0));
+        assert_eq!(a.graphs()[3].edges(), b.graphs()[3].edges());
+        let c = RandomSwitchingSpec { seed: 8, ..spec }.build(&outline).unwrap();
+        assert_ne!(switches, c.switches_until(30.0));
+    }
+}
