@@ -204,3 +204,23 @@ fn a_group_name_that_clashes_with_an_agent_is_rejected() {
         e => panic!("{e}"),
     }
 }
+
+#[test]
+fn a_group_too_large_to_build_is_an_error_at_its_count() {
+    let text = util::paper_text().replacen(
+        "    formation:",
+        "    groups: [\n        (prefix: \"swarm\", count: 1000000000, template: \"quadrotor\"),\n    ],\n    formation:",
+        1,
+    );
+    match error_of(&text, "huge.ron") {
+        SpecError::Invalid { field, message, location, .. } => {
+            assert_eq!(field, "groups[0].count");
+            assert!(message.contains("1000000000") && message.contains("at most 10000"), "{message}");
+            let at = text.find("count: 1000000000").unwrap();
+            let line = text[..at].matches('\n').count() + 1;
+            let column = at - text[..at].rfind('\n').unwrap();
+            assert_eq!(location.map(|l| (l.line, l.column)), Some((line, column)));
+        }
+        e => panic!("{e}"),
+    }
+}

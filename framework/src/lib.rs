@@ -9,7 +9,7 @@
 //!
 //! | module | what it holds |
 //! |---|---|
-//! | [`plant`], [`sensor`], [`observer`], [`protocol`], [`inner_loop`], [`reference`] | the part kinds: a spec trait (typetag) and the runtime trait it builds |
+//! | [`plant`], [`sensor`], [`observer`], [`protocol`], [`inner_loop`], [`reference`](mod@reference) | the part kinds: a spec trait (typetag) and the runtime trait it builds |
 //! | [`schedule`], [`graph`], [`formation`] | the graph as a function of time (petgraph), and the desired offsets |
 //! | [`signal`], [`build`] | how parts declare and exchange signals |
 //! | [`spec`] | the RON spec and its loading |

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use ron::extensions::Extensions;
 
-use super::{IncludedSpec, NetworkSpec};
+use super::{IncludedSpec, Locator, NetworkSpec};
 use crate::error::{Location, SpecError};
 
 /// A parsed spec with the text it came from (kept to point at places in later errors).
@@ -61,6 +61,10 @@ impl LoadedSpec {
     }
 }
 
+/// The most agents one group may make (a typo such as `count: 1000000` is an error, not a
+/// network that takes all memory to build).
+pub const MAX_GROUP_SIZE: usize = 10_000;
+
 /// Reads and parses a spec file.
 pub fn load_spec(path: impl AsRef<Path>) -> Result<LoadedSpec, SpecError> {
     let path = path.as_ref();
@@ -104,7 +108,16 @@ pub fn parse_spec(source: String, file: impl AsRef<Path>) -> Result<LoadedSpec, 
         }
         included.push((path, text));
     }
-    for group in std::mem::take(&mut spec.groups) {
+    for (g, group) in std::mem::take(&mut spec.groups).into_iter().enumerate() {
+        if group.count > MAX_GROUP_SIZE {
+            let location = Locator::new(&source).find(&["groups", &format!("\"{}\"", group.prefix), "count"]);
+            return Err(SpecError::Invalid {
+                file,
+                field: format!("groups[{g}].count"),
+                message: format!("is {}; a group holds at most {MAX_GROUP_SIZE} agents", group.count),
+                location,
+            });
+        }
         for agent in group.expand() {
             origin.insert(format!("agents/{}", agent.name), Origin::Group(group.prefix.clone()));
             spec.agents.push(agent);

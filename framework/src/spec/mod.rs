@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use load::{LoadedSpec, Origin, load_spec, parse_spec};
+pub use load::{LoadedSpec, MAX_GROUP_SIZE, Origin, load_spec, parse_spec};
 pub use locate::Locator;
 
 use crate::formation::FormationSpec;
@@ -236,7 +236,7 @@ pub struct IncludedSpec {
 pub struct GroupSpec {
     /// The names' prefix (`q` gives q1, q2, …).
     pub prefix: String,
-    /// The number of agents.
+    /// The number of agents (at most [`MAX_GROUP_SIZE`]).
     pub count: usize,
     /// The number of the first agent.
     #[serde(default)]
