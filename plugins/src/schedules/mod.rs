@@ -5,12 +5,14 @@ mod periodic;
 mod random;
 mod range_limited;
 mod scripted;
+mod switching_sequence;
 
 pub use fixed::{Fixed, FixedSpec};
 pub use periodic::{Periodic, PeriodicSpec};
-pub use random::{RandomSwitching, RandomSwitchingSpec};
+pub use random::RandomSwitchingSpec;
 pub use range_limited::{RangeLimited, RangeLimitedSpec};
-pub use scripted::{Scripted, ScriptedSpec};
+pub use scripted::ScriptedSpec;
+pub use switching_sequence::SwitchingSequence;
 
 use cohort::error::BuildError;
 use cohort::graph::{CommGraph, GraphSpec};

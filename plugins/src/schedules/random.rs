@@ -8,6 +8,8 @@ use cohort::graph::CommGraph;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
+use super::SwitchingSequence;
+
 /// Draws `graphs` random directed graphs, each a random spanning tree rooted at the leaders
 /// (agent 0 without leaders) plus every other edge with probability `extra_edges`, and switches
 /// among them at random times (dwell times uniform in [min_dwell, max_dwell]), each time to
@@ -27,13 +29,6 @@ pub struct RandomSwitchingSpec {
     /// The probability of each edge beyond the spanning tree, 0 to 1.
     #[serde(default)]
     pub extra_edges: f64,
-}
-
-/// The built schedule.
-pub struct RandomSwitching {
-    graphs: Vec<CommGraph>,
-    times: Vec<f64>,
-    index: Vec<usize>,
 }
 
 #[typetag::serde(name = "RandomSwitching")]
@@ -95,31 +90,11 @@ impl ScheduleSpec for RandomSwitchingSpec {
             let next = if self.graphs > 1 { rng.random_range(0..self.graphs - 1) } else { 0 };
             index.push(if self.graphs > 1 && next >= last { next + 1 } else { next });
         }
-        Ok(Box::new(RandomSwitching { graphs, times, index }))
+        Ok(Box::new(SwitchingSequence::new(graphs, times, index)))
     }
 }
 
 cohort::register_plugin!(Schedule, "RandomSwitching", RandomSwitchingSpec);
-
-impl RandomSwitching {
-    fn entry(&self, t: f64) -> usize {
-        self.times.partition_point(|&s| s <= t + 1e-12).saturating_sub(1)
-    }
-}
-
-impl GraphSchedule for RandomSwitching {
-    fn graphs(&self) -> &[CommGraph] {
-        &self.graphs
-    }
-
-    fn graph_at(&self, t: f64) -> usize {
-        self.index[self.entry(t)]
-    }
-
-    fn next_switch(&self, t: f64) -> Option<f64> {
-        self.times.get(self.entry(t) + 1).copied()
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -2,9 +2,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use cohort::graph::{CommGraph, GraphSpec};
+use cohort::graph::GraphSpec;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
+
+use super::SwitchingSequence;
 
 /// Switches among named graphs at scripted times: `sequence: [(0.0, "G1"), (3.2, "G2"), …]`,
 /// each graph active from its time until the next.
@@ -15,13 +17,6 @@ pub struct ScriptedSpec {
     pub graphs: Vec<GraphSpec>,
     /// (time, graph name): strictly increasing times, the first one 0, s.
     pub sequence: Vec<(f64, String)>,
-}
-
-/// The built schedule.
-pub struct Scripted {
-    graphs: Vec<CommGraph>,
-    times: Vec<f64>,
-    index: Vec<usize>,
 }
 
 #[typetag::serde(name = "Scripted")]
@@ -50,32 +45,11 @@ impl ScheduleSpec for ScriptedSpec {
             times.push(*t);
             index.push(g);
         }
-        Ok(Box::new(Scripted { graphs, times, index }))
+        Ok(Box::new(SwitchingSequence::new(graphs, times, index)))
     }
 }
 
 cohort::register_plugin!(Schedule, "Scripted", ScriptedSpec);
-
-impl Scripted {
-    /// The entry of the sequence active at t (a time within 1e-12 s after a switch counts as it).
-    fn entry(&self, t: f64) -> usize {
-        self.times.partition_point(|&s| s <= t + 1e-12).saturating_sub(1)
-    }
-}
-
-impl GraphSchedule for Scripted {
-    fn graphs(&self) -> &[CommGraph] {
-        &self.graphs
-    }
-
-    fn graph_at(&self, t: f64) -> usize {
-        self.index[self.entry(t)]
-    }
-
-    fn next_switch(&self, t: f64) -> Option<f64> {
-        self.times.get(self.entry(t) + 1).copied()
-    }
-}
 
 #[cfg(test)]
 mod tests {
