@@ -64,6 +64,15 @@ pub fn ensure_finite(field: &str, value: f64) -> Result<f64, BuildError> {
     }
 }
 
+/// Checks that every number of a vector or list is finite.
+pub fn ensure_all_finite(field: &str, values: &[f64]) -> Result<(), BuildError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(BuildError::field(field, format!("must be finite numbers, got {values:?}")))
+    }
+}
+
 /// Where in a spec file something is.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Location {

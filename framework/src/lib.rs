@@ -57,7 +57,9 @@ pub mod visual;
 pub mod prelude {
     pub use crate::body::BodyState;
     pub use crate::build::{Access, BuildContext, Part, Senders, World};
-    pub use crate::error::{BuildError, RunError, SpecError, ensure_finite, ensure_non_negative, ensure_positive};
+    pub use crate::error::{
+        BuildError, RunError, SpecError, ensure_all_finite, ensure_finite, ensure_non_negative, ensure_positive,
+    };
     pub use crate::formation::{Formation, FormationSpec};
     pub use crate::graph::{CommGraph, GraphSpec};
     pub use crate::inner_loop::{InnerLoop, InnerLoopIo, InnerLoopSpec};

@@ -7,18 +7,24 @@
 //! | kind | name | what | equations |
 //! |---|---|---|---|
 //! | plant | `SpatialVehicle` | 6-DOF underactuated vehicle, thrust along body x, y or z; rigid body or reduced model | (2)–(7) |
+//! | plant | `IntegratorChain` | m-th order integrator chain x^(m) = u in R^n (Theorem 1's agent) | |
 //! | sensor | `Attitude`, `AngularRate`, `BodyVelocity` | on-board attitude, gyro, body velocity | |
 //! | edge sensor | `Bearing` | bearing σ_ij of j in i's body frame | (12), (15) |
 //! | edge sensor | `RelativePosition` | exact relative position (a leader's reference) | (11) |
 //! | observer | `RangeObserver` | finite-time sliding-mode range observer | (16)–(20) |
 //! | protocol | `SlotineLiFormation` | generalized Slotine–Li law for position and the independent angle | (44), (45) |
+//! | protocol | `GeneralizedSlotineLi` | generalized Slotine–Li law for integrator chains of any order | (40), (41) |
 //! | inner loop | `AttitudeCascade` | attitude resolution and sliding-mode attitude tracking | (26)–(34), (46), (47) |
 //! | reference | `Circle`, `Constant` | leader references | |
 //! | reference | `Helix` | a circle climbing at a constant vertical speed | |
 //! | reference | `FigureEight` | a horizontal lemniscate of Gerono | |
 //! | reference | `Waypoints` | waypoints joined by minimum-jerk (quintic) segments | |
-//! | schedule | `Periodic`, `Fixed` | graph schedules | |
+//! | schedule | `Periodic`, `Fixed`, `Scripted` | graph schedules known in advance | |
+//! | schedule | `RandomSwitching` | seeded random graphs, each with a spanning tree from the leaders | |
+//! | schedule | `RangeLimited` | an edge while two agents are within range, with hysteresis | |
 //! | formation | `Offsets` | desired offsets per agent | |
+//! | formation | `Line`, `Grid`, `Ring`, `Pyramid` | generated offsets (`Pyramid` is the paper's) | |
+//! | formation | `Rotating`, `Breathing` | time-varying offsets, fed forward with their derivatives | |
 //!
 //! A program that loads specs naming these plugins must link this crate, for instance with
 //! `use cohort_plugins as _;`, or typetag never sees their registrations.
@@ -33,4 +39,5 @@ pub mod schedules;
 pub mod sensors;
 pub mod sign;
 pub mod signals;
+mod trig;
 pub mod vehicle;

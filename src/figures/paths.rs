@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::data::RunData;
-use super::draw::{agent_color, caption, range_of};
+use super::draw::{agent_color, caption, draw_legend, range_of};
 
 struct Path3 {
     x: Vec<f64>,
@@ -80,13 +80,7 @@ pub fn draw(data: &RunData, path: &Path) -> Result<(), String> {
                 .map_err(|e| e.to_string())?;
         }
     }
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    draw_legend(&mut chart)?;
 
     // Top view, equal scales.
     let half = 0.5 * (xr.1 - xr.0).max(yr.1 - yr.0);

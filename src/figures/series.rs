@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::data::RunData;
-use super::draw::{agent_color, caption, draw_switches, log_range, range_of};
+use super::draw::{agent_color, caption, draw_legend, draw_switches, log_range, range_of};
 
 /// One curve of a panel.
 pub struct Line<'a> {
@@ -95,13 +95,7 @@ pub fn panel<DB: DrawingBackend>(
             draw_switches(&mut chart, &data.switches, y)?;
             draw_lines!(chart, lines, None);
             if legend {
-                chart
-                    .configure_series_labels()
-                    .label_font(("sans-serif", 14))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| e.to_string())?;
+                draw_legend(&mut chart)?;
             }
         }
         Axis::Log(decades) => {
@@ -120,13 +114,7 @@ pub fn panel<DB: DrawingBackend>(
             draw_switches(&mut chart, &data.switches, y)?;
             draw_lines!(chart, lines, Some(y.0));
             if legend {
-                chart
-                    .configure_series_labels()
-                    .label_font(("sans-serif", 14))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| e.to_string())?;
+                draw_legend(&mut chart)?;
             }
         }
     }

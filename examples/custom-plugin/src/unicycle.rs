@@ -96,9 +96,7 @@ impl Plant for Unicycle {
     fn initial_state(&self, init: &InitialCondition, x: &mut [f64]) -> Result<(), BuildError> {
         let [px, py, pz] = init.position;
         let [roll, pitch, yaw] = init.euler;
-        if ![px, py, pz].iter().all(|v| v.is_finite()) {
-            return Err(BuildError::field("position", "must be finite numbers"));
-        }
+        ensure_all_finite("position", &init.position)?;
         if pz != self.altitude {
             return Err(BuildError::field(
                 "position",

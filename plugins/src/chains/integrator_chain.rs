@@ -105,9 +105,7 @@ impl Plant for IntegratorChain {
                     format!("needs m·n = {} numbers (x, then ẋ, …, each of {n}), got {}", m * n, init.state.len()),
                 ));
             }
-            if !init.state.iter().all(|v| v.is_finite()) {
-                return Err(BuildError::field("state", "must be finite numbers"));
-            }
+            ensure_all_finite("state", &init.state)?;
             x.copy_from_slice(&init.state);
             return Ok(());
         }

@@ -36,9 +36,7 @@ impl FormationSpec for OffsetsSpec {
             let p = self.offsets.get(a).ok_or_else(|| {
                 BuildError::field("offsets", format!("has no offset for agent `{a}`; every agent needs one"))
             })?;
-            if !p.iter().all(|v| v.is_finite()) {
-                return Err(BuildError::field(format!("offsets.{a}"), "must be finite numbers"));
-            }
+            ensure_all_finite(&format!("offsets.{a}"), p)?;
             flat.extend_from_slice(p);
         }
         Ok(Box::new(ConstantFormation::new(3, flat)))

@@ -11,10 +11,6 @@ use cohort::formation::ConstantFormation;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
-fn finite3(field: &str, v: &[f64; 3]) -> Result<(), BuildError> {
-    if v.iter().all(|c| c.is_finite()) { Ok(()) } else { Err(BuildError::field(field, "must be finite numbers")) }
-}
-
 /// A straight line: p_k = k · spacing · direction (agent 0 at the origin).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "Line", deny_unknown_fields)]
@@ -29,7 +25,7 @@ pub struct LineSpec {
 impl FormationSpec for LineSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         ensure_positive("spacing", self.spacing)?;
-        finite3("direction", &self.direction)?;
+        ensure_all_finite("direction", &self.direction)?;
         let d = nalgebra::Vector3::from(self.direction);
         if d.norm() == 0.0 {
             return Err(BuildError::field("direction", "must not be zero"));

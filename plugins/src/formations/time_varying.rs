@@ -8,6 +8,8 @@ use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
+use crate::trig::quarter_turns;
+
 /// A formation turning about the vertical at a constant rate: p_i(t) = R_z(ω t) p_i⁰, with
 /// d^k/dt^k R_z(ωt) = ω^k R_z(ωt + kπ/2) in the horizontal plane (the height does not move).
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -86,16 +88,6 @@ impl FormationSpec for BreathingSpec {
 }
 
 cohort::register_plugin!(Formation, "Breathing", BreathingSpec);
-
-/// (sin, cos) of φ + kπ/2 from (sin φ, cos φ), exactly: the k-th derivative of sin and cos.
-fn quarter_turns((s, c): (f64, f64), k: usize) -> (f64, f64) {
-    match k % 4 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
-}
 
 impl Formation for Moving {
     fn dim(&self) -> usize {

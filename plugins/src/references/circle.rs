@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
+use crate::trig::quarter_turns;
 
 /// A horizontal circle ξ_r = c + ρ (cos(ωt + φ_0), sin(ωt + φ_0), 0), with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -28,47 +29,58 @@ pub struct CircleSpec {
 
 /// The built reference.
 pub struct Circle {
+    path: CirclePath,
+    euler: Vector3<f64>,
+    signals: ReferenceSignals,
+}
+
+/// The path ξ(t) = c + ρ (cos θ, sin θ, 0), θ = ωt + φ_0, shared by `Circle` and `Helix`.
+pub(crate) struct CirclePath {
     center: Vector3<f64>,
     radius: f64,
     rate: f64,
     phase: f64,
-    euler: Vector3<f64>,
-    signals: ReferenceSignals,
+}
+
+impl CirclePath {
+    /// The path, its fields checked (named as in the specs).
+    pub(crate) fn new(center: [f64; 3], radius: f64, rate: f64, phase: f64) -> Result<Self, BuildError> {
+        ensure_all_finite("center", &center)?;
+        ensure_positive("radius", radius)?;
+        ensure_finite("angular_rate", rate)?;
+        ensure_finite("phase", phase)?;
+        Ok(CirclePath { center: Vector3::from(center), radius, rate, phase })
+    }
+
+    /// ξ and its derivatives at t: d^k/dt^k of ρ (cos θ, sin θ) is ρ ω^k (cos(θ + kπ/2),
+    /// sin(θ + kπ/2)).
+    pub(crate) fn derivatives(&self, t: f64) -> Derivatives {
+        let sin_cos = (self.rate * t + self.phase).sin_cos();
+        let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
+        let mut amplitude = self.radius;
+        for (k, dk) in d.iter_mut().enumerate() {
+            let (sin, cos) = quarter_turns(sin_cos, k);
+            *dk = Vector3::new(amplitude * cos, amplitude * sin, 0.0);
+            amplitude *= self.rate;
+        }
+        d[0] += self.center;
+        d
+    }
 }
 
 #[typetag::serde(name = "Circle")]
 impl ReferenceSpec for CircleSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
-        ensure_positive("radius", self.radius)?;
-        ensure_finite("angular_rate", self.angular_rate)?;
-        ensure_finite("phase", self.phase)?;
-        if !self.center.iter().chain(self.euler.iter()).all(|v| v.is_finite()) {
-            return Err(BuildError::field("center", "center and euler must be finite numbers"));
-        }
-        Ok(Box::new(Circle {
-            center: Vector3::from(self.center),
-            radius: self.radius,
-            rate: self.angular_rate,
-            phase: self.phase,
-            euler: Vector3::from(self.euler),
-            signals: ReferenceSignals::declare(ctx)?,
-        }))
+        let path = CirclePath::new(self.center, self.radius, self.angular_rate, self.phase)?;
+        ensure_all_finite("euler", &self.euler)?;
+        Ok(Box::new(Circle { path, euler: Vector3::from(self.euler), signals: ReferenceSignals::declare(ctx)? }))
     }
 }
 
 cohort::register_plugin!(Reference, "Circle", CircleSpec);
 
 impl Reference for Circle {
-    /// d^k/dt^k of ρ (cos θ, sin θ) with θ = ωt + φ_0 is ρ ω^k (cos(θ + kπ/2), sin(θ + kπ/2)).
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
-        let theta = self.rate * t + self.phase;
-        let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
-        for (k, dk) in d.iter_mut().enumerate() {
-            let (s, c) = (theta + k as f64 * std::f64::consts::FRAC_PI_2).sin_cos();
-            let a = self.radius * self.rate.powi(k as i32);
-            *dk = Vector3::new(a * c, a * s, 0.0);
-        }
-        d[0] += self.center;
-        self.signals.publish(message, &d, self.euler)
+        self.signals.publish(message, &self.path.derivatives(t), self.euler)
     }
 }

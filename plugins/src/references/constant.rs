@@ -28,9 +28,8 @@ pub struct Constant {
 #[typetag::serde(name = "Constant")]
 impl ReferenceSpec for ConstantSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
-        if !self.position.iter().chain(self.euler.iter()).all(|v| v.is_finite()) {
-            return Err(BuildError::field("position", "position and euler must be finite numbers"));
-        }
+        ensure_all_finite("position", &self.position)?;
+        ensure_all_finite("euler", &self.euler)?;
         Ok(Box::new(Constant {
             position: Vector3::from(self.position),
             euler: Vector3::from(self.euler),

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
+use crate::trig::quarter_turns;
 
 /// A horizontal figure eight (lemniscate of Gerono) ξ_r = c + (a sin θ, (b/2) sin 2θ, 0) with θ = ωt + φ_0, with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -46,12 +47,8 @@ impl ReferenceSpec for FigureEightSpec {
         ensure_positive("b", self.b)?;
         ensure_finite("angular_rate", self.angular_rate)?;
         ensure_finite("phase", self.phase)?;
-        if !self.center.iter().all(|v| v.is_finite()) {
-            return Err(BuildError::field("center", format!("must be three finite numbers, got {:?}", self.center)));
-        }
-        if !self.euler.iter().all(|v| v.is_finite()) {
-            return Err(BuildError::field("euler", format!("must be three finite numbers, got {:?}", self.euler)));
-        }
+        ensure_all_finite("center", &self.center)?;
+        ensure_all_finite("euler", &self.euler)?;
         Ok(Box::new(FigureEight {
             center: Vector3::from(self.center),
             a: self.a,
@@ -66,16 +63,6 @@ impl ReferenceSpec for FigureEightSpec {
 
 cohort::register_plugin!(Reference, "FigureEight", FigureEightSpec);
 
-/// sin(θ + kπ/2) from (sin θ, cos θ), exactly.
-fn quarter_turns(sin: f64, cos: f64, k: usize) -> f64 {
-    match k % 4 {
-        0 => sin,
-        1 => cos,
-        2 => -sin,
-        _ => -cos,
-    }
-}
-
 impl Reference for FigureEight {
     /// d^k/dt^k of a sin θ is a ω^k sin(θ + kπ/2), and of (b/2) sin 2θ it is
     /// (b/2) (2ω)^k sin(2θ + kπ/2).
@@ -86,7 +73,7 @@ impl Reference for FigureEight {
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
         let (mut ax, mut ay) = (self.a, 0.5 * self.b);
         for (k, dk) in d.iter_mut().enumerate() {
-            *dk = Vector3::new(ax * quarter_turns(sin, cos, k), ay * quarter_turns(sin2, cos2, k), 0.0);
+            *dk = Vector3::new(ax * quarter_turns((sin, cos), k).0, ay * quarter_turns((sin2, cos2), k).0, 0.0);
             ax *= self.rate;
             ay *= 2.0 * self.rate;
         }
@@ -98,50 +85,16 @@ impl Reference for FigureEight {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::signals;
-    use cohort::harness::Harness;
+    use crate::references::probe::{Probe, rejection};
     use proptest::prelude::*;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-
-    /// A built reference with its message buffer, read back through the harness's layout.
-    struct Probe {
-        reference: Box<dyn Reference>,
-        derivatives: Signal<[f64; 3 * (MAX_ORDER + 1)]>,
-        message: Vec<f64>,
-    }
-
-    impl Probe {
-        fn new(spec: &dyn ReferenceSpec) -> Result<Probe, BuildError> {
-            let mut h = Harness::new([0.0, 0.0, -9.81]);
-            let reference = spec.build(&mut h.context("r", Part::Reference, None))?;
-            Ok(Probe {
-                reference,
-                derivatives: h.signal(Bus::Message, signals::POSITION_DERIVATIVES).unwrap(),
-                message: h.buffer(Bus::Message),
-            })
-        }
-
-        /// ξ_r^(0..=MAX_ORDER) at t, checking that the body agrees.
-        fn at(&mut self, t: f64) -> Derivatives {
-            let body = self.reference.evaluate(t, &mut self.message);
-            let flat = self.derivatives.get(&self.message);
-            let d: Derivatives = std::array::from_fn(|k| Vector3::new(flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]));
-            assert_eq!(body.position, d[0]);
-            assert_eq!(body.velocity, d[1]);
-            d
-        }
-    }
 
     fn spec(center: [f64; 3], a: f64, b: f64, angular_rate: f64, phase: f64) -> FigureEightSpec {
         FigureEightSpec { center, a, b, angular_rate, phase, euler: [0.0, 0.0, 0.7] }
     }
 
     fn field_of(spec: &FigureEightSpec) -> String {
-        match Probe::new(spec) {
-            Err(BuildError::Field { field, .. }) => field,
-            Err(e) => panic!("expected a field error, got {e}"),
-            Ok(_) => panic!("{spec:?} should have been rejected"),
-        }
+        rejection(spec).0
     }
 
     proptest! {

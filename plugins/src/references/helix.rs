@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::{Derivatives, MAX_ORDER, ReferenceSignals};
+use super::ReferenceSignals;
+use super::circle::CirclePath;
 
 /// A helix ξ_r = c + (ρ cos(ωt + φ_0), ρ sin(ωt + φ_0), v_z t) about a vertical axis, with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -30,10 +31,7 @@ pub struct HelixSpec {
 
 /// The built reference.
 pub struct Helix {
-    center: Vector3<f64>,
-    radius: f64,
-    rate: f64,
-    phase: f64,
+    circle: CirclePath,
     climb_rate: f64,
     euler: Vector3<f64>,
     signals: ReferenceSignals,
@@ -42,21 +40,11 @@ pub struct Helix {
 #[typetag::serde(name = "Helix")]
 impl ReferenceSpec for HelixSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
-        ensure_positive("radius", self.radius)?;
-        ensure_finite("angular_rate", self.angular_rate)?;
-        ensure_finite("phase", self.phase)?;
+        let circle = CirclePath::new(self.center, self.radius, self.angular_rate, self.phase)?;
         ensure_finite("climb_rate", self.climb_rate)?;
-        if !self.center.iter().all(|v| v.is_finite()) {
-            return Err(BuildError::field("center", format!("must be three finite numbers, got {:?}", self.center)));
-        }
-        if !self.euler.iter().all(|v| v.is_finite()) {
-            return Err(BuildError::field("euler", format!("must be three finite numbers, got {:?}", self.euler)));
-        }
+        ensure_all_finite("euler", &self.euler)?;
         Ok(Box::new(Helix {
-            center: Vector3::from(self.center),
-            radius: self.radius,
-            rate: self.angular_rate,
-            phase: self.phase,
+            circle,
             climb_rate: self.climb_rate,
             euler: Vector3::from(self.euler),
             signals: ReferenceSignals::declare(ctx)?,
@@ -66,28 +54,11 @@ impl ReferenceSpec for HelixSpec {
 
 cohort::register_plugin!(Reference, "Helix", HelixSpec);
 
-/// sin(θ + kπ/2) from (sin θ, cos θ), exactly.
-fn quarter_turns(sin: f64, cos: f64, k: usize) -> f64 {
-    match k % 4 {
-        0 => sin,
-        1 => cos,
-        2 => -sin,
-        _ => -cos,
-    }
-}
-
 impl Reference for Helix {
-    /// d^k/dt^k of ρ (cos θ, sin θ) with θ = ωt + φ_0 is ρ ω^k (cos(θ + kπ/2), sin(θ + kπ/2));
-    /// the vertical part c_z + v_z t has the derivative v_z and no higher one.
+    /// The circle's derivatives, with the vertical part c_z + v_z t, whose derivative is v_z and
+    /// has no higher one.
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
-        let (sin, cos) = (self.rate * t + self.phase).sin_cos();
-        let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
-        let mut amplitude = self.radius;
-        for (k, dk) in d.iter_mut().enumerate() {
-            *dk = Vector3::new(amplitude * quarter_turns(sin, cos, k + 1), amplitude * quarter_turns(sin, cos, k), 0.0);
-            amplitude *= self.rate;
-        }
-        d[0] += self.center;
+        let mut d = self.circle.derivatives(t);
         d[0].z += self.climb_rate * t;
         d[1].z = self.climb_rate;
         self.signals.publish(message, &d, self.euler)
@@ -98,58 +69,16 @@ impl Reference for Helix {
 mod tests {
     use super::*;
     use crate::references::CircleSpec;
-    use crate::signals;
-    use cohort::harness::Harness;
+    use crate::references::MAX_ORDER;
+    use crate::references::probe::{Probe, rejection};
     use proptest::prelude::*;
-
-    /// A built reference with its message buffer, read back through the harness's layout.
-    struct Probe {
-        reference: Box<dyn Reference>,
-        derivatives: Signal<[f64; 3 * (MAX_ORDER + 1)]>,
-        velocity: Signal<Vector3<f64>>,
-        acceleration: Signal<Vector3<f64>>,
-        jerk: Signal<Vector3<f64>>,
-        message: Vec<f64>,
-    }
-
-    impl Probe {
-        fn new(spec: &dyn ReferenceSpec) -> Result<Probe, BuildError> {
-            let mut h = Harness::new([0.0, 0.0, -9.81]);
-            let reference = spec.build(&mut h.context("r", Part::Reference, None))?;
-            Ok(Probe {
-                reference,
-                derivatives: h.signal(Bus::Message, signals::POSITION_DERIVATIVES).unwrap(),
-                velocity: h.signal(Bus::Message, signals::VELOCITY).unwrap(),
-                acceleration: h.signal(Bus::Message, signals::ACCELERATION).unwrap(),
-                jerk: h.signal(Bus::Message, signals::JERK).unwrap(),
-                message: h.buffer(Bus::Message),
-            })
-        }
-
-        /// ξ_r^(0..=MAX_ORDER) at t, checking that the named signals and the body agree.
-        fn at(&mut self, t: f64) -> Derivatives {
-            let body = self.reference.evaluate(t, &mut self.message);
-            let flat = self.derivatives.get(&self.message);
-            let d: Derivatives = std::array::from_fn(|k| Vector3::new(flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]));
-            assert_eq!(body.position, d[0]);
-            assert_eq!(body.velocity, d[1]);
-            assert_eq!(self.velocity.get(&self.message), d[1]);
-            assert_eq!(self.acceleration.get(&self.message), d[2]);
-            assert_eq!(self.jerk.get(&self.message), d[3]);
-            d
-        }
-    }
 
     fn spec(center: [f64; 3], radius: f64, angular_rate: f64, phase: f64, climb_rate: f64) -> HelixSpec {
         HelixSpec { center, radius, angular_rate, phase, climb_rate, euler: [0.1, -0.2, 0.3] }
     }
 
     fn field_of(spec: &HelixSpec) -> String {
-        match Probe::new(spec) {
-            Err(BuildError::Field { field, .. }) => field,
-            Err(e) => panic!("expected a field error, got {e}"),
-            Ok(_) => panic!("{spec:?} should have been rejected"),
-        }
+        rejection(spec).0
     }
 
     proptest! {

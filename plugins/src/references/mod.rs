@@ -4,6 +4,8 @@ mod circle;
 mod constant;
 mod figure_eight;
 mod helix;
+#[cfg(test)]
+mod probe;
 mod waypoints;
 
 pub use circle::{Circle, CircleSpec};

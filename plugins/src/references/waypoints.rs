@@ -60,9 +60,7 @@ impl ReferenceSpec for WaypointsSpec {
                 ));
             }
         }
-        if !self.euler.iter().all(|v| v.is_finite()) {
-            return Err(BuildError::field("euler", format!("must be three finite numbers, got {:?}", self.euler)));
-        }
+        ensure_all_finite("euler", &self.euler)?;
         Ok(Box::new(Waypoints {
             times: self.knots.iter().map(|k| k.0).collect(),
             positions: self.knots.iter().map(|k| Vector3::from(k.1)).collect(),
@@ -118,39 +116,9 @@ impl Reference for Waypoints {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::signals;
-    use cohort::harness::Harness;
+    use crate::references::probe::{Probe, rejection};
     use proptest::prelude::*;
     use proptest::sample::Index;
-
-    /// A built reference with its message buffer, read back through the harness's layout.
-    struct Probe {
-        reference: Box<dyn Reference>,
-        derivatives: Signal<[f64; 3 * (MAX_ORDER + 1)]>,
-        message: Vec<f64>,
-    }
-
-    impl Probe {
-        fn new(spec: &dyn ReferenceSpec) -> Result<Probe, BuildError> {
-            let mut h = Harness::new([0.0, 0.0, -9.81]);
-            let reference = spec.build(&mut h.context("r", Part::Reference, None))?;
-            Ok(Probe {
-                reference,
-                derivatives: h.signal(Bus::Message, signals::POSITION_DERIVATIVES).unwrap(),
-                message: h.buffer(Bus::Message),
-            })
-        }
-
-        /// ξ_r^(0..=MAX_ORDER) at t, checking that the body agrees.
-        fn at(&mut self, t: f64) -> Derivatives {
-            let body = self.reference.evaluate(t, &mut self.message);
-            let flat = self.derivatives.get(&self.message);
-            let d: Derivatives = std::array::from_fn(|k| Vector3::new(flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]));
-            assert_eq!(body.position, d[0]);
-            assert_eq!(body.velocity, d[1]);
-            d
-        }
-    }
 
     /// 2 to 6 knots from t = 0, segments 0.2 s to 10 s long, positions within ±50 m.
     fn knots() -> impl Strategy<Value = Vec<(f64, [f64; 3])>> {
@@ -184,11 +152,7 @@ mod tests {
     const H_COEFFS: [f64; 7] = [31.0, 120.0, 360.0, 780.0, 1080.0, 720.0, 0.0];
 
     fn field_of(knots: Vec<(f64, [f64; 3])>) -> (String, String) {
-        match Probe::new(&WaypointsSpec { knots, euler: [0.0; 3] }) {
-            Err(BuildError::Field { field, message }) => (field, message),
-            Err(e) => panic!("expected a field error, got {e}"),
-            Ok(_) => panic!("should have been rejected"),
-        }
+        rejection(&WaypointsSpec { knots, euler: [0.0; 3] })
     }
 
     proptest! {

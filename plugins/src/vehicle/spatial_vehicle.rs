@@ -279,9 +279,7 @@ impl Plant for SpatialVehicle {
             ("velocity", init.velocity),
             ("angular_velocity", init.angular_velocity),
         ] {
-            if !v.iter().all(|c| c.is_finite()) {
-                return Err(BuildError::field(name, "must be finite numbers"));
-            }
+            ensure_all_finite(name, &v)?;
         }
         let trig = EulerTrig::new(&eta);
         let velocity = Vector3::from(init.velocity);

@@ -1,0 +1,58 @@
+//! A built reference under test: what it publishes, read back through the harness's layout.
+
+use nalgebra::Vector3;
+
+use cohort::harness::Harness;
+use cohort::prelude::*;
+
+use super::{Derivatives, MAX_ORDER};
+use crate::signals;
+
+/// A built reference with its message buffer.
+pub(crate) struct Probe {
+    reference: Box<dyn Reference>,
+    derivatives: Signal<[f64; 3 * (MAX_ORDER + 1)]>,
+    velocity: Signal<Vector3<f64>>,
+    acceleration: Signal<Vector3<f64>>,
+    jerk: Signal<Vector3<f64>>,
+    message: Vec<f64>,
+}
+
+impl Probe {
+    /// Builds `spec` as a reference named `r`.
+    pub(crate) fn new(spec: &dyn ReferenceSpec) -> Result<Probe, BuildError> {
+        let mut h = Harness::new([0.0, 0.0, -9.81]);
+        let reference = spec.build(&mut h.context("r", Part::Reference, None))?;
+        Ok(Probe {
+            reference,
+            derivatives: h.signal(Bus::Message, signals::POSITION_DERIVATIVES).unwrap(),
+            velocity: h.signal(Bus::Message, signals::VELOCITY).unwrap(),
+            acceleration: h.signal(Bus::Message, signals::ACCELERATION).unwrap(),
+            jerk: h.signal(Bus::Message, signals::JERK).unwrap(),
+            message: h.buffer(Bus::Message),
+        })
+    }
+
+    /// ξ_r^(0..=MAX_ORDER) at t, checking that the body and the signals published by name
+    /// (velocity, acceleration, jerk) agree with `position_derivatives`.
+    pub(crate) fn at(&mut self, t: f64) -> Derivatives {
+        let body = self.reference.evaluate(t, &mut self.message);
+        let flat = self.derivatives.get(&self.message);
+        let d: Derivatives = std::array::from_fn(|k| Vector3::new(flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]));
+        assert_eq!(body.position, d[0]);
+        assert_eq!(body.velocity, d[1]);
+        assert_eq!(self.velocity.get(&self.message), d[1]);
+        assert_eq!(self.acceleration.get(&self.message), d[2]);
+        assert_eq!(self.jerk.get(&self.message), d[3]);
+        d
+    }
+}
+
+/// The field and message of the error that building `spec` must give.
+pub(crate) fn rejection(spec: &dyn ReferenceSpec) -> (String, String) {
+    match Probe::new(spec) {
+        Err(BuildError::Field { field, message }) => (field, message),
+        Err(e) => panic!("expected a field error, got {e}"),
+        Ok(_) => panic!("the spec should have been rejected"),
+    }
+}
