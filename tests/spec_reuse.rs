@@ -127,7 +127,12 @@ fn a_missing_include_names_the_file_it_looked_for() {
     let text =
         util::paper_text().replacen("    templates: {", "    include: [\"parts/nowhere.ron\"],\n    templates: {", 1);
     match error_of(&text, "missing.ron") {
-        SpecError::Io { path, .. } => assert_eq!(path, specs().join("parts/nowhere.ron")),
+        SpecError::Invalid { field, message, location, .. } => {
+            assert_eq!(field, "include[0]");
+            assert!(message.contains(&specs().join("parts/nowhere.ron").display().to_string()), "{message}");
+            let line = text[..text.find("parts/nowhere").unwrap()].matches('\n').count() + 1;
+            assert_eq!(location.map(|l| l.line), Some(line));
+        }
         e => panic!("{e}"),
     }
 }

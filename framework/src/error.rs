@@ -136,6 +136,12 @@ pub enum RunError {
         /// Its value.
         value: f64,
     },
+    /// The run was asked to stop (Ctrl-C) and stopped at the end of a step.
+    #[error("interrupted at t = {t} s; the run stopped there (everything recorded until then was kept)")]
+    Interrupted {
+        /// The simulated time reached.
+        t: f64,
+    },
     /// A recorder failed to write.
     #[error("recording failed: {0}")]
     Record(#[from] RecordError),

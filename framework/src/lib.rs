@@ -14,7 +14,7 @@
 //! | [`signal`], [`build`] | how parts declare and exchange signals |
 //! | [`spec`] | the RON spec and its loading |
 //! | [`network`] | assembly, the evaluation order, one evaluation of the network's ODE |
-//! | [`integrate`], [`simulate`] | RK4 and the run loop (switching, sampling, checks) |
+//! | [`integrate`], [`simulate`], [`budget`] | RK4 and the run loop (switching, sampling, checks, interrupts); a run's cost estimated before it starts |
 //! | [`record`] | CSV files and the summary |
 //!
 //! A minimal run:
@@ -32,6 +32,7 @@
 
 pub mod angle;
 pub mod body;
+pub mod budget;
 pub mod build;
 pub mod error;
 pub mod formation;

@@ -91,3 +91,22 @@ pub struct InitialCondition {
     /// integrator chain: x, ẋ, …); empty for the others.
     pub state: Vec<f64>,
 }
+
+impl InitialCondition {
+    /// The first number that is NaN or infinite, as (field, index, value).
+    pub fn first_non_finite(&self) -> Option<(&'static str, usize, f64)> {
+        let fields: [(&'static str, &[f64]); 5] = [
+            ("position", &self.position),
+            ("euler", &self.euler),
+            ("velocity", &self.velocity),
+            ("angular_velocity", &self.angular_velocity),
+            ("state", &self.state),
+        ];
+        fields.into_iter().find_map(|(name, v)| v.iter().position(|x| !x.is_finite()).map(|k| (name, k, v[k])))
+    }
+
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        self.first_non_finite().is_none()
+    }
+}

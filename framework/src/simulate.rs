@@ -1,5 +1,7 @@
 //! Running a network: the time grid, switching, sampling and the checks that keep a run honest.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::error::RunError;
@@ -27,13 +29,22 @@ pub struct Simulation {
     network: Network,
     x: Vec<f64>,
     time: TimeSpec,
+    stop: Option<Arc<AtomicBool>>,
+    last: RunStats,
 }
 
 impl Simulation {
     /// Prepares a run: computes x(0).
     pub fn new(mut network: Network, time: TimeSpec) -> Self {
         let x = network.initial_state();
-        Simulation { network, x, time }
+        Simulation { network, x, time, stop: None, last: RunStats::default() }
+    }
+
+    /// Stops the run at the first step boundary after `flag` is set (by a Ctrl-C handler, say):
+    /// every recorder takes a last sample there and is finished, and the run returns
+    /// [`RunError::Interrupted`].
+    pub fn stop_when(&mut self, flag: Arc<AtomicBool>) {
+        self.stop = Some(flag);
     }
 
     /// The network.
@@ -57,7 +68,9 @@ impl Simulation {
     /// end, each from an evaluation of F at exactly that (t, x), after any switch at t.
     ///
     /// The run stops with [`RunError::NonFinite`] as soon as the state or a recorded signal is
-    /// NaN or infinite. Every recorder is finished (its files flushed) whatever happens.
+    /// NaN or infinite, and with [`RunError::Interrupted`] when asked to
+    /// ([`stop_when`](Simulation::stop_when)). Every recorder is finished (its files flushed)
+    /// whatever happens; [`last_run`](Simulation::last_run) says what was done.
     pub fn run(
         &mut self,
         recorders: &mut [&mut dyn Recorder],
@@ -82,7 +95,14 @@ impl Simulation {
             }
         }
         stats.wall_time = started.elapsed();
+        self.last = stats.clone();
         result.map(|()| stats)
+    }
+
+    /// What the last run did, also when it stopped with an error (the time it reached, its
+    /// steps and samples).
+    pub fn last_run(&self) -> &RunStats {
+        &self.last
     }
 
     fn integrate(
@@ -101,6 +121,7 @@ impl Simulation {
         let (mut grid_start, mut grid_k) = (0.0, 0u64);
         let net = &mut self.network;
         let mut just_switched = false;
+        let mut interrupted = false;
         loop {
             net.first_stage(t, &mut self.x);
             stats.evaluations += 1;
@@ -110,7 +131,7 @@ impl Simulation {
                 }
                 just_switched = false;
             }
-            let at_end = t >= t_end - eps;
+            let at_end = t >= t_end - eps || interrupted;
             let due = |r: usize, next: &[u64]| at_end || (t - time_of(next[r], periods[r])).abs() <= eps;
             if (0..recorders.len()).any(|r| due(r, &next)) {
                 if let Some((what, value)) = net.first_non_finite_output() {
@@ -153,8 +174,9 @@ impl Simulation {
             }
             stats.t_final = t;
             progress(t);
+            interrupted = self.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed));
         }
         stats.t_final = t;
-        Ok(())
+        if interrupted && t < t_end - eps { Err(RunError::Interrupted { t }) } else { Ok(()) }
     }
 }

@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
+use cohort::budget::{Limits, RunEstimate};
 use cohort::build::Part;
 use cohort::prelude::*;
 use cohort::spec::Origin;
@@ -15,13 +16,20 @@ use super::report::Failure;
 pub struct CheckArgs {
     /// The spec file (RON).
     pub spec: PathBuf,
+    /// Accept a run larger than cohort's limits (as `run --no-limits` would).
+    #[arg(long)]
+    pub no_limits: bool,
 }
 
-/// Assembles the spec and prints the network; a spec error exits with code 2, as `run` does.
+/// Assembles the spec and prints the network; a spec error exits with code 2, as `run` does,
+/// and so does a run that `run` would refuse as too large.
 pub fn check(args: CheckArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
     let net = Network::assemble(&loaded)?;
-    super::say(describe(&loaded, &net));
+    let estimate = RunEstimate::new(&loaded.spec, &net, cfg!(feature = "rerun"));
+    let limits = if args.no_limits { Limits::none() } else { Limits::default() };
+    limits.check(&estimate, &loaded)?;
+    super::say(describe(&loaded, &net, &estimate));
     Ok(())
 }
 
@@ -49,7 +57,7 @@ fn more(len: usize, shown: usize, what: &str) -> String {
 }
 
 /// The network, in words.
-pub fn describe(loaded: &LoadedSpec, net: &Network) -> String {
+pub fn describe(loaded: &LoadedSpec, net: &Network, estimate: &RunEstimate) -> String {
     let mut out = String::new();
     let n = net.agent_count();
     let edges = net.edges();
@@ -73,6 +81,13 @@ pub fn describe(loaded: &LoadedSpec, net: &Network) -> String {
         (t.duration / t.step).ceil(),
         t.sample_period
     );
+    let _ = writeln!(out, "  estimate: {}", estimate.describe());
+    if net.leaders().is_empty() {
+        let _ = writeln!(
+            out,
+            "  no agent follows a reference: a leaderless formation, which forms around wherever the agents' consensus goes (each formation error is measured from the agent's neighbours)"
+        );
+    }
     for (k, (path, _)) in loaded.included.iter().enumerate() {
         let defined: Vec<&str> =
             loaded.origin.iter().filter(|(_, o)| **o == Origin::Included(k)).map(|(key, _)| key.as_str()).collect();
@@ -123,9 +138,14 @@ pub fn describe(loaded: &LoadedSpec, net: &Network) -> String {
             edges.iter().filter(|e| !e.from_reference).count()
         );
     } else {
+        // the first intervals only: a schedule may switch millions of times
         let mut starts = vec![0.0];
-        starts.extend(schedule.switches_until(t.duration));
-        starts.retain(|s| *s < t.duration);
+        while starts.len() <= SHOWN {
+            match schedule.next_switch(*starts.last().unwrap_or(&0.0)) {
+                Some(s) if s < t.duration => starts.push(s),
+                _ => break,
+            }
+        }
         let shown = starts.len().min(SHOWN);
         for (k, start) in starts.iter().take(shown).enumerate() {
             let end = starts.get(k + 1).copied().unwrap_or(t.duration);
@@ -133,7 +153,8 @@ pub fn describe(loaded: &LoadedSpec, net: &Network) -> String {
             let _ = writeln!(out, "  [{}, {}) s: {}", seconds(*start), seconds(end), net.topologies()[g].name());
         }
         if starts.len() > shown {
-            let _ = writeln!(out, "  ... and {} more intervals", starts.len() - shown);
+            let at_least = if estimate.switches_capped { "more than " } else { "" };
+            let _ = writeln!(out, "  ... {at_least}{} switches in all", estimate.switches);
         }
     }
     // a slot schedule's graphs exist only during the run
@@ -154,7 +175,9 @@ pub fn describe(loaded: &LoadedSpec, net: &Network) -> String {
         let _ = writeln!(out, "  {}: {list}{more_edges}", g.name());
         let order: Vec<&str> = topo.order().iter().take(SHOWN).map(|&k| names[k as usize].as_str()).collect();
         let order = format!("{}{}", order.join(" → "), more(topo.order().len(), SHOWN, "agents"));
-        let tree = if topo.unreachable().is_empty() {
+        let tree = if topo.unreachable().is_empty() && net.leaders().is_empty() {
+            format!("a spanning tree rooted at {}", topo.order().first().map_or("", |&k| names[k as usize].as_str()))
+        } else if topo.unreachable().is_empty() {
             "a spanning tree from the leaders".to_string()
         } else {
             let missing: Vec<&str> = topo.unreachable().iter().take(SHOWN).map(|&k| names[k].as_str()).collect();

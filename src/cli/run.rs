@@ -2,12 +2,16 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
+use cohort::budget::{Limits, RunEstimate};
 use cohort::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::report::Failure;
+use super::run_folder::RunFolder;
 
 /// The arguments of `cohort run`.
 #[derive(Args)]
@@ -27,6 +31,17 @@ pub struct RunArgs {
     /// Do not draw the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Replace what the output folder holds of another spec's run (cohort's own files only).
+    #[arg(long)]
+    pub force: bool,
+    /// Run even when the run's estimate exceeds cohort's limits (steps, samples, output size).
+    #[arg(long)]
+    pub no_limits: bool,
+    /// The recording's id in the Rerun viewer (default: made from the spec's name, text and
+    /// seed, so that the same spec gives the same id and two different runs never merge).
+    #[cfg(feature = "rerun")]
+    #[arg(long, value_name = "ID")]
+    pub recording_id: Option<String>,
     /// Where to write the Rerun recording (default: `recording.rrd` in the run folder).
     #[cfg(feature = "rerun")]
     #[arg(long, value_name = "PATH")]
@@ -54,9 +69,12 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
     let name = loaded.name();
     let network = Network::assemble(&loaded)?;
+    let estimate = RunEstimate::new(&loaded.spec, &network, cfg!(feature = "rerun"));
+    let limits = if args.no_limits { Limits::none() } else { Limits::default() };
+    limits.check(&estimate, &loaded)?;
     let stem = args.spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| name.clone());
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(stem));
-    std::fs::create_dir_all(&out).map_err(|e| Failure::Output(format!("cannot create {}: {e}", out.display())))?;
+    RunFolder::prepare(&out, &args.spec, args.force)?;
 
     let time = loaded.spec.time.clone();
     let mut sim = Simulation::new(network, time.clone());
@@ -65,6 +83,9 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         None => Threads::UpTo(std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
     sim.network_mut().set_threads(threads).map_err(Failure::Output)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    watch_interrupts(stop.clone(), args.quiet);
+    sim.stop_when(stop);
     let mut csv = CsvRecorder::new(&out);
     let mut summary = SummaryRecorder::new(&name, loaded.spec.report.clone());
     let mut recorders: Vec<&mut dyn Recorder> = vec![&mut csv, &mut summary];
@@ -83,20 +104,44 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         }
     });
     bar.finish_and_clear();
-    let stats = result.map_err(|error| Failure::Run { error, kept: Some(out.clone()) })?;
+    let stats = sim.last_run().clone();
 
-    let mut summary = summary.into_summary().ok_or_else(|| Failure::Output("no summary was made".into()))?;
-    summary.wall_time_s = stats.wall_time.as_secs_f64();
+    // the summary is written whatever happened: what the run reached, and why it stopped
+    let mut summary = summary.into_summary();
+    if let Some(s) = summary.as_mut() {
+        s.wall_time_s = stats.wall_time.as_secs_f64();
+    }
+    let (status, error) = match &result {
+        Ok(_) => ("ok", None),
+        Err(RunError::Interrupted { .. }) => ("interrupted", None),
+        Err(e @ RunError::NonFinite { .. }) => ("diverged", Some(e.to_string())),
+        Err(e) => ("failed", Some(e.to_string())),
+    };
     let json = serde_json::json!({
         "spec": args.spec.display().to_string(),
+        "spec_file": args.spec.canonicalize().unwrap_or_else(|_| args.spec.clone()).display().to_string(),
+        "status": status,
+        "error": error,
+        "t_reached": stats.t_final,
+        "last_sample_t": summary.as_ref().map(|s| s.duration),
         "step": time.step,
         "steps": stats.steps,
         "evaluations": stats.evaluations,
+        "estimate": estimate.describe(),
         "summary": summary,
     });
     let path = out.join("summary.json");
     std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap_or_default())
         .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
+    if let Err(error) = result {
+        if !args.quiet {
+            if let Some(s) = &summary {
+                super::say(s.table());
+            }
+        }
+        return Err(Failure::Run { error, kept: Some(out.clone()) });
+    }
+    let summary = summary.ok_or_else(|| Failure::Output("no summary was made".into()))?;
     let figures = if args.no_figures {
         Vec::new()
     } else {
@@ -114,6 +159,22 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// Sets `stop` on the first Ctrl-C (or SIGTERM), so that the run ends at a step boundary with
+/// its files complete; a second one ends the process at once.
+pub fn watch_interrupts(stop: Arc<AtomicBool>, quiet: bool) {
+    let result = ctrlc::set_handler(move || {
+        if stop.swap(true, Ordering::SeqCst) {
+            eprintln!("\ninterrupted again: quitting now (the files may be incomplete)");
+            std::process::exit(130);
+        }
+        if !quiet {
+            eprintln!("\ninterrupted: stopping at the end of this step (Ctrl-C again quits at once)");
+        }
+    });
+    // a handler set already (a second run in one process) keeps working
+    let _ = result;
 }
 
 /// The Rerun recorder the arguments ask for, and the file it writes.
@@ -136,10 +197,29 @@ fn rerun_recorder(
     if sinks.is_empty() {
         return Ok((None, None));
     }
-    let recorder = RerunRecorder::new(name, loaded.spec.time.duration, &loaded.spec.recording, &sinks)
+    let id = args.recording_id.clone().unwrap_or_else(|| default_recording_id(loaded, name));
+    let recorder = RerunRecorder::with_id(name, &id, loaded.spec.time.duration, &loaded.spec.recording, &sinks)
         .map_err(|e| Failure::Output(e.to_string()))?
         .with_flush_timeout(std::time::Duration::from_secs_f64(args.viewer_timeout.max(0.0)));
     Ok((Some(recorder), file))
+}
+
+/// `cohort-NAME-HASH`: the hash (FNV-1a, 64 bits) of the spec's text, its included texts and
+/// its seed, so that the same spec gives the same id and different specs different ones.
+#[cfg(feature = "rerun")]
+fn default_recording_id(loaded: &LoadedSpec, name: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            h = (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(loaded.source.as_bytes());
+    for (_, text) in &loaded.included {
+        eat(text.as_bytes());
+    }
+    eat(&loaded.spec.seed.unwrap_or(0).to_le_bytes());
+    format!("cohort-{name}-{h:016x}")
 }
 
 fn progress_bar(duration: f64, quiet: bool) -> ProgressBar {

@@ -105,6 +105,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     }
 
     let bar = progress_bar(chosen as u64, args.quiet);
+    super::run::watch_interrupts(prepared.stop.clone(), args.quiet);
     let runs_dir = out.join("runs");
     let mut rows =
         prepared.run_all(threads, select, &runs_dir, || bar.inc(1)).map_err(|e| Failure::Output(e.to_string()))?;
@@ -113,7 +114,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         Keep::Runs(list) => list.iter().copied().filter(|&k| select(k)).collect(),
         _ => Vec::new(),
     };
-    for k in prepared.worst(&rows) {
+    let interrupted = prepared.stop.load(std::sync::atomic::Ordering::Relaxed);
+    for k in if interrupted { Vec::new() } else { prepared.worst(&rows) } {
         // the worst runs again, with their full outputs (a run is deterministic)
         let row = prepared.run_one(&prepared.runs[k], Some(&runs_dir.join(k.to_string())));
         if let Some(r) = rows.iter_mut().find(|r| r.index == k) {
@@ -144,6 +146,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         not_ok,
         threads,
         wall_time_s: wall,
+        interrupted,
     };
     output::write(&out, shard, &table, &rows, &record).map_err(|e| Failure::Output(e.to_string()))?;
     if !args.no_figures {
@@ -155,7 +158,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         let count = |s: Status| rows.iter().filter(|r| r.status == s).count();
         let mean = rows.iter().map(|r| r.wall_time).sum::<f64>() / rows.len().max(1) as f64;
         super::say(format!(
-            "{}: {} runs{} on {threads} threads in {wall:.2} s ({mean:.3} s per run on one thread): {} ok, {} diverged, {} failed\n  wrote {}/{}.csv, .parquet{}\n",
+            "{}{}: {} runs{} on {threads} threads in {wall:.2} s ({mean:.3} s per run on one thread): {} ok, {} diverged, {} failed\n  wrote {}/{}.csv, .parquet{}\n",
+            if interrupted { "interrupted: " } else { "" },
             prepared.sweep.name,
             rows.len(),
             shard
@@ -168,6 +172,13 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             output::stem(shard),
             if kept.is_empty() { String::new() } else { format!("; kept runs {:?} in {}", kept, runs_dir.display()) },
         ));
+    }
+    if interrupted {
+        return Err(Failure::Interrupted(format!(
+            "the sweep stopped after {} of its {chosen} runs; their rows are in {}",
+            rows.len(),
+            out.display()
+        )));
     }
     Ok(())
 }

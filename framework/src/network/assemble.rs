@@ -35,6 +35,7 @@ impl Source<'_> {
     fn describe(&self, agent: &str, field: &str) -> String {
         match self {
             Source::Agent(_) => format!("agents `{agent}`.{field}"),
+            Source::Template(t) if agent.is_empty() => format!("templates `{t}`.{field} (used by no agent)"),
             Source::Template(t) => format!("templates `{t}`.{field} (used by agent `{agent}`)"),
         }
     }
@@ -190,6 +191,7 @@ impl Network {
 
         // ----- names, times, world -----
         check_time(spec, &report)?;
+        check_recording(spec, &report)?;
         let g = spec.world.gravity;
         if !g.iter().all(|v| v.is_finite()) {
             return Err(report.invalid("world.gravity", "must be three finite numbers", &none, "gravity"));
@@ -213,11 +215,20 @@ impl Network {
         let mut seen = BTreeSet::new();
         for name in agent_names.iter().chain(reference_names.iter()) {
             if !valid_name(name) {
+                let from_group = loaded.origin.get(&format!("agents/{name}"));
+                let (anchors, path, whose) = match from_group {
+                    Some(crate::spec::Origin::Group(prefix)) => (
+                        vec!["agents".into(), format!("\"{name}\"")],
+                        "prefix".to_string(),
+                        format!(" (made from the prefix {prefix:?} of a group)"),
+                    ),
+                    _ => (Vec::new(), format!("\"{name}\""), String::new()),
+                };
                 return Err(report.invalid(
                     format!("name `{name}`"),
-                    "a name is made of letters, digits, `_` and `-`",
-                    &none,
-                    &format!("\"{name}\""),
+                    format!("a name is made of ASCII letters, digits, `_` and `-`{whose}"),
+                    &anchors,
+                    &path,
                 ));
             }
             if !seen.insert(name.clone()) {
@@ -234,6 +245,17 @@ impl Network {
             }
         }
         let n = agent_names.len();
+
+        for a in &spec.agents {
+            if let Some((field, k, v)) = a.initial.first_non_finite() {
+                return Err(report.invalid(
+                    format!("agents `{}`.initial.{field}[{k}]", a.name),
+                    format!("is {v}; an initial condition holds finite numbers only"),
+                    &["agents".into(), format!("\"{}\"", a.name)],
+                    &format!("initial.{field}"),
+                ));
+            }
+        }
 
         // ----- templates and references of each agent -----
         let resolved = resolve_templates(spec, &report)?;
@@ -371,6 +393,7 @@ impl Network {
             };
             agent_kind.push(k);
         }
+        build_unused_templates(spec, &world, &report)?;
         {
             let mut node_ports: Vec<&[Port]> = agent_kind.iter().map(|&k| kinds[k as usize].ports.as_slice()).collect();
             node_ports.extend(reference_ports.iter().map(Vec::as_slice));
@@ -499,6 +522,17 @@ fn check_time(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError
             ));
         }
     }
+    if t.step > t.duration {
+        return Err(report.invalid(
+            "time.step",
+            format!(
+                "is {} s, longer than the whole run (`duration: {}`); a step is at most the duration",
+                t.step, t.duration
+            ),
+            &["time".into()],
+            "step",
+        ));
+    }
     const MAX_SAMPLES: f64 = 1e8;
     if t.duration / t.sample_period > MAX_SAMPLES || t.duration / t.step > 1e11 {
         return Err(report.invalid(
@@ -509,6 +543,58 @@ fn check_time(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError
             ),
             &["time".into()],
             "duration",
+        ));
+    }
+    Ok(())
+}
+
+fn check_recording(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError> {
+    let r = &spec.recording;
+    let at = ["recording".to_string()];
+    if let Some(p) = r.period
+        && !(p.is_finite() && p > 0.0)
+    {
+        return Err(report.invalid(
+            "recording.period",
+            format!("must be a positive number of seconds, got {p}"),
+            &at,
+            "period",
+        ));
+    }
+    let trail = &r.trail;
+    if !(trail.length.is_finite() && trail.length >= 0.0) {
+        return Err(report.invalid(
+            "recording.trail.length",
+            format!("must be a number of seconds >= 0 (0: no trail), got {}", trail.length),
+            &at,
+            "length",
+        ));
+    }
+    if trail.length > 0.0 && !(trail.period.is_finite() && trail.period > 0.0) {
+        return Err(report.invalid(
+            "recording.trail.period",
+            format!("must be a positive number of seconds, got {} (for no trail, set `length: 0`)", trail.period),
+            &at,
+            "period",
+        ));
+    }
+    if trail.length > 0.0 && trail.length / trail.period > 1e6 {
+        return Err(report.invalid(
+            "recording.trail",
+            format!(
+                "would keep {:.0} points per agent; at most 1e6 (lengthen `period` or shorten `length`)",
+                trail.length / trail.period
+            ),
+            &at,
+            "trail",
+        ));
+    }
+    if !(r.bearing_length.is_finite() && r.bearing_length >= 0.0) {
+        return Err(report.invalid(
+            "recording.bearing_length",
+            format!("must be a number of metres >= 0, got {}", r.bearing_length),
+            &at,
+            "bearing_length",
         ));
     }
     Ok(())
@@ -589,6 +675,35 @@ impl Resolved<'_> {
             at(self.spec.reference.as_ref()),
         ])
     }
+}
+
+/// Builds the templates that no agent uses (with a plant), on signal layouts of their own, so
+/// that a bad value in one is an error now rather than when an agent first uses it.
+fn build_unused_templates(spec: &NetworkSpec, world: &World, report: &Reporter<'_>) -> Result<(), SpecError> {
+    let used: HashSet<&str> = spec.agents.iter().filter_map(|a| a.template.as_deref()).collect();
+    for (t, parts) in &spec.templates {
+        if used.contains(t.as_str()) || parts.plant.is_none() {
+            continue;
+        }
+        let nobody = AgentSpec {
+            name: String::new(),
+            template: Some(t.clone()),
+            initial: Default::default(),
+            reference: None,
+            plant: None,
+            sensors: None,
+            agent_observer: None,
+            edge_sensors: None,
+            observer: None,
+            protocol: None,
+            inner_loop: None,
+        };
+        let source = Some(Source::Template(t));
+        let names = ["plant", "sensors", "agent_observer", "edge_sensors", "observer", "protocol", "inner_loop"];
+        let res = Resolved { spec: &nobody, parts: names.map(|n| (source, n)), specs: PartSpecs::of_template(parts) };
+        build_kind(&res, world, &mut SignalLayouts::default(), report)?;
+    }
+    Ok(())
 }
 
 /// Builds the parts of an agent (and of every agent with the same specs).

@@ -430,6 +430,11 @@ impl Network {
         }
     }
 
+    /// The agents that follow a reference (empty: a leaderless network).
+    pub fn leaders(&self) -> &[usize] {
+        &self.leaders
+    }
+
     /// The distance |ξ_j − ξ_i| between the two ends of an edge at the last evaluation.
     pub fn edge_range(&self, edge: usize) -> f64 {
         let e = &self.edges[edge];

@@ -54,20 +54,25 @@ impl<'a> Locator<'a> {
         self.source[line_start..pos].contains("//")
     }
 
-    /// The 1-based line and column of a byte offset.
+    /// The 1-based line and column of a byte offset; columns count characters, as RON's do.
     pub fn location(&self, offset: usize) -> Location {
-        let before = &self.source[..offset.min(self.source.len())];
+        let mut offset = offset.min(self.source.len());
+        while !self.source.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &self.source[..offset];
         let line = before.matches('\n').count() + 1;
-        let column = before.rfind('\n').map(|p| offset - p).unwrap_or(offset + 1);
-        Location { line, column }
+        let line_start = before.rfind('\n').map_or(0, |p| p + 1);
+        Location { line, column: before[line_start..].chars().count() + 1 }
     }
 
-    /// The byte offset of a 1-based line and column.
+    /// The byte offset of a 1-based line and column (in characters).
     pub fn offset(&self, location: &Location) -> usize {
         let mut offset = 0;
         for (k, line) in self.source.split_inclusive('\n').enumerate() {
             if k + 1 == location.line {
-                return (offset + location.column.saturating_sub(1)).min(self.source.len());
+                let within = line.char_indices().nth(location.column.saturating_sub(1)).map_or(line.len(), |(b, _)| b);
+                return offset + within;
             }
             offset += line.len();
         }
@@ -91,5 +96,14 @@ mod tests {
         assert_eq!(l.find(&["mass"]), Some(Location { line: 3, column: 9 }));
         assert_eq!(l.find(&["\"c\""]), None);
         assert_eq!(l.offset(&Location { line: 4, column: 9 }), text.find("mass: -1").unwrap());
+    }
+
+    #[test]
+    fn columns_count_characters_not_bytes() {
+        let text = "(\n  d: \"Päpér\", bogus: 1)";
+        let l = Locator::new(text);
+        let at = l.find(&["bogus"]).unwrap();
+        assert_eq!(at, Location { line: 2, column: 17 });
+        assert_eq!(&text[l.offset(&at)..l.offset(&at) + 5], "bogus");
     }
 }

@@ -6,13 +6,15 @@
 
 mod load;
 mod locate;
+mod text;
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use load::{LoadedSpec, MAX_GROUP_SIZE, Origin, load_spec, parse_spec, parse_spec_with};
+pub use load::{LoadedSpec, MAX_GROUP_SIZE, Origin, load_spec, parse_spec, parse_spec_with, text_error};
 pub use locate::Locator;
+pub use text::{MAX_SPEC_BYTES, TextError, read_spec_text, spec_text_from_bytes};
 
 use crate::formation::FormationSpec;
 use crate::inner_loop::InnerLoopSpec;
@@ -292,6 +294,17 @@ impl Default for GroupLayout {
 }
 
 impl GroupLayout {
+    /// Whether the layout's numbers are finite (a NaN step would put every agent nowhere).
+    pub fn check(&self) -> Result<(), String> {
+        let finite = match self {
+            GroupLayout::Grid { step, row_step, .. } => step.iter().chain(row_step).all(|v| v.is_finite()),
+            GroupLayout::Ring { radius, phase, spacing } => {
+                radius.is_finite() && phase.is_finite() && spacing.is_none_or(f64::is_finite)
+            }
+        };
+        if finite { Ok(()) } else { Err(format!("must hold finite numbers only (no NaN or inf), got {self:?}")) }
+    }
+
     /// The displacement of agent k of `count` from the group's position.
     pub fn displacement(&self, k: usize, count: usize) -> [f64; 3] {
         match self {

@@ -1,6 +1,8 @@
 //! Running a sweep: validate every run's spec, then run them in parallel, one row each.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -89,6 +91,9 @@ pub struct PreparedSweep {
     pub varied: Vec<Column>,
     /// The metric columns.
     pub metrics: MetricColumns,
+    /// Set to stop the sweep: runs not started are skipped, running ones stop at a step
+    /// boundary with status `interrupted` (a Ctrl-C handler sets it).
+    pub stop: Arc<AtomicBool>,
 }
 
 /// What one run gave.
@@ -161,7 +166,7 @@ impl PreparedSweep {
         })?;
         let report = &loaded.spec.report;
         let metrics = MetricColumns::from_summary(&empty, &report.formation_tolerances, report.range_tolerance);
-        Ok(PreparedSweep { sweep, base, runs, varied, metrics })
+        Ok(PreparedSweep { sweep, base, runs, varied, metrics, stop: Arc::new(AtomicBool::new(false)) })
     }
 
     /// The table's columns: `index`, `seed`, the varied values, the metrics.
@@ -250,6 +255,7 @@ impl PreparedSweep {
         let network = Network::assemble(&loaded).map_err(|e| failed(e.to_string()))?;
         let time = loaded.spec.time.clone();
         let mut sim = Simulation::new(network, time);
+        sim.stop_when(self.stop.clone());
         let mut summary = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
         let result = match keep {
             Some(dir) => {
@@ -283,12 +289,14 @@ impl PreparedSweep {
                 Ok((s, stats.t_final))
             }
             Err(e @ RunError::NonFinite { t, .. }) => Err(Box::new((s, Status::Diverged, e.to_string(), t))),
+            Err(e @ RunError::Interrupted { t }) => Err(Box::new((s, Status::Interrupted, e.to_string(), t))),
             Err(e) => Err(Box::new((s, Status::Failed, e.to_string(), t_end))),
         }
     }
 
     /// Runs every run `select` accepts on `threads` threads (each run on one thread), in
-    /// index order; `done` is called after each run. Rows come back by index.
+    /// index order; `done` is called after each run. Rows come back by index; once
+    /// [`stop`](PreparedSweep::stop) is set, the runs not started yet give no row.
     pub fn run_all(
         &self,
         threads: usize,
@@ -307,11 +315,14 @@ impl PreparedSweep {
                 .par_iter()
                 .with_max_len(1)
                 .filter(|r| select(r.index))
-                .map(|r| {
+                .filter_map(|r| {
+                    if self.stop.load(Ordering::Relaxed) {
+                        return None;
+                    }
                     let dir = keep_listed(r.index).then(|| keep_dir.join(r.index.to_string()));
                     let row = self.run_one(r, dir.as_deref());
                     done();
-                    row
+                    Some(row)
                 })
                 .collect()
         });

@@ -13,6 +13,8 @@ pub enum Status {
     Diverged,
     /// Anything else (a spec that did not assemble, a file that could not be written).
     Failed,
+    /// Stopped by an interrupt (Ctrl-C) before its final time.
+    Interrupted,
 }
 
 impl Status {
@@ -22,6 +24,7 @@ impl Status {
             Status::Ok => "ok",
             Status::Diverged => "diverged",
             Status::Failed => "failed",
+            Status::Interrupted => "interrupted",
         }
     }
 }

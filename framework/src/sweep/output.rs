@@ -46,6 +46,9 @@ pub struct SweepRecord {
     pub threads: usize,
     /// Wall time of the whole sweep (or shard), s.
     pub wall_time_s: f64,
+    /// Whether the sweep was interrupted (its table then lacks the runs not started).
+    #[serde(default)]
+    pub interrupted: bool,
 }
 
 /// A sweep folder could not be written or merged.

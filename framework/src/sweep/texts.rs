@@ -6,7 +6,7 @@ use super::path::{PathError, SpecPath};
 use super::ron_tree::{Kind, Node, parse_tree};
 use super::value::Value;
 use crate::error::SpecError;
-use crate::spec::{LoadedSpec, parse_spec_with};
+use crate::spec::{LoadedSpec, parse_spec_with, read_spec_text, text_error};
 
 /// A spec's text with its included files, as a sweep edits them.
 #[derive(Clone, Debug)]
@@ -22,8 +22,7 @@ pub struct SpecTexts {
 impl SpecTexts {
     /// Reads a spec and the files it includes.
     pub fn read(file: &Path) -> Result<SpecTexts, SpecError> {
-        let text =
-            std::fs::read_to_string(file).map_err(|source| SpecError::Io { path: file.to_path_buf(), source })?;
+        let text = read_spec_text(file).map_err(|e| text_error(file, e))?;
         let mut included = Vec::new();
         if let Ok(root) = parse_tree(&text)
             && let Some(Node { kind: Kind::List(items), .. }) = root.field("include")
@@ -32,7 +31,7 @@ impl SpecTexts {
             for item in items {
                 if let Some(name) = item.scalar_text(&text) {
                     let path = dir.join(name);
-                    if let Ok(t) = std::fs::read_to_string(&path) {
+                    if let Ok(t) = read_spec_text(&path) {
                         included.push((name.to_string(), path, t));
                     }
                 }
@@ -98,7 +97,7 @@ impl SpecTexts {
             .find(|(_, path, _)| path == p)
         {
             Some((_, _, t)) => Ok(t.clone()),
-            None => std::fs::read_to_string(p),
+            None => read_spec_text(p),
         })
     }
 }

@@ -16,6 +16,9 @@ use crate::signals;
 /// The highest order m of a chain (the references give derivatives up to 6).
 pub const MAX_CHAIN_ORDER: usize = 6;
 
+/// The largest dimension n of a chain's x (a chain's state holds m n numbers).
+pub const MAX_CHAIN_DIM: usize = 10_000;
+
 /// An m-th order integrator chain x^(m) = u in R^n (Theorem 1's agent), with state
 /// (x, ẋ, …, x^(m−1)). Its initial state is the agent's `initial.state` (m·n numbers, x first),
 /// or else x(0) from `initial.position` and ẋ(0) from `initial.velocity` (n ≤ 3), higher
@@ -57,8 +60,8 @@ impl PlantSpec for IntegratorChainSpec {
         if !(1..=MAX_CHAIN_ORDER).contains(&self.order) {
             return Err(BuildError::field("order", format!("must be 1 to {MAX_CHAIN_ORDER}, got {}", self.order)));
         }
-        if self.dim == 0 {
-            return Err(BuildError::field("dim", "must be at least 1"));
+        if !(1..=MAX_CHAIN_DIM).contains(&self.dim) {
+            return Err(BuildError::field("dim", format!("must be 1 to {MAX_CHAIN_DIM}, got {}", self.dim)));
         }
         let (m, n) = (self.order, self.dim);
         let input = ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Read)?;

@@ -28,6 +28,17 @@ pub struct Periodic {
 impl ScheduleSpec for PeriodicSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         ensure_positive("period", self.period)?;
+        if outline.duration / self.period > 1e7 {
+            return Err(BuildError::field(
+                "period",
+                format!(
+                    "is {} s: {:.1e} switches over the {} s run, more than 1e7 (each switch ends an RK4 step)",
+                    self.period,
+                    outline.duration / self.period,
+                    outline.duration
+                ),
+            ));
+        }
         if self.graphs.is_empty() {
             return Err(BuildError::field("graphs", "must list at least one graph"));
         }

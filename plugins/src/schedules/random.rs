@@ -33,11 +33,25 @@ pub struct RandomSwitchingSpec {
     pub extra_edges: f64,
 }
 
+/// The most graphs a random schedule draws (each is kept for the whole run).
+pub const MAX_GRAPHS: usize = 10_000;
+/// The most agents over all of a random schedule's graphs (graphs times agents): about 300
+/// bytes each, so at most a few gigabytes.
+pub const MAX_GRAPH_NODES: usize = 10_000_000;
+
 #[typetag::serde(name = "RandomSwitching")]
 impl ScheduleSpec for RandomSwitchingSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
-        if self.graphs == 0 {
-            return Err(BuildError::field("graphs", "must be at least 1"));
+        let n = outline.agents.len();
+        if self.graphs == 0 || self.graphs > MAX_GRAPHS || self.graphs.saturating_mul(n) > MAX_GRAPH_NODES {
+            return Err(BuildError::field(
+                "graphs",
+                format!(
+                    "must be 1 to {} for {n} agents (at most {MAX_GRAPHS} graphs and {MAX_GRAPH_NODES:.0e} agents over all graphs), got {}",
+                    MAX_GRAPHS.min(MAX_GRAPH_NODES / n.max(1)),
+                    self.graphs
+                ),
+            ));
         }
         ensure_positive("min_dwell", self.min_dwell)?;
         if !(self.max_dwell.is_finite() && self.max_dwell >= self.min_dwell) {
@@ -52,7 +66,6 @@ impl ScheduleSpec for RandomSwitchingSpec {
                 format!("is a probability, 0 to 1, got {}", self.extra_edges),
             ));
         }
-        let n = outline.agents.len();
         let roots: Vec<usize> = if outline.leaders.is_empty() { vec![0] } else { outline.leaders.to_vec() };
         if (outline.duration / self.min_dwell) > 1e7 {
             return Err(BuildError::field("min_dwell", "gives more than 1e7 switches over the run"));

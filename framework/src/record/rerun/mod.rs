@@ -89,6 +89,18 @@ fn rerun_error(e: impl std::fmt::Display) -> RecordError {
 impl RerunRecorder {
     /// A recorder of the run `name` lasting `duration` seconds, into the given sinks.
     pub fn new(name: &str, duration: f64, spec: &RecordingSpec, sinks: &[RerunSink]) -> Result<Self, RecordError> {
+        Self::with_id(name, &format!("cohort-{name}"), duration, spec, sinks)
+    }
+
+    /// As [`new`](RerunRecorder::new), with the recording id the viewer knows the run by (two
+    /// recordings with one id merge in the viewer).
+    pub fn with_id(
+        name: &str,
+        recording_id: &str,
+        duration: f64,
+        spec: &RecordingSpec,
+        sinks: &[RerunSink],
+    ) -> Result<Self, RecordError> {
         use rerun::sink::{FileSink, GrpcSink, LogSink};
         let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
         let mut live = false;
@@ -119,7 +131,7 @@ impl RerunRecorder {
             }
         }
         let rec = rerun::RecordingStreamBuilder::new("cohort")
-            .recording_id(format!("cohort-{name}"))
+            .recording_id(recording_id)
             .set_sinks(boxed)
             .map_err(rerun_error)?;
         rec.set_log_time_enabled(false);
