@@ -1,7 +1,8 @@
 //! `cohort`: run, check and inspect multi-agent control specs.
 //!
-//! Exit codes: 0 success; 1 a run that stopped (non-finite state, a file that could not be
-//! written); 2 a spec that cannot be read, parsed or assembled.
+//! Exit codes: 0 success; 1 a run that stopped (non-finite state, a number beyond the spec's
+//! bounds, a file that could not be written); 2 a spec that cannot be read, parsed or
+//! assembled, or a run beyond the limits; 130 interrupted (Ctrl-C).
 
 use std::process::ExitCode;
 

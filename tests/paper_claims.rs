@@ -131,7 +131,16 @@ fn with_initial_ranges_of_1_m_the_observers_converge_within_about_4_s() {
 fn with_the_freeze_policy_centimetre_residuals_remain() {
     // ERRATA.md: an observer that runs only while its edge is active loses its excitation;
     // with tanh for sign its error never dies out.
-    let trace = util::run_text(&util::paper_variant(&[("inactive_edges: Run", "inactive_edges: Freeze")]));
+    // Under Freeze the AUV's pitch passes −π/2 near t = 11.9 s, where its roll-pitch-yaw angles
+    // are singular: by default the run stops there (`bounds`); here it is let through to show
+    // the residuals, and the crossing is asserted.
+    let trace = util::run_text(&util::paper_variant(&[
+        ("inactive_edges: Run", "inactive_edges: Freeze"),
+        ("    topology: (", "    bounds: (stop_at_euler_singularity: false),\n    topology: ("),
+    ]));
+    let auv = trace.agent("auv5");
+    let crossing = auv.euler.iter().position(|e| e[1].abs() >= std::f64::consts::FRAC_PI_2).map(|k| trace.t[k]);
+    assert!(crossing.is_some_and(|t| (11.0..12.5).contains(&t)), "the AUV's pitch reaches ±π/2 at {crossing:?}");
     let run = paper();
     for (t, err) in &trace.after_switch {
         assert!(*err > 1e-2, "at the switch at {t} s the error is only {err}");

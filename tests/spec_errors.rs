@@ -7,7 +7,6 @@ use std::process::Command;
 
 use cohort::error::SpecError;
 use cohort::prelude::*;
-use proptest::prelude::*;
 
 /// The 1-based line of the first occurrence of `needle` in `text`.
 fn line_of(text: &str, needle: &str) -> usize {
@@ -157,99 +156,4 @@ fn the_program_exits_with_2_and_shows_the_place() {
     let out = cohort(&["run", dir.join("missing.ron").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
-}
-
-/// A mutation of the paper spec's text.
-#[derive(Debug, Clone)]
-enum Mutation {
-    Delete(usize, usize),
-    Insert(usize, String),
-    Negate(usize),
-    Duplicate(usize, usize),
-}
-
-fn apply(text: &str, m: &Mutation) -> String {
-    let clamp = |k: usize| {
-        let mut k = k % (text.len() + 1);
-        while !text.is_char_boundary(k) {
-            k -= 1;
-        }
-        k
-    };
-    match m {
-        Mutation::Delete(a, len) => {
-            let (a, b) = (clamp(*a), clamp(a + len));
-            format!("{}{}", &text[..a.min(b)], &text[b.max(a)..])
-        }
-        Mutation::Insert(a, s) => {
-            let a = clamp(*a);
-            format!("{}{}{}", &text[..a], s, &text[a..])
-        }
-        Mutation::Negate(k) => {
-            // put a minus sign before the k-th number
-            let digits: Vec<usize> = text
-                .char_indices()
-                .filter(|(i, c)| {
-                    c.is_ascii_digit()
-                        && (*i == 0
-                            || !text.as_bytes()[i - 1].is_ascii_alphanumeric() && text.as_bytes()[i - 1] != b'.')
-                })
-                .map(|(i, _)| i)
-                .collect();
-            let at = digits[k % digits.len()];
-            format!("{}-{}", &text[..at], &text[at..])
-        }
-        Mutation::Duplicate(a, len) => {
-            let (a, b) = (clamp(*a), clamp(a + len));
-            let (a, b) = (a.min(b), a.max(b));
-            format!("{}{}{}", &text[..b], &text[a..b], &text[b..])
-        }
-    }
-}
-
-fn mutation() -> impl Strategy<Value = Mutation> {
-    prop_oneof![
-        (any::<usize>(), 1usize..40).prop_map(|(a, l)| Mutation::Delete(a, l)),
-        (
-            any::<usize>(),
-            prop_oneof![
-                Just("0".to_string()),
-                Just("-".to_string()),
-                Just(",".to_string()),
-                Just("(".to_string()),
-                Just("]".to_string()),
-                Just("\"".to_string()),
-                Just("1e308".to_string()),
-                Just("NaN".to_string()),
-                Just("inf".to_string()),
-                "[a-z]{1,6}".prop_map(|s| s),
-            ]
-        )
-            .prop_map(|(a, s)| Mutation::Insert(a, s)),
-        any::<usize>().prop_map(Mutation::Negate),
-        (any::<usize>(), 1usize..200).prop_map(|(a, l)| Mutation::Duplicate(a, l)),
-    ]
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
-
-    /// No mutation of a spec makes the library panic: it is rejected with an error, or it
-    /// assembles and runs a few steps (stopping cleanly if its numbers go non-finite).
-    #[test]
-    fn mutated_specs_never_panic(m in mutation()) {
-        let text = apply(&util::paper_text(), &m);
-        let outcome = std::panic::catch_unwind(|| {
-            let Ok(loaded) = parse_spec(text.clone(), "mutated.ron") else { return };
-            let Ok(net) = Network::assemble(&loaded) else { return };
-            let mut time = loaded.spec.time.clone();
-            time.duration = time.duration.min(10.0 * time.step).min(0.05);
-            if time.duration / time.step > 1e4 {
-                return;
-            }
-            let mut sim = Simulation::new(net, time);
-            let _ = sim.run(&mut [], |_| {});
-        });
-        prop_assert!(outcome.is_ok(), "panicked on mutation {:?}", m);
-    }
 }

@@ -174,8 +174,10 @@ fn a_diverging_run_is_a_row_and_the_sweep_goes_on() {
     let (message, t_end, settle) =
         (t.column("message").unwrap(), t.column("t_end").unwrap(), t.column("formation_settle_0.05").unwrap());
     let Cell::Text(m) = &t.rows[1][message] else { panic!() };
-    assert!(m.starts_with("at t = 0.75 s") && m.contains("became inf"), "{m}");
-    assert_eq!(t.rows[1][t_end], Cell::Float(0.75));
+    // with 0.25 s steps the attitude loop overshoots: the leader's pitch passes ±π/2 at the
+    // first sample after t = 0, and the run stops there (it became inf at 0.75 s before `bounds`)
+    assert!(m.starts_with("at t = 0.25 s") && m.contains("singularity of its roll-pitch-yaw angles"), "{m}");
+    assert_eq!(t.rows[1][t_end], Cell::Float(0.25));
     assert_eq!(t.rows[1][settle], Cell::Null);
     assert_eq!(t.rows[0][t_end], Cell::Float(3.0));
     let _ = std::fs::remove_dir_all(&dir);

@@ -136,6 +136,20 @@ pub enum RunError {
         /// Its value.
         value: f64,
     },
+    /// A number left the spec's `bounds`: the run means nothing physically past it.
+    #[error(
+        "at t = {t} s, {what} is {value:.4e}, beyond its bound {bound:.4e} (`bounds` in the spec); the run stopped (everything recorded until then was kept)"
+    )]
+    OutOfBounds {
+        /// Simulated time.
+        t: f64,
+        /// Which number.
+        what: String,
+        /// Its value.
+        value: f64,
+        /// The bound it passed.
+        bound: f64,
+    },
     /// The run was asked to stop (Ctrl-C) and stopped at the end of a step.
     #[error("interrupted at t = {t} s; the run stopped there (everything recorded until then was kept)")]
     Interrupted {

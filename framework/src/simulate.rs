@@ -137,6 +137,9 @@ impl Simulation {
                 if let Some((what, value)) = net.first_non_finite_output() {
                     return Err(RunError::NonFinite { t, what, value });
                 }
+                if let Some((what, value, bound)) = net.first_out_of_bounds() {
+                    return Err(RunError::OutOfBounds { t, what, value, bound });
+                }
                 for r in 0..recorders.len() {
                     if due(r, &next) {
                         recorders[r].sample(t, net, &self.x)?;

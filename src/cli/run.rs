@@ -114,7 +114,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let (status, error) = match &result {
         Ok(_) => ("ok", None),
         Err(RunError::Interrupted { .. }) => ("interrupted", None),
-        Err(e @ RunError::NonFinite { .. }) => ("diverged", Some(e.to_string())),
+        Err(e @ (RunError::NonFinite { .. } | RunError::OutOfBounds { .. })) => ("diverged", Some(e.to_string())),
         Err(e) => ("failed", Some(e.to_string())),
     };
     let json = serde_json::json!({

@@ -192,6 +192,17 @@ impl Network {
         // ----- names, times, world -----
         check_time(spec, &report)?;
         check_recording(spec, &report)?;
+        let b = &spec.bounds;
+        for (field, v) in [("position", b.position), ("speed", b.speed), ("signal", b.signal)] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(report.invalid(
+                    format!("bounds.{field}"),
+                    format!("must be a positive number (inf: no bound), got {v}"),
+                    &["bounds".into()],
+                    field,
+                ));
+            }
+        }
         let g = spec.world.gravity;
         if !g.iter().all(|v| v.is_finite()) {
             return Err(report.invalid("world.gravity", "must be three finite numbers", &none, "gravity"));
@@ -494,6 +505,7 @@ impl Network {
             dynamic,
             slots,
             leaders,
+            bounds: spec.bounds.clone(),
             reference_weight,
             policy: spec.topology.inactive_edges,
             formation,

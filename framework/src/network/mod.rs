@@ -88,6 +88,7 @@ pub struct Network {
     /// Whether a state-dependent schedule assigns edge slots.
     slots: bool,
     leaders: Vec<usize>,
+    bounds: crate::spec::BoundsSpec,
     reference_weight: Vec<f64>,
     policy: InactiveEdgePolicy,
     formation: Option<Box<dyn Formation>>,
@@ -430,6 +431,16 @@ impl Network {
         }
     }
 
+    /// The bounds past which a run of this network stops (the spec's `bounds`).
+    pub fn bounds(&self) -> &crate::spec::BoundsSpec {
+        &self.bounds
+    }
+
+    /// Changes the bounds past which a run stops.
+    pub fn set_bounds(&mut self, bounds: crate::spec::BoundsSpec) {
+        self.bounds = bounds;
+    }
+
     /// The agents that follow a reference (empty: a leaderless network).
     pub fn leaders(&self) -> &[usize] {
         &self.leaders
@@ -471,6 +482,44 @@ impl Network {
             weight += e.weight;
         }
         (weight > 0.0).then(|| self.buffers.bodies[agent].position - sum / weight)
+    }
+
+    /// The first number, at the last evaluation, beyond `bounds`: a node's distance from the
+    /// origin or speed, a pitch at ±π/2, a recorded signal's magnitude. Returns what it is,
+    /// its value and the bound.
+    pub fn first_out_of_bounds(&self) -> Option<(String, f64, f64)> {
+        let bounds = &self.bounds;
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for (node, body) in self.buffers.bodies.iter().enumerate() {
+            let name = self.node_name(node);
+            let (r, v) = (body.position.norm(), body.velocity.norm());
+            if r > bounds.position {
+                return Some((format!("the distance of `{name}` from the origin (m)"), r, bounds.position));
+            }
+            if v > bounds.speed {
+                return Some((format!("the speed of `{name}` (m/s)"), v, bounds.speed));
+            }
+            if bounds.stop_at_euler_singularity && body.euler[1].abs() >= half_pi {
+                return Some((
+                    format!("the pitch of `{name}` (rad), at the singularity of its roll-pitch-yaw angles,"),
+                    body.euler[1],
+                    half_pi,
+                ));
+            }
+        }
+        for entry in self.layouts.agent.entries().iter().filter(|e| e.record.is_some()) {
+            for i in 0..self.agent_count() {
+                let v = &self.agent_bus(i)[entry.offset..entry.offset + entry.dim];
+                if let Some(big) = v.iter().find(|v| v.abs() > bounds.signal) {
+                    return Some((
+                        format!("signal `{}` of agent `{}`", entry.name, self.agent_names[i]),
+                        *big,
+                        bounds.signal,
+                    ));
+                }
+            }
+        }
+        None
     }
 
     /// The first non-finite number among the bodies and recorded signals of the last

@@ -125,8 +125,8 @@ pub fn parse_spec_with(
         let clash = |what: &str, key: &str| SpecError::Invalid {
             file: file.clone(),
             field: format!("include[{k}] ({name})"),
-            message: format!("defines the {what} `{key}`, which is defined already"),
-            location: None,
+            message: format!("defines the {what} `{key}`, which is defined already (give one of them another name)"),
+            location: Locator::new(&source).find(&["include", &format!("{name:?}")]),
         };
         for (key, t) in part.templates {
             if spec.templates.contains_key(&key) {
@@ -220,9 +220,14 @@ fn parse_ron<T: serde::de::DeserializeOwned>(source: &str, file: &Path) -> Resul
     Ok(value)
 }
 
-/// A field path of at most 200 characters (a 10^5-deep nesting gives one of 300 KB).
+/// A field path of at most 200 characters (a 10^5-deep nesting gives one of 300 KB), without
+/// the `?` serde writes for a field it had not named yet.
 fn shortened(field: String) -> String {
     const MAX: usize = 200;
+    let field = match field.strip_suffix('?') {
+        Some(head) => head.trim_end_matches('.').to_string(),
+        None => field,
+    };
     if field.chars().count() <= MAX {
         return field;
     }

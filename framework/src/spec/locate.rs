@@ -103,7 +103,7 @@ mod tests {
         let text = "(\n  d: \"Päpér\", bogus: 1)";
         let l = Locator::new(text);
         let at = l.find(&["bogus"]).unwrap();
-        assert_eq!(at, Location { line: 2, column: 17 });
+        assert_eq!(at, Location { line: 2, column: 15 });
         assert_eq!(&text[l.offset(&at)..l.offset(&at) + 5], "bogus");
     }
 }

@@ -68,6 +68,33 @@ pub struct NetworkSpec {
     /// What the recording for the Rerun viewer holds.
     #[serde(default)]
     pub recording: RecordingSpec,
+    /// Where a run stops as physically meaningless (checked at every sample).
+    #[serde(default)]
+    pub bounds: BoundsSpec,
+}
+
+/// The bounds past which a run is physically meaningless and stops with an error (as it does
+/// when a number becomes NaN), checked on every node's pose and every recorded signal at each
+/// sample. The defaults are far beyond any vehicle's: they catch a run gone wild (a thrust of
+/// 1e18 N, a formation error of 1e12 m), not a demanding one.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoundsSpec {
+    /// The largest distance from the origin, m.
+    pub position: f64,
+    /// The largest speed, m/s.
+    pub speed: f64,
+    /// The largest magnitude of any recorded signal (inputs, errors, estimates).
+    pub signal: f64,
+    /// Stop when a pitch reaches ±π/2, where roll-pitch-yaw angles are singular (T(η) of the
+    /// paper's (4) is not defined there, so the model means nothing past it).
+    pub stop_at_euler_singularity: bool,
+}
+
+impl Default for BoundsSpec {
+    fn default() -> Self {
+        BoundsSpec { position: 1e7, speed: 1e5, signal: 1e12, stop_at_euler_singularity: true }
+    }
 }
 
 /// The recording for the Rerun viewer (see `record::rerun`, behind the `rerun` feature).

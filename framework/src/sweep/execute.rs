@@ -14,6 +14,7 @@ use super::table::{Column, Table};
 use super::texts::SpecTexts;
 use super::value::{Cell, ColumnKind, Value};
 use super::vary::PlannedRun;
+use crate::budget::{Limits, RunEstimate};
 use crate::error::{RunError, SpecError};
 use crate::network::Network;
 use crate::record::{CsvRecorder, Recorder, SummaryRecorder};
@@ -196,8 +197,8 @@ impl PreparedSweep {
         if v.is_empty() { "no varied value".into() } else { v.join(", ") }
     }
 
-    /// Loads and assembles the spec of every run `select` accepts, in parallel; the invalid
-    /// ones are returned, by index.
+    /// Loads and assembles the spec of every run `select` accepts, in parallel, and checks its
+    /// estimate against the default [`Limits`]; the invalid ones are returned, by index.
     pub fn validate(&self, select: impl Fn(usize) -> bool + Sync) -> Vec<InvalidRun> {
         let mut bad: Vec<InvalidRun> = self
             .runs
@@ -205,7 +206,13 @@ impl PreparedSweep {
             .filter(|r| select(r.index))
             .filter_map(|r| {
                 let error = match self.load(r) {
-                    Ok(loaded) => Network::assemble(&loaded).err().map(|e| e.to_string()),
+                    Ok(loaded) => match Network::assemble(&loaded) {
+                        Ok(net) => {
+                            let estimate = RunEstimate::new(&loaded.spec, &net, false);
+                            Limits::default().check(&estimate, &loaded).err().map(|e| e.to_string())
+                        }
+                        Err(e) => Some(e.to_string()),
+                    },
                     Err(e) => Some(e),
                 }?;
                 Some(InvalidRun { index: r.index, values: Self::describe(r), error })
@@ -288,7 +295,9 @@ impl PreparedSweep {
                 }
                 Ok((s, stats.t_final))
             }
-            Err(e @ RunError::NonFinite { t, .. }) => Err(Box::new((s, Status::Diverged, e.to_string(), t))),
+            Err(e @ (RunError::NonFinite { t, .. } | RunError::OutOfBounds { t, .. })) => {
+                Err(Box::new((s, Status::Diverged, e.to_string(), t)))
+            }
             Err(e @ RunError::Interrupted { t }) => Err(Box::new((s, Status::Interrupted, e.to_string(), t))),
             Err(e) => Err(Box::new((s, Status::Failed, e.to_string(), t_end))),
         }

@@ -9,7 +9,7 @@ use super::value::{Cell, ColumnKind};
 pub enum Status {
     /// It reached its final time.
     Ok,
-    /// A number became NaN or infinite.
+    /// A number became NaN or infinite, or left the spec's `bounds`.
     Diverged,
     /// Anything else (a spec that did not assemble, a file that could not be written).
     Failed,

@@ -291,9 +291,20 @@ impl Plant for SpatialVehicle {
 
     fn state_labels(&self) -> Vec<String> {
         let names: [&str; 12] = match self.model {
-            VehicleModel::RigidBody => {
-                ["x", "y", "z", "phi", "theta", "psi", "nu_x", "nu_y", "nu_z", "omega_x", "omega_y", "omega_z"]
-            }
+            VehicleModel::RigidBody => [
+                "x",
+                "y",
+                "z",
+                "phi",
+                "theta",
+                "psi",
+                "body_velocity_x",
+                "body_velocity_y",
+                "body_velocity_z",
+                "body_rate_x",
+                "body_rate_y",
+                "body_rate_z",
+            ],
             VehicleModel::Reduced => {
                 ["x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "phi_dot", "theta_dot", "psi_dot"]
             }

@@ -1,0 +1,176 @@
+//! The promises of `docs/reliability.md` that the bad-spec corpus does not hold: interrupts,
+//! failed runs, run folders, bounds, run estimates, leaderless networks.
+
+mod util;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
+
+fn cohort(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cohort")).args(args).current_dir(util::root()).output().expect("cohort runs")
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cohort-reliability-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).expect("json")
+}
+
+/// The rows of a CSV file, each split into its fields.
+fn rows(path: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).expect("the csv");
+    assert!(text.ends_with('\n'), "{} ends with a complete row", path.display());
+    text.lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+#[test]
+fn ctrl_c_stops_at_a_step_with_complete_rows_a_summary_and_exit_code_130() {
+    let dir = scratch("interrupt");
+    let out = dir.join("run");
+    let child = Command::new(env!("CARGO_BIN_EXE_cohort"))
+        .args(["run", "specs/paper_section5.ron", "--no-figures", "-q", "--out", out.to_str().unwrap()])
+        .current_dir(util::root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("cohort starts");
+    // interrupt once the run has written its first rows
+    let csv = out.join("agents.csv");
+    for _ in 0..600 {
+        if std::fs::metadata(&csv).is_ok_and(|m| m.len() > 4096) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // SAFETY: sending a signal to our own child process.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let output = child.wait_with_output().expect("cohort ends");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let s = summary(&out);
+    if s["status"] == "ok" {
+        // the machine finished the 20 s run before the signal arrived: nothing to check
+        assert_eq!(output.status.code(), Some(0), "{stderr}");
+        return;
+    }
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted at t = "), "{stderr}");
+    assert!(stderr.contains(out.to_str().unwrap()), "says where the files are: {stderr}");
+    assert_eq!(s["status"], "interrupted");
+    let reached = s["t_reached"].as_f64().expect("t_reached");
+    assert!(reached > 0.0 && reached < 20.0, "{reached}");
+    assert_eq!(s["last_sample_t"].as_f64(), Some(reached), "the last sample is taken where the run stopped");
+    for file in ["agents.csv", "edges.csv"] {
+        let r = rows(&out.join(file));
+        let width = r[0].len();
+        assert!(r.iter().all(|row| row.len() == width), "{file}: every row is complete");
+        let last_t: f64 = r.last().unwrap()[0].parse().unwrap();
+        assert!((last_t - reached).abs() < 1e-9, "{file} ends at {last_t}, the run at {reached}");
+    }
+    // 5 agents per sample, samples every 10 ms, at t = 0 and at the stop
+    let samples = (rows(&csv).len() - 1) / 5;
+    let q = reached / 0.01;
+    let on_grid = (q + 1e-6).floor();
+    assert_eq!(samples, on_grid as usize + 1 + usize::from(q - on_grid > 1e-6));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn a_diverging_run_writes_its_summary_with_status_error_and_time() {
+    let dir = scratch("diverge");
+    // an unstable chain (A(alpha) not Hurwitz, accepted with `unchecked_gains`) grows as e^{4.6 t}
+    let text = std::fs::read_to_string(util::root().join("specs/integrator_chains.ron"))
+        .unwrap()
+        .replace("alpha: [4.0, 4.0], k: [9.0, 6.0]", "alpha: [-40.0, 4.0], k: [9.0, 6.0], unchecked_gains: true");
+    let spec = dir.join("unstable.ron");
+    std::fs::write(&spec, text).unwrap();
+    let out =
+        cohort(&["run", spec.to_str().unwrap(), "--no-figures", "-q", "--out", dir.join("run").to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("beyond its bound") && stderr.contains("`bounds`"), "{stderr}");
+    let s = summary(&dir.join("run"));
+    assert_eq!(s["status"], "diverged");
+    assert!(s["error"].as_str().unwrap().contains("beyond its bound"));
+    let t = s["t_reached"].as_f64().unwrap();
+    assert!(t > 0.0 && t < 20.0, "stopped at {t}");
+    assert!(s["summary"]["agents"].as_array().is_some_and(|a| a.len() == 6), "what was recorded is summarised");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn a_run_folder_is_replaced_by_its_own_spec_and_refused_to_another_unless_forced() {
+    let dir = scratch("folder");
+    let out = dir.join("run");
+    let out_s = out.to_str().unwrap();
+    let run = |spec: &str, extra: &[&str]| {
+        let mut args = vec!["run", spec, "--no-figures", "-q", "--out", out_s];
+        args.extend_from_slice(extra);
+        cohort(&args)
+    };
+    assert!(run("specs/integrator_chains.ron", &[]).status.success());
+    // a leftover of an older run of the same spec is removed, a foreign file kept
+    std::fs::create_dir_all(out.join("figures")).unwrap();
+    std::fs::write(out.join("figures/fig4_paths.png"), b"old").unwrap();
+    std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+    assert!(run("specs/integrator_chains.ron", &[]).status.success());
+    assert!(!out.join("figures").exists(), "the old run's figures are gone");
+    assert!(out.join("notes.txt").exists(), "a file cohort does not write is kept");
+
+    let refused = run("specs/mixed_thrust_axes.ron", &[]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(
+        stderr.contains("holds a run of") && stderr.contains("integrator_chains.ron") && stderr.contains("--force"),
+        "{stderr}"
+    );
+    assert!(run("specs/mixed_thrust_axes.ron", &["--force"]).status.success());
+    assert!(summary(&out)["spec"].as_str().unwrap().ends_with("mixed_thrust_axes.ron"));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn check_shows_the_estimate_and_refuses_a_run_beyond_the_limits_unless_told() {
+    let paper = cohort(&["check", "specs/paper_section5.ron"]);
+    let text = String::from_utf8_lossy(&paper.stdout);
+    // 20000 grid steps + 2002 samples (+ 2002 recording samples with the Rerun feature) + 4 switches
+    let steps = if cfg!(feature = "rerun") { 24008 } else { 22006 };
+    assert!(
+        text.contains(&format!("estimate: {steps} steps ({} agent-steps), 2002 samples, 4 switches", 5 * steps)),
+        "{text}"
+    );
+
+    let dir = scratch("limits");
+    let spec = dir.join("long.ron");
+    let long = util::paper_text().replace("duration: 20.0", "duration: 1e6");
+    std::fs::write(&spec, long).unwrap();
+    let refused = cohort(&["check", spec.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("1.0e8 samples (limit 1.0e7)") && stderr.contains("--no-limits"), "{stderr}");
+    let allowed = cohort(&["check", spec.to_str().unwrap(), "--no-limits"]);
+    assert!(allowed.status.success(), "{}", String::from_utf8_lossy(&allowed.stderr));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn a_leaderless_network_is_said_to_be_one_and_its_graphs_roots_are_named() {
+    let dir = scratch("leaderless");
+    let text = std::fs::read_to_string(util::root().join("specs/integrator_chains.ron"))
+        .unwrap()
+        .replace(",\n         reference: (name: \"helix\"))", ")");
+    assert!(!text.contains("reference: (name"));
+    let spec = dir.join("leaderless.ron");
+    std::fs::write(&spec, text).unwrap();
+    let out = cohort(&["check", spec.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(stdout.contains("no agent follows a reference: a leaderless formation"), "{stdout}");
+    assert!(stdout.contains("a spanning tree rooted at c0") && !stdout.contains("from the leaders"), "{stdout}");
+    std::fs::remove_dir_all(dir).ok();
+}
