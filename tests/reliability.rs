@@ -72,6 +72,12 @@ fn ctrl_c_stops_at_a_step_with_complete_rows_a_summary_and_exit_code_130() {
         let last_t: f64 = r.last().unwrap()[0].parse().unwrap();
         assert!((last_t - reached).abs() < 1e-9, "{file} ends at {last_t}, the run at {reached}");
     }
+    #[cfg(feature = "rerun")]
+    {
+        // the recording was closed: it decodes, and its last pose is at the stop
+        let last = last_recorded_time(&out.join("recording.rrd"));
+        assert!((last - reached).abs() < 1e-6, "the recording ends at {last}, the run at {reached}");
+    }
     // 5 agents per sample, samples every 10 ms, at t = 0 and at the stop
     let samples = (rows(&csv).len() - 1) / 5;
     let q = reached / 0.01;
@@ -172,5 +178,50 @@ fn a_leaderless_network_is_said_to_be_one_and_its_graphs_roots_are_named() {
     assert!(out.status.success());
     assert!(stdout.contains("no agent follows a reference: a leaderless formation"), "{stdout}");
     assert!(stdout.contains("a spanning tree rooted at c0") && !stdout.contains("from the leaders"), "{stdout}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// The largest `sim_time` (s) of a recording's data; it must decode.
+#[cfg(feature = "rerun")]
+fn last_recorded_time(path: &Path) -> f64 {
+    use rerun::external::re_log_types::StoreKind;
+    let mut file = std::fs::File::open(path).expect("the recording exists");
+    let stores = rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut file)
+        .expect("an interrupted run's recording decodes");
+    let (_, store) = stores.into_iter().find(|(id, _)| id.kind() == StoreKind::Recording).expect("a recording");
+    let timeline = rerun::TimelineName::from("sim_time");
+    store
+        .iter_physical_chunks()
+        .flat_map(|c| c.iter_indices(&timeline).map(|(t, _)| t.as_i64()).collect::<Vec<_>>())
+        .max()
+        .expect("data on sim_time") as f64
+        * 1e-9
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn the_recording_id_comes_from_the_spec_and_seed_or_the_option() {
+    use rerun::external::re_log_types::StoreKind;
+    let dir = scratch("recording-id");
+    let id_of = |spec: &str, tag: &str, extra: &[&str]| {
+        let out = dir.join(tag);
+        let mut args = vec!["run", spec, "--no-figures", "-q", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let run = cohort(&args);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let mut file = std::fs::File::open(out.join("recording.rrd")).unwrap();
+        let stores = rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+        let id = stores.keys().find(|id| id.kind() == StoreKind::Recording).unwrap().recording_id().to_string();
+        (id, std::fs::read(out.join("agents.csv")).unwrap())
+    };
+    let (a, csv_a) = id_of("specs/integrator_chains.ron", "a", &[]);
+    let (b, csv_b) = id_of("specs/integrator_chains.ron", "b", &[]);
+    assert_eq!(a, b, "one spec, one id");
+    assert!(a.starts_with("cohort-integrator_chains-"), "{a}");
+    assert_eq!(csv_a, csv_b, "the same bytes");
+    let (c, _) = id_of("specs/mixed_thrust_axes.ron", "c", &[]);
+    assert_ne!(a, c);
+    let (d, _) = id_of("specs/integrator_chains.ron", "d", &["--recording-id", "mine"]);
+    assert_eq!(d, "mine");
     std::fs::remove_dir_all(dir).ok();
 }

@@ -119,6 +119,12 @@ pub enum SpecError {
     },
 }
 
+/// A simulated time as written for people: rounded to the nanosecond, so that a time reached by
+/// adding steps reads `18.101`, not `18.101000000000003`.
+fn seconds(t: f64) -> f64 {
+    (t * 1e9).round() / 1e9
+}
+
 fn at_field(field: &str) -> String {
     if field.is_empty() || field == "." { String::new() } else { format!(" (at `{field}`)") }
 }
@@ -127,7 +133,7 @@ fn at_field(field: &str) -> String {
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// A number of the state or of a recorded signal became NaN or infinite.
-    #[error("at t = {t} s, {what} became {value}; the run stopped (everything recorded until then was kept)")]
+    #[error("at t = {} s, {what} became {value}; the run stopped (everything recorded until then was kept)", seconds(*t))]
     NonFinite {
         /// Simulated time.
         t: f64,
@@ -138,7 +144,8 @@ pub enum RunError {
     },
     /// A number left the spec's `bounds`: the run means nothing physically past it.
     #[error(
-        "at t = {t} s, {what} is {value:.4e}, beyond its bound {bound:.4e} (`bounds` in the spec); the run stopped (everything recorded until then was kept)"
+        "at t = {} s, {what} is {value:.4e}, beyond its bound {bound:.4e} (`bounds` in the spec); the run stopped (everything recorded until then was kept)",
+        seconds(*t)
     )]
     OutOfBounds {
         /// Simulated time.
@@ -151,7 +158,7 @@ pub enum RunError {
         bound: f64,
     },
     /// The run was asked to stop (Ctrl-C) and stopped at the end of a step.
-    #[error("interrupted at t = {t} s; the run stopped there (everything recorded until then was kept)")]
+    #[error("interrupted at t = {} s; the run stopped there (everything recorded until then was kept)", seconds(*t))]
     Interrupted {
         /// The simulated time reached.
         t: f64,

@@ -2,8 +2,7 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 use clap::Args;
 use cohort::budget::{Limits, RunEstimate};
@@ -83,9 +82,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         None => Threads::UpTo(std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
     sim.network_mut().set_threads(threads).map_err(Failure::Output)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    watch_interrupts(stop.clone(), args.quiet);
-    sim.stop_when(stop);
+    let stop = super::interrupt::stop_flag();
+    sim.stop_when(stop.clone());
     let mut csv = CsvRecorder::new(&out);
     let mut summary = SummaryRecorder::new(&name, loaded.spec.report.clone());
     let mut recorders: Vec<&mut dyn Recorder> = vec![&mut csv, &mut summary];
@@ -97,10 +95,15 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     }
     let bar = progress_bar(time.duration, args.quiet);
     let mut last = 0.0;
+    let mut said = false;
     let result = sim.run(&mut recorders, |t| {
         if t - last >= 0.05 * time.duration || t >= time.duration {
             bar.set_position((t * 1000.0) as u64);
             last = t;
+        }
+        if !said && !args.quiet && stop.load(Ordering::Relaxed) {
+            bar.suspend(|| eprintln!("\ninterrupted: stopping at the end of this step (Ctrl-C again quits at once)"));
+            said = true;
         }
     });
     bar.finish_and_clear();
@@ -159,22 +162,6 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
-}
-
-/// Sets `stop` on the first Ctrl-C (or SIGTERM), so that the run ends at a step boundary with
-/// its files complete; a second one ends the process at once.
-pub fn watch_interrupts(stop: Arc<AtomicBool>, quiet: bool) {
-    let result = ctrlc::set_handler(move || {
-        if stop.swap(true, Ordering::SeqCst) {
-            eprintln!("\ninterrupted again: quitting now (the files may be incomplete)");
-            std::process::exit(130);
-        }
-        if !quiet {
-            eprintln!("\ninterrupted: stopping at the end of this step (Ctrl-C again quits at once)");
-        }
-    });
-    // a handler set already (a second run in one process) keeps working
-    let _ = result;
 }
 
 /// The Rerun recorder the arguments ask for, and the file it writes.

@@ -105,10 +105,19 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     }
 
     let bar = progress_bar(chosen as u64, args.quiet);
-    super::run::watch_interrupts(prepared.stop.clone(), args.quiet);
+    let mut prepared = prepared;
+    prepared.stop = super::interrupt::stop_flag();
+    let said = std::sync::atomic::AtomicBool::new(false);
     let runs_dir = out.join("runs");
     let mut rows =
-        prepared.run_all(threads, select, &runs_dir, || bar.inc(1)).map_err(|e| Failure::Output(e.to_string()))?;
+        prepared
+            .run_all(threads, select, &runs_dir, || {
+                bar.inc(1);
+                if prepared.stop.load(std::sync::atomic::Ordering::Relaxed) && !said.swap(true, std::sync::atomic::Ordering::Relaxed) && !args.quiet {
+                    bar.suspend(|| eprintln!("\ninterrupted: no new run starts; the running ones stop at their next step (Ctrl-C again quits at once)"));
+                }
+            })
+            .map_err(|e| Failure::Output(e.to_string()))?;
     bar.finish_and_clear();
     let mut kept: Vec<usize> = match &prepared.sweep.keep {
         Keep::Runs(list) => list.iter().copied().filter(|&k| select(k)).collect(),
