@@ -145,6 +145,12 @@ pub struct Port {
     pub access: Access,
     /// For a message read: which senders it is read from.
     pub from: Senders,
+    /// The Rust type it was declared with ([`crate::signal::SignalValue::TYPE_NAME`], `slice`).
+    pub ty: &'static str,
+    /// Its length in numbers.
+    pub dim: usize,
+    /// For a message write: published from the plant's state ([`BuildContext::publish_state`]).
+    pub from_state: bool,
 }
 
 /// The context a part is built in.
@@ -221,7 +227,16 @@ impl<'a> BuildContext<'a> {
             .declare(bus, name, dim, type_name, input_derived)
             .map_err(|message| BuildError::Signal { bus, name: name.to_string(), message })?;
         let offset = entry.offset;
-        self.ports.push(Port { part: self.part, bus, name: name.to_string(), access, from: Senders::All });
+        self.ports.push(Port {
+            part: self.part,
+            bus,
+            name: name.to_string(),
+            access,
+            from: Senders::All,
+            ty: type_name,
+            dim,
+            from_state: false,
+        });
         Ok(offset)
     }
 
@@ -307,6 +322,9 @@ impl<'a> BuildContext<'a> {
             name: name.into(),
             access: Access::Write,
             from: Senders::All,
+            ty: type_name,
+            dim,
+            from_state: true,
         });
         Ok(o)
     }

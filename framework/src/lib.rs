@@ -11,7 +11,7 @@
 //! |---|---|
 //! | [`plant`], [`sensor`], [`observer`], [`protocol`], [`inner_loop`], [`reference`](mod@reference) | the part kinds: a spec trait (typetag) and the runtime trait it builds |
 //! | [`schedule`], [`graph`], [`formation`] | the graph as a function of time (petgraph), and the desired offsets |
-//! | [`signal`], [`build`] | how parts declare and exchange signals |
+//! | [`signal`], [`build`], [`contract`] | how parts declare and exchange signals, and the contracts plugins register |
 //! | [`spec`] | the RON spec and its loading |
 //! | [`network`] | assembly, the evaluation order, one evaluation of the network's ODE |
 //! | [`integrate`], [`simulate`] | RK4 and the run loop (switching, sampling, checks) |
@@ -33,6 +33,7 @@
 pub mod angle;
 pub mod body;
 pub mod build;
+pub mod contract;
 pub mod error;
 pub mod formation;
 pub mod graph;
@@ -60,6 +61,7 @@ pub mod visual;
 pub mod prelude {
     pub use crate::body::BodyState;
     pub use crate::build::{Access, BuildContext, Part, Senders, World};
+    pub use crate::contract::SignalUse;
     pub use crate::error::{
         BuildError, RunError, SpecError, ensure_all_finite, ensure_finite, ensure_non_negative, ensure_positive,
     };

@@ -12,8 +12,11 @@
 //! #[typetag::serde(name = "Unicycle")]
 //! impl PlantSpec for UnicycleSpec { /* … */ }
 //!
-//! cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec);
+//! cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec, contract: UNICYCLE_SIGNALS);
 //! ```
+//!
+//! `UNICYCLE_SIGNALS` is the plugin's signal contract ([`crate::contract`]): what it reads and
+//! writes on each bus. The three-argument form registers a plugin without one.
 //!
 //! The parameters (name, type, default, description) come from the spec type's JSON schema,
 //! derived by schemars from the serde attributes and the doc comments, so they cannot drift from
@@ -108,20 +111,31 @@ pub struct PluginInfo {
     pub schema: fn() -> schemars::Schema,
     /// The module that registered it (its crate first).
     pub module: &'static str,
+    /// What it reads and writes on each bus, if declared ([`crate::contract`]).
+    pub contract: Option<&'static [crate::contract::SignalUse]>,
 }
 
 inventory::collect!(PluginInfo);
 
-/// Registers a plugin's spec type under its kind and RON name (see the module documentation).
+/// Registers a plugin's spec type under its kind and RON name (see the module documentation),
+/// with its signal contract (`contract: CONST`, a `&'static [SignalUse]`, see
+/// [`crate::contract`]); without one, the plugin's signals are listed as not declared.
 #[macro_export]
 macro_rules! register_plugin {
     ($kind:ident, $name:literal, $spec:ty) => {
+        $crate::register_plugin!(@submit $kind, $name, $spec, None);
+    };
+    ($kind:ident, $name:literal, $spec:ty, contract: $contract:expr) => {
+        $crate::register_plugin!(@submit $kind, $name, $spec, Some($contract));
+    };
+    (@submit $kind:ident, $name:literal, $spec:ty, $contract:expr) => {
         $crate::registry::inventory::submit! {
             $crate::registry::PluginInfo {
                 kind: $crate::registry::Kind::$kind,
                 name: $name,
                 schema: || $crate::registry::schemars::schema_for!($spec),
                 module: module_path!(),
+                contract: $contract,
             }
         }
     };
@@ -159,6 +173,8 @@ pub struct Described {
     pub params: Vec<Param>,
     /// The crate that provides it.
     pub krate: &'static str,
+    /// What it reads and writes on each bus, if declared.
+    pub contract: Option<&'static [crate::contract::SignalUse]>,
 }
 
 /// Every registered plugin, by kind then name.
@@ -195,7 +211,7 @@ fn describe(info: &PluginInfo) -> Described {
         }
     }
     let krate = info.module.split("::").next().unwrap_or(info.module);
-    Described { kind: info.kind, name: info.name, summary, params, krate }
+    Described { kind: info.kind, name: info.name, summary, params, krate, contract: info.contract }
 }
 
 /// A JSON default as it is written in RON: lists of numbers as tuples, enum variants bare,

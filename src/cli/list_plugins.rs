@@ -40,6 +40,24 @@ fn text(all: &[Described]) -> String {
                     first_sentence(&param.description)
                 ));
             }
+            match p.contract {
+                None => out.push_str("      signals: not declared\n"),
+                Some([]) => out.push_str("      signals: none\n"),
+                Some(contract) => {
+                    out.push_str("      signals:\n");
+                    for s in contract {
+                        let notes = s.notes(p.kind);
+                        let notes = if notes.is_empty() { String::new() } else { format!(" ({notes})") };
+                        out.push_str(&format!(
+                            "        {:<12} {:<30} {:<18} {}{notes}\n",
+                            s.verb(),
+                            s.name,
+                            s.type_text(),
+                            s.unit
+                        ));
+                    }
+                }
+            }
         }
         out.push('\n');
     }
@@ -73,21 +91,44 @@ pub fn markdown(all: &[Described]) -> String {
                 out.push_str("No fields: `{\"");
                 out.push_str(p.name);
                 out.push_str("\": ()}`.\n");
-                continue;
+            } else {
+                out.push_str("| field | type | default | meaning |\n|---|---|---|---|\n");
+                for param in &p.params {
+                    out.push_str(&format!(
+                        "| `{}` | {} | {} | {} |\n",
+                        param.name,
+                        param.ty.replace('|', "\\|"),
+                        param.default.as_deref().unwrap_or("required").replace('|', "\\|"),
+                        param.description.replace('|', "\\|")
+                    ));
+                }
             }
-            out.push_str("| field | type | default | meaning |\n|---|---|---|---|\n");
-            for param in &p.params {
-                out.push_str(&format!(
-                    "| `{}` | {} | {} | {} |\n",
-                    param.name,
-                    param.ty.replace('|', "\\|"),
-                    param.default.as_deref().unwrap_or("required").replace('|', "\\|"),
-                    param.description.replace('|', "\\|")
-                ));
-            }
+            out.push_str(&contract_markdown(p));
         }
     }
     out
+}
+
+/// A plugin's signal contract as a Markdown table (nothing for a plugin without signals).
+fn contract_markdown(p: &Described) -> String {
+    match p.contract {
+        None => "\nSignals: not declared.\n".into(),
+        Some([]) => String::new(),
+        Some(contract) => {
+            let mut out = String::from("\n| signals | name | type | unit | notes |\n|---|---|---|---|---|\n");
+            for s in contract {
+                out.push_str(&format!(
+                    "| {} | `{}` | {} | {} | {} |\n",
+                    s.verb(),
+                    s.name,
+                    s.type_text(),
+                    s.unit,
+                    s.notes(p.kind).replace('|', "\\|")
+                ));
+            }
+            out
+        }
+    }
 }
 
 fn first_sentence(s: &str) -> &str {

@@ -108,7 +108,23 @@ impl ProtocolSpec for HandPointConsensusSpec {
     }
 }
 
-cohort::register_plugin!(Protocol, "HandPointConsensus", HandPointConsensusSpec);
+/// What the law reads and writes. The agents' velocity has the name `neighbor_velocity` chooses,
+/// so the contract lists both names, each with its condition.
+const HAND_POINT_CONSENSUS_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<Matrix3<f64>>(Bus::Agent, ROTATION, "R(θ_i), body to inertial"),
+    SignalUse::read::<Vector3<f64>>(Bus::Edge, RELATIVE_POSITION, "m, body frame"),
+    SignalUse::read::<Vector3<f64>>(Bus::Edge, FORMATION_OFFSET, "m, inertial (the engine writes it)"),
+    SignalUse::read::<Vector3<f64>>(Bus::Message, VELOCITY, "m/s, inertial")
+        .from(Senders::Agents)
+        .when("with `neighbor_velocity: Velocity`"),
+    SignalUse::read::<Vector3<f64>>(Bus::Message, KINEMATIC_VELOCITY, "m/s, inertial")
+        .from(Senders::Agents)
+        .when("with `neighbor_velocity: KinematicVelocity`"),
+    SignalUse::read::<Vector3<f64>>(Bus::Message, VELOCITY, "m/s, inertial").from(Senders::References),
+    SignalUse::write::<[f64; 2]>(Bus::Agent, UNICYCLE_INPUT, "m/s (v), rad/s (ω)"),
+];
+
+cohort::register_plugin!(Protocol, "HandPointConsensus", HandPointConsensusSpec, contract: HAND_POINT_CONSENSUS_SIGNALS);
 
 /// One neighbour's term of (H1), a_ij [ṗ_j + α (R ζ_ij + d_ij)], in the horizontal plane:
 /// `to_neighbor` is R ζ_ij = p_j − p_i (inertial), m; `velocity` is ṗ_j, m/s; `offset` is d_ij, m.

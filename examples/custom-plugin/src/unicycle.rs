@@ -75,7 +75,15 @@ impl PlantSpec for UnicycleSpec {
     }
 }
 
-cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec);
+/// What the unicycle reads and writes: its inputs, its heading from its state, and its velocity
+/// from its inputs (`cohort list-plugins` prints this; `tests/run.rs` checks it against `build`).
+const UNICYCLE_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<[f64; 2]>(Bus::Agent, UNICYCLE_INPUT, "m/s (v), rad/s (ω)"),
+    SignalUse::write::<Vector3<f64>>(Bus::Message, EULER, "rad (0, 0, θ)").from_state(),
+    SignalUse::write::<Vector3<f64>>(Bus::Message, KINEMATIC_VELOCITY, "m/s, inertial (ṗ of (U2))"),
+];
+
+cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec, contract: UNICYCLE_SIGNALS);
 
 /// The rotation about the vertical axis that turns body x onto the heading e.
 fn yaw_rotation(e: &Vector2<f64>) -> Matrix3<f64> {

@@ -32,10 +32,12 @@ enum Source<'s> {
 }
 
 impl Source<'_> {
-    fn describe(&self, agent: &str, field: &str) -> String {
+    /// `agents `a`.field`, or `templates `t`.field (used by agents ...)` with every agent that
+    /// takes part `k` from the template.
+    fn describe(&self, agent: &str, field: &str, resolved: &[Resolved<'_>], k: usize) -> String {
         match self {
             Source::Agent(_) => format!("agents `{agent}`.{field}"),
-            Source::Template(t) => format!("templates `{t}`.{field} (used by agent `{agent}`)"),
+            Source::Template(t) => format!("templates `{t}`.{field} ({})", template_users(resolved, t, k)),
         }
     }
 
@@ -103,6 +105,50 @@ fn locate_best(locator: &Locator<'_>, tokens: &[String]) -> Option<crate::error:
         }
     }
     at
+}
+
+/// "used by agent `a`" or "used by agents `a`, `b` and 3 more": the agents that take part `k`
+/// from template `t`.
+fn template_users(resolved: &[Resolved<'_>], t: &str, k: usize) -> String {
+    let names: Vec<String> = resolved
+        .iter()
+        .filter(|r| matches!(r.parts[k].0, Some(Source::Template(u)) if u == t))
+        .map(|r| r.spec.name.clone())
+        .collect();
+    match names.len() {
+        0 => "used by no agent".into(),
+        1 => format!("used by agent `{}`", names[0]),
+        _ => format!("used by agents {}", list(&names)),
+    }
+}
+
+/// The index in [`Resolved::parts`] of the spec a part is built from (`None` for the parts of an
+/// agent's reference link, which is always the agent's own).
+fn part_index(part: Part) -> Option<usize> {
+    match part {
+        Part::Plant => Some(PLANT),
+        Part::Sensor(_) => Some(SENSORS),
+        Part::AgentObserver => Some(AGENT_OBSERVER),
+        Part::EdgeSensor(_) => Some(EDGE_SENSORS),
+        Part::EdgeObserver => Some(OBSERVER),
+        Part::Protocol => Some(PROTOCOL),
+        Part::InnerLoop => Some(INNER_LOOP),
+        Part::ReferenceSensor(_) | Part::ReferenceObserver | Part::Engine | Part::Reference => None,
+    }
+}
+
+/// Where agent `i`'s part is written, in words (with its plugin), and the anchors that find it in
+/// the text: the template it comes from, with all the agents that use it, or the agent.
+fn part_place(resolved: &[Resolved<'_>], i: usize, part: Part, plugin: &str) -> (String, Vec<String>) {
+    let res = &resolved[i];
+    let field = format!("{part} ({plugin})");
+    match part_index(part) {
+        Some(k) => {
+            let src = res.source(k);
+            (src.describe(&res.spec.name, &field, resolved, k), src.anchors())
+        }
+        None => (format!("agents `{}`.{field}", res.spec.name), Source::Agent(&res.spec.name).anchors()),
+    }
 }
 
 fn valid_name(name: &str) -> bool {
@@ -364,7 +410,7 @@ impl Network {
             let k = match kind_of_key.get(&key) {
                 Some(&k) => k,
                 None => {
-                    kinds.push(build_kind(res, &world, &mut layouts, &report)?);
+                    kinds.push(build_kind(res, &resolved, &world, &mut layouts, &report)?);
                     kind_of_key.insert(key, (kinds.len() - 1) as u32);
                     (kinds.len() - 1) as u32
                 }
@@ -374,7 +420,15 @@ impl Network {
         {
             let mut node_ports: Vec<&[Port]> = agent_kind.iter().map(|&k| kinds[k as usize].ports.as_slice()).collect();
             node_ports.extend(reference_ports.iter().map(Vec::as_slice));
-            validate_wiring(&agent_names, &reference_names, &node_ports, &edges, &agent_edges, &report)?;
+            let place = |i: usize, part: Part| {
+                let plugin = kinds[agent_kind[i] as usize]
+                    .names
+                    .iter()
+                    .find(|(p, _)| *p == part)
+                    .map_or("", |(_, name)| *name);
+                part_place(&resolved, i, part, plugin)
+            };
+            validate_wiring(&agent_names, &reference_names, &node_ports, &edges, &agent_edges, &place, &report)?;
         }
 
         // ----- state layout: each agent's block, its edges' observers last -----
@@ -594,6 +648,7 @@ impl Resolved<'_> {
 /// Builds the parts of an agent (and of every agent with the same specs).
 fn build_kind(
     res: &Resolved<'_>,
+    resolved: &[Resolved<'_>],
     world: &World,
     layouts: &mut SignalLayouts,
     report: &Reporter<'_>,
@@ -604,7 +659,7 @@ fn build_kind(
         let src = res.source(k);
         let mut anchors = src.anchors();
         anchors.push(res.parts[k].1.to_string());
-        report.build(src.describe(name, &format!("{} ({plugin})", res.parts[k].1)), &anchors, e)
+        report.build(src.describe(name, &format!("{} ({plugin})", res.parts[k].1), resolved, k), &anchors, e)
     };
     let specs = res.specs;
     let plant_spec = specs.plant.expect("checked when templates were resolved");
@@ -686,9 +741,15 @@ fn validate_wiring(
     ports: &[&[Port]],
     edges: &[Edge],
     agent_edges: &[Range<usize>],
+    place: &dyn Fn(usize, Part) -> (String, Vec<String>),
     report: &Reporter<'_>,
 ) -> Result<(), SpecError> {
     let n = agents.len();
+    let providers = |bus: Bus, name: &str| match crate::contract::providers_text(bus, name) {
+        Some(p) if bus == Bus::Message => format!("; known plugins that publish it: {p}"),
+        Some(p) => format!("; known plugins that write it: {p}"),
+        None => "; no known plugin declares that it writes it".into(),
+    };
     let node_name = |k: usize| {
         if k < n { agents[k].as_str() } else { references[k - n].as_str() }
     };
@@ -746,13 +807,15 @@ fn validate_wiring(
                         } else {
                             format!("it is written only by the {}, which runs later", w[0])
                         };
+                        let (context, anchors) = place(i, p.part);
                         return Err(report.invalid(
-                            format!("agents `{}`.{}", agents[i], p.part),
+                            context,
                             format!(
-                                "reads `{}` on the agent bus, but {hint}; add a sensor or part that provides it",
-                                p.name
+                                "reads `{}` on the agent bus, but {hint}; add a sensor or part that provides it{}",
+                                p.name,
+                                providers(Bus::Agent, &p.name)
                             ),
-                            &anchors(i),
+                            &anchors,
                             part_token(p.part),
                         ));
                     }
@@ -784,10 +847,15 @@ fn validate_wiring(
                             } else {
                                 "its edges from other agents (add an `edge_sensors` entry or an `observer` that provides it)"
                             };
+                            let (context, anchors) = place(i, p.part);
                             return Err(report.invalid(
-                                format!("agents `{}`.{}", agents[i], p.part),
-                                format!("reads `{}` on the edge bus, but nothing writes it on {which}", p.name),
-                                &anchors(i),
+                                context,
+                                format!(
+                                    "reads `{}` on the edge bus, but nothing writes it on {which}{}",
+                                    p.name,
+                                    providers(Bus::Edge, &p.name)
+                                ),
+                                &anchors,
                                 part_token(p.part),
                             ));
                         }
@@ -814,15 +882,18 @@ fn validate_wiring(
                             .filter(|q| q.bus == Bus::Message && q.access == Access::Write)
                             .map(|q| q.name.clone())
                             .collect();
+                        let (context, anchors) = place(i, p.part);
+                        let sender = if edge.reference { "reference" } else { "agent" };
                         return Err(report.invalid(
-                            format!("agents `{}`.{}", agents[i], p.part),
+                            context,
                             format!(
-                                "reads `{}` from the nodes it receives from, but `{}` does not publish it (it publishes {})",
+                                "reads `{}` from the nodes it receives from, but {sender} `{}` does not publish it (it publishes {}){}",
                                 p.name,
                                 node_name(edge.sender),
-                                if published.is_empty() { "nothing".into() } else { list(&published) }
+                                if published.is_empty() { "nothing".into() } else { list(&published) },
+                                providers(Bus::Message, &p.name)
                             ),
-                            &anchors(i),
+                            &anchors,
                             part_token(p.part),
                         ));
                     }

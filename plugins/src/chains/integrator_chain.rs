@@ -76,7 +76,15 @@ impl PlantSpec for IntegratorChainSpec {
     }
 }
 
-cohort::register_plugin!(Plant, "IntegratorChain", IntegratorChainSpec);
+/// What an `IntegratorChain` reads and writes (n = `dim`, m = `order`).
+const INTEGRATOR_CHAIN_SIGNALS: &[SignalUse] = &[
+    SignalUse::read_slice(Bus::Agent, signals::CHAIN_INPUT, "dim", "the unit of x per s^order"),
+    SignalUse::write_slice(Bus::Agent, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)"),
+    SignalUse::write_slice(Bus::Message, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)").from_state(),
+    SignalUse::write_slice(Bus::Message, signals::CHAIN_TOP, "dim", "x^(m) = u"),
+];
+
+cohort::register_plugin!(Plant, "IntegratorChain", IntegratorChainSpec, contract: INTEGRATOR_CHAIN_SIGNALS);
 
 /// The first three numbers of a block, as a vector (zero beyond the dimension).
 fn first3(block: &[f64]) -> Vector3<f64> {

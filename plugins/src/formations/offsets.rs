@@ -44,4 +44,4 @@ impl FormationSpec for OffsetsSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Offsets", OffsetsSpec);
+cohort::register_plugin!(Formation, "Offsets", OffsetsSpec, contract: &[]);

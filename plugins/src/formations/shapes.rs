@@ -37,7 +37,7 @@ impl FormationSpec for LineSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Line", LineSpec);
+cohort::register_plugin!(Formation, "Line", LineSpec, contract: &[]);
 
 /// A horizontal grid, row by row, optionally in layers one above another: agent k, the
 /// (k mod n_l)-th of layer l = ⌊k / n_l⌋ (n_l = `per_layer`, every agent in one layer when 0),
@@ -81,7 +81,7 @@ impl FormationSpec for GridSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Grid", GridSpec);
+cohort::register_plugin!(Formation, "Grid", GridSpec, contract: &[]);
 
 /// A horizontal ring around the origin: p_k = ρ (cos(φ_0 + 2πk/N), sin(φ_0 + 2πk/N), 0), every
 /// agent on the ring (a leader's reference is then the ring's centre).
@@ -111,7 +111,7 @@ impl FormationSpec for RingSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Ring", RingSpec);
+cohort::register_plugin!(Formation, "Ring", RingSpec, contract: &[]);
 
 /// The paper's inverted square pyramid, for five agents: a horizontal square of side s with
 /// agent 0 at its upper-left corner and agents 1–3 clockwise (seen from above), and agent 4
@@ -142,7 +142,7 @@ impl FormationSpec for PyramidSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Pyramid", PyramidSpec);
+cohort::register_plugin!(Formation, "Pyramid", PyramidSpec, contract: &[]);
 
 #[cfg(test)]
 mod tests {

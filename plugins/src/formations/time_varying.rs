@@ -71,7 +71,7 @@ impl FormationSpec for RotatingSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Rotating", RotatingSpec);
+cohort::register_plugin!(Formation, "Rotating", RotatingSpec, contract: &[]);
 
 #[typetag::serde(name = "Breathing")]
 impl FormationSpec for BreathingSpec {
@@ -87,7 +87,7 @@ impl FormationSpec for BreathingSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Breathing", BreathingSpec);
+cohort::register_plugin!(Formation, "Breathing", BreathingSpec, contract: &[]);
 
 impl Formation for Moving {
     fn dim(&self) -> usize {

@@ -152,7 +152,28 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
     }
 }
 
-cohort::register_plugin!(InnerLoop, "AttitudeCascade", AttitudeCascadeSpec);
+/// What `AttitudeCascade` reads and writes: from the protocol's virtual input to the vehicle's
+/// `actuation`.
+const ATTITUDE_CASCADE_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<nalgebra::Matrix3<f64>>(Bus::Agent, signals::ROTATION, "R(η_i), body to inertial"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ATTITUDE_EULER, "rad"),
+    SignalUse::read::<EulerTrig>(Bus::Agent, signals::ATTITUDE_TRIG, "sin, cos of φ, θ, ψ"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::VIRTUAL_ACCELERATION, "m/s², inertial"),
+    SignalUse::read::<f64>(Bus::Agent, signals::INDEPENDENT_ANGLE_ACCELERATION, "rad/s²"),
+    SignalUse::read::<[f64; 4]>(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE, "(A, B) of ν̇ = A − B ξ̈")
+        .when("with `desired_rate: Exact`"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial").when("with `desired_rate: Exact`"),
+    SignalUse::write::<[f64; 4]>(Bus::Agent, signals::ACTUATION, "N (thrust), N m (body torques)"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::DESIRED_ATTITUDE, "rad"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::DESIRED_ATTITUDE_RATE, "rad/s"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::EULER_ACCELERATION_COMMAND, "rad/s²"),
+    SignalUse::write::<f64>(Bus::Agent, signals::ATTITUDE_CLIPPED, "0 or 1"),
+    SignalUse::write::<f64>(Bus::Agent, signals::ASIN_ARGUMENT, "1 (must stay below 1 in magnitude)"),
+];
+
+cohort::register_plugin!(InnerLoop, "AttitudeCascade", AttitudeCascadeSpec, contract: ATTITUDE_CASCADE_SIGNALS);
 
 /// Where η̇_d comes from, with the signals that needs.
 enum RateSource {

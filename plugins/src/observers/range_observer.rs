@@ -126,7 +126,23 @@ impl ObserverSpec for RangeObserverSpec {
     }
 }
 
-cohort::register_plugin!(Observer, "RangeObserver", RangeObserverSpec);
+/// What a `RangeObserver` reads and writes on each edge i←j.
+const RANGE_OBSERVER_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<nalgebra::Matrix3<f64>>(Bus::Agent, signals::ROTATION, "R(η_i), body to inertial"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING, "unit vector, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING_RATE, "1/s, body frame")
+        .when("if a later part reads `relative_position_rate`"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, cohort::build::FORMATION_OFFSET, "m, inertial (the engine writes it)"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
+    SignalUse::write::<f64>(Bus::Edge, signals::RANGE_ESTIMATE, "m"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, body frame (ζ̂ = σ r̂)"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION_RATE, "m/s, body frame")
+        .when("if a later part reads it"),
+];
+
+cohort::register_plugin!(Observer, "RangeObserver", RangeObserverSpec, contract: RANGE_OBSERVER_SIGNALS);
 
 #[inline]
 fn v3(z: &[f64], at: usize) -> Vector3<f64> {

@@ -130,7 +130,19 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
     }
 }
 
-cohort::register_plugin!(Protocol, "GeneralizedSlotineLi", GeneralizedSlotineLiSpec);
+/// What `GeneralizedSlotineLi` reads and writes (m, n: the order and dimension of the agent's
+/// `IntegratorChain`).
+const GENERALIZED_SLOTINE_LI_SIGNALS: &[SignalUse] = &[
+    SignalUse::read_slice(Bus::Agent, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)"),
+    SignalUse::write_slice(Bus::Agent, signals::CHAIN_INPUT, "dim", "u = x^(m)"),
+    SignalUse::read_slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, "dim × 7", "d_ij and its derivatives (the engine writes it)"),
+    SignalUse::read_slice(Bus::Message, signals::CHAIN_STATE, "order × dim", "x_j, ẋ_j, …").from(Senders::Agents),
+    SignalUse::read_slice(Bus::Message, signals::CHAIN_TOP, "dim", "x_j^(m)").from(Senders::Agents),
+    SignalUse::read_slice(Bus::Message, signals::POSITION_DERIVATIVES, "3 × 7", "m, m/s, …, m/s⁶")
+        .from(Senders::References),
+];
+
+cohort::register_plugin!(Protocol, "GeneralizedSlotineLi", GeneralizedSlotineLiSpec, contract: GENERALIZED_SLOTINE_LI_SIGNALS);
 
 impl GeneralizedSlotineLi {
     /// x_j^(k)[c] of a neighbour: a chain's state or input, or a reference's position derivative

@@ -176,7 +176,32 @@ impl ProtocolSpec for SlotineLiFormationSpec {
     }
 }
 
-cohort::register_plugin!(Protocol, "SlotineLiFormation", SlotineLiFormationSpec);
+/// What `SlotineLiFormation` reads and writes: the agent's measurements, each edge's relative
+/// position and offsets, and the neighbours' velocities, accelerations and attitudes.
+const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<nalgebra::Matrix3<f64>>(Bus::Agent, signals::ROTATION, "R(η_i), body to inertial"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ATTITUDE_EULER, "rad"),
+    SignalUse::read::<EulerTrig>(Bus::Agent, signals::ATTITUDE_TRIG, "sin, cos of φ, θ, ψ"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, body frame"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION_RATE, "m/s, body frame")
+        .when("with `desired_rate: Exact` in the inner loop"),
+    SignalUse::read_slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, "3 × 7", "m, m/s, …, m/s⁶ (the engine writes it)"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial")
+        .when("with `desired_rate: Exact` in the inner loop"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER, "rad"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_RATE, "rad/s"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_ACCELERATION, "rad/s²"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::VIRTUAL_ACCELERATION, "m/s², inertial (ν of (25))"),
+    SignalUse::write::<f64>(Bus::Agent, signals::INDEPENDENT_ANGLE_ACCELERATION, "rad/s²"),
+    SignalUse::write::<[f64; 4]>(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE, "(A, B) of ν̇ = A − B ξ̈")
+        .when("with `desired_rate: Exact` in the inner loop"),
+];
+
+cohort::register_plugin!(Protocol, "SlotineLiFormation", SlotineLiFormationSpec, contract: SLOTINE_LI_FORMATION_SIGNALS);
 
 impl SlotineLiFormation {
     /// ξ̇_i and η̇_i from the on-board measurements.

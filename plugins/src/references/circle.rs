@@ -77,7 +77,7 @@ impl ReferenceSpec for CircleSpec {
     }
 }
 
-cohort::register_plugin!(Reference, "Circle", CircleSpec);
+cohort::register_plugin!(Reference, "Circle", CircleSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for Circle {
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {

@@ -38,7 +38,7 @@ impl ReferenceSpec for ConstantSpec {
     }
 }
 
-cohort::register_plugin!(Reference, "Constant", ConstantSpec);
+cohort::register_plugin!(Reference, "Constant", ConstantSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for Constant {
     fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {

@@ -61,7 +61,7 @@ impl ReferenceSpec for FigureEightSpec {
     }
 }
 
-cohort::register_plugin!(Reference, "FigureEight", FigureEightSpec);
+cohort::register_plugin!(Reference, "FigureEight", FigureEightSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for FigureEight {
     /// d^k/dt^k of a sin θ is a ω^k sin(θ + kπ/2), and of (b/2) sin 2θ it is

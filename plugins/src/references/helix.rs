@@ -52,7 +52,7 @@ impl ReferenceSpec for HelixSpec {
     }
 }
 
-cohort::register_plugin!(Reference, "Helix", HelixSpec);
+cohort::register_plugin!(Reference, "Helix", HelixSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for Helix {
     /// The circle's derivatives, with the vertical part c_z + v_z t, whose derivative is v_z and

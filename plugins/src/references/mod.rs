@@ -27,6 +27,18 @@ pub const MAX_ORDER: usize = 6;
 /// ξ_r(t) and its time derivatives, order 0 to [`MAX_ORDER`].
 pub type Derivatives = [Vector3<f64>; MAX_ORDER + 1];
 
+/// What every reference publishes (a function of time, never stale): its position derivatives
+/// for integrator chains, and velocity, acceleration, jerk and a constant attitude for vehicles.
+pub(crate) const REFERENCE_SIGNALS: &[SignalUse] = &[
+    SignalUse::write_slice(Bus::Message, signals::POSITION_DERIVATIVES, "3 × 7", "m, m/s, …, m/s⁶, inertial"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER, "rad"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_RATE, "rad/s (zero)"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_ACCELERATION, "rad/s² (zero)"),
+];
+
 /// The signals a reference publishes as a virtual neighbour: its position derivatives (the
 /// first three by name for the vehicles' laws, all of them for integrator chains) and an
 /// attitude with zero rates.

@@ -70,7 +70,7 @@ impl ReferenceSpec for WaypointsSpec {
     }
 }
 
-cohort::register_plugin!(Reference, "Waypoints", WaypointsSpec);
+cohort::register_plugin!(Reference, "Waypoints", WaypointsSpec, contract: super::REFERENCE_SIGNALS);
 
 /// h(s) = 10s³ − 15s⁴ + 6s⁵ and its derivatives in s, order 0 to [`MAX_ORDER`], factored so that
 /// the rest conditions h'(0) = h''(0) = h'(1) = h''(1) = 0 and h(1) = 1 hold exactly.

@@ -26,7 +26,7 @@ impl ScheduleSpec for FixedSpec {
     }
 }
 
-cohort::register_plugin!(Schedule, "Fixed", FixedSpec);
+cohort::register_plugin!(Schedule, "Fixed", FixedSpec, contract: &[]);
 
 impl GraphSchedule for Fixed {
     fn graphs(&self) -> &[CommGraph] {

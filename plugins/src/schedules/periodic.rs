@@ -35,7 +35,7 @@ impl ScheduleSpec for PeriodicSpec {
     }
 }
 
-cohort::register_plugin!(Schedule, "Periodic", PeriodicSpec);
+cohort::register_plugin!(Schedule, "Periodic", PeriodicSpec, contract: &[]);
 
 impl Periodic {
     /// The index of the interval [kP, (k+1)P) holding t (a time within 1e-9 P of a switch

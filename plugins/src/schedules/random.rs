@@ -110,7 +110,7 @@ impl ScheduleSpec for RandomSwitchingSpec {
     }
 }
 
-cohort::register_plugin!(Schedule, "RandomSwitching", RandomSwitchingSpec);
+cohort::register_plugin!(Schedule, "RandomSwitching", RandomSwitchingSpec, contract: &[]);
 
 /// The number of failures before the first success of Bernoulli(p) trials: ⌊ln U / ln(1 − p)⌋.
 fn geometric_gap(rng: &mut ChaCha8Rng, p: f64) -> usize {

@@ -72,7 +72,7 @@ impl ScheduleSpec for RangeLimitedSpec {
     }
 }
 
-cohort::register_plugin!(Schedule, "RangeLimited", RangeLimitedSpec);
+cohort::register_plugin!(Schedule, "RangeLimited", RangeLimitedSpec, contract: &[]);
 
 impl RangeLimitedSpec {
     /// The schedule, checked.

@@ -49,7 +49,7 @@ impl ScheduleSpec for ScriptedSpec {
     }
 }
 
-cohort::register_plugin!(Schedule, "Scripted", ScriptedSpec);
+cohort::register_plugin!(Schedule, "Scripted", ScriptedSpec, contract: &[]);
 
 #[cfg(test)]
 mod tests {

@@ -24,7 +24,10 @@ impl SensorSpec for AngularRateSpec {
     }
 }
 
-cohort::register_plugin!(Sensor, "AngularRate", AngularRateSpec);
+/// What an `AngularRate` sensor writes.
+const ANGULAR_RATE_SIGNALS: &[SignalUse] = &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame")];
+
+cohort::register_plugin!(Sensor, "AngularRate", AngularRateSpec, contract: ANGULAR_RATE_SIGNALS);
 
 impl Sensor for AngularRate {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

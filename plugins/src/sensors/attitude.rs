@@ -43,7 +43,16 @@ impl SensorSpec for AttitudeSpec {
     }
 }
 
-cohort::register_plugin!(Sensor, "Attitude", AttitudeSpec);
+/// What an `Attitude` sensor reads and writes.
+const ATTITUDE_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<TrigOf>(Bus::Agent, signals::VEHICLE_ATTITUDE, "rad, and sines and cosines")
+        .when("if the plant writes it, as a `SpatialVehicle` does"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ATTITUDE_EULER, "rad (roll, pitch, yaw)"),
+    SignalUse::write::<nalgebra::Matrix3<f64>>(Bus::Agent, signals::ROTATION, "R(η), body to inertial"),
+    SignalUse::write::<EulerTrig>(Bus::Agent, signals::ATTITUDE_TRIG, "sin, cos of φ, θ, ψ"),
+];
+
+cohort::register_plugin!(Sensor, "Attitude", AttitudeSpec, contract: ATTITUDE_SIGNALS);
 
 impl Sensor for Attitude {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

@@ -38,7 +38,14 @@ impl EdgeSensorSpec for BearingSpec {
     }
 }
 
-cohort::register_plugin!(EdgeSensor, "Bearing", BearingSpec);
+/// What a `Bearing` sensor writes on each edge.
+const BEARING_SIGNALS: &[SignalUse] = &[
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING, "unit vector, receiver's body frame"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING_RATE, "1/s, receiver's body frame")
+        .when("if a later part reads it"),
+];
+
+cohort::register_plugin!(EdgeSensor, "Bearing", BearingSpec, contract: BEARING_SIGNALS);
 
 impl EdgeSensor for Bearing {
     fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {

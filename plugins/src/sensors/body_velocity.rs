@@ -24,7 +24,10 @@ impl SensorSpec for BodyVelocitySpec {
     }
 }
 
-cohort::register_plugin!(Sensor, "BodyVelocity", BodyVelocitySpec);
+/// What a `BodyVelocity` sensor writes.
+const BODY_VELOCITY_SIGNALS: &[SignalUse] = &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame")];
+
+cohort::register_plugin!(Sensor, "BodyVelocity", BodyVelocitySpec, contract: BODY_VELOCITY_SIGNALS);
 
 impl Sensor for BodyVelocity {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

@@ -33,7 +33,14 @@ impl EdgeSensorSpec for RelativePositionSpec {
     }
 }
 
-cohort::register_plugin!(EdgeSensor, "RelativePosition", RelativePositionSpec);
+/// What a `RelativePosition` sensor writes on each edge.
+const RELATIVE_POSITION_SIGNALS: &[SignalUse] = &[
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, receiver's body frame"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION_RATE, "m/s, receiver's body frame")
+        .when("if a later part reads it"),
+];
+
+cohort::register_plugin!(EdgeSensor, "RelativePosition", RelativePositionSpec, contract: RELATIVE_POSITION_SIGNALS);
 
 impl EdgeSensor for RelativePosition {
     fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {

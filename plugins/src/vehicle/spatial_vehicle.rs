@@ -272,7 +272,19 @@ impl PlantSpec for SpatialVehicleSpec {
     }
 }
 
-cohort::register_plugin!(Plant, "SpatialVehicle", SpatialVehicleSpec);
+/// What a `SpatialVehicle` reads and writes: its inputs, and what it publishes for the vehicles
+/// that receive from it (what `SlotineLiFormation` and `RangeObserver` subscribe).
+const SPATIAL_VEHICLE_SIGNALS: &[SignalUse] = &[
+    SignalUse::read::<[f64; 4]>(Bus::Agent, signals::ACTUATION, "N (thrust), N m (body torques)"),
+    SignalUse::write::<TrigOf>(Bus::Agent, signals::VEHICLE_ATTITUDE, "rad, and the angles' sines and cosines"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial").from_state(),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER, "rad (roll, pitch, yaw)").from_state(),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_RATE, "rad/s").from_state(),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_ACCELERATION, "rad/s²"),
+];
+
+cohort::register_plugin!(Plant, "SpatialVehicle", SpatialVehicleSpec, contract: SPATIAL_VEHICLE_SIGNALS);
 
 #[inline]
 fn v3(x: &[f64], at: usize) -> Vector3<f64> {

@@ -1,0 +1,272 @@
+//! Signal contracts: what a plugin reads and writes on each bus, declared with its registration.
+//!
+//! A part declares its signals when it is built ([`crate::build::BuildContext`]), and only then:
+//! until a spec names it, nobody can see what it needs. A *contract* says the same thing ahead
+//! of time, as data, next to the plugin's registration:
+//!
+//! ```ignore
+//! const CONTRACT: &[SignalUse] = &[
+//!     SignalUse::read::<[f64; 2]>(Bus::Agent, "unicycle_input", "m/s, rad/s"),
+//!     SignalUse::write::<Vector3<f64>>(Bus::Message, "kinematic_velocity", "m/s"),
+//!     SignalUse::write::<Vector3<f64>>(Bus::Message, "euler", "rad").from_state(),
+//! ];
+//! cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec, contract: CONTRACT);
+//! ```
+//!
+//! `cohort list-plugins` and `docs/spec-reference.md` print every contract, so that a plugin
+//! author sees what a plant must publish for the paper's laws to receive from it; assembly uses
+//! them to say which known plugins provide a signal that nothing in the network writes
+//! ([`providers`]). A contract is checked against what the part declares when it is built by
+//! `tests/contracts.rs` (for every shipped plugin, in every shipped spec), so it cannot drift.
+
+use std::fmt;
+
+use crate::build::{Access, Senders};
+use crate::registry::Kind;
+use crate::signal::{Bus, SignalValue};
+
+/// How many numbers a signal has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dim {
+    /// A fixed number (the `DIM` of its Rust type).
+    Fixed(usize),
+    /// A number that depends on the spec, in words (`"order × dim"`).
+    Param(&'static str),
+}
+
+impl fmt::Display for Dim {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Dim::Fixed(n) => write!(f, "{n}"),
+            Dim::Param(p) => f.write_str(p),
+        }
+    }
+}
+
+/// One signal a plugin reads or writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SignalUse {
+    /// The bus: on [`Bus::Message`] a read is a subscription to the senders' messages and a write
+    /// a publication to the receivers.
+    pub bus: Bus,
+    /// Read or write.
+    pub access: Access,
+    /// The signal's name.
+    pub name: &'static str,
+    /// Its type ([`SignalValue::TYPE_NAME`], or `slice` for a length known at build time).
+    pub ty: &'static str,
+    /// Its length in numbers.
+    pub dim: Dim,
+    /// Its unit (and frame), in words.
+    pub unit: &'static str,
+    /// A message read: from which senders (agents, the reference, or both).
+    pub from: Senders,
+    /// A plant's message write: published from its state (`publish_state`) rather than while the
+    /// control is computed (`publish`).
+    pub from_state: bool,
+    /// `None` if the plugin always uses the signal; otherwise when it does, in words.
+    pub when: Option<&'static str>,
+}
+
+impl SignalUse {
+    const fn new(bus: Bus, access: Access, name: &'static str, ty: &'static str, dim: Dim, unit: &'static str) -> Self {
+        SignalUse { bus, access, name, ty, dim, unit, from: Senders::All, from_state: false, when: None }
+    }
+
+    /// Reads a signal of type `T` (a subscription on the message bus).
+    pub const fn read<T: SignalValue>(bus: Bus, name: &'static str, unit: &'static str) -> Self {
+        Self::new(bus, Access::Read, name, T::TYPE_NAME, Dim::Fixed(T::DIM), unit)
+    }
+
+    /// Writes a signal of type `T` (a publication on the message bus).
+    pub const fn write<T: SignalValue>(bus: Bus, name: &'static str, unit: &'static str) -> Self {
+        Self::new(bus, Access::Write, name, T::TYPE_NAME, Dim::Fixed(T::DIM), unit)
+    }
+
+    /// Reads a signal whose length depends on the spec.
+    pub const fn read_slice(bus: Bus, name: &'static str, dim: &'static str, unit: &'static str) -> Self {
+        Self::new(bus, Access::Read, name, "slice", Dim::Param(dim), unit)
+    }
+
+    /// Writes a signal whose length depends on the spec.
+    pub const fn write_slice(bus: Bus, name: &'static str, dim: &'static str, unit: &'static str) -> Self {
+        Self::new(bus, Access::Write, name, "slice", Dim::Param(dim), unit)
+    }
+
+    /// A message read from some senders only ([`crate::build::BuildContext::subscribe_from`]).
+    pub const fn from(mut self, from: Senders) -> Self {
+        self.from = from;
+        self
+    }
+
+    /// A plant's message published from its state ([`crate::build::BuildContext::publish_state`]).
+    pub const fn from_state(mut self) -> Self {
+        self.from_state = true;
+        self
+    }
+
+    /// A signal the plugin uses only sometimes, and when.
+    pub const fn when(mut self, condition: &'static str) -> Self {
+        self.when = Some(condition);
+        self
+    }
+
+    /// What the plugin does with the signal, in words (`subscribes`, `writes on the edge bus`…).
+    pub fn verb(&self) -> &'static str {
+        match (self.bus, self.access) {
+            (Bus::Message, Access::Read) => "subscribes",
+            (Bus::Message, Access::Write) => "publishes",
+            (Bus::Agent, Access::Read) => "reads",
+            (Bus::Agent, Access::Write) => "writes",
+            (Bus::Edge, Access::Read) => "reads edge",
+            (Bus::Edge, Access::Write) => "writes edge",
+        }
+    }
+
+    /// `vector[3]`, `slice[order × dim]`.
+    pub fn type_text(&self) -> String {
+        format!("{}[{}]", self.ty, self.dim)
+    }
+
+    /// The notes of the line: which senders, state-derived, when.
+    pub fn notes(&self, kind: Kind) -> String {
+        let mut notes = Vec::new();
+        match (self.bus, self.access) {
+            (Bus::Message, Access::Read) => match self.from {
+                Senders::All => notes.push("from every sender".to_string()),
+                Senders::Agents => notes.push("from agents only".to_string()),
+                Senders::References => notes.push("from the reference only".to_string()),
+            },
+            (Bus::Message, Access::Write) if kind == Kind::Reference => notes.push("a function of time".into()),
+            (Bus::Message, Access::Write) if self.from_state => notes.push("from its state".into()),
+            (Bus::Message, Access::Write) => notes.push("from its inputs".into()),
+            _ => {}
+        }
+        if let Some(w) = self.when {
+            notes.push(format!("only {w}"));
+        }
+        notes.join("; ")
+    }
+}
+
+/// The registered plugins whose contracts write `name` on `bus` (with their kinds), by kind then
+/// name: what a spec could add when nothing writes a signal some part reads.
+pub fn providers(bus: Bus, name: &str) -> Vec<(Kind, &'static str)> {
+    let mut out: Vec<(Kind, &'static str)> = crate::registry::plugins()
+        .into_iter()
+        .filter(|p| {
+            p.contract
+                .is_some_and(|c| c.iter().any(|s| s.bus == bus && s.access == Access::Write && s.name == name))
+        })
+        .map(|p| (p.kind, p.name))
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The providers of a signal in words: "`Attitude` (sensors), `RangeObserver` (observer)", or
+/// `None` if no known plugin writes it.
+pub fn providers_text(bus: Bus, name: &str) -> Option<String> {
+    let p = providers(bus, name);
+    if p.is_empty() {
+        return None;
+    }
+    Some(p.iter().map(|(k, n)| format!("`{n}` ({})", k.spec_field())).collect::<Vec<_>>().join(", "))
+}
+
+/// The registry kind of the plugin that builds a part.
+pub fn kind_of(part: crate::build::Part) -> Option<Kind> {
+    use crate::build::Part;
+    Some(match part {
+        Part::Engine => return None,
+        Part::Reference => Kind::Reference,
+        Part::Sensor(_) => Kind::Sensor,
+        Part::AgentObserver => Kind::AgentObserver,
+        Part::EdgeSensor(_) | Part::ReferenceSensor(_) => Kind::EdgeSensor,
+        Part::EdgeObserver | Part::ReferenceObserver => Kind::Observer,
+        Part::Protocol => Kind::Protocol,
+        Part::InnerLoop => Kind::InnerLoop,
+        Part::Plant => Kind::Plant,
+    })
+}
+
+/// Whether a declared port is what a contract entry says.
+fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
+    let typed = match s.dim {
+        Dim::Fixed(d) => d == p.dim && s.ty == p.ty,
+        Dim::Param(_) => p.ty == "slice",
+    };
+    let senders = !(p.bus == Bus::Message && p.access == Access::Read) || s.from == p.from;
+    let derivation =
+        !(p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant) || s.from_state == p.from_state;
+    s.bus == p.bus && s.access == p.access && s.name == p.name && typed && senders && derivation
+}
+
+/// A contract entry seen in a network: the plugin's kind, its name, and the entry's index in its
+/// contract.
+pub type Seen = (Kind, &'static str, usize);
+
+/// Checks every part of an assembled network against its plugin's contract: each signal the part
+/// declared is in the contract (same bus, access, name, type and length, senders, and for a
+/// plant's message whether it is state-derived), and each entry without a `when` was declared.
+/// Returns the entries seen (so that a test can check that every conditional entry is seen in
+/// some network), or every discrepancy, one per line.
+pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::network::Network) -> Result<Vec<Seen>, String> {
+    use crate::build::Part;
+    let registry = crate::registry::plugins();
+    let mut problems = Vec::new();
+    let mut seen = Vec::new();
+    let mut check = |node: &str, part: Part, plugin: &str, ports: &[&crate::build::Port]| {
+        let Some(kind) = kind_of(part) else { return };
+        let Some(described) = registry.iter().find(|d| d.kind == kind && d.name == plugin) else {
+            problems.push(format!("{node}.{part}: `{plugin}` is not registered"));
+            return;
+        };
+        let Some(contract) = described.contract else {
+            problems.push(format!("{node}.{part}: `{plugin}` declares no contract"));
+            return;
+        };
+        for p in ports {
+            match contract.iter().position(|s| matches(s, p)) {
+                Some(k) => seen.push((kind, described.name, k)),
+                None => problems.push(format!(
+                    "{node}.{part}: `{plugin}` declares {} `{}` on the {} bus ({} of {} numbers{}), which its contract does not list as such",
+                    if p.access == Access::Write { "a write of" } else { "a read of" },
+                    p.name,
+                    p.bus,
+                    p.ty,
+                    p.dim,
+                    if p.from_state { ", from its state" } else { "" }
+                )),
+            }
+        }
+        for s in contract.iter().filter(|s| s.when.is_none()) {
+            if !ports.iter().any(|p| matches(s, p)) {
+                problems.push(format!(
+                    "{node}.{part}: `{plugin}`'s contract says it always {} `{}`, but it did not declare it",
+                    s.verb(),
+                    s.name
+                ));
+            }
+        }
+    };
+    let n = net.agent_count();
+    let mut kinds_done = std::collections::HashSet::new();
+    for i in 0..n {
+        let ports = net.ports(i);
+        if !kinds_done.insert((ports.as_ptr() as usize, ports.len())) {
+            continue;
+        }
+        for &(part, plugin) in net.part_names(i) {
+            let of_part: Vec<&crate::build::Port> = ports.iter().filter(|p| p.part == part).collect();
+            check(&net.agent_names()[i], part, plugin, &of_part);
+        }
+    }
+    for (r, name) in net.reference_names().iter().enumerate() {
+        let Some(spec) = loaded.spec.references.get(name) else { continue };
+        let of_part: Vec<&crate::build::Port> = net.ports(n + r).iter().collect();
+        check(name, Part::Reference, spec.typetag_name(), &of_part);
+    }
+    if problems.is_empty() { Ok(seen) } else { Err(problems.join("\n")) }
+}
