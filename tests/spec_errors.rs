@@ -253,3 +253,62 @@ proptest! {
         prop_assert!(outcome.is_ok(), "panicked on mutation {:?}", m);
     }
 }
+
+#[test]
+fn a_bad_value_in_a_template_names_the_template_and_every_agent_using_it() {
+    let text = broken("alpha_1: 2.0", "alpha_1: -2.0");
+    let line = line_of(&text, "alpha_1: -2.0");
+    match error_of(&text) {
+        SpecError::Invalid { field, message, location, .. } => {
+            assert_eq!(
+                field,
+                "templates `quadrotor`.protocol (SlotineLiFormation) (used by agents `uav1`, `uav2`, `uav3`, `uav4`)"
+            );
+            assert_eq!(message, "field `alpha_1` must be a positive number, got -2");
+            assert_eq!(location.map(|l| l.line), Some(line));
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_wiring_error_in_a_template_names_the_template_its_agents_and_the_plugins_that_would_provide_it() {
+    // the quadrotor template without its body-velocity sensor
+    let text = broken(r#"{"BodyVelocity": ()}]"#, "]");
+    let line = line_of(&text, r#"inner_loop: {"AttitudeCascade""#);
+    match error_of(&text) {
+        SpecError::Invalid { field, message, location, .. } => {
+            assert_eq!(
+                field,
+                "templates `quadrotor`.inner_loop (AttitudeCascade) (used by agents `uav1`, `uav2`, `uav3`, `uav4`)"
+            );
+            assert_eq!(
+                message,
+                "reads `body_velocity` on the agent bus, but no part of the agent writes it; add a sensor or part that provides it; known plugins that write it: `BodyVelocity` (sensors)"
+            );
+            assert_eq!(location.map(|l| l.line), Some(line));
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_missing_message_names_the_sender_and_the_plugins_that_publish_it() {
+    // uav2 keeps its own protocol (not the template's) and receives from an integrator chain
+    let text = broken(
+        r#"(name: "uav2", template: "quadrotor", initial: (position: (3.0, 2.0, 6.0))),"#,
+        r#"(name: "uav2", template: "quadrotor", initial: (position: (3.0, 2.0, 6.0))),
+        (name: "chain", plant: {"IntegratorChain": (order: 2, dim: 3)}, initial: (position: (3.0, 0.0, 6.0))),"#,
+    )
+    .replace(r#""uav2": ["uav1"]"#, r#""uav2": ["uav1", "chain"], "chain": ["uav1"]"#)
+    .replace(r#""uav2": (5.0, 0.0, 0.0),"#, r#""uav2": (5.0, 0.0, 0.0), "chain": (5.0, 0.0, 0.0),"#);
+    match error_of(&text) {
+        SpecError::Invalid { field, message, .. } => {
+            assert!(field.starts_with("templates `quadrotor`."), "{field}");
+            assert!(field.contains("`uav2`"), "{field}");
+            assert!(message.contains("but agent `chain` does not publish it (it publishes `chain_state`, `chain_top`)"), "{message}");
+            assert!(message.contains("known plugins that publish it:") && message.contains("`SpatialVehicle` (plant)"), "{message}");
+        }
+        e => panic!("{e}"),
+    }
+}
