@@ -54,7 +54,8 @@ impl Simulation {
     /// Runs from t = 0 to the spec's duration with fixed RK4 steps, never stepping over a
     /// switching or sampling time (a step that would cross one is shortened to end on it; the
     /// grid then restarts there). Samples are taken at t = 0, every sample period, and at the
-    /// end, each from an evaluation of F at exactly that (t, x), after any switch at t.
+    /// end, each from an evaluation of F at exactly that (t, x), after any switch at t; a switch
+    /// at the final time is not made (the last graph holds on [t_k, t_end]).
     ///
     /// The run stops with [`RunError::NonFinite`] as soon as the state or a recorded signal is
     /// NaN or infinite. Every recorder is finished (its files flushed) whatever happens.
@@ -144,11 +145,14 @@ impl Simulation {
             if let Some(k) = self.x.iter().position(|v| !v.is_finite()) {
                 return Err(RunError::NonFinite { t, what: net.describe_state_index(k), value: self.x[k] });
             }
-            if landed && switch.is_some_and(|s| (s - t).abs() <= eps) {
+            // G_k holds on [t_k, t_end]: a switch that falls on the final time starts no
+            // interval, and the final sample is taken in the graph that held until then
+            let ended = t >= t_end - eps;
+            if landed && !ended && switch.is_some_and(|s| (s - t).abs() <= eps) {
                 net.switch_graph(t, &mut self.x);
                 just_switched = true;
             }
-            if net.update_graph(t, &mut self.x) {
+            if !ended && net.update_graph(t, &mut self.x) {
                 just_switched = true;
             }
             stats.t_final = t;

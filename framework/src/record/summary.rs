@@ -41,6 +41,30 @@ pub struct RangeSummary {
     pub after_switches: Vec<SwitchError>,
     /// max over active edges of |r̂ − r| at the final time, m.
     pub final_max_error: f64,
+    /// max over every observed edge, active or not, of |r̂ − r| at the final time, m: an edge
+    /// outside the final graph may still hold a wrong estimate.
+    pub final_max_error_all_edges: f64,
+    /// The tolerance of `final_edges_above_tolerance`: the report's `range_tolerance`, or
+    /// [`DEFAULT_RANGE_TOLERANCE`].
+    pub tolerance: f64,
+    /// The observed edges whose |r̂ − r| at the final time is above `tolerance`, largest first.
+    pub final_edges_above_tolerance: Vec<EdgeRangeError>,
+}
+
+/// The range tolerance of a summary whose report sets none, m.
+pub const DEFAULT_RANGE_TOLERANCE: f64 = 0.01;
+
+/// One edge's range error at the final time.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EdgeRangeError {
+    /// The receiving agent.
+    pub agent: String,
+    /// The agent it receives from.
+    pub neighbor: String,
+    /// |r̂ − r|, m.
+    pub error: f64,
+    /// Whether the edge is in the final graph.
+    pub active: bool,
 }
 
 /// One agent over the run.
@@ -182,11 +206,16 @@ impl SummaryRecorder {
     }
 
     fn max_range_error(net: &Network) -> Option<f64> {
+        Self::max_range_error_over(net, true)
+    }
+
+    /// max |r̂ − r| over the observed edges (the active ones only, or all).
+    fn max_range_error_over(net: &Network, active_only: bool) -> Option<f64> {
         let entry = range_entry(net)?;
         let mut max: Option<f64> = None;
         for e in 0..net.edge_count() {
             let info = net.edge_info(e);
-            if !info.has_observer || info.from_reference || !info.assigned || !net.edge_active(e) {
+            if !info.has_observer || info.from_reference || !info.assigned || (active_only && !net.edge_active(e)) {
                 continue;
             }
             let err = (net.edge_bus(e)[entry.offset] - net.edge_range(e)).abs();
@@ -249,6 +278,9 @@ impl Recorder for SummaryRecorder {
                 settle: None,
                 after_switches: Vec::new(),
                 final_max_error: 0.0,
+                final_max_error_all_edges: 0.0,
+                tolerance: self.report.range_tolerance.unwrap_or(DEFAULT_RANGE_TOLERANCE),
+                final_edges_above_tolerance: Vec::new(),
             }),
             inputs: {
                 let mut labels: Vec<String> = Vec::new();
@@ -359,6 +391,28 @@ impl Recorder for SummaryRecorder {
         if let (Some(r), Some(tol)) = (s.range.as_mut(), self.report.range_tolerance) {
             r.settle = Some(self.range.result(tol));
         }
+        // the edges at the final time (the last sample was taken from this state)
+        if let (Some(r), Some(entry)) = (s.range.as_mut(), range_entry(net)) {
+            r.final_max_error_all_edges = Self::max_range_error_over(net, false).unwrap_or(0.0);
+            let mut above = Vec::new();
+            for e in 0..net.edge_count() {
+                let info = net.edge_info(e);
+                if !info.has_observer || info.from_reference || !info.assigned {
+                    continue;
+                }
+                let error = (net.edge_bus(e)[entry.offset] - net.edge_range(e)).abs();
+                if error > r.tolerance || !error.is_finite() {
+                    above.push(EdgeRangeError {
+                        agent: net.node_name(info.receiver).to_string(),
+                        neighbor: net.node_name(info.sender).to_string(),
+                        error,
+                        active: net.edge_active(e),
+                    });
+                }
+            }
+            above.sort_by(|a, b| b.error.total_cmp(&a.error));
+            r.final_edges_above_tolerance = above;
+        }
         s.flags = self
             .flags
             .iter()
@@ -381,10 +435,6 @@ fn range_entry(net: &Network) -> Option<&crate::signal::SignalEntry> {
     net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Range))))
 }
 
-fn opt_time(t: Option<f64>) -> String {
-    t.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "not reached".into())
-}
-
 /// How many rows of each list the terminal table shows; `summary.json` holds them all.
 const TABLE_ROWS: usize = 12;
 
@@ -398,12 +448,33 @@ impl Summary {
             "{}: {:.3} s simulated, {} samples, {:.3} s wall time",
             self.name, self.duration, self.samples, self.wall_time_s
         );
+        let largest_formation =
+            self.agents.iter().filter_map(|a| a.final_formation_error).fold(None, |m: Option<f64>, e| {
+                Some(m.map_or(e, |m| m.max(e)))
+            });
+        let at_end = |v: Option<f64>| v.map(|v| format!(" (largest at the end: {v:.3e} m)")).unwrap_or_default();
         for f in &self.formation {
-            let _ = writeln!(out, "  every formation error < {} m after {}", f.tolerance, opt_time(f.after));
+            let _ = match f.after {
+                Some(t) => writeln!(out, "  every formation error < {} m after {t:.2} s", f.tolerance),
+                None => writeln!(
+                    out,
+                    "  formation errors never below {} m for good{}",
+                    f.tolerance,
+                    at_end(largest_formation)
+                ),
+            };
         }
         if let Some(r) = &self.range {
             if let Some(st) = &r.settle {
-                let _ = writeln!(out, "  every active range error < {} m after {}", st.tolerance, opt_time(st.after));
+                let _ = match st.after {
+                    Some(t) => writeln!(out, "  every active range error < {} m after {t:.2} s", st.tolerance),
+                    None => writeln!(
+                        out,
+                        "  active range errors never below {} m for good{}",
+                        st.tolerance,
+                        at_end(Some(r.final_max_error))
+                    ),
+                };
             }
             for s in r.after_switches.iter().take(TABLE_ROWS) {
                 let _ = writeln!(
@@ -419,7 +490,30 @@ impl Summary {
                     r.after_switches.len() - TABLE_ROWS
                 );
             }
-            let _ = writeln!(out, "  largest active range error at the end: {:.3e} m", r.final_max_error);
+            let _ = writeln!(
+                out,
+                "  largest range error at the end: {:.3e} m over the active edges, {:.3e} m over all observed edges",
+                r.final_max_error, r.final_max_error_all_edges
+            );
+            for e in r.final_edges_above_tolerance.iter().take(TABLE_ROWS) {
+                let _ = writeln!(
+                    out,
+                    "  warning: {}←{} ends with a range error of {:.3e} m, above {} m{}",
+                    e.agent,
+                    e.neighbor,
+                    e.error,
+                    r.tolerance,
+                    if e.active { "" } else { " (not in the final graph)" }
+                );
+            }
+            if r.final_edges_above_tolerance.len() > TABLE_ROWS {
+                let _ = writeln!(
+                    out,
+                    "  ... and {} more edges above {} m at the end (summary.json lists them)",
+                    r.final_edges_above_tolerance.len() - TABLE_ROWS,
+                    r.tolerance
+                );
+            }
         }
         let labels = &self.inputs;
         // the angle columns only if some agent turns (chains and point masses do not)
