@@ -138,3 +138,39 @@ fn every_shipped_spec_checks_and_says_where_its_parts_come_from() {
         assert!(text.contains(needle), "`{needle}` in:\n{text}");
     }
 }
+
+#[test]
+fn the_spec_reference_covers_the_whole_spec_language() {
+    let committed = std::fs::read_to_string(util::root().join("docs/spec-reference.md")).unwrap();
+    let language = cohort::registry::spec_language();
+    let names: Vec<&str> = language.iter().map(|t| t.name.as_str()).collect();
+    for expected in [
+        "NetworkSpec", "TimeSpec", "WorldSpec", "AgentParts", "AgentSpec", "GroupSpec", "GroupLayout",
+        "TopologySpec", "InactiveEdgePolicy", "ReportSpec", "RecordingSpec", "TrailSpec", "Panel",
+        "InitialCondition", "ReferenceLinkSpec", "GraphSpec", "NeighborSpec",
+    ] {
+        assert!(names.contains(&expected), "{expected} is described: {names:?}");
+    }
+    // every field of every type is in the file, with its meaning
+    for t in &language {
+        for p in t.params.iter().chain(t.variants.iter().flat_map(|v| v.2.iter()).filter(|p| p.name != "0")) {
+            assert!(!p.description.is_empty(), "{}.{} has a description", t.name, p.name);
+            assert!(committed.contains(&format!("| `{}` |", p.name)), "{}.{} is in the reference", t.name, p.name);
+        }
+    }
+    let top = &language[0];
+    let fields: Vec<&str> = top.params.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(
+        fields,
+        [
+            "name", "description", "seed", "time", "world", "include", "templates", "references", "agents", "groups",
+            "formation", "topology", "report", "recording"
+        ]
+    );
+    let layout = language.iter().find(|t| t.name == "GroupLayout").unwrap();
+    let ring = layout.variants.iter().find(|v| v.0 == "Ring").unwrap();
+    assert_eq!(ring.2.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(), ["radius", "phase", "spacing"]);
+    for needle in ["`allow_unreachable`", "`inactive_edges`", "| `weight` |", "`(\"uav1\", 0.5)`", "or absolute"] {
+        assert!(committed.contains(needle), "the reference says {needle}");
+    }
+}

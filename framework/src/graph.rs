@@ -18,7 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::BuildError;
 
-/// One in-neighbour in a graph spec: a name (weight 1) or a name with its weight.
+/// One in-neighbour in a graph spec: a name, `"uav1"` (weight 1), or a name with its weight
+/// a_ij > 0, `("uav1", 0.5)`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum NeighborSpec {
@@ -43,7 +44,8 @@ impl NeighborSpec {
 pub struct GraphSpec {
     /// A name to show (`G1`).
     pub name: String,
-    /// For each receiving agent, the agents it receives from.
+    /// For each receiving agent, the agents it receives from: `{"uav2": ["uav1"]}` means uav2
+    /// receives from uav1 (a_21 = 1).
     #[serde(default)]
     pub receives: BTreeMap<String, Vec<NeighborSpec>>,
 }

@@ -49,15 +49,15 @@ pub trait EdgeObserver: Send + Sync {
 }
 
 /// What happens to the observer of an edge that is not in the current graph.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum InactiveEdgePolicy {
     /// Every observer of an edge that appears in some graph of the schedule runs all the time:
     /// the sender's message reaches it along the union of the graphs (the control laws still use
     /// the current graph only).
     #[default]
     Run,
-    /// The observer holds its state while its edge is inactive and is
-    /// [restarted](EdgeObserver::restart) when the edge becomes active again.
+    /// The observer holds its state while its edge is inactive and is restarted
+    /// (`EdgeObserver::restart`) when the edge becomes active again.
     Freeze,
 }
 

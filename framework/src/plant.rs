@@ -76,7 +76,7 @@ pub trait Plant: Any + Send + Sync {
 }
 
 /// The initial condition of an agent, as a rigid body: plants read what applies to them.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialCondition {
     /// Position in the inertial frame, m.

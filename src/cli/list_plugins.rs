@@ -1,7 +1,7 @@
 //! `cohort list-plugins`: every plugin a spec can name, by kind, with its parameters.
 
 use clap::Args;
-use cohort::registry::{Described, Kind, plugins};
+use cohort::registry::{Described, Kind, Param, SpecType, plugins, spec_language};
 
 use super::report::Failure;
 
@@ -16,7 +16,7 @@ pub struct ListArgs {
 /// Prints the registry.
 pub fn list(args: ListArgs) -> Result<(), Failure> {
     let all = plugins();
-    super::say(if args.markdown { markdown(&all) } else { text(&all) });
+    super::say(if args.markdown { markdown(&all, &spec_language()) } else { text(&all) });
     Ok(())
 }
 
@@ -64,17 +64,77 @@ fn text(all: &[Described]) -> String {
     out
 }
 
-/// The Markdown reference: every plugin with its fields.
-pub fn markdown(all: &[Described]) -> String {
+/// The Markdown reference: the spec language, then every plugin with its fields and signals.
+pub fn markdown(all: &[Described], language: &[SpecType]) -> String {
     let mut out = String::from(
         "# Spec reference\n\n\
-         Every plugin a spec can name, generated from the code by `cohort list-plugins --markdown`\n\
-         (a test checks that this file is up to date). A plugin is written `{\"Name\": (field: value, ...)}`;\n\
-         fields with a default may be left out; an `Option` may be written without `Some(...)`.\n\
-         The structure of a spec itself (time, world, include, templates, references, agents,\n\
-         groups, formation, topology, report, recording) is described in the README and in\n\
-         `specs/paper_section5.ron`; `specs/quadrotor_ring.ron` shows `include` and `groups`.\n",
+         Generated from the code by `cohort list-plugins --markdown` (a test checks that this file is\n\
+         up to date): first [the spec language](#the-spec-language), from the spec's own types, then\n\
+         [every plugin](#plugins) a spec can name, with its fields and its signal contract.\n\
+         `specs/paper_section5.ron` is a commented example; `specs/quadrotor_ring.ron` shows `include`\n\
+         and `groups`.\n\n\
+         RON in brief: a struct is written `(field: value, ...)`, a list `[a, b]`, a map `{\"key\": value}`,\n\
+         an enum variant bare (`Run`) or with its fields (`Ring(radius: 9.0)`); a field with a default\n\
+         may be left out; an `Option` may be written without `Some(...)`. A plugin is written\n\
+         `{\"Name\": (field: value, ...)}`.\n\n\
+         ## The spec language\n",
     );
+    let names: Vec<&str> = language.iter().map(|t| t.name.as_str()).collect();
+    let link = |ty: &str| -> String {
+        let mut t = ty.replace('|', "\\|");
+        for n in &names {
+            if ty.split(|c: char| !c.is_alphanumeric()).any(|w| w == *n) {
+                t = t.replace(n, &format!("[{n}](#{})", n.to_lowercase()));
+            }
+        }
+        if ty.contains("plugin") {
+            t = t.replace("plugin", "[plugin](#plugins)");
+        }
+        t
+    };
+    let table = |params: &[Param]| -> String {
+        let mut out = String::from("| field | type | default | meaning |\n|---|---|---|---|\n");
+        for param in params {
+            out.push_str(&format!(
+                "| `{}` | {} | {} | {} |\n",
+                param.name,
+                link(&param.ty),
+                param.default.as_deref().unwrap_or("required").replace('|', "\\|"),
+                param.description.replace('|', "\\|")
+            ));
+        }
+        out
+    };
+    for t in language {
+        let title = if t.name == "NetworkSpec" { "NetworkSpec: the spec file".to_string() } else { t.name.clone() };
+        out.push_str(&format!("\n### {title}\n\n"));
+        if !t.summary.is_empty() {
+            out.push_str(&format!("{}\n\n", t.summary));
+        }
+        if !t.params.is_empty() {
+            out.push_str(&table(&t.params));
+        }
+        if !t.variants.is_empty() {
+            out.push_str("One of:\n\n");
+            for (name, about, fields) in &t.variants {
+                let shape = match fields.as_slice() {
+                    [] => format!("`{name}`"),
+                    [only] if only.name == "0" => format!("`{name}({})`", only.ty),
+                    fields => format!(
+                        "`{name}({})`",
+                        fields.iter().map(|f| format!("{}: …", f.name)).collect::<Vec<_>>().join(", ")
+                    ),
+                };
+                out.push_str(&format!("- {shape}{}\n", if about.is_empty() { String::new() } else { format!(": {about}") }));
+            }
+            for (name, _, fields) in &t.variants {
+                if fields.len() > 1 || fields.first().is_some_and(|f| f.name != "0") {
+                    out.push_str(&format!("\nThe fields of `{name}`:\n\n{}", table(fields)));
+                }
+            }
+        }
+    }
+    out.push_str("\n## Plugins\n");
     for kind in Kind::ALL {
         let of_kind: Vec<&Described> = all.iter().filter(|p| p.kind == kind).collect();
         if of_kind.is_empty() {
@@ -97,7 +157,7 @@ pub fn markdown(all: &[Described]) -> String {
                     out.push_str(&format!(
                         "| `{}` | {} | {} | {} |\n",
                         param.name,
-                        param.ty.replace('|', "\\|"),
+                        link(&param.ty),
                         param.default.as_deref().unwrap_or("required").replace('|', "\\|"),
                         param.description.replace('|', "\\|")
                     ));

@@ -24,7 +24,7 @@ use crate::schedule::ScheduleSpec;
 use crate::sensor::{EdgeSensorSpec, SensorSpec};
 
 /// A network, as written in a spec file.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NetworkSpec {
     /// A name for the run (defaults to the file's stem).
@@ -33,21 +33,26 @@ pub struct NetworkSpec {
     /// One line on what the scenario is.
     #[serde(default)]
     pub description: Option<String>,
-    /// The seed of every random part of the run (see [`crate::random`]); a part with a seed
-    /// of its own keeps it. A sweep writes each run's seed here.
+    /// The seed of every random part of the run (a `RandomSwitching` schedule, say); a part
+    /// with a seed of its own keeps it. A sweep writes each run's seed here.
     #[serde(default)]
     pub seed: Option<u64>,
     /// Step, duration and sampling.
     pub time: TimeSpec,
     /// Constants of the world.
     pub world: WorldSpec,
-    /// Files (next to this one) whose templates and references this spec uses.
+    /// Files whose templates and references this spec uses: each path is relative to the
+    /// folder of this spec, or absolute (a crate outside cohort's repository includes cohort's
+    /// `specs/parts/paper_vehicles.ron` by its absolute path, or by a path relative to its
+    /// spec). An included file holds only `templates` and `references` and includes nothing; a
+    /// name defined twice is an error.
     #[serde(default)]
     pub include: Vec<String>,
     /// Parts shared by several agents, by template name.
     #[serde(default)]
     pub templates: BTreeMap<String, AgentParts>,
     /// Reference trajectories (virtual leaders), by name.
+    #[schemars(schema_with = "crate::registry::plugin_map")]
     #[serde(default)]
     pub references: BTreeMap<String, Box<dyn ReferenceSpec>>,
     /// The agents, in order: their index is their number in the graph.
@@ -56,6 +61,7 @@ pub struct NetworkSpec {
     #[serde(default)]
     pub groups: Vec<GroupSpec>,
     /// The desired formation (offsets p_i); none means every offset is zero.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub formation: Option<Box<dyn FormationSpec>>,
     /// The communication graphs over time, and what observers of inactive edges do.
@@ -69,7 +75,7 @@ pub struct NetworkSpec {
 }
 
 /// The recording for the Rerun viewer (see `record::rerun`, behind the `rerun` feature).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecordingSpec {
     /// The recording period, s (default: the spec's sample period). Any positive period works;
@@ -102,7 +108,7 @@ impl Default for RecordingSpec {
 }
 
 /// Trails: the path of each agent over the last `length` seconds, one point every `period`.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrailSpec {
     /// How far back the trail reaches, s (0: no trail).
@@ -118,7 +124,7 @@ impl Default for TrailSpec {
 }
 
 /// A time-series panel of the recording's layout.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, schemars::JsonSchema)]
 pub enum Panel {
     /// |ξ_i − ξ_id| per agent (the paper's Fig. 5).
     Formation,
@@ -135,7 +141,7 @@ pub enum Panel {
 }
 
 /// The time grid of a run.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
     /// The RK4 step, s (shortened where a switching or sampling time falls inside a step).
@@ -147,7 +153,7 @@ pub struct TimeSpec {
 }
 
 /// Constants of the world.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSpec {
     /// Gravitational acceleration in the inertial frame, m/s².
@@ -156,34 +162,41 @@ pub struct WorldSpec {
 
 /// The parts of an agent. In a template every part is optional; an agent takes each part from
 /// its own spec if given there, else from its template.
-#[derive(Debug, Default, Serialize, Deserialize)]
+#[derive(Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AgentParts {
     /// The physical system.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub plant: Option<Box<dyn PlantSpec>>,
     /// On-board sensors of the agent itself.
+    #[schemars(schema_with = "crate::registry::plugin_list")]
     #[serde(default)]
     pub sensors: Option<Vec<Box<dyn SensorSpec>>>,
     /// An estimator of the agent's own quantities.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub agent_observer: Option<Box<dyn AgentObserverSpec>>,
     /// Sensors on every edge from another agent.
+    #[schemars(schema_with = "crate::registry::plugin_list")]
     #[serde(default)]
     pub edge_sensors: Option<Vec<Box<dyn EdgeSensorSpec>>>,
     /// The observer on every edge from another agent.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub observer: Option<Box<dyn ObserverSpec>>,
     /// The consensus protocol.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub protocol: Option<Box<dyn ProtocolSpec>>,
     /// The inner loop between the protocol and the plant.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub inner_loop: Option<Box<dyn InnerLoopSpec>>,
 }
 
 /// One agent.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AgentSpec {
     /// A unique name (`uav1`): letters, digits, `_` and `-`.
@@ -198,36 +211,44 @@ pub struct AgentSpec {
     #[serde(default)]
     pub reference: Option<ReferenceLinkSpec>,
     /// Overrides the template's plant.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub plant: Option<Box<dyn PlantSpec>>,
     /// Overrides the template's sensors.
+    #[schemars(schema_with = "crate::registry::plugin_list")]
     #[serde(default)]
     pub sensors: Option<Vec<Box<dyn SensorSpec>>>,
     /// Overrides the template's agent observer.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub agent_observer: Option<Box<dyn AgentObserverSpec>>,
     /// Overrides the template's edge sensors.
+    #[schemars(schema_with = "crate::registry::plugin_list")]
     #[serde(default)]
     pub edge_sensors: Option<Vec<Box<dyn EdgeSensorSpec>>>,
     /// Overrides the template's edge observer.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub observer: Option<Box<dyn ObserverSpec>>,
     /// Overrides the template's protocol.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub protocol: Option<Box<dyn ProtocolSpec>>,
     /// Overrides the template's inner loop.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub inner_loop: Option<Box<dyn InnerLoopSpec>>,
 }
 
 /// What an included file may hold: templates and references.
-#[derive(Debug, Default, Serialize, Deserialize)]
+#[derive(Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct IncludedSpec {
     /// Templates, as in a spec.
     #[serde(default)]
     pub templates: BTreeMap<String, AgentParts>,
     /// References, as in a spec.
+    #[schemars(schema_with = "crate::registry::plugin_map")]
     #[serde(default)]
     pub references: BTreeMap<String, Box<dyn ReferenceSpec>>,
 }
@@ -235,12 +256,12 @@ pub struct IncludedSpec {
 /// `count` agents of one template, named `prefix` followed by `first_index`, `first_index` + 1,
 /// …, with the same initial condition but for their positions, which `layout` spreads from
 /// `initial.position`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GroupSpec {
     /// The names' prefix (`q` gives q1, q2, …).
     pub prefix: String,
-    /// The number of agents (at most [`MAX_GROUP_SIZE`]).
+    /// The number of agents (at most 10 000).
     pub count: usize,
     /// The number of the first agent.
     #[serde(default)]
@@ -256,7 +277,7 @@ pub struct GroupSpec {
 }
 
 /// Where the agents of a group start, relative to the group's `initial.position` c.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub enum GroupLayout {
     /// Rows of `columns` agents (0: a single row): agent k at c + (k mod columns) `step` +
@@ -338,18 +359,21 @@ impl GroupSpec {
 }
 
 /// How a leader receives from its reference.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceLinkSpec {
     /// The reference's name (a key of `references`).
     pub name: String,
-    /// The weight of the edge from the reference.
+    /// a_i0 > 0, the weight of the edge from the reference in the agent's protocol (the
+    /// agents' edges take theirs from the graphs: `("uav1", 0.5)` in `receives`).
     #[serde(default = "one")]
     pub weight: f64,
     /// Sensors on the edge from the reference (for instance an exact relative position).
+    #[schemars(schema_with = "crate::registry::plugin_list")]
     #[serde(default)]
     pub sensors: Vec<Box<dyn EdgeSensorSpec>>,
     /// An observer on the edge from the reference.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     #[serde(default)]
     pub observer: Option<Box<dyn ObserverSpec>>,
 }
@@ -359,28 +383,32 @@ fn one() -> f64 {
 }
 
 /// The communication topology.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TopologySpec {
     /// The graph as a function of time.
+    #[schemars(schema_with = "crate::registry::plugin_field")]
     pub schedule: Box<dyn ScheduleSpec>,
     /// What the observers of edges outside the current graph do.
     #[serde(default)]
     pub inactive_edges: InactiveEdgePolicy,
     /// Accept graphs in which some agent cannot be reached from a leader (Assumption 1 of the
-    /// paper fails); the run then reports the intervals where it fails.
+    /// paper fails); the run then reports the intervals where it fails. By default such a graph
+    /// is an error (a state-dependent schedule's graphs are only reported).
     #[serde(default)]
     pub allow_unreachable: bool,
 }
 
 /// What the summary of a run reports.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReportSpec {
     /// For each tolerance ε, the time after which every formation error stays below ε, m.
     #[serde(default)]
     pub formation_tolerances: Vec<f64>,
-    /// The time after which every active edge's range error stays below this, m.
+    /// The time after which every active edge's range error |r̂ − r| stays below this, m; also
+    /// the tolerance above which the summary lists an edge's range error at the end (default
+    /// 0.01 m).
     #[serde(default)]
     pub range_tolerance: Option<f64>,
 }
