@@ -18,14 +18,12 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         let path = util::root().join("specs").join(format!("{name}.ron"));
         out.push((name.to_string(), load_spec(&path).expect("a shipped spec loads")));
     }
-    let circle = r#"{"Circle": (center: (0.0, 0.0, 10.0), radius: 1.0, angular_rate: 1.0, phase: 0.0, euler: (0.0, 0.0, 1.0))}"#;
+    let circle =
+        r#"{"Circle": (center: (0.0, 0.0, 10.0), radius: 1.0, angular_rate: 1.0, phase: 0.0, euler: (0.0, 0.0, 1.0))}"#;
     let variants = [
         ("exact rate", ("DirtyDerivative(time_constant: 0.01)", "Exact")),
         ("constant reference", (circle, r#"{"Constant": (position: (0.0, 0.0, 10.0))}"#)),
-        (
-            "waypoints",
-            (circle, r#"{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (20.0, (5.0, 0.0, 10.0))])}"#),
-        ),
+        ("waypoints", (circle, r#"{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (20.0, (5.0, 0.0, 10.0))])}"#)),
     ];
     for (name, replacement) in variants {
         out.push((name.to_string(), util::parse(&util::paper_variant(&[replacement]))));
@@ -94,7 +92,10 @@ fn a_contract_that_differs_from_the_wiring_is_reported() {
         err.contains("uav1.sensors[1]: `Misdeclared` declares a write of `angular_rate` on the agent bus (vector of 3 numbers), which its contract does not list as such"),
         "{err}"
     );
-    assert!(err.contains("`Misdeclared`'s contract says it always writes `body_rate`, but it did not declare it"), "{err}");
+    assert!(
+        err.contains("`Misdeclared`'s contract says it always writes `body_rate`, but it did not declare it"),
+        "{err}"
+    );
     // the toys of tests/util register without a contract: verify says so, per part
     let fixed = r#"{"Fixed": (graph: (name: "G", receives: {"a1": ["a0"]}))}"#;
     let toy = util::parse(&util::toys::toy_spec(0.01, 1.0, &[("a0", 1.0, 0.5, 0.0), ("a1", 0.0, 0.0, 0.8)], fixed, ""));

@@ -145,9 +145,23 @@ fn the_spec_reference_covers_the_whole_spec_language() {
     let language = cohort::registry::spec_language();
     let names: Vec<&str> = language.iter().map(|t| t.name.as_str()).collect();
     for expected in [
-        "NetworkSpec", "TimeSpec", "WorldSpec", "AgentParts", "AgentSpec", "GroupSpec", "GroupLayout",
-        "TopologySpec", "InactiveEdgePolicy", "ReportSpec", "RecordingSpec", "TrailSpec", "Panel",
-        "InitialCondition", "ReferenceLinkSpec", "GraphSpec", "NeighborSpec",
+        "NetworkSpec",
+        "TimeSpec",
+        "WorldSpec",
+        "AgentParts",
+        "AgentSpec",
+        "GroupSpec",
+        "GroupLayout",
+        "TopologySpec",
+        "InactiveEdgePolicy",
+        "ReportSpec",
+        "RecordingSpec",
+        "TrailSpec",
+        "Panel",
+        "InitialCondition",
+        "ReferenceLinkSpec",
+        "GraphSpec",
+        "NeighborSpec",
     ] {
         assert!(names.contains(&expected), "{expected} is described: {names:?}");
     }
@@ -163,8 +177,20 @@ fn the_spec_reference_covers_the_whole_spec_language() {
     assert_eq!(
         fields,
         [
-            "name", "description", "seed", "time", "world", "include", "templates", "references", "agents", "groups",
-            "formation", "topology", "report", "recording"
+            "name",
+            "description",
+            "seed",
+            "time",
+            "world",
+            "include",
+            "templates",
+            "references",
+            "agents",
+            "groups",
+            "formation",
+            "topology",
+            "report",
+            "recording"
         ]
     );
     let layout = language.iter().find(|t| t.name == "GroupLayout").unwrap();

@@ -306,8 +306,14 @@ fn a_missing_message_names_the_sender_and_the_plugins_that_publish_it() {
         SpecError::Invalid { field, message, .. } => {
             assert!(field.starts_with("templates `quadrotor`."), "{field}");
             assert!(field.contains("`uav2`"), "{field}");
-            assert!(message.contains("but agent `chain` does not publish it (it publishes `chain_state`, `chain_top`)"), "{message}");
-            assert!(message.contains("known plugins that publish it:") && message.contains("`SpatialVehicle` (plant)"), "{message}");
+            assert!(
+                message.contains("but agent `chain` does not publish it (it publishes `chain_state`, `chain_top`)"),
+                "{message}"
+            );
+            assert!(
+                message.contains("known plugins that publish it:") && message.contains("`SpatialVehicle` (plant)"),
+                "{message}"
+            );
         }
         e => panic!("{e}"),
     }

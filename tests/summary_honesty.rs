@@ -75,7 +75,10 @@ fn an_unexcited_edge_is_reported_at_the_end_even_when_a_switch_falls_on_the_fina
     let table = summary.table();
     println!("{table}");
     assert!(table.contains("formation errors never below 0.05 m for good (largest at the end: "), "{table}");
-    assert!(table.contains(&format!("warning: uav3←uav2 ends with a range error of {:.3e} m, above 0.01 m\n", edge.error)), "{table}");
+    assert!(
+        table.contains(&format!("warning: uav3←uav2 ends with a range error of {:.3e} m, above 0.01 m\n", edge.error)),
+        "{table}"
+    );
     assert!(table.contains("largest range error at the end: 6."), "{table}");
     assert!(!table.contains("not reached"), "{table}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -155,8 +155,7 @@ pub fn providers(bus: Bus, name: &str) -> Vec<(Kind, &'static str)> {
     let mut out: Vec<(Kind, &'static str)> = crate::registry::plugins()
         .into_iter()
         .filter(|p| {
-            p.contract
-                .is_some_and(|c| c.iter().any(|s| s.bus == bus && s.access == Access::Write && s.name == name))
+            p.contract.is_some_and(|c| c.iter().any(|s| s.bus == bus && s.access == Access::Write && s.name == name))
         })
         .map(|p| (p.kind, p.name))
         .collect();
@@ -198,8 +197,8 @@ fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
         Dim::Param(_) => p.ty == "slice",
     };
     let senders = !(p.bus == Bus::Message && p.access == Access::Read) || s.from == p.from;
-    let derivation =
-        !(p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant) || s.from_state == p.from_state;
+    let derivation = !(p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant)
+        || s.from_state == p.from_state;
     s.bus == p.bus && s.access == p.access && s.name == p.name && typed && senders && derivation
 }
 

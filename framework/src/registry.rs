@@ -388,7 +388,9 @@ fn walk(out: &mut Vec<SpecType>, queue: &mut Vec<String>, defs: &serde_json::Val
 /// A field's type in the language reference: a spec type by its name (which the reference
 /// links), anything else as for plugins.
 fn language_type(v: &serde_json::Value, defs: &serde_json::Value) -> String {
-    let name_of = |r: &serde_json::Value| r.get("$ref").and_then(|r| r.as_str()).and_then(|r| r.rsplit('/').next()).map(String::from);
+    let name_of = |r: &serde_json::Value| {
+        r.get("$ref").and_then(|r| r.as_str()).and_then(|r| r.rsplit('/').next()).map(String::from)
+    };
     if let Some(n) = name_of(v) {
         return n;
     }
@@ -469,7 +471,8 @@ fn spec_type(name: &str, v: &serde_json::Value, defs: &serde_json::Value) -> Spe
             for c in values.iter().filter_map(|c| c.as_str()) {
                 variants.push((c.to_string(), about.clone(), Vec::new()));
             }
-        } else if let Some((vname, inner)) = var.get("properties").and_then(|p| p.as_object()).and_then(|p| p.iter().next())
+        } else if let Some((vname, inner)) =
+            var.get("properties").and_then(|p| p.as_object()).and_then(|p| p.iter().next())
         {
             let fields = if inner.get("properties").is_some() {
                 fields_of(inner, defs)

@@ -125,7 +125,10 @@ pub fn markdown(all: &[Described], language: &[SpecType]) -> String {
                         fields.iter().map(|f| format!("{}: …", f.name)).collect::<Vec<_>>().join(", ")
                     ),
                 };
-                out.push_str(&format!("- {shape}{}\n", if about.is_empty() { String::new() } else { format!(": {about}") }));
+                out.push_str(&format!(
+                    "- {shape}{}\n",
+                    if about.is_empty() { String::new() } else { format!(": {about}") }
+                ));
             }
             for (name, _, fields) in &t.variants {
                 if fields.len() > 1 || fields.first().is_some_and(|f| f.name != "0") {

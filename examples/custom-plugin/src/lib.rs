@@ -8,16 +8,22 @@
 //! |---|---|---|---|
 //! | plant | `Unicycle` | planar nonholonomic vehicle whose position is its hand point | (U1), (U2) of [`hand_point`] |
 //! | protocol | `HandPointConsensus` | Lemma 1's consensus law for the hand point, by feedback linearisation | (H1), (U3) |
+//! | plant | `PointMass` | a drag-damped point mass that publishes what the paper's laws subscribe, so a paper quadrotor can follow it | (P1) of [`point_mass`] |
+//! | protocol | `PointMassFormation` | a second-order formation law with acceleration and offset feedforward | (F1), (F2) of [`point_mass_formation`] |
 //!
 //! A program that loads specs naming these plugins must link this crate (`use
 //! cohort_example_unicycle as _;`), or typetag never sees their registrations.
 
 pub mod hand_point;
 pub mod hand_point_consensus;
+pub mod point_mass;
+pub mod point_mass_formation;
 pub mod signals;
 pub mod unicycle;
 
 pub use hand_point_consensus::{HandPointConsensus, HandPointConsensusSpec, NeighborVelocity};
+pub use point_mass::{PointMass, PointMassSpec};
+pub use point_mass_formation::{PointMassFormation, PointMassFormationSpec};
 pub use unicycle::{Unicycle, UnicycleSpec};
 
 #[cfg(test)]

@@ -11,3 +11,10 @@ pub const UNICYCLE_INPUT: &str = "unicycle_input";
 /// The paper's vehicles publish `velocity` from their state; a name is either state- or
 /// input-derived in a whole network, so a kinematic vehicle's velocity needs a name of its own.
 pub const KINEMATIC_VELOCITY: &str = "kinematic_velocity";
+
+/// Agent bus: the force on a point mass, N, inertial. Written by its law, read by the plant.
+pub const POINT_MASS_FORCE: &str = "point_mass_force";
+
+/// Agent bus: the point mass's own inertial velocity, m/s, written exactly by the plant from its
+/// state (`Plant::measure_state`) before any law runs.
+pub const OWN_VELOCITY: &str = "own_velocity";

@@ -421,11 +421,8 @@ impl Network {
             let mut node_ports: Vec<&[Port]> = agent_kind.iter().map(|&k| kinds[k as usize].ports.as_slice()).collect();
             node_ports.extend(reference_ports.iter().map(Vec::as_slice));
             let place = |i: usize, part: Part| {
-                let plugin = kinds[agent_kind[i] as usize]
-                    .names
-                    .iter()
-                    .find(|(p, _)| *p == part)
-                    .map_or("", |(_, name)| *name);
+                let plugin =
+                    kinds[agent_kind[i] as usize].names.iter().find(|(p, _)| *p == part).map_or("", |(_, name)| *name);
                 part_place(&resolved, i, part, plugin)
             };
             validate_wiring(&agent_names, &reference_names, &node_ports, &edges, &agent_edges, &place, &report)?;

@@ -448,10 +448,11 @@ impl Summary {
             "{}: {:.3} s simulated, {} samples, {:.3} s wall time",
             self.name, self.duration, self.samples, self.wall_time_s
         );
-        let largest_formation =
-            self.agents.iter().filter_map(|a| a.final_formation_error).fold(None, |m: Option<f64>, e| {
-                Some(m.map_or(e, |m| m.max(e)))
-            });
+        let largest_formation = self
+            .agents
+            .iter()
+            .filter_map(|a| a.final_formation_error)
+            .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
         let at_end = |v: Option<f64>| v.map(|v| format!(" (largest at the end: {v:.3e} m)")).unwrap_or_default();
         for f in &self.formation {
             let _ = match f.after {

@@ -164,7 +164,8 @@ const ATTITUDE_CASCADE_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<f64>(Bus::Agent, signals::INDEPENDENT_ANGLE_ACCELERATION, "rad/s²"),
     SignalUse::read::<[f64; 4]>(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE, "(A, B) of ν̇ = A − B ξ̈")
         .when("with `desired_rate: Exact`"),
-    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial").when("with `desired_rate: Exact`"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial")
+        .when("with `desired_rate: Exact`"),
     SignalUse::write::<[f64; 4]>(Bus::Agent, signals::ACTUATION, "N (thrust), N m (body torques)"),
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::DESIRED_ATTITUDE, "rad"),
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::DESIRED_ATTITUDE_RATE, "rad/s"),

@@ -134,7 +134,11 @@ const RANGE_OBSERVER_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING, "unit vector, body frame"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING_RATE, "1/s, body frame")
         .when("if a later part reads `relative_position_rate`"),
-    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Edge, cohort::build::FORMATION_OFFSET, "m, inertial (the engine writes it)"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(
+        Bus::Edge,
+        cohort::build::FORMATION_OFFSET,
+        "m, inertial (the engine writes it)",
+    ),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
     SignalUse::write::<f64>(Bus::Edge, signals::RANGE_ESTIMATE, "m"),
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, body frame (ζ̂ = σ r̂)"),

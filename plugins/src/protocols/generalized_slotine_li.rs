@@ -135,7 +135,12 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
 const GENERALIZED_SLOTINE_LI_SIGNALS: &[SignalUse] = &[
     SignalUse::read_slice(Bus::Agent, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)"),
     SignalUse::write_slice(Bus::Agent, signals::CHAIN_INPUT, "dim", "u = x^(m)"),
-    SignalUse::read_slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, "dim × 7", "d_ij and its derivatives (the engine writes it)"),
+    SignalUse::read_slice(
+        Bus::Edge,
+        FORMATION_OFFSET_DERIVATIVES,
+        "dim × 7",
+        "d_ij and its derivatives (the engine writes it)",
+    ),
     SignalUse::read_slice(Bus::Message, signals::CHAIN_STATE, "order × dim", "x_j, ẋ_j, …").from(Senders::Agents),
     SignalUse::read_slice(Bus::Message, signals::CHAIN_TOP, "dim", "x_j^(m)").from(Senders::Agents),
     SignalUse::read_slice(Bus::Message, signals::POSITION_DERIVATIVES, "3 × 7", "m, m/s, …, m/s⁶")

@@ -25,7 +25,8 @@ impl SensorSpec for AngularRateSpec {
 }
 
 /// What an `AngularRate` sensor writes.
-const ANGULAR_RATE_SIGNALS: &[SignalUse] = &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame")];
+const ANGULAR_RATE_SIGNALS: &[SignalUse] =
+    &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame")];
 
 cohort::register_plugin!(Sensor, "AngularRate", AngularRateSpec, contract: ANGULAR_RATE_SIGNALS);
 

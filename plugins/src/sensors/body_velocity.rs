@@ -25,7 +25,8 @@ impl SensorSpec for BodyVelocitySpec {
 }
 
 /// What a `BodyVelocity` sensor writes.
-const BODY_VELOCITY_SIGNALS: &[SignalUse] = &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame")];
+const BODY_VELOCITY_SIGNALS: &[SignalUse] =
+    &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame")];
 
 cohort::register_plugin!(Sensor, "BodyVelocity", BodyVelocitySpec, contract: BODY_VELOCITY_SIGNALS);
 

@@ -36,8 +36,12 @@ impl EdgeSensorSpec for RelativePositionSpec {
 /// What a `RelativePosition` sensor writes on each edge.
 const RELATIVE_POSITION_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, receiver's body frame"),
-    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION_RATE, "m/s, receiver's body frame")
-        .when("if a later part reads it"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(
+        Bus::Edge,
+        signals::RELATIVE_POSITION_RATE,
+        "m/s, receiver's body frame",
+    )
+    .when("if a later part reads it"),
 ];
 
 cohort::register_plugin!(EdgeSensor, "RelativePosition", RelativePositionSpec, contract: RELATIVE_POSITION_SIGNALS);
