@@ -59,7 +59,12 @@ fn the_paper_run_writes_its_csv_files_and_summary() {
     assert_eq!(s["samples"], 2001);
     assert_eq!(s["formation"][0]["tolerance"], 0.05);
     assert!(s["formation"][1]["after"].as_f64().unwrap() < 10.0);
-    assert_eq!(s["range"]["after_switches"].as_array().unwrap().len(), 4);
+    // switches at 5, 10 and 15 s; the one at 20 s, the final time, is not made (G4 holds on [15, 20])
+    let switches: Vec<f64> =
+        s["range"]["after_switches"].as_array().unwrap().iter().map(|w| w["t"].as_f64().unwrap()).collect();
+    assert_eq!(switches, [5.0, 10.0, 15.0]);
+    assert!(s["range"]["final_max_error_all_edges"].as_f64().unwrap() < 1e-6);
+    assert_eq!(s["range"]["final_edges_above_tolerance"].as_array().unwrap().len(), 0);
     assert_eq!(s["agents"].as_array().unwrap().len(), 5);
     assert!(s["agents"][0]["peak_inputs"]["thrust"].as_f64().unwrap() > 9.81);
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);

@@ -58,7 +58,8 @@ fn active_range_errors_are_below_1_cm_from_1_s() {
 fn no_range_error_appears_at_the_switches() {
     let trace = paper();
     let times: Vec<f64> = trace.after_switch.iter().map(|s| s.0).collect();
-    assert_eq!(times, vec![5.0, 10.0, 15.0, 20.0]);
+    // the switch at 20 s falls on the final time and is not made: G4 holds on [15, 20]
+    assert_eq!(times, vec![5.0, 10.0, 15.0]);
     for (t, err) in &trace.after_switch {
         assert!(*err < 1e-4, "right after the switch at {t} s the largest active range error is {err}");
     }
