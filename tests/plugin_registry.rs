@@ -156,6 +156,7 @@ fn the_spec_reference_covers_the_whole_spec_language() {
         "InactiveEdgePolicy",
         "ReportSpec",
         "RecordingSpec",
+        "BoundsSpec",
         "TrailSpec",
         "Panel",
         "InitialCondition",
@@ -190,7 +191,8 @@ fn the_spec_reference_covers_the_whole_spec_language() {
             "formation",
             "topology",
             "report",
-            "recording"
+            "recording",
+            "bounds"
         ]
     );
     let layout = language.iter().find(|t| t.name == "GroupLayout").unwrap();
