@@ -123,6 +123,8 @@ impl Simulation {
         let net = &mut self.network;
         let mut just_switched = false;
         let mut interrupted = false;
+        // the state at the start of the step, to retake a step that blows up
+        let mut start = vec![0.0; self.x.len()];
         loop {
             net.first_stage(t, &mut self.x);
             stats.evaluations += 1;
@@ -157,6 +159,7 @@ impl Simulation {
             let b = next_sample.min(switch.unwrap_or(f64::INFINITY));
             let grid = grid_start + (grid_k + 1) as f64 * dt;
             let (t_next, landed) = if grid >= b - eps { (b, true) } else { (grid, false) };
+            start.copy_from_slice(&self.x);
             net.finish_step(t, t_next - t, &mut self.x);
             stats.steps += 1;
             stats.evaluations += 3;
@@ -165,9 +168,15 @@ impl Simulation {
             } else {
                 grid_k += 1;
             }
+            let t_prev = t;
             t = t_next;
             if let Some(k) = self.x.iter().position(|v| !v.is_finite()) {
-                return Err(RunError::NonFinite { t, what: net.describe_state_index(k), value: self.x[k] });
+                let value = self.x[k];
+                let what = match net.locate_blow_up(t_prev, t - t_prev, &start) {
+                    Some(origin) => format!("{} (where it began: {origin})", net.describe_state_index(k)),
+                    None => net.describe_state_index(k),
+                };
+                return Err(RunError::NonFinite { t, what, value });
             }
             // G_k holds on [t_k, t_end]: a switch that falls on the final time starts no
             // interval, and the final sample is taken in the graph that held until then

@@ -46,6 +46,7 @@
 //! in-edges of every agent (a flat array per graph), so a switch swaps one index.
 
 mod assemble;
+mod blow_up;
 mod evaluate;
 pub(crate) mod mailbox;
 pub(crate) mod shared;
