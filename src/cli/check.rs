@@ -95,12 +95,12 @@ pub fn describe(loaded: &LoadedSpec, net: &Network, estimate: &RunEstimate) -> S
     }
     // One pass over the edges for every agent's references: the description stays linear in
     // the network's size, and lists at most SHOWN agents, intervals and edges of each kind.
-    let mut leaders: Vec<Vec<&str>> = vec![Vec::new(); n];
+    let mut followed: Vec<Vec<&str>> = vec![Vec::new(); n];
     for e in edges.iter().filter(|e| e.from_reference) {
-        leaders[e.receiver].push(net.node_name(e.sender));
+        followed[e.receiver].push(net.node_name(e.sender));
     }
     let _ = writeln!(out, "\nagents");
-    for i in 0..n.min(SHOWN) {
+    for (i, references) in followed.iter().enumerate().take(SHOWN) {
         let states: Vec<String> =
             net.agent_state_layout(i).iter().filter(|(_, d)| *d > 0).map(|(p, d)| format!("{p} {d}")).collect();
         let name = &net.agent_names()[i];
@@ -113,12 +113,12 @@ pub fn describe(loaded: &LoadedSpec, net: &Network, estimate: &RunEstimate) -> S
         named.sort_by_key(|(p, _)| (p.stage(), *p));
         let parts: Vec<String> = named.iter().map(|(part, name)| format!("{} {name}", part_label(*part))).collect();
         let _ = writeln!(out, "  {:<10} parts: {}", "", parts.join(", "));
-        if !leaders[i].is_empty() {
-            let _ = writeln!(out, "  {:<10} follows the reference `{}`", "", leaders[i].join("`, `"));
+        if !references.is_empty() {
+            let _ = writeln!(out, "  {:<10} follows the reference `{}`", "", references.join("`, `"));
         }
     }
     if n > SHOWN {
-        let following = leaders.iter().filter(|l| !l.is_empty()).count();
+        let following = followed.iter().filter(|l| !l.is_empty()).count();
         let _ = writeln!(out, "  ... and {} more agents ({following} of all {n} follow a reference)", n - SHOWN);
     }
     let schedule = net.schedule();

@@ -137,10 +137,10 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap_or_default())
         .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
     if let Err(error) = result {
-        if !args.quiet {
-            if let Some(s) = &summary {
-                super::say(s.table());
-            }
+        if !args.quiet
+            && let Some(s) = &summary
+        {
+            super::say(s.table());
         }
         return Err(Failure::Run { error, kept: Some(out.clone()) });
     }

@@ -155,14 +155,14 @@ impl Evaluation<'_> {
                 self.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent),
             )
         };
-        if self.moving_formation {
-            if let Some((f, _, _)) = self.formation {
-                let block = (MAX_OFFSET_ORDER + 1) * f.dim();
-                // SAFETY: agent i's offsets.
-                let p = unsafe { self.offsets.part_mut(i * block..(i + 1) * block) };
-                for (k, out) in p.chunks_exact_mut(f.dim()).enumerate() {
-                    f.offset_derivative(i, self.t, k, out);
-                }
+        if self.moving_formation
+            && let Some((f, _, _)) = self.formation
+        {
+            let block = (MAX_OFFSET_ORDER + 1) * f.dim();
+            // SAFETY: agent i's offsets.
+            let p = unsafe { self.offsets.part_mut(i * block..(i + 1) * block) };
+            for (k, out) in p.chunks_exact_mut(f.dim()).enumerate() {
+                f.offset_derivative(i, self.t, k, out);
             }
         }
         let body = kind.plant.observe(state, message, bus);

@@ -181,15 +181,14 @@ impl GraphSchedule for RangeLimited {
                     slack = slack.min(d - connect); // unheard, d ≥ connect
                 }
             });
-            if let Some(k) = self.max_neighbors {
-                if self.candidates.len() > k {
-                    // the agents heard already first, then the nearest; those left out are in
-                    // range, and can only be heard once a slot frees, which the slack of the
-                    // heard ones covers
-                    self.candidates
-                        .sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-                    self.candidates.truncate(k);
-                }
+            if let Some(k) = self.max_neighbors
+                && self.candidates.len() > k
+            {
+                // the agents heard already first, then the nearest; those left out are in
+                // range, and can only be heard once a slot frees, which the slack of the heard
+                // ones covers
+                self.candidates.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+                self.candidates.truncate(k);
             }
             for c in &self.candidates {
                 slack = slack.min(disconnect - c.1); // heard, d ≤ disconnect
