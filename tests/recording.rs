@@ -177,10 +177,11 @@ fn poses_and_plots_hold_every_sample_with_the_csv_values() {
     }
     let largest = at_10s.iter().fold(0.0f64, |m, e| m.max(e.abs()));
     assert!((row[12] - largest).abs() < 1e-15);
-    // the active graph's index: G1..G4 every 5 s
+    // the active graph's index: G1..G4 every 5 s; G4 holds on [15, 20], the switch that falls on
+    // the final time is not made
     let graph = scalars(&store, "/plots/graph");
     for (t, v) in &graph {
-        let expected = ((t + 1e-9) / 5.0).floor() % 4.0;
+        let expected = ((t + 1e-9) / 5.0).floor().min(3.0);
         assert_eq!(v[0], expected, "graph at {t}");
     }
 }
