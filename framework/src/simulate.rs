@@ -69,7 +69,9 @@ impl Simulation {
     /// at the final time is not made (the last graph holds on [t_k, t_end]).
     ///
     /// The run stops with [`RunError::NonFinite`] as soon as the state or a recorded signal is
-    /// NaN or infinite, and with [`RunError::Interrupted`] when asked to
+    /// NaN or infinite (naming where it began: [`Network::locate_blow_up`]), with
+    /// [`RunError::OutOfBounds`] when a sample leaves the network's bounds, and with
+    /// [`RunError::Interrupted`] when asked to
     /// ([`stop_when`](Simulation::stop_when)). Every recorder is finished (its files flushed)
     /// whatever happens; [`last_run`](Simulation::last_run) says what was done.
     pub fn run(

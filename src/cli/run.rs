@@ -68,7 +68,11 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
     let name = loaded.name();
     let network = Network::assemble(&loaded)?;
-    let estimate = RunEstimate::new(&loaded.spec, &network, cfg!(feature = "rerun"));
+    #[cfg(feature = "rerun")]
+    let recording = !args.no_rrd || args.spawn || args.connect.is_some();
+    #[cfg(not(feature = "rerun"))]
+    let recording = false;
+    let estimate = RunEstimate::new(&loaded.spec, &network, recording);
     let limits = if args.no_limits { Limits::none() } else { Limits::default() };
     limits.check(&estimate, &loaded)?;
     let stem = args.spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| name.clone());
