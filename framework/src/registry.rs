@@ -199,27 +199,7 @@ fn describe(info: &PluginInfo) -> Described {
     let root = schema.as_value();
     let defs = root.get("$defs").cloned().unwrap_or_default();
     let summary = root.get("description").and_then(|d| d.as_str()).unwrap_or("").replace('\n', " ");
-    let required: Vec<&str> = root
-        .get("required")
-        .and_then(|r| r.as_array())
-        .map(|r| r.iter().filter_map(|v| v.as_str()).collect())
-        .unwrap_or_default();
-    let mut params = Vec::new();
-    if let Some(props) = root.get("properties").and_then(|p| p.as_object()) {
-        for (name, prop) in props {
-            let description = prop
-                .get("description")
-                .and_then(|d| d.as_str())
-                .or_else(|| resolve(prop, &defs).and_then(|d| d.get("description")).and_then(|d| d.as_str()))
-                .unwrap_or("")
-                .replace('\n', " ");
-            let default = prop
-                .get("default")
-                .map(as_ron)
-                .or_else(|| (!required.contains(&name.as_str())).then(|| "(optional)".to_string()));
-            params.push(Param { name: name.clone(), ty: type_name(prop, &defs), default, description });
-        }
-    }
+    let params = fields_of(root, &defs, type_name);
     let krate = info.module.split("::").next().unwrap_or(info.module);
     Described { kind: info.kind, name: info.name, summary, params, krate, contract: info.contract }
 }
@@ -431,8 +411,12 @@ fn collect_refs(v: &serde_json::Value, found: &mut Vec<String>) {
     }
 }
 
-/// A struct's fields from its schema's `properties`.
-fn fields_of(v: &serde_json::Value, defs: &serde_json::Value) -> Vec<Param> {
+/// A struct's fields from its schema's `properties`, each type written by `ty`.
+fn fields_of(
+    v: &serde_json::Value,
+    defs: &serde_json::Value,
+    ty: fn(&serde_json::Value, &serde_json::Value) -> String,
+) -> Vec<Param> {
     let required: Vec<&str> = v
         .get("required")
         .and_then(|r| r.as_array())
@@ -451,7 +435,7 @@ fn fields_of(v: &serde_json::Value, defs: &serde_json::Value) -> Vec<Param> {
                 .get("default")
                 .map(as_ron)
                 .or_else(|| (!required.contains(&name.as_str())).then(|| "(optional)".to_string()));
-            params.push(Param { name: name.clone(), ty: language_type(prop, defs), default, description });
+            params.push(Param { name: name.clone(), ty: ty(prop, defs), default, description });
         }
     }
     params
@@ -475,7 +459,7 @@ fn spec_type(name: &str, v: &serde_json::Value, defs: &serde_json::Value) -> Spe
             var.get("properties").and_then(|p| p.as_object()).and_then(|p| p.iter().next())
         {
             let fields = if inner.get("properties").is_some() {
-                fields_of(inner, defs)
+                fields_of(inner, defs, language_type)
             } else {
                 vec![Param { name: "0".into(), ty: type_name(inner, defs), default: None, description: String::new() }]
             };
@@ -485,5 +469,5 @@ fn spec_type(name: &str, v: &serde_json::Value, defs: &serde_json::Value) -> Spe
             variants.push((type_name(var, defs), about, Vec::new()));
         }
     }
-    SpecType { name: name.to_string(), summary, params: fields_of(v, defs), variants }
+    SpecType { name: name.to_string(), summary, params: fields_of(v, defs, language_type), variants }
 }

@@ -155,16 +155,7 @@ pub fn markdown(all: &[Described], language: &[SpecType]) -> String {
                 out.push_str(p.name);
                 out.push_str("\": ()}`.\n");
             } else {
-                out.push_str("| field | type | default | meaning |\n|---|---|---|---|\n");
-                for param in &p.params {
-                    out.push_str(&format!(
-                        "| `{}` | {} | {} | {} |\n",
-                        param.name,
-                        link(&param.ty),
-                        param.default.as_deref().unwrap_or("required").replace('|', "\\|"),
-                        param.description.replace('|', "\\|")
-                    ));
-                }
+                out.push_str(&table(&p.params));
             }
             out.push_str(&contract_markdown(p));
         }

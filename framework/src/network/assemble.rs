@@ -752,19 +752,7 @@ fn build_unused_templates(
         if used.contains(t.as_str()) || parts.plant.is_none() {
             continue;
         }
-        let nobody = AgentSpec {
-            name: String::new(),
-            template: Some(t.clone()),
-            initial: Default::default(),
-            reference: None,
-            plant: None,
-            sensors: None,
-            agent_observer: None,
-            edge_sensors: None,
-            observer: None,
-            protocol: None,
-            inner_loop: None,
-        };
+        let nobody = AgentSpec::of_template(String::new(), t, Default::default());
         let source = Some(Source::Template(t));
         let names = ["plant", "sensors", "agent_observer", "edge_sensors", "observer", "protocol", "inner_loop"];
         let res = Resolved { spec: &nobody, parts: names.map(|n| (source, n)), specs: PartSpecs::of_template(parts) };

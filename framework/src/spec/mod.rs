@@ -269,6 +269,25 @@ pub struct AgentSpec {
     pub inner_loop: Option<Box<dyn InnerLoopSpec>>,
 }
 
+impl AgentSpec {
+    /// An agent that takes every part from a template.
+    pub fn of_template(name: String, template: &str, initial: InitialCondition) -> AgentSpec {
+        AgentSpec {
+            name,
+            template: Some(template.to_string()),
+            initial,
+            reference: None,
+            plant: None,
+            sensors: None,
+            agent_observer: None,
+            edge_sensors: None,
+            observer: None,
+            protocol: None,
+            inner_loop: None,
+        }
+    }
+}
+
 /// What an included file may hold: templates and references.
 #[derive(Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -380,19 +399,7 @@ impl GroupSpec {
                 for (p, s) in initial.position.iter_mut().zip(shift) {
                     *p += s;
                 }
-                AgentSpec {
-                    name: format!("{}{}", self.prefix, self.first_index + k),
-                    template: Some(self.template.clone()),
-                    initial,
-                    reference: None,
-                    plant: None,
-                    sensors: None,
-                    agent_observer: None,
-                    edge_sensors: None,
-                    observer: None,
-                    protocol: None,
-                    inner_loop: None,
-                }
+                AgentSpec::of_template(format!("{}{}", self.prefix, self.first_index + k), &self.template, initial)
             })
             .collect()
     }
