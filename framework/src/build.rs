@@ -23,6 +23,9 @@ use crate::signal::{Bus, Role, Signal, SignalLayouts, SignalValue, SliceSignal};
 pub struct World {
     /// Gravitational acceleration in the inertial frame, m/s² (for instance `(0, 0, -9.81)` with z up).
     pub gravity: Vector3<f64>,
+    /// The run's seed, from which random parts (noise, say) derive their draws
+    /// ([`crate::random`]).
+    pub seed: crate::random::RunSeed,
 }
 
 /// Which part of a node something belongs to, in the order an agent is evaluated.
@@ -270,7 +273,7 @@ impl<'a> BuildContext<'a> {
         if bus == Bus::Edge
             && access == Access::Write
             && part != Part::Engine
-            && (name == FORMATION_OFFSET || name == FORMATION_OFFSET_DERIVATIVES)
+            && [FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, MESSAGE_AGE, PACKET_LOST].contains(&name)
         {
             return Err(BuildError::Signal {
                 bus,
@@ -279,6 +282,21 @@ impl<'a> BuildContext<'a> {
             });
         }
         Ok(())
+    }
+
+    /// How many signals the part has declared so far: a wrapper builds the part it wraps and
+    /// then asks what that part declared after this mark ([`written_since`](Self::written_since)).
+    pub fn mark(&self) -> usize {
+        self.ports.len()
+    }
+
+    /// The signals written on `bus` since `mark`, as (name, offset, length).
+    pub fn written_since(&self, mark: usize, bus: Bus) -> Vec<(String, usize, usize)> {
+        self.ports[mark.min(self.ports.len())..]
+            .iter()
+            .filter(|p| p.bus == bus && p.access == Access::Write)
+            .filter_map(|p| self.layouts.bus(bus).find(&p.name).map(|e| (p.name.clone(), e.offset, e.dim)))
+            .collect()
     }
 
     /// Publishes a signal in the node's message. A plant publishes from its state in
@@ -405,6 +423,12 @@ impl<'a> BuildContext<'a> {
     }
 }
 
+/// Edge bus, written by the engine when the spec's links are not ideal: the age t − t_m of the
+/// message the edge holds (packet m, sent at t_m), s.
+pub const MESSAGE_AGE: &str = "message_age";
+/// Edge bus, written by the engine when the spec's links are not ideal: 1 when the newest packet
+/// sent on the edge was lost, else 0.
+pub const PACKET_LOST: &str = "packet_lost";
 /// The edge-bus signal the engine writes on every edge i←j: the desired offset
 /// d_ij = p_i − p_j of the formation (for an edge from a reference, d = p_i).
 pub const FORMATION_OFFSET: &str = "formation_offset";

@@ -93,6 +93,13 @@ impl SignalUse {
         Self::new(bus, Access::Write, name, "slice", Dim::Param(dim), unit)
     }
 
+    /// Every signal of one access on one bus that a *wrapped* part declares (a noise wrapper
+    /// around any sensor writes whatever the sensor writes), with `what` saying which. Its name
+    /// is `*`.
+    pub const fn wrapped(bus: Bus, access: Access, what: &'static str) -> Self {
+        Self::new(bus, access, WRAPPED, "any", Dim::Param("any"), what)
+    }
+
     /// A message read from some senders only ([`crate::build::BuildContext::subscribe_from`]).
     pub const fn from(mut self, from: Senders) -> Self {
         self.from = from;
@@ -190,8 +197,14 @@ pub fn kind_of(part: crate::build::Part) -> Option<Kind> {
     })
 }
 
+/// The name of a contract entry that stands for a wrapped part's signals ([`SignalUse::wrapped`]).
+pub const WRAPPED: &str = "*";
+
 /// Whether a declared port is what a contract entry says.
 fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
+    if s.name == WRAPPED {
+        return s.bus == p.bus && s.access == p.access;
+    }
     let typed = match s.dim {
         Dim::Fixed(d) => d == p.dim && s.ty == p.ty,
         Dim::Param(_) => p.ty == "slice",

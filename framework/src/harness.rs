@@ -30,7 +30,7 @@ impl Harness {
     /// A harness in a world with this gravity.
     pub fn new(gravity: [f64; 3]) -> Self {
         Harness {
-            world: World { gravity: Vector3::from(gravity) },
+            world: World { gravity: Vector3::from(gravity), seed: crate::random::RunSeed(0) },
             layouts: SignalLayouts::default(),
             ports: Vec::new(),
         }
@@ -134,6 +134,7 @@ impl NeighborSet {
             self.message_stride,
             self.message_stride,
             self.edges.len(),
+            None,
         );
         Neighbors::new(&self.edges, &self.edge_buses, 0, self.edge_stride, mailbox)
     }

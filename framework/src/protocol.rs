@@ -107,7 +107,7 @@ impl<'a> Neighbors<'a> {
             Neighbor {
                 weight: e.weight,
                 edge_bus: &edge_buses[o..o + edge_stride],
-                message: mailbox.view(e.sender as usize, e.fresh),
+                message: mailbox.view_edge(e.edge as usize, e.sender as usize, e.fresh),
                 is_reference: e.reference,
             }
         })

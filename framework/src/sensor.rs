@@ -13,10 +13,43 @@ pub trait SensorSpec: Debug + Send + Sync {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError>;
 }
 
+/// When a sensor measures, and for whom.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasureContext {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Whether the state measured is one the run accepts: the first stage of an RK4 step, x(0),
+    /// or the state at a switch. A sampled sensor takes its samples only then and holds them
+    /// through the other stages, so that the integrator sees a piecewise-smooth signal and no
+    /// draw depends on a stage.
+    pub accepted: bool,
+    /// The key of the agent that measures ([`RunSeed::node_key`](crate::random::RunSeed::node_key)),
+    /// for the draws of a noisy sensor.
+    pub own: u64,
+    /// For an edge sensor, the key of the node measured; 0 for an on-board sensor.
+    pub other: u64,
+}
+
 /// A sensor that measures its own agent: y = h(t, body), written on the agent bus.
+///
+/// An ideal sensor implements [`measure`](Sensor::measure). A sensor that samples on a clock or
+/// draws noise implements [`measure_in`](Sensor::measure_in), which knows the agent and whether
+/// the state is an accepted one, and [`sample_period`](Sensor::sample_period), so that the run
+/// lands on its sampling times; between samples it leaves its outputs on the bus as they are
+/// (the engine never clears a bus).
 pub trait Sensor: Send + Sync {
     /// Measures the agent's true body state.
     fn measure(&self, t: f64, body: &BodyState, agent_bus: &mut [f64]);
+
+    /// Measures in a context (the engine calls this; by default it is `measure`).
+    fn measure_in(&self, at: &MeasureContext, body: &BodyState, agent_bus: &mut [f64]) {
+        self.measure(at.t, body, agent_bus);
+    }
+
+    /// The period of the sensor's samples, s, when it samples on a clock.
+    fn sample_period(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The spec of a sensor on an edge i←j (`{"Bearing": ()}`).
@@ -28,7 +61,20 @@ pub trait EdgeSensorSpec: Debug + Send + Sync {
 
 /// A sensor on board agent i that measures node j: y_ij = h(t, body_i, body_j), written on the
 /// bus of the edge i←j (for instance the bearing σ_ij of j in i's body frame).
+///
+/// As for [`Sensor`], a sampled or noisy edge sensor implements
+/// [`measure_in`](EdgeSensor::measure_in) and [`sample_period`](EdgeSensor::sample_period).
 pub trait EdgeSensor: Send + Sync {
     /// Measures node `other` from agent `own`.
     fn measure(&self, t: f64, own: &BodyState, other: &BodyState, edge_bus: &mut [f64]);
+
+    /// Measures in a context (the engine calls this; by default it is `measure`).
+    fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, edge_bus: &mut [f64]) {
+        self.measure(at.t, own, other, edge_bus);
+    }
+
+    /// The period of the sensor's samples, s, when it samples on a clock.
+    fn sample_period(&self) -> Option<f64> {
+        None
+    }
 }

@@ -63,8 +63,8 @@ impl Simulation {
     }
 
     /// Runs from t = 0 to the spec's duration with fixed RK4 steps, never stepping over a
-    /// switching or sampling time (a step that would cross one is shortened to end on it; the
-    /// grid then restarts there). Samples are taken at t = 0, every sample period, and at the
+    /// switching time, a recorder's sampling time or a sampled sensor's (a step that would cross
+    /// one is shortened to end on it; the grid then restarts there). Samples are taken at t = 0, every sample period, and at the
     /// end, each from an evaluation of F at exactly that (t, x), after any switch at t; a switch
     /// at the final time is not made (the last graph holds on [t_k, t_end]).
     ///
@@ -158,7 +158,8 @@ impl Simulation {
             }
             let next_sample = (0..recorders.len()).map(|r| time_of(next[r], periods[r])).fold(t_end, f64::min);
             let switch = net.next_switch(t);
-            let b = next_sample.min(switch.unwrap_or(f64::INFINITY));
+            let sensor_sample = net.next_sample_time(t).unwrap_or(f64::INFINITY);
+            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample);
             let grid = grid_start + (grid_k + 1) as f64 * dt;
             let (t_next, landed) = if grid >= b - eps { (b, true) } else { (grid, false) };
             start.copy_from_slice(&self.x);

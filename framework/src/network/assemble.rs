@@ -10,7 +10,9 @@ use nalgebra::Vector3;
 use super::step::Team;
 use super::{AgentKind, AgentSlot, Buffers, Edge, Network, Topology};
 use crate::body::BodyState;
-use crate::build::{Access, BuildContext, FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, Part, Port, World};
+use crate::build::{
+    Access, BuildContext, FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, MESSAGE_AGE, PACKET_LOST, Part, Port, World,
+};
 use crate::error::{BuildError, SpecError};
 use crate::formation::MAX_OFFSET_ORDER;
 use crate::graph::list;
@@ -252,7 +254,8 @@ impl Network {
         if !g.iter().all(|v| v.is_finite()) {
             return Err(report.invalid("world.gravity", "must be three finite numbers", &none, "gravity"));
         }
-        let world = World { gravity: Vector3::from(g) };
+        let seed = crate::random::RunSeed(spec.seed.unwrap_or(0));
+        let world = World { gravity: Vector3::from(g), seed };
         for (k, tol) in spec.report.formation_tolerances.iter().chain(spec.report.range_tolerance.iter()).enumerate() {
             if !(tol.is_finite() && *tol > 0.0) {
                 return Err(report.invalid(
@@ -348,7 +351,6 @@ impl Network {
         let leaders: Vec<usize> = (0..n).filter(|&i| leader_of[i].is_some()).collect();
 
         // ----- schedule and formation -----
-        let seed = crate::random::RunSeed(spec.seed.unwrap_or(0));
         let outline = Outline { agents: &agent_names, leaders: &leaders, duration: spec.time.duration, seed };
         let schedule = spec.topology.schedule.build(&outline).map_err(|e| {
             report.build(
@@ -419,6 +421,33 @@ impl Network {
                 Some((offset, derivatives))
             }
             None => None,
+        };
+        // imperfect links: the engine writes each linked edge's message age and loss flag
+        let link = &spec.topology.link;
+        if let Err((field, message)) = link.validate() {
+            return Err(report.invalid(
+                format!("topology.link.{field}"),
+                message,
+                &["topology".into(), "link".into()],
+                &field,
+            ));
+        }
+        let link_signals = if link.is_ideal() {
+            None
+        } else {
+            let mut declare = |name: &str, label: &str| {
+                let offset = layouts
+                    .edge
+                    .declare(Bus::Edge, name, 1, "f64", None)
+                    .map_err(|m| report.invalid("topology.link", m, &none, "link"))?
+                    .offset;
+                layouts
+                    .edge
+                    .set_record(name, vec![label.to_string()], crate::signal::Role::Trace)
+                    .map_err(|m| report.invalid("topology.link", m, &none, "link"))?;
+                Ok::<usize, SpecError>(offset)
+            };
+            Some((declare(MESSAGE_AGE, "message_age")?, declare(PACKET_LOST, "packet_lost")?))
         };
         let mut reference_ports: Vec<Vec<Port>> = vec![Vec::new(); reference_names.len()];
         let mut references = Vec::new();
@@ -516,6 +545,18 @@ impl Network {
         }
 
         let nodes = n + references.len();
+        let node_keys: Vec<u64> = agent_names.iter().chain(&reference_names).map(|name| seed.node_key(name)).collect();
+        let mut sample_periods: Vec<f64> = Vec::new();
+        for kind in &kinds {
+            let periods = kind.sensors.iter().filter_map(|s| s.sample_period()).chain(
+                kind.edge_sensors.iter().chain(&kind.reference_sensors).filter_map(|s| s.sample_period()),
+            );
+            for p in periods {
+                if !sample_periods.contains(&p) {
+                    sample_periods.push(p);
+                }
+            }
+        }
         let ms = layouts.message.stride();
         let (input_index, is) = layouts.message.packed_input_derived();
         let buffers = Buffers {
@@ -541,6 +582,16 @@ impl Network {
             done: (0..n).map(|_| AtomicU32::new(0)).collect(),
             epoch: 0,
         };
+        let links = match link_signals {
+            None => None,
+            Some(_) => {
+                let ends: Vec<(usize, usize, bool)> = edges.iter().map(|e| (e.receiver, e.sender, e.reference)).collect();
+                Some(
+                    super::links::Links::new(link, &ends, &node_keys, n, ms, is, spec.time.step)
+                        .map_err(|m| report.invalid("topology.link", m, &["topology".into()], "link"))?,
+                )
+            }
+        };
         let mut net = Network {
             agent_names,
             reference_names,
@@ -563,6 +614,10 @@ impl Network {
             layouts,
             state_dim,
             plant_x0,
+            node_keys,
+            links,
+            link_signals,
+            clocks: sample_periods.into_iter().map(crate::clock::SampleClock::new).collect(),
             buffers,
             threads: Team::single(),
         };

@@ -15,6 +15,7 @@ use crate::integrate::OdeSystem;
 use crate::observer::{EdgeIo, InactiveEdgePolicy};
 use crate::protocol::{Neighbors, ProtocolIo};
 use crate::reference::Reference;
+use crate::sensor::MeasureContext;
 use crate::signal::{NOT_PACKED, SliceSignal};
 
 use super::mailbox::Mailbox;
@@ -73,6 +74,17 @@ pub(super) struct Evaluation<'a> {
     pub done: &'a [std::sync::atomic::AtomicU32],
     pub epoch: u32,
     pub strides: Strides,
+    /// The key of every node's random draws.
+    pub node_keys: &'a [u64],
+    /// The links, when they are not ideal (none during the initialisation pass: the agents
+    /// start knowing each other's messages), and where their signals go on the edge bus.
+    pub links: Option<super::links::LinkView<'a>>,
+    pub link_signals: Option<(usize, usize)>,
+    /// For each linked edge, 1 when its newest packet was lost.
+    pub link_lost: &'a [f64],
+    /// Whether the stage's state is an accepted one (the first stage of a step, x(0)): sampled
+    /// sensors sample only then.
+    pub accepted: bool,
 }
 
 /// The lengths of one node's buffer on each bus.
@@ -167,8 +179,9 @@ impl Evaluation<'_> {
         }
         let body = kind.plant.observe(state, message, bus);
         *body_out = body;
+        let at = MeasureContext { t: self.t, accepted: self.accepted, own: self.node_keys[i], other: 0 };
         for sensor in &kind.sensors {
-            sensor.measure(self.t, &body, bus);
+            sensor.measure_in(&at, &body, bus);
         }
     }
 
@@ -215,6 +228,7 @@ impl Evaluation<'_> {
             s.message,
             s.input,
             i,
+            self.links,
         );
         if self.moving_formation {
             self.write_edge_offsets(slot, edge_bus);
@@ -241,10 +255,23 @@ impl Evaluation<'_> {
             let observer = kind.observer_for(edge);
             let observe = observer.is_some() && edge.assigned && (active || self.policy == InactiveEdgePolicy::Run);
             let bus = &mut edge_bus[(e - edges.start) * s.edge..(e - edges.start + 1) * s.edge];
+            if let (Some(links), Some((age, lost))) = (self.links, self.link_signals) {
+                let r = links.row[e];
+                if r != super::links::NOT_LINKED {
+                    bus[age] = t - links.held_time[r as usize];
+                    bus[lost] = self.link_lost[r as usize];
+                }
+            }
             if active || observe {
                 let sensors = if edge.reference { &kind.reference_sensors } else { &kind.edge_sensors };
+                let at = MeasureContext {
+                    t,
+                    accepted: self.accepted,
+                    own: self.node_keys[i],
+                    other: self.node_keys[edge.sender],
+                };
                 for sensor in sensors {
-                    sensor.measure(t, body, &bodies[edge.sender], bus);
+                    sensor.measure_in(&at, body, &bodies[edge.sender], bus);
                 }
             }
             let r = edge.observer_x.clone();
@@ -254,7 +281,7 @@ impl Evaluation<'_> {
                         t,
                         agent_bus,
                         edge_bus: bus,
-                        neighbor: mailbox.view(edge.sender, self.topology.edge_fresh(e)),
+                        neighbor: mailbox.view_edge(e, edge.sender, self.topology.edge_fresh(e)),
                     };
                     if init {
                         // SAFETY: agent i's own state.
@@ -418,8 +445,21 @@ impl Network {
         finish: Finish,
     ) -> Evaluation<'a> {
         let strides = Strides::of(&self.layouts, &self.buffers);
-        let Network { kinds, agents, edges, topologies, active, policy, formation, formation_signal, buffers, .. } =
-            self;
+        let Network {
+            kinds,
+            agents,
+            edges,
+            topologies,
+            active,
+            policy,
+            formation,
+            formation_signal,
+            buffers,
+            node_keys,
+            links,
+            link_signals,
+            ..
+        } = self;
         let Buffers {
             bodies,
             state_message,
@@ -477,6 +517,11 @@ impl Network {
             done,
             epoch,
             strides,
+            node_keys,
+            accepted: matches!(input, StageInput::State),
+            links: if finish == Finish::Initialise { None } else { links.as_ref().map(|l| l.view()) },
+            link_signals: *link_signals,
+            link_lost: links.as_ref().map_or(&[], |l| l.lost_flags()),
         }
     }
 
@@ -532,20 +577,32 @@ impl Network {
         let b = &mut self.buffers;
         b.snapshot.copy_from_slice(&b.input_message);
         b.delayed.copy_from_slice(&b.input_message);
+        if let Some(links) = &mut self.links {
+            links.start(&b.state_message, &b.input_message);
+        }
         x
     }
 
-    /// Starts a step: messages that arrive delayed are now those of the previous step's first
-    /// stage.
-    pub fn begin_step(&mut self) {
+    /// Starts a step at t: messages that arrive delayed are now those of the previous step's
+    /// first stage, and each linked edge takes the newest packet that has arrived.
+    pub fn begin_step(&mut self, t: f64) {
         let b = &mut self.buffers;
         std::mem::swap(&mut b.delayed, &mut b.snapshot);
+        if let Some(links) = &mut self.links {
+            links.deliver(t);
+        }
     }
 
-    /// Ends the first stage of a step: its messages are kept for the next step's delayed edges.
-    pub fn end_first_stage(&mut self) {
+    /// Ends the first stage of a step at t: its messages are kept for the next step's delayed
+    /// edges, and sent as a packet when one is due.
+    pub fn end_first_stage(&mut self, t: f64) {
         let b = &mut self.buffers;
         b.snapshot.copy_from_slice(&b.input_message);
+        if let Some(links) = &mut self.links
+            && links.due(t)
+        {
+            links.send(t, &b.state_message, &b.input_message);
+        }
     }
 
     /// Activates the graph of time t (call at a switching time, after the step that ends there).
@@ -612,6 +669,12 @@ impl Network {
                 }
             }
         }
+        if let Some(links) = &mut self.links {
+            for &e in &started {
+                let edge = &self.edges[e];
+                links.reassign(e, edge.sender, &self.node_keys, edge.receiver);
+            }
+        }
         let agent_edges: Vec<_> = self.agents.iter().map(|a| a.edges.clone()).collect();
         let mut topo = Topology::compile(graph, &self.edges, &agent_edges, &self.reference_weight, &self.leaders);
         topo.rename(format!("{}@{t:.3}s", graph.name()));
@@ -652,8 +715,9 @@ impl Network {
             let b = &mut self.buffers;
             let bus = &mut b.edge_bus[e * strides.edge..(e + 1) * strides.edge];
             let sensors = if edge.reference { &kind.reference_sensors } else { &kind.edge_sensors };
+            let at = MeasureContext { t, accepted: true, own: self.node_keys[i], other: self.node_keys[edge.sender] };
             for sensor in sensors {
-                sensor.measure(t, &b.bodies[i], &b.bodies[edge.sender], bus);
+                sensor.measure_in(&at, &b.bodies[i], &b.bodies[edge.sender], bus);
             }
             let mailbox = Mailbox::new(
                 &b.state_message,
@@ -663,12 +727,13 @@ impl Network {
                 strides.message,
                 strides.input,
                 i,
+                self.links.as_ref().map(|l| l.view()),
             );
             let io = EdgeIo {
                 t,
                 agent_bus: &mut b.agent_bus[i * strides.agent..(i + 1) * strides.agent],
                 edge_bus: bus,
-                neighbor: mailbox.view(edge.sender, self.topologies[self.active].edge_fresh(e)),
+                neighbor: mailbox.view_edge(e, edge.sender, self.topologies[self.active].edge_fresh(e)),
             };
             let z = &mut x[edge.observer_x.clone()];
             if restart { observer.restart(&io, z) } else { observer.init(&io, z) }
@@ -697,6 +762,13 @@ impl Network {
     /// The next switching time of the schedule after t.
     pub fn next_switch(&self, t: f64) -> Option<f64> {
         self.schedule.next_switch(t)
+    }
+
+    /// The next sampling time after t of a sampled part (a sensor with a clock), which the run
+    /// lands on so that each sample is taken at its time.
+    pub fn next_sample_time(&self, t: f64) -> Option<f64> {
+        let send = self.links.as_ref().and_then(|l| l.next_send(t));
+        self.clocks.iter().map(|c| c.next_after(t)).chain(send).reduce(f64::min)
     }
 
     /// Writes p_i^(k)(t) of every agent and d_ij(t) with its derivatives on every edge's bus.

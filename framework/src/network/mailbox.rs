@@ -1,5 +1,6 @@
 //! The messages of a network as one receiver sees them during its evaluation.
 
+use super::links::{LinkView, NOT_LINKED};
 use super::shared::SharedRead;
 use crate::signal::MessageView;
 
@@ -30,6 +31,7 @@ pub struct Mailbox<'a> {
     stride: usize,
     input_stride: usize,
     receiver: usize,
+    links: Option<LinkView<'a>>,
 }
 
 impl<'a> Mailbox<'a> {
@@ -38,7 +40,9 @@ impl<'a> Mailbox<'a> {
     /// ([`BusLayout::packed_input_derived`](crate::signal::BusLayout::packed_input_derived)),
     /// `input_stride` numbers each. While a view of a fresh sender lives, that sender's part of
     /// `input` must not be written: the engine hands out a receiver's mailbox only once its
-    /// fresh senders are done.
+    /// fresh senders are done. With `links`, an edge that a link serves delivers the message it
+    /// holds instead.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         state: &'a [f64],
         input: SharedRead<'a, f64>,
@@ -47,8 +51,23 @@ impl<'a> Mailbox<'a> {
         stride: usize,
         input_stride: usize,
         receiver: usize,
+        links: Option<LinkView<'a>>,
     ) -> Self {
-        Mailbox { state, input, delayed, input_index, stride, input_stride, receiver }
+        Mailbox { state, input, delayed, input_index, stride, input_stride, receiver, links }
+    }
+
+    /// The message of node `sender` as the receiver sees it along network edge `edge`: what
+    /// the edge's link holds when a link serves it, and otherwise [`view`](Mailbox::view).
+    #[inline]
+    pub fn view_edge(&self, edge: usize, sender: usize, fresh: bool) -> MessageView<'a> {
+        if let Some(links) = self.links {
+            let r = links.row[edge];
+            if r != NOT_LINKED {
+                let (state, input) = links.held(r as usize);
+                return MessageView::packed(state, input, self.input_index, true);
+            }
+        }
+        self.view(sender, fresh)
     }
 
     /// The message of node `sender` as the receiver sees it.

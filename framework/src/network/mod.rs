@@ -48,6 +48,7 @@
 mod assemble;
 mod blow_up;
 mod evaluate;
+mod links;
 pub(crate) mod mailbox;
 pub(crate) mod shared;
 mod step;
@@ -70,6 +71,7 @@ use crate::schedule::GraphSchedule;
 use crate::sensor::{EdgeSensor, Sensor};
 use crate::signal::{Bus, SignalEntry, SignalLayouts, SliceSignal};
 
+pub use links::LinkStats;
 pub use step::Threads;
 pub use topology::Topology;
 
@@ -98,6 +100,16 @@ pub struct Network {
     state_dim: usize,
     /// The plants' initial states, agent after agent.
     plant_x0: Vec<f64>,
+    /// The key of every node's random draws (agents, then references), from the run's seed and
+    /// the node's name.
+    node_keys: Vec<u64>,
+    /// The clocks of the sampled parts (sensors), which the run lands on.
+    clocks: Vec<crate::clock::SampleClock>,
+    /// The links of the edges between agents, unless they are ideal.
+    links: Option<links::Links>,
+    /// Where the engine writes each linked edge's message age and whether its newest packet was
+    /// lost (edge bus), with links.
+    link_signals: Option<(usize, usize)>,
     buffers: Buffers,
     threads: step::Team,
 }
@@ -312,6 +324,21 @@ impl Network {
     /// last.
     pub fn agent_edges(&self, agent: usize) -> Range<usize> {
         self.agents[agent].edges.clone()
+    }
+
+    /// The traffic of an edge between agents so far, when the spec's links are not ideal.
+    pub fn link_stats(&self, edge: usize) -> Option<LinkStats> {
+        self.links.as_ref().and_then(|l| l.stats(edge))
+    }
+
+    /// Whether the newest packet sent on a linked edge was lost (false without links).
+    pub fn packet_lost(&self, edge: usize) -> bool {
+        self.links.as_ref().is_some_and(|l| l.last_lost(edge))
+    }
+
+    /// Whether the spec's links are not ideal (packets at a rate, delayed or lost).
+    pub fn has_links(&self) -> bool {
+        self.links.is_some()
     }
 
     /// Whether an edge is in the active graph (edges from references always are).

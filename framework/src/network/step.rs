@@ -120,9 +120,9 @@ impl Network {
     /// The first stage of a step at (t, x): k1 = F(t, x), after which everything the network
     /// shows (bodies, buses) belongs to (t, x); then [`finish_step`](Network::finish_step).
     pub fn first_stage(&mut self, t: f64, x: &mut [f64]) {
-        self.begin_step();
+        self.begin_step(t);
         self.evaluate_parallel(t, x, None, StageInput::State, Finish::None);
-        self.end_first_stage();
+        self.end_first_stage(t);
     }
 
     /// The rest of the RK4 step from t to t + h, after [`first_stage`](Network::first_stage) at

@@ -444,6 +444,10 @@ pub struct TopologySpec {
     /// is an error (a state-dependent schedule's graphs are only reported).
     #[serde(default)]
     pub allow_unreachable: bool,
+    /// How the messages of the edges between agents travel: a packet rate, delays, losses
+    /// ([`crate::link`]). By default, ideally: every message at once.
+    #[serde(default)]
+    pub link: crate::link::LinkSpec,
 }
 
 /// What the summary of a run reports.

@@ -1,14 +1,19 @@
-//! Noise-free on-board sensors: the agent's own attitude, angular rate and body velocity, and,
-//! on edges, the bearing of a neighbour or the exact relative position of a reference.
+//! On-board sensors: the agent's own attitude, angular rate and body velocity, and, on edges,
+//! the bearing of a neighbour or the exact relative position of a reference; all noise-free,
+//! and `Noisy`, which samples any of them on a clock and adds noise.
 
 mod angular_rate;
 mod attitude;
 mod bearing;
 mod body_velocity;
+mod noise;
+mod noisy;
 mod relative_position;
 
 pub use angular_rate::{AngularRate, AngularRateSpec};
 pub use attitude::{Attitude, AttitudeSpec};
 pub use bearing::{Bearing, BearingSpec};
 pub use body_velocity::{BodyVelocity, BodyVelocitySpec};
+pub use noise::{Components, NoiseModel};
+pub use noisy::{Noisy, NoisyEdge, NoisyEdgeSpec, NoisySpec, SignalNoise};
 pub use relative_position::{RelativePosition, RelativePositionSpec};

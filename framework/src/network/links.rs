@@ -1,0 +1,299 @@
+//! The engine's side of imperfect links ([`crate::link`]): the packets each agent has sent,
+//! kept until they arrive, and the message each linked edge holds.
+//!
+//! Every agent's whole message (its state- and input-derived parts) is copied into a ring of
+//! H packets when it sends (at the end of the first stage of a step, so that the packet holds
+//! what the sender published at t_m); H covers the largest delay. For each edge between agents
+//! and each packet, the engine draws at sending time whether it is lost and when it arrives. At
+//! the start of each step it gives every edge the newest packet that has arrived, copied into
+//! the edge's own *held* message, which receivers read through the [`Mailbox`](super::mailbox::Mailbox)
+//! in place of the sender's current message. So a packet arriving inside a step is used from the
+//! next step on (the links' timing resolution is the step), and a packet sent at t_m with no
+//! delay is used from the step after t_m. Nothing is allocated after assembly.
+
+use crate::clock::SampleClock;
+use crate::link::LinkSpec;
+use crate::random::purpose_key;
+
+/// An edge that no link serves (a reference's edge, or every edge without links).
+pub(crate) const NOT_LINKED: u32 = u32::MAX;
+
+/// What a linked edge's traffic was over the run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LinkStats {
+    /// Packets sent on the edge.
+    pub sent: u64,
+    /// Packets lost.
+    pub lost: u64,
+    /// Packets that were still on their way when the ring of kept packets came round to them
+    /// (zero unless steps are much shorter than the spec's step).
+    pub expired: u64,
+}
+
+/// One edge that a link serves.
+struct LinkedEdge {
+    sender: u32,
+    key: u64,
+    /// The Gilbert–Elliott state.
+    bad: bool,
+    /// The number of the packet held, and when it was sent.
+    current: u64,
+    held_time: f64,
+    /// Whether the newest packet sent on the edge was lost.
+    last_lost: bool,
+    stats: LinkStats,
+}
+
+/// The links of a network.
+pub(crate) struct Links {
+    spec: LinkSpec,
+    clock: Option<SampleClock>,
+    ring: usize,
+    /// Packets sent so far: the next packet's number.
+    sent: u64,
+    send_time: Vec<f64>,
+    state_ring: Vec<f64>,
+    input_ring: Vec<f64>,
+    /// For each network edge, its row among the linked edges, or [`NOT_LINKED`].
+    row: Vec<u32>,
+    edges: Vec<LinkedEdge>,
+    /// For each linked edge and ring slot: when the packet arrives (infinite: lost).
+    arrival: Vec<f64>,
+    held_state: Vec<f64>,
+    held_input: Vec<f64>,
+    /// One held time per linked edge (a copy of `LinkedEdge::held_time`, read by evaluations).
+    held_time: Vec<f64>,
+    /// 1 for each linked edge whose newest packet was lost (read by evaluations).
+    lost_flags: Vec<f64>,
+    agents: usize,
+    ms: usize,
+    is: usize,
+}
+
+/// What an evaluation reads of the links: each edge's held message and its time.
+#[derive(Clone, Copy)]
+pub(crate) struct LinkView<'a> {
+    pub row: &'a [u32],
+    pub held_state: &'a [f64],
+    pub held_input: &'a [f64],
+    pub held_time: &'a [f64],
+    pub ms: usize,
+    pub is: usize,
+}
+
+impl<'a> LinkView<'a> {
+    /// The held message of linked row `r`: (state-derived part, packed input-derived part).
+    #[inline]
+    pub fn held(self, r: usize) -> (&'a [f64], &'a [f64]) {
+        (&self.held_state[r * self.ms..(r + 1) * self.ms], &self.held_input[r * self.is..(r + 1) * self.is])
+    }
+}
+
+/// The most numbers the packets kept may take (a 10 s delay at 10^6 packets per second on a
+/// large network would not fit in memory).
+pub(crate) const MAX_RING_NUMBERS: usize = 1 << 28;
+
+impl Links {
+    /// Links for `edges` (receiver, sender, is a reference's edge) of a network of `agents`
+    /// agents whose messages are `ms` numbers (`is` packed input-derived), sending at the
+    /// spec's rate or once per step of length `step`. `keys` are the nodes' keys.
+    pub fn new(
+        spec: &LinkSpec,
+        edges: &[(usize, usize, bool)],
+        keys: &[u64],
+        agents: usize,
+        ms: usize,
+        is: usize,
+        step: f64,
+    ) -> Result<Links, String> {
+        let clock = spec.rate.map(SampleClock::from_rate);
+        let period = clock.map_or(step, |c| c.period());
+        // a step may be shortened to land on a sampling time: keep twice the packets a delay spans
+        let ring = 2 * (spec.max_delay() / period).ceil() as usize + 4;
+        let numbers = ring.saturating_mul(agents).saturating_mul(ms + is);
+        if numbers > MAX_RING_NUMBERS {
+            return Err(format!(
+                "keeping the packets of a {} s delay at one per {period} s for {agents} agents takes {numbers} numbers, more than {MAX_RING_NUMBERS}: shorten the delay or give the link a lower `rate`",
+                spec.max_delay()
+            ));
+        }
+        let mut row = vec![NOT_LINKED; edges.len()];
+        let mut linked = Vec::new();
+        for (e, &(receiver, sender, reference)) in edges.iter().enumerate() {
+            if reference {
+                continue;
+            }
+            row[e] = linked.len() as u32;
+            linked.push(LinkedEdge {
+                sender: sender as u32,
+                key: purpose_key(keys[receiver], keys[sender], "link"),
+                bad: false,
+                current: 0,
+                held_time: 0.0,
+                last_lost: false,
+                stats: LinkStats::default(),
+            });
+        }
+        let n = linked.len();
+        Ok(Links {
+            spec: spec.clone(),
+            clock,
+            ring,
+            sent: 0,
+            send_time: vec![0.0; ring],
+            state_ring: vec![0.0; ring * agents * ms],
+            input_ring: vec![0.0; ring * agents * is],
+            row,
+            edges: linked,
+            arrival: vec![f64::INFINITY; n * ring],
+            held_state: vec![0.0; n * ms],
+            held_input: vec![0.0; n * is],
+            held_time: vec![0.0; n],
+            lost_flags: vec![0.0; n],
+            agents,
+            ms,
+            is,
+        })
+    }
+
+    /// 1 for each linked edge (by row) whose newest packet was lost.
+    pub fn lost_flags(&self) -> &[f64] {
+        &self.lost_flags
+    }
+
+    /// What evaluations read.
+    pub fn view(&self) -> LinkView<'_> {
+        LinkView {
+            row: &self.row,
+            held_state: &self.held_state,
+            held_input: &self.held_input,
+            held_time: &self.held_time,
+            ms: self.ms,
+            is: self.is,
+        }
+    }
+
+    /// At t = 0, after x(0) is computed: every agent sends packet 0, and every edge holds it at
+    /// once (the agents start knowing each other's initial messages).
+    pub fn start(&mut self, state_message: &[f64], input_message: &[f64]) {
+        self.sent = 0;
+        self.send(0.0, state_message, input_message);
+        for r in 0..self.edges.len() {
+            self.hold(r, 0);
+            let e = &mut self.edges[r];
+            (e.stats, e.last_lost) = (LinkStats::default(), false);
+            self.lost_flags[r] = 0.0;
+        }
+    }
+
+    /// Whether the senders send a packet at t (at the end of a first stage at t).
+    pub fn due(&self, t: f64) -> bool {
+        match self.clock {
+            None => true,
+            Some(c) => c.index_at(t) >= self.sent,
+        }
+    }
+
+    /// The next sending time after t, when packets go at a rate (the run lands on it).
+    pub fn next_send(&self, t: f64) -> Option<f64> {
+        self.clock.map(|c| c.next_after(t))
+    }
+
+    /// Every agent sends its current message as the next packet; each edge's fate is drawn.
+    pub fn send(&mut self, t: f64, state_message: &[f64], input_message: &[f64]) {
+        let (m, h) = (self.sent, self.ring);
+        let slot = (m % h as u64) as usize;
+        // the packet that slot held is gone: count it where it had not arrived
+        if m >= h as u64 {
+            let old = m - h as u64;
+            for (r, e) in self.edges.iter_mut().enumerate() {
+                let a = self.arrival[r * h + slot];
+                if a.is_finite() && old > e.current && a > t {
+                    e.stats.expired += 1;
+                }
+            }
+        }
+        self.send_time[slot] = t;
+        let (ms, is) = (self.ms, self.is);
+        for node in 0..self.agents {
+            let at = node * h + slot;
+            self.state_ring[at * ms..(at + 1) * ms].copy_from_slice(&state_message[node * ms..(node + 1) * ms]);
+            self.input_ring[at * is..(at + 1) * is].copy_from_slice(&input_message[node * is..(node + 1) * is]);
+        }
+        for (r, e) in self.edges.iter_mut().enumerate() {
+            let lost = self.spec.lost(e.key, m, &mut e.bad);
+            e.last_lost = lost;
+            self.lost_flags[r] = lost as u8 as f64;
+            e.stats.sent += 1;
+            e.stats.lost += lost as u64;
+            self.arrival[r * h + slot] = if lost { f64::INFINITY } else { t + self.spec.delay_of(e.key, m) };
+        }
+        self.sent += 1;
+    }
+
+    /// At the start of a step at t: each edge takes the newest packet that has arrived.
+    pub fn deliver(&mut self, t: f64) {
+        let h = self.ring as u64;
+        let oldest = self.sent.saturating_sub(h);
+        for r in 0..self.edges.len() {
+            let current = self.edges[r].current;
+            let mut newest = None;
+            for m in (oldest.max(current + 1)..self.sent).rev() {
+                if self.arrival[r * self.ring + (m % h) as usize] <= t + 1e-9 {
+                    newest = Some(m);
+                    break;
+                }
+            }
+            if let Some(m) = newest {
+                self.hold(r, m);
+            }
+        }
+    }
+
+    /// Edge row r now holds packet m (which must still be in the ring).
+    fn hold(&mut self, r: usize, m: u64) {
+        let (ms, is, h) = (self.ms, self.is, self.ring);
+        let slot = (m % h as u64) as usize;
+        let e = &mut self.edges[r];
+        let at = e.sender as usize * h + slot;
+        self.held_state[r * ms..(r + 1) * ms].copy_from_slice(&self.state_ring[at * ms..(at + 1) * ms]);
+        self.held_input[r * is..(r + 1) * is].copy_from_slice(&self.input_ring[at * is..(at + 1) * is]);
+        e.current = m;
+        e.held_time = self.send_time[slot];
+        self.held_time[r] = e.held_time;
+    }
+
+    /// Edge `edge` now carries the packets of `sender` (an edge slot of a state-dependent
+    /// schedule that takes a new sender): it holds that sender's newest packet.
+    pub fn reassign(&mut self, edge: usize, sender: usize, keys: &[u64], receiver: usize) {
+        let r = self.row[edge];
+        if r == NOT_LINKED || self.sent == 0 {
+            return;
+        }
+        let r = r as usize;
+        let e = &mut self.edges[r];
+        e.sender = sender as u32;
+        e.key = purpose_key(keys[receiver], keys[sender], "link");
+        e.bad = false;
+        for a in &mut self.arrival[r * self.ring..(r + 1) * self.ring] {
+            *a = f64::INFINITY;
+        }
+        self.hold(r, self.sent - 1);
+    }
+
+    /// The row of a network edge among the linked ones.
+    pub fn row(&self, edge: usize) -> Option<usize> {
+        let r = self.row[edge];
+        (r != NOT_LINKED).then_some(r as usize)
+    }
+
+    /// The traffic of a network edge so far.
+    pub fn stats(&self, edge: usize) -> Option<LinkStats> {
+        self.row(edge).map(|r| self.edges[r].stats)
+    }
+
+    /// Whether the newest packet sent on a network edge was lost.
+    pub fn last_lost(&self, edge: usize) -> bool {
+        self.row(edge).is_some_and(|r| self.edges[r].last_lost)
+    }
+}

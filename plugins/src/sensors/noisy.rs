@@ -1,0 +1,303 @@
+//! `Noisy`: any sensor, sampled on a clock and held between samples (zero-order hold), with
+//! noise added to the outputs named (see `noise.rs` for the models).
+//!
+//! ```ron
+//! sensors: [{"Noisy": (sensor: {"AngularRate": ()}, rate: 500.0,
+//!            noise: [(signal: "angular_rate", model: Gaussian(std: 0.002, bias: 0.01))])}],
+//! edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0,
+//!            noise: [(signal: "bearing", model: Direction(std_deg: 0.5))])}],
+//! ```
+//!
+//! Sample k is taken at t_k = k / rate, from the state the run accepted there (the run lands on
+//! every t_k; the RK4 stages in between see the held value, so the integrator sees a
+//! piecewise-smooth signal). The noise of sample k is a counter-based draw of the run's seed,
+//! the agent's name (and on an edge, the neighbour's), the signal's name and k
+//! ([`cohort::random`]): the same seed gives the same noise on any number of threads, and
+//! adding an agent or a noise source changes no other draw. An edge that gets a new sender, or
+//! that was not measured at the last sample time, is sampled at once.
+//!
+//! Noise on the Euler angles of an `Attitude` sensor also perturbs its rotation matrix and the
+//! sines and cosines it writes, which are recomputed from the noisy angles, so that the laws
+//! see one consistent noisy attitude. A model whose parameters are all zero changes nothing
+//! (the wrapped sensor's values are left bit for bit); without a `rate`, the sensor is measured
+//! at every evaluation, as if unwrapped, and then only zero noise is allowed.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+use cohort::random::purpose_key;
+
+use super::noise::{Noise, NoiseModel};
+use crate::signals;
+use crate::vehicle::euler::EulerTrig;
+
+/// The spec of a noisy sensor on board (`sensors`).
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename = "Noisy", deny_unknown_fields)]
+pub struct NoisySpec {
+    /// The sensor sampled.
+    #[schemars(schema_with = "cohort::registry::plugin_field")]
+    pub sensor: Box<dyn SensorSpec>,
+    /// Samples per second (Hz). Without it the sensor measures continuously.
+    #[serde(default)]
+    pub rate: Option<f64>,
+    /// The noise added to each output signal named.
+    #[serde(default)]
+    pub noise: Vec<SignalNoise>,
+}
+
+/// The spec of a noisy sensor on edges (`edge_sensors`, `reference_sensors`).
+#[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename = "Noisy", deny_unknown_fields)]
+pub struct NoisyEdgeSpec {
+    /// The edge sensor sampled.
+    #[schemars(schema_with = "cohort::registry::plugin_field")]
+    pub sensor: Box<dyn EdgeSensorSpec>,
+    /// Samples per second (Hz). Without it the sensor measures continuously.
+    #[serde(default)]
+    pub rate: Option<f64>,
+    /// The noise added to each output signal named.
+    #[serde(default)]
+    pub noise: Vec<SignalNoise>,
+}
+
+/// The noise of one output signal.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SignalNoise {
+    /// The name of a signal the wrapped sensor writes (`bearing`, `angular_rate`, `euler`).
+    pub signal: String,
+    /// Its noise.
+    pub model: NoiseModel,
+}
+
+/// One output that gets noise.
+struct Perturbed {
+    name: String,
+    offset: usize,
+    dim: usize,
+    noise: Noise,
+    /// Where its drift β lies on the bus (empty: no drift).
+    drift: std::ops::Range<usize>,
+}
+
+/// What a noisy sensor does around the sensor it wraps.
+struct Sampler {
+    clock: Option<SampleClock>,
+    outputs: Vec<Perturbed>,
+    /// Two numbers on the bus: k + 1 of the last sample (0: none yet), and a tag of the node
+    /// it measured (for an edge whose sender changes).
+    book: usize,
+    /// For noisy Euler angles: (euler, rotation, trig) offsets to recompute the last two.
+    attitude: Option<(usize, Option<usize>, Option<usize>)>,
+}
+
+impl Sampler {
+    fn build(
+        rate: Option<f64>,
+        noise: &[SignalNoise],
+        ctx: &mut BuildContext<'_>,
+        bus: Bus,
+        mark: usize,
+    ) -> Result<Sampler, BuildError> {
+        let written = ctx.written_since(mark, bus);
+        let clock = match rate {
+            None => None,
+            Some(rate) => Some(SampleClock::from_rate(ensure_positive("rate", rate).and_then(|r| {
+                ensure_finite("rate", r)?;
+                if r > 1e6 {
+                    return Err(BuildError::Other(format!("`rate` must be at most 10^6 Hz, got {r}")));
+                }
+                Ok(r)
+            })?)),
+        };
+        let names: Vec<&str> = written.iter().map(|(n, _, _)| n.as_str()).collect();
+        let mut outputs = Vec::new();
+        for (k, sn) in noise.iter().enumerate() {
+            let Some((name, offset, dim)) = written.iter().find(|(n, _, _)| *n == sn.signal) else {
+                return Err(BuildError::Other(format!(
+                    "noise[{k}]: the sensor writes no signal `{}`; it writes {}",
+                    sn.signal,
+                    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+                )));
+            };
+            if outputs.iter().any(|p: &Perturbed| &p.name == name) {
+                return Err(BuildError::Other(format!("noise[{k}]: `{name}` has noise twice")));
+            }
+            let noise =
+                sn.model.prepare(*dim).map_err(|e| BuildError::Other(format!("noise[{k}] (`{name}`): {e}")))?;
+            if noise.is_zero() {
+                continue;
+            }
+            if clock.is_none() {
+                return Err(BuildError::Other(format!(
+                    "noise[{k}] (`{name}`): noise is drawn once per sample; give the sensor a `rate` (Hz)"
+                )));
+            }
+            let drift = match noise.drift_dim() {
+                0 => 0..0,
+                d => {
+                    let s = ctx.slice(bus, &format!("{name}_drift"), d, Access::Write)?;
+                    s.offset()..s.offset() + s.dim()
+                }
+            };
+            outputs.push(Perturbed { name: name.clone(), offset: *offset, dim: *dim, noise, drift });
+        }
+        let first = names.first().copied().unwrap_or("sensor");
+        let book = match clock {
+            Some(_) => ctx.slice(bus, &format!("{first}_sample"), 2, Access::Write)?.offset(),
+            None => 0,
+        };
+        let at = |n: &str| written.iter().find(|(w, _, _)| w == n).map(|(_, o, _)| *o);
+        let attitude = outputs
+            .iter()
+            .find(|p| p.name == signals::ATTITUDE_EULER && bus == Bus::Agent)
+            .map(|p| (p.offset, at(signals::ROTATION), at(signals::ATTITUDE_TRIG)));
+        Ok(Sampler { clock, outputs, book, attitude })
+    }
+
+    fn period(&self) -> Option<f64> {
+        self.clock.map(|c| c.period())
+    }
+
+    /// Measures through `inner` when a sample is due, then adds the noise; holds otherwise.
+    fn measure(&self, at: &MeasureContext, bus: &mut [f64], inner: impl FnOnce(&mut [f64])) {
+        let Some(clock) = self.clock else {
+            inner(bus);
+            return;
+        };
+        let k = clock.index_at(at.t);
+        // 53 bits of the node's key: exact in an f64
+        let tag = (at.other >> 11) as f64;
+        let (last, last_tag) = (bus[self.book], bus[self.book + 1]);
+        let new_node = last == 0.0 || last_tag != tag;
+        if !new_node && (!at.accepted || last == (k + 1) as f64) {
+            return;
+        }
+        inner(bus);
+        let from = if new_node { None } else { Some(last as u64 - 1) };
+        bus[self.book] = (k + 1) as f64;
+        bus[self.book + 1] = tag;
+        for p in &self.outputs {
+            let key = purpose_key(at.own, at.other, &p.name);
+            let beta = &mut bus[p.drift.clone()];
+            match from {
+                None => beta.fill(0.0),
+                Some(from) if from < k => p.noise.advance_drift(key, from, k, clock.period(), beta),
+                Some(_) => {}
+            }
+            let (y, beta) = value_and_drift(bus, p.offset..p.offset + p.dim, p.drift.clone());
+            p.noise.apply(key, k, beta, y);
+        }
+        if let Some((euler, rotation, trig)) = self.attitude {
+            let eta = Vector3::new(bus[euler], bus[euler + 1], bus[euler + 2]);
+            let t = EulerTrig::new(&eta);
+            if let Some(o) = trig {
+                t.write(&mut bus[o..o + EulerTrig::DIM]);
+            }
+            if let Some(o) = rotation {
+                let r: Matrix3<f64> = t.rotation();
+                r.write(&mut bus[o..o + 9]);
+            }
+        }
+    }
+}
+
+/// The value y and the drift β of one output: two distinct signals of one bus.
+fn value_and_drift(
+    bus: &mut [f64],
+    y: std::ops::Range<usize>,
+    beta: std::ops::Range<usize>,
+) -> (&mut [f64], &[f64]) {
+    if beta.is_empty() {
+        return (&mut bus[y], &[]);
+    }
+    if beta.start >= y.end {
+        let (head, tail) = bus.split_at_mut(beta.start);
+        (&mut head[y], &tail[..beta.len()])
+    } else {
+        let (head, tail) = bus.split_at_mut(y.start);
+        (&mut tail[..y.len()], &head[beta])
+    }
+}
+
+/// A built noisy on-board sensor.
+pub struct Noisy {
+    inner: Box<dyn Sensor>,
+    sampler: Sampler,
+}
+
+#[typetag::serde(name = "Noisy")]
+impl SensorSpec for NoisySpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
+        let mark = ctx.mark();
+        let inner = self.sensor.build(ctx).map_err(|e| in_sensor(self.sensor.typetag_name(), e))?;
+        let sampler = Sampler::build(self.rate, &self.noise, ctx, Bus::Agent, mark)?;
+        Ok(Box::new(Noisy { inner, sampler }))
+    }
+}
+
+/// A built noisy edge sensor.
+pub struct NoisyEdge {
+    inner: Box<dyn EdgeSensor>,
+    sampler: Sampler,
+}
+
+#[typetag::serde(name = "Noisy")]
+impl EdgeSensorSpec for NoisyEdgeSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
+        let mark = ctx.mark();
+        let inner = self.sensor.build(ctx).map_err(|e| in_sensor(self.sensor.typetag_name(), e))?;
+        let sampler = Sampler::build(self.rate, &self.noise, ctx, Bus::Edge, mark)?;
+        Ok(Box::new(NoisyEdge { inner, sampler }))
+    }
+}
+
+fn in_sensor(name: &str, e: BuildError) -> BuildError {
+    BuildError::Other(format!("sensor ({name}): {e}"))
+}
+
+const NOISY_SIGNALS: &[SignalUse] = &[
+    SignalUse::wrapped(Bus::Agent, Access::Read, "what the wrapped sensor reads"),
+    SignalUse::wrapped(Bus::Agent, Access::Write, "what the wrapped sensor writes, sampled and noisy; and `<signal>_sample`, `<signal>_drift`"),
+];
+
+const NOISY_EDGE_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
+    Bus::Edge,
+    Access::Write,
+    "what the wrapped sensor writes, sampled and noisy; and `<signal>_sample`, `<signal>_drift`",
+)];
+
+cohort::register_plugin!(Sensor, "Noisy", NoisySpec, contract: NOISY_SIGNALS);
+cohort::register_plugin!(EdgeSensor, "Noisy", NoisyEdgeSpec, contract: NOISY_EDGE_SIGNALS);
+
+impl Sensor for Noisy {
+    fn measure(&self, t: f64, body: &BodyState, bus: &mut [f64]) {
+        let at = MeasureContext { t, accepted: true, own: 0, other: 0 };
+        self.measure_in(&at, body, bus);
+    }
+
+    fn measure_in(&self, at: &MeasureContext, body: &BodyState, bus: &mut [f64]) {
+        self.sampler.measure(at, bus, |bus| self.inner.measure_in(at, body, bus));
+    }
+
+    fn sample_period(&self) -> Option<f64> {
+        self.sampler.period()
+    }
+}
+
+impl EdgeSensor for NoisyEdge {
+    fn measure(&self, t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+        let at = MeasureContext { t, accepted: true, own: 0, other: 0 };
+        self.measure_in(&at, own, other, bus);
+    }
+
+    fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+        self.sampler.measure(at, bus, |bus| self.inner.measure_in(at, own, other, bus));
+    }
+
+    fn sample_period(&self) -> Option<f64> {
+        self.sampler.period()
+    }
+}

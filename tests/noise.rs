@@ -1,0 +1,146 @@
+//! Sensor noise and sampling (`Noisy`): the same seed gives the same run, on any number of
+//! threads; zero noise changes nothing; sampled values are held between samples; and the
+//! paper's range observer under bearing noise (issue 9's study, numbers in docs/imperfections.md).
+
+mod util;
+
+use cohort::prelude::*;
+
+const BEARING: &str = r#"edge_sensors: [{"Bearing": ()}]"#;
+
+/// The paper's spec with every bearing sampled at `rate` Hz with tangent-plane noise of `deg`.
+fn noisy_bearings(rate: f64, deg: f64, extra: &[(&str, &str)]) -> String {
+    let noisy = format!(
+        r#"edge_sensors: [{{"Noisy": (sensor: {{"Bearing": ()}}, rate: {rate:?}, noise: [(signal: "bearing", model: Direction(std_deg: {deg:?}))])}}]"#
+    );
+    let mut r = vec![(BEARING, noisy.as_str())];
+    r.extend_from_slice(extra);
+    util::paper_variant(&r)
+}
+
+fn final_state(text: &str, threads: usize) -> Vec<f64> {
+    let loaded = util::parse(text);
+    let mut net = Network::assemble(&loaded).unwrap();
+    net.set_threads(Threads::Exactly(threads)).unwrap();
+    let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    let mut summary = SummaryRecorder::new("t", loaded.spec.report.clone());
+    sim.run(&mut [&mut summary], |_| {}).unwrap();
+    sim.state().to_vec()
+}
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn zero_noise_without_a_rate_is_the_ideal_run_bit_for_bit() {
+    let wrapped = util::paper_variant(&[
+        (BEARING, r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, noise: [(signal: "bearing", model: Direction(std_deg: 0.0))])}]"#),
+        (
+            r#"sensors: [{"Attitude": ()}, {"AngularRate": ()}, {"BodyVelocity": ()}]"#,
+            r#"sensors: [{"Noisy": (sensor: {"Attitude": ()}, noise: [(signal: "euler", model: Gaussian(std: 0.0))])}, {"AngularRate": ()}, {"BodyVelocity": ()}]"#,
+        ),
+    ]);
+    let short = |t: &str| t.replace("duration: 20.0", "duration: 3.0");
+    assert_eq!(bits(&final_state(&short(&wrapped), 1)), bits(&final_state(&short(&util::paper_text()), 1)));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run_on_any_number_of_threads_and_another_seed_another() {
+    let text = noisy_bearings(30.0, 0.5, &[("duration: 20.0", "duration: 2.0")]);
+    let with_seed = |s: u64| text.replacen("name: \"paper_section5\",", &format!("name: \"paper_section5\", seed: {s},"), 1);
+    let a = final_state(&with_seed(1), 1);
+    assert_eq!(bits(&a), bits(&final_state(&with_seed(1), 1)));
+    assert_eq!(bits(&a), bits(&final_state(&with_seed(1), 2)));
+    assert_ne!(bits(&a), bits(&final_state(&with_seed(2), 1)));
+}
+
+/// A bearing sampled at 30 Hz and recorded every millisecond changes only at t_k = k/30: it is
+/// held, exactly, between samples, though the vehicles move.
+#[test]
+fn a_sampled_bearing_is_held_between_samples() {
+    let text = noisy_bearings(30.0, 0.5, &[("duration: 20.0", "duration: 0.5"), ("sample_period: 0.01", "sample_period: 0.001")]);
+    let loaded = util::parse(&text);
+    let net = Network::assemble(&loaded).unwrap();
+    let bearing = net.layouts().edge.find("bearing").unwrap().offset;
+    let edge = (0..net.edges().len()).find(|&e| net.edge_active(e) && !net.edges()[e].from_reference).unwrap();
+    struct Bearings(usize, usize, Vec<(f64, [f64; 3])>);
+    impl Recorder for Bearings {
+        fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+            let b = &net.edge_bus(self.0)[self.1..self.1 + 3];
+            self.2.push((t, [b[0], b[1], b[2]]));
+            Ok(())
+        }
+    }
+    let mut rec = Bearings(edge, bearing, Vec::new());
+    let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    sim.run(&mut [&mut rec], |_| {}).unwrap();
+    let clock = SampleClock::from_rate(30.0);
+    let mut changes = 0;
+    for w in rec.2.windows(2) {
+        let ((_, a), (t1, b)) = (w[0], w[1]);
+        let same_sample = clock.index_at(w[0].0) == clock.index_at(t1);
+        if same_sample {
+            assert_eq!(a, b, "the bearing changed inside a sample interval, at {t1}");
+        } else if a != b {
+            changes += 1;
+        }
+    }
+    assert_eq!(changes, 15, "one new bearing per sample: t_1 .. t_15 in (0, 0.5]");
+}
+
+/// The steady errors of a run of the paper's scenario: (largest active range error, RMS over
+/// the samples of [15, 20] s; largest formation error there), or infinities when the run stopped
+/// before 20 s (a vehicle's pitch reached ±90°, say).
+fn steady_errors(text: &str) -> (f64, f64) {
+    let loaded = util::parse(text);
+    let network = Network::assemble(&loaded).unwrap();
+    let mut sim = Simulation::new(network, loaded.spec.time.clone());
+    let mut trace = util::Trace::default();
+    if let Err(e) = sim.run(&mut [&mut trace], |_| {}) {
+        println!("  stopped: {e}");
+        return (f64::INFINITY, f64::INFINITY);
+    }
+    let from = trace.at(15.0);
+    let n = trace.t.len() - from;
+    let rms = ((from..trace.t.len()).map(|k| trace.max_active_range_error(k).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let formation = (from..trace.t.len()).map(|k| trace.max_formation_error(k)).fold(0.0, f64::max);
+    (rms, formation)
+}
+
+/// Issue 9: how fast the paper's observers need their bearings. Bearings sampled and held
+/// while the gyro and the velocities stay continuous break identity (18) (r Φ = a + α b holds for
+/// the exact bearing only), and the sliding term turns the mismatch into range error: held for
+/// 1 ms (1 kHz, the step) the formation is 1.46 m off at 20 s; at 4 kHz it forms (0.01 m at
+/// 9.65 s, range error 3.4 mm at the end). At 30 Hz the run ends 32 m off.
+#[test]
+fn the_observers_need_bearings_at_kilohertz_rates() {
+    let at = |rate: f64| steady_errors(&noisy_bearings(rate, 0.0, &[]));
+    let (slow, fast) = (at(1000.0), at(4000.0));
+    println!("1 kHz: range RMS {:.4} m, formation {:.4} m; 4 kHz: {:.4} m, {:.4} m", slow.0, slow.1, fast.0, fast.1);
+    assert!(slow.1 > 0.5 && slow.1 < 3.0, "{slow:?}");
+    assert!(fast.1 < 0.01 && fast.0 < 0.01, "{fast:?}");
+}
+
+/// Issue 9: the range observer under bearing noise of 0.1, 0.5 and 1 degree (bearings at 4 kHz,
+/// the rate at which it forms without noise). The steady range error grows with the noise, and
+/// even 0.1° ruins it (8.6 m RMS over [15, 20] s, formation 10 m off; at 0.5° and 1° a vehicle
+/// pitches through 90° before 20 s, seed 0): in the steady formation the bearings hardly move, so Φ of (18),
+/// a high-pass filter of σ, is mostly noise, and the sign term of (19) pushes r̂ by ±γ on that
+/// noise's sign. A softer sign (tanh(100)) does not help: it also weakens the correction.
+#[test]
+fn the_steady_range_error_grows_with_the_bearing_noise() {
+    let mut rows = Vec::new();
+    for &deg in &[0.0, 0.1, 0.5, 1.0] {
+        let e = steady_errors(&noisy_bearings(4000.0, deg, &[]));
+        println!("noise {deg}°: range RMS {:.4} m, formation {:.4} m", e.0, e.1);
+        rows.push(e);
+    }
+    let soft = steady_errors(&noisy_bearings(4000.0, 0.5, &[("sign: Tanh(1000.0)", "sign: Tanh(100.0)")]));
+    println!("noise 0.5°, tanh(100): range RMS {:.4} m, formation {:.4} m", soft.0, soft.1);
+    for w in rows.windows(2) {
+        assert!(w[1].0 >= w[0].0, "the range error grows with the noise: {rows:?}");
+    }
+    assert!(rows[0].0 < 0.01 && rows[1].0 > 1.0, "{rows:?}");
+    assert!(soft.0 > 1.0, "{soft:?}");
+}
