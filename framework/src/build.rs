@@ -108,6 +108,10 @@ pub enum Access {
     Write,
     /// The part reads the signal.
     Read,
+    /// The part changes in place a signal that a part it wraps writes, after the wrapped part
+    /// has written it ([`BuildContext::rewrite`]): a limit applied to an inner loop's output. It
+    /// is not a second writer; later parts read the changed value.
+    Rewrite,
 }
 
 /// Which of the nodes an agent receives from a message read applies to.
@@ -151,6 +155,9 @@ pub struct Port {
     pub dim: usize,
     /// For a message write: published from the plant's state ([`BuildContext::publish_state`]).
     pub from_state: bool,
+    /// For a use declared by a part built inside another ([`BuildContext::build_wrapped`]): the
+    /// wrapped plugin's name, whose contract the use belongs to; `None` for the part's own plugin.
+    pub wrapped: Option<&'static str>,
 }
 
 /// The context a part is built in.
@@ -161,6 +168,7 @@ pub struct BuildContext<'a> {
     plant: Option<&'a dyn Plant>,
     layouts: &'a mut SignalLayouts,
     ports: &'a mut Vec<Port>,
+    wrapped: Option<&'static str>,
 }
 
 impl<'a> BuildContext<'a> {
@@ -172,7 +180,7 @@ impl<'a> BuildContext<'a> {
         layouts: &'a mut SignalLayouts,
         ports: &'a mut Vec<Port>,
     ) -> Self {
-        BuildContext { node, part, world, plant, layouts, ports }
+        BuildContext { node, part, world, plant, layouts, ports, wrapped: None }
     }
 
     /// The name of the node (agent or reference) being built.
@@ -236,6 +244,7 @@ impl<'a> BuildContext<'a> {
             ty: type_name,
             dim,
             from_state: false,
+            wrapped: self.wrapped,
         });
         Ok(offset)
     }
@@ -243,6 +252,13 @@ impl<'a> BuildContext<'a> {
     fn check_access(&self, bus: Bus, name: &str, access: Access) -> Result<(), BuildError> {
         let part = self.part;
         let allowed = match (bus, access) {
+            (_, Access::Rewrite) => {
+                return Err(BuildError::Signal {
+                    bus,
+                    name: name.to_string(),
+                    message: "a part rewrites a signal with `BuildContext::rewrite`, once the part it wraps has declared its write".into(),
+                });
+            }
             (Bus::Message, Access::Write) => true,
             (Bus::Message, Access::Read) => {
                 matches!(part, Part::Protocol | Part::EdgeObserver | Part::ReferenceObserver)
@@ -325,6 +341,7 @@ impl<'a> BuildContext<'a> {
             ty: type_name,
             dim,
             from_state: true,
+            wrapped: self.wrapped,
         });
         Ok(o)
     }
@@ -394,6 +411,64 @@ impl<'a> BuildContext<'a> {
     /// built first): an input worth reading only if some part provides it.
     pub fn is_written(&self, bus: Bus, name: &str) -> bool {
         self.ports.iter().any(|p| p.bus == bus && p.access == Access::Write && p.name == name)
+    }
+
+    /// Builds a part that this part wraps (an inner loop inside a limiter of its outputs) in this
+    /// context: what `build` declares is this part's wiring, remembered as the wrapped plugin's
+    /// (`plugin`, its registered name, `spec.typetag_name()`), so that each plugin's signals are
+    /// checked against its own contract ([`crate::contract::verify`]).
+    pub fn build_wrapped<R>(&mut self, plugin: &'static str, build: impl FnOnce(&mut Self) -> R) -> R {
+        let outer = self.wrapped.replace(plugin);
+        let built = build(self);
+        self.wrapped = outer;
+        built
+    }
+
+    /// Takes over a signal that a part this one wraps writes ([`build_wrapped`](Self::build_wrapped)),
+    /// to change it in place after the wrapped part has written it in the same evaluation (a
+    /// limit on an inner loop's output). The signal keeps one writer, and later parts read the
+    /// changed value.
+    pub fn rewrite<T: SignalValue>(&mut self, bus: Bus, name: &str) -> Result<Signal<T>, BuildError> {
+        let written = self.ports.iter().any(|p| {
+            p.part == self.part && p.wrapped.is_some() && p.bus == bus && p.access == Access::Write && p.name == name
+        });
+        let error = |message: String| BuildError::Signal { bus, name: name.to_string(), message };
+        if !written {
+            return Err(error(format!(
+                "the {} rewrites only a signal that a part it wraps writes, and none does",
+                self.part
+            )));
+        }
+        let entry = self.layouts.bus(bus).find(name).ok_or_else(|| error("is not laid out".into()))?;
+        if entry.dim != T::DIM || (entry.type_name != T::TYPE_NAME && entry.type_name != "slice") {
+            return Err(error(format!(
+                "rewritten as {} of {} numbers here, but written as {} of {} numbers",
+                T::TYPE_NAME,
+                T::DIM,
+                entry.type_name,
+                entry.dim
+            )));
+        }
+        let offset = entry.offset;
+        self.ports.push(Port {
+            part: self.part,
+            bus,
+            name: name.to_string(),
+            access: Access::Rewrite,
+            from: Senders::All,
+            ty: T::TYPE_NAME,
+            dim: T::DIM,
+            from_state: false,
+            wrapped: self.wrapped,
+        });
+        Ok(Signal::new(offset))
+    }
+
+    /// How many numbers of a bus are laid out so far: every signal declared until now lies
+    /// below. A wrapper that calls the part it wraps on buffers of its own (at `init`) sizes them
+    /// with it.
+    pub fn laid_out(&self, bus: Bus) -> usize {
+        self.layouts.bus(bus).stride()
     }
 
     /// Records a signal this part writes, with one column label per number.

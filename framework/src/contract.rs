@@ -83,6 +83,12 @@ impl SignalUse {
         Self::new(bus, Access::Write, name, T::TYPE_NAME, Dim::Fixed(T::DIM), unit)
     }
 
+    /// Rewrites a signal of type `T` that a part the plugin wraps writes
+    /// ([`crate::build::BuildContext::rewrite`]).
+    pub const fn rewrite<T: SignalValue>(bus: Bus, name: &'static str, unit: &'static str) -> Self {
+        Self::new(bus, Access::Rewrite, name, T::TYPE_NAME, Dim::Fixed(T::DIM), unit)
+    }
+
     /// Reads a signal whose length depends on the spec.
     pub const fn read_slice(bus: Bus, name: &'static str, dim: &'static str, unit: &'static str) -> Self {
         Self::new(bus, Access::Read, name, "slice", Dim::Param(dim), unit)
@@ -120,6 +126,9 @@ impl SignalUse {
             (Bus::Agent, Access::Write) => "writes",
             (Bus::Edge, Access::Read) => "reads edge",
             (Bus::Edge, Access::Write) => "writes edge",
+            (Bus::Message, Access::Rewrite) => "rewrites its publication",
+            (Bus::Agent, Access::Rewrite) => "rewrites",
+            (Bus::Edge, Access::Rewrite) => "rewrites edge",
         }
     }
 
@@ -206,7 +215,8 @@ fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
 /// contract.
 pub type Seen = (Kind, &'static str, usize);
 
-/// Checks every part of an assembled network against its plugin's contract: each signal the part
+/// Checks every part of an assembled network against its plugin's contract (a part built inside
+/// another, [`crate::build::BuildContext::build_wrapped`], against its own plugin's): each signal the part
 /// declared is in the contract (same bus, access, name, type and length, senders, and for a
 /// plant's message whether it is state-derived), and each entry without a `when` was declared.
 /// Returns the entries seen (so that a test can check that every conditional entry is seen in
@@ -258,8 +268,18 @@ pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::network::Network) -
             continue;
         }
         for &(part, plugin) in net.part_names(i) {
-            let of_part: Vec<&crate::build::Port> = ports.iter().filter(|p| p.part == part).collect();
-            check(&net.agent_names()[i], part, plugin, &of_part);
+            // a part built inside another (`BuildContext::build_wrapped`) answers to its own contract
+            let mut plugins = vec![None];
+            for p in ports.iter().filter(|p| p.part == part) {
+                if !plugins.contains(&p.wrapped) {
+                    plugins.push(p.wrapped);
+                }
+            }
+            for wrapped in plugins {
+                let of_plugin: Vec<&crate::build::Port> =
+                    ports.iter().filter(|p| p.part == part && p.wrapped == wrapped).collect();
+                check(&net.agent_names()[i], part, wrapped.unwrap_or(plugin), &of_plugin);
+            }
         }
     }
     for (r, name) in net.reference_names().iter().enumerate() {

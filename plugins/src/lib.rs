@@ -15,6 +15,7 @@
 //! | protocol | `SlotineLiFormation` | generalized Slotine–Li law for position and the independent angle | (44), (45) |
 //! | protocol | `GeneralizedSlotineLi` | generalized Slotine–Li law for integrator chains of any order | (40), (41) |
 //! | inner loop | `AttitudeCascade` | attitude resolution and sliding-mode attitude tracking | (26)–(34), (46), (47) |
+//! | inner loop | `ActuatorLimits` | thrust, torque and thrust-rate limits on another inner loop's output | |
 //! | reference | `Circle`, `Constant` | leader references | |
 //! | reference | `Helix` | a circle climbing at a constant vertical speed | |
 //! | reference | `FigureEight` | a horizontal lemniscate of Gerono | |

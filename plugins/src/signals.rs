@@ -60,6 +60,14 @@ pub const ATTITUDE_CLIPPED: &str = "attitude_clipped";
 /// (33)); the summary reports its largest magnitude.
 pub const ASIN_ARGUMENT: &str = "asin_argument";
 
+/// Agent bus: 1 while an actuator limit holds the vehicle's inputs back (a thrust or torque
+/// bound, or the thrust rate), else 0.
+pub const ACTUATOR_SATURATED: &str = "actuator_saturated";
+/// Agent bus: how far the inner loop's demand is beyond the actuator limits: the thrust beyond
+/// its bounds (N), the largest torque beyond its bound over the axes (N m), and the thrust still
+/// to come while the rate limit holds it back (N).
+pub const ACTUATOR_EXCESS: &str = "actuator_excess";
+
 /// Edge bus: the bearing σ_ij of (12), a unit vector in i's body frame.
 pub const BEARING: &str = "bearing";
 /// Edge bus: σ̇_ij of (15), in i's body frame, 1/s.
