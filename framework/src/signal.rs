@@ -202,7 +202,7 @@ pub enum Role {
     /// A physical input of a plant (thrust, torque): the summary reports its peak per agent.
     Input,
     /// A 0/1 flag raised when something noteworthy happens (a saturation, a clip): the summary
-    /// reports when it was first raised and how often.
+    /// reports when it was first and last raised, at how many samples and for how long.
     Flag,
     /// A quantity whose largest magnitude over the run matters (an arcsin argument near its
     /// singularity): the summary reports it per agent, in `peaks`.

@@ -99,6 +99,13 @@ pub struct FlagSummary {
     pub first: f64,
     /// In how many samples.
     pub samples: u64,
+    /// The last sample time at which it was raised, s.
+    pub last: f64,
+    /// How long it was raised, s: the integral over the run of the flag, taken as 1 at a sample
+    /// where it is raised and linear between samples (the trapezoidal rule), so that a flag
+    /// raised at every sample from t_a to t_b counts t_b − t_a plus half a sample interval at
+    /// each end where it rose or fell inside the run.
+    pub time_raised: f64,
 }
 
 /// An interval whose graph has no spanning tree from the leaders (Assumption 1 fails).
@@ -173,8 +180,20 @@ pub struct SummaryRecorder {
     inputs: Vec<(usize, usize, String)>,
     peaks: Vec<(usize, usize, String)>,
     flags: Vec<(usize, usize, String)>,
-    flag_state: Vec<Option<(f64, u64)>>,
+    flag_state: Vec<FlagState>,
+    last_sample: Option<f64>,
     last_graph: Option<usize>,
+}
+
+/// One flag of one agent over the samples so far.
+#[derive(Clone, Copy, Debug, Default)]
+struct FlagState {
+    /// (first, last) sample time raised.
+    raised: Option<(f64, f64)>,
+    samples: u64,
+    time: f64,
+    /// Raised at the previous sample.
+    was_raised: bool,
 }
 
 impl SummaryRecorder {
@@ -191,6 +210,7 @@ impl SummaryRecorder {
             peaks: Vec::new(),
             flags: Vec::new(),
             flag_state: Vec::new(),
+            last_sample: None,
             last_graph: None,
         }
     }
@@ -267,7 +287,8 @@ impl Recorder for SummaryRecorder {
                 }
             }
         }
-        self.flag_state = vec![None; self.flags.len()];
+        self.flag_state = vec![FlagState::default(); self.flags.len()];
+        self.last_sample = None;
         self.has_range = range_entry(net).is_some();
         self.summary = Some(Summary {
             name: self.name.clone(),
@@ -368,9 +389,15 @@ impl Recorder for SummaryRecorder {
                 *peak = peak.max(v);
             }
         }
+        let interval = self.last_sample.map_or(0.0, |last| t - last);
+        self.last_sample = Some(t);
         for ((i, offset, _), state) in self.flags.iter().zip(self.flag_state.iter_mut()) {
-            if net.agent_bus(*i)[*offset] != 0.0 {
-                state.get_or_insert((t, 0)).1 += 1;
+            let raised = net.agent_bus(*i)[*offset] != 0.0;
+            state.time += 0.5 * interval * (f64::from(u8::from(state.was_raised)) + f64::from(u8::from(raised)));
+            state.was_raised = raised;
+            if raised {
+                state.raised = Some((state.raised.map_or(t, |(first, _)| first), t));
+                state.samples += 1;
             }
         }
         if let (Some(r), Some(max)) = (s.range.as_mut(), max_range) {
@@ -418,11 +445,13 @@ impl Recorder for SummaryRecorder {
             .iter()
             .zip(&self.flag_state)
             .filter_map(|((i, _, label), state)| {
-                state.map(|(first, samples)| FlagSummary {
+                state.raised.map(|(first, last)| FlagSummary {
                     agent: net.agent_names()[*i].clone(),
                     flag: label.clone(),
                     first,
-                    samples,
+                    samples: state.samples,
+                    last,
+                    time_raised: state.time,
                 })
             })
             .collect();
@@ -574,8 +603,8 @@ impl Summary {
         for f in self.flags.iter().take(TABLE_ROWS) {
             let _ = writeln!(
                 out,
-                "  note: {} raised `{}` first at {:.3} s, in {} samples",
-                f.agent, f.flag, f.first, f.samples
+                "  note: {} raised `{}` first at {:.3} s, last at {:.3} s, in {} samples ({:.3} s in all)",
+                f.agent, f.flag, f.first, f.last, f.samples, f.time_raised
             );
         }
         if self.flags.len() > TABLE_ROWS {
