@@ -10,11 +10,12 @@ use cohort::contract::{Seen, verify};
 use cohort::prelude::*;
 use cohort::registry::{Kind, plugins};
 
-/// The networks the contracts are checked on: the shipped specs, and variants of the paper's
-/// that use the exact desired-attitude rate (jerk, rates) and the other references.
+/// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
+/// cascade is wrapped in `ActuatorLimits`, each checked against its own contract), and variants
+/// of the paper's that use the exact desired-attitude rate (jerk, rates) and the other references.
 fn networks() -> Vec<(String, LoadedSpec)> {
     let mut out = Vec::new();
-    for name in ["paper_section5", "mixed_thrust_axes", "integrator_chains", "quadrotor_ring"] {
+    for name in ["paper_section5", "mixed_thrust_axes", "integrator_chains", "quadrotor_ring", "studies/thrust_limit"] {
         let path = util::root().join("specs").join(format!("{name}.ron"));
         out.push((name.to_string(), load_spec(&path).expect("a shipped spec loads")));
     }
@@ -42,7 +43,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
     // every shipped plugin declares a contract, and every entry of every contract (conditional
     // ones included) is declared by some part in some network above
     let shipped: Vec<_> = plugins().into_iter().filter(|p| p.krate == "cohort_plugins").collect();
-    assert_eq!(shipped.len(), 28, "the shipped plugins");
+    assert_eq!(shipped.len(), 29, "the shipped plugins");
     let mut unseen = Vec::new();
     for p in &shipped {
         let contract = p.contract.unwrap_or_else(|| panic!("{} declares no contract", p.name));

@@ -115,13 +115,14 @@ fn check_shows_the_assembled_network_without_running_it() {
 
 #[test]
 fn every_shipped_spec_checks_and_says_where_its_parts_come_from() {
-    let mut specs: Vec<_> = std::fs::read_dir(util::root().join("specs"))
-        .unwrap()
+    let mut specs: Vec<_> = ["specs", "specs/studies"]
+        .iter()
+        .flat_map(|dir| std::fs::read_dir(util::root().join(dir)).unwrap())
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "ron"))
         .collect();
     specs.sort();
-    assert!(specs.len() >= 4, "{specs:?}");
+    assert!(specs.len() >= 6, "{specs:?}");
     for spec in &specs {
         let out = Command::new(env!("CARGO_BIN_EXE_cohort")).arg("check").arg(spec).output().unwrap();
         assert!(out.status.success(), "{}: {}", spec.display(), String::from_utf8_lossy(&out.stderr));

@@ -277,7 +277,14 @@ fn type_name(v: &serde_json::Value, defs: &serde_json::Value) -> String {
             other => other.into(),
         },
         Some(serde_json::Value::Array(ts)) => {
-            ts.iter().filter_map(|t| t.as_str()).filter(|t| *t != "null").collect::<Vec<_>>().join(" | ")
+            let named: Vec<&str> = ts.iter().filter_map(|t| t.as_str()).filter(|t| *t != "null").collect();
+            // an optional value (`["array", "null"]`) is written as the value
+            if let [one] = named.as_slice() {
+                let mut single = v.clone();
+                single["type"] = (*one).into();
+                return type_name(&single, defs);
+            }
+            named.join(" | ")
         }
         _ => "value".into(),
     }

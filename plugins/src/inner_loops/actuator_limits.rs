@@ -65,7 +65,7 @@ pub struct ActuatorLimitsSpec {
     #[serde(default)]
     pub thrust_rate_max: Option<f64>,
     /// τ_a of the rate-limited actuator, s, positive; only with `thrust_rate_max` (default
-    /// [`DEFAULT_RATE_TIME_CONSTANT`], 10 steps of the paper's 1 ms).
+    /// 0.01 s, ten of the paper's 1 ms steps).
     #[serde(default)]
     pub rate_time_constant: Option<f64>,
 }
