@@ -109,9 +109,8 @@ fn thrust_held_to_one_and_a_half_weights_saturates_briefly_and_the_formation_sti
         assert_eq!(f.first, 0.0);
         // the summary's time is the trapezoidal integral of the flag over the samples
         let flag = &limited.flag[limited.agent(name)];
-        let integral: f64 = (1..limited.t.len())
-            .map(|k| 0.5 * (limited.t[k] - limited.t[k - 1]) * (flag[k - 1] + flag[k]))
-            .sum();
+        let integral: f64 =
+            (1..limited.t.len()).map(|k| 0.5 * (limited.t[k] - limited.t[k - 1]) * (flag[k - 1] + flag[k])).sum();
         assert!(close(f.time_raised, integral, 1e-12), "{name}: {} vs {integral}", f.time_raised);
         assert_eq!(f.samples, flag.iter().filter(|&&v| v == 1.0).count() as u64);
     }
@@ -163,9 +162,7 @@ fn thrust_held_to_one_and_a_half_weights_saturates_briefly_and_the_formation_sti
 #[test]
 fn limits_beyond_every_demand_give_the_ideal_runs_bits() {
     // the ideal run asks at most 19.08 N and 0.28 N m of a quadrotor
-    let text = paper_with_limits(
-        "thrust_min: Newtons(-1e6), thrust_max: Weight(1e5), torque_max: (1e3, 1e3, 1e3)",
-    );
+    let text = paper_with_limits("thrust_min: Newtons(-1e6), thrust_max: Weight(1e5), torque_max: (1e3, 1e3, 1e3)");
     let (limited, s) = run(&util::parse(&text));
     let (ideal, _) = run(&util::parse(&util::paper_text()));
     assert_eq!(limited.states.len(), 2001);
@@ -198,10 +195,8 @@ fn a_thrust_rate_limit_ramps_the_thrust_at_its_bound() {
         assert!(slope <= 20.0 * (1.0 + 1e-9), "{name} ramps at {slope} N/s");
         assert!(name == "uav1" || slope > 20.0 * (1.0 - 1e-9), "{name} ramps at {slope} N/s");
     }
-    let times: Vec<f64> = QUADROTORS
-        .iter()
-        .map(|n| s.flags.iter().find(|f| f.agent == *n).map_or(0.0, |f| f.time_raised))
-        .collect();
+    let times: Vec<f64> =
+        QUADROTORS.iter().map(|n| s.flags.iter().find(|f| f.agent == *n).map_or(0.0, |f| f.time_raised)).collect();
     for (got, want) in times.iter().zip([0.105, 0.435, 0.555, 0.475]) {
         assert!(close(*got, want, 0.011), "saturated for {times:?} s");
     }
@@ -222,7 +217,8 @@ fn a_wrong_limit_is_refused_where_it_is_written() {
     let line = text.lines().position(|l| l.contains("thrust_min: Weight(2.0)")).unwrap() + 1;
     assert!(e.contains(&format!("(line {line}, column")), "line {line} in {e}");
     // an error of the wrapped loop names its field under `inner`
-    let text = paper_with_limits("thrust_max: Weight(1.5)").replace("lambda_1: 3.0, k_3: 20.0, lambda_2", "lambda_1: -3.0, k_3: 20.0, lambda_2");
+    let text = paper_with_limits("thrust_max: Weight(1.5)")
+        .replace("lambda_1: 3.0, k_3: 20.0, lambda_2", "lambda_1: -3.0, k_3: 20.0, lambda_2");
     let e = Network::assemble(&util::parse(&text)).err().expect("refused").to_string();
     assert!(e.contains("field `inner.lambda_1` must be a positive number, got -3"), "{e}");
 }

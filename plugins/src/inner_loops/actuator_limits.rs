@@ -127,10 +127,7 @@ impl InnerLoopSpec for ActuatorLimitsSpec {
         if let (Some(min), Some(max)) = (thrust_min, thrust_max)
             && min >= max
         {
-            return Err(BuildError::field(
-                "thrust_min",
-                format!("must be below `thrust_max` ({max} N), got {min} N"),
-            ));
+            return Err(BuildError::field("thrust_min", format!("must be below `thrust_max` ({max} N), got {min} N")));
         }
         if let Some(torque) = self.torque_max {
             for (k, v) in torque.iter().enumerate() {
@@ -171,7 +168,12 @@ impl InnerLoopSpec for ActuatorLimitsSpec {
         let saturated = ctx.write(signals::ACTUATOR_SATURATED)?;
         ctx.record(Bus::Agent, signals::ACTUATOR_SATURATED, &["actuator_saturated"], Role::Flag)?;
         let excess = ctx.write(signals::ACTUATOR_EXCESS)?;
-        ctx.record(Bus::Agent, signals::ACTUATOR_EXCESS, &["thrust_excess", "torque_excess", "thrust_lag"], Role::Peak)?;
+        ctx.record(
+            Bus::Agent,
+            signals::ACTUATOR_EXCESS,
+            &["thrust_excess", "torque_excess", "thrust_lag"],
+            Role::Peak,
+        )?;
         Ok(Box::new(ActuatorLimits {
             inner_dim: inner.state_dim(),
             inner,
@@ -510,7 +512,10 @@ mod tests {
         let mut h = Harness::new([0.0, 0.0, -9.81]);
         let spec = ActuatorLimitsSpec { thrust_max: Some(Thrust::Weight(1.5)), ..limits() };
         let e = spec.build(&mut h.context("q", Part::InnerLoop, None)).err().expect("refused").to_string();
-        assert_eq!(e, "field `thrust_max` `Weight(k)` needs the vehicle's mass: the inner_loop needs the agent's plant");
+        assert_eq!(
+            e,
+            "field `thrust_max` `Weight(k)` needs the vehicle's mass: the inner_loop needs the agent's plant"
+        );
         // in newtons it needs no plant
         let mut h = Harness::new([0.0, 0.0, -9.81]);
         let spec = ActuatorLimitsSpec { thrust_max: Some(Thrust::Newtons(15.0)), ..limits() };
