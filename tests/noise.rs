@@ -35,7 +35,10 @@ fn bits(x: &[f64]) -> Vec<u64> {
 #[test]
 fn zero_noise_without_a_rate_is_the_ideal_run_bit_for_bit() {
     let wrapped = util::paper_variant(&[
-        (BEARING, r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, noise: [(signal: "bearing", model: Direction(std_deg: 0.0))])}]"#),
+        (
+            BEARING,
+            r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, noise: [(signal: "bearing", model: Direction(std_deg: 0.0))])}]"#,
+        ),
         (
             r#"sensors: [{"Attitude": ()}, {"AngularRate": ()}, {"BodyVelocity": ()}]"#,
             r#"sensors: [{"Noisy": (sensor: {"Attitude": ()}, noise: [(signal: "euler", model: Gaussian(std: 0.0))])}, {"AngularRate": ()}, {"BodyVelocity": ()}]"#,
@@ -48,7 +51,8 @@ fn zero_noise_without_a_rate_is_the_ideal_run_bit_for_bit() {
 #[test]
 fn the_same_seed_gives_the_same_run_on_any_number_of_threads_and_another_seed_another() {
     let text = noisy_bearings(30.0, 0.5, &[("duration: 20.0", "duration: 2.0")]);
-    let with_seed = |s: u64| text.replacen("name: \"paper_section5\",", &format!("name: \"paper_section5\", seed: {s},"), 1);
+    let with_seed =
+        |s: u64| text.replacen("name: \"paper_section5\",", &format!("name: \"paper_section5\", seed: {s},"), 1);
     let a = final_state(&with_seed(1), 1);
     assert_eq!(bits(&a), bits(&final_state(&with_seed(1), 1)));
     assert_eq!(bits(&a), bits(&final_state(&with_seed(1), 2)));
@@ -59,7 +63,11 @@ fn the_same_seed_gives_the_same_run_on_any_number_of_threads_and_another_seed_an
 /// held, exactly, between samples, though the vehicles move.
 #[test]
 fn a_sampled_bearing_is_held_between_samples() {
-    let text = noisy_bearings(30.0, 0.5, &[("duration: 20.0", "duration: 0.5"), ("sample_period: 0.01", "sample_period: 0.001")]);
+    let text = noisy_bearings(
+        30.0,
+        0.5,
+        &[("duration: 20.0", "duration: 0.5"), ("sample_period: 0.01", "sample_period: 0.001")],
+    );
     let loaded = util::parse(&text);
     let net = Network::assemble(&loaded).unwrap();
     let bearing = net.layouts().edge.find("bearing").unwrap().offset;
@@ -89,23 +97,8 @@ fn a_sampled_bearing_is_held_between_samples() {
     assert_eq!(changes, 15, "one new bearing per sample: t_1 .. t_15 in (0, 0.5]");
 }
 
-/// The steady errors of a run of the paper's scenario: (largest active range error, RMS over
-/// the samples of [15, 20] s; largest formation error there), or infinities when the run stopped
-/// before 20 s (a vehicle's pitch reached ±90°, say).
 fn steady_errors(text: &str) -> (f64, f64) {
-    let loaded = util::parse(text);
-    let network = Network::assemble(&loaded).unwrap();
-    let mut sim = Simulation::new(network, loaded.spec.time.clone());
-    let mut trace = util::Trace::default();
-    if let Err(e) = sim.run(&mut [&mut trace], |_| {}) {
-        println!("  stopped: {e}");
-        return (f64::INFINITY, f64::INFINITY);
-    }
-    let from = trace.at(15.0);
-    let n = trace.t.len() - from;
-    let rms = ((from..trace.t.len()).map(|k| trace.max_active_range_error(k).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let formation = (from..trace.t.len()).map(|k| trace.max_formation_error(k)).fold(0.0, f64::max);
-    (rms, formation)
+    util::steady_errors(text, 15.0).unwrap_or((f64::INFINITY, f64::INFINITY))
 }
 
 /// Issue 9: how fast the paper's observers need their bearings. Bearings sampled and held

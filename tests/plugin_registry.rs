@@ -164,6 +164,9 @@ fn the_spec_reference_covers_the_whole_spec_language() {
         "ReferenceLinkSpec",
         "GraphSpec",
         "NeighborSpec",
+        "LinkSpec",
+        "Delay",
+        "Loss",
     ] {
         assert!(names.contains(&expected), "{expected} is described: {names:?}");
     }

@@ -25,7 +25,8 @@ const SWITCH_COUNT_CAP: usize = 10_000_000;
 pub struct RunEstimate {
     /// Agents.
     pub agents: usize,
-    /// RK4 steps: the fixed grid, plus one for every sampling, recording or switching time
+    /// RK4 steps: the fixed grid, plus one for every sampling, recording, switching or sensor (or
+    /// packet) sampling time
     /// that falls inside a step.
     pub steps: f64,
     /// Steps times agents.
@@ -65,7 +66,10 @@ impl RunEstimate {
         let samples = (t.duration / t.sample_period).floor() + 2.0;
         let recording_period = spec.recording.period.unwrap_or(t.sample_period);
         let recording_samples = if recording { (t.duration / recording_period).floor() + 2.0 } else { 0.0 };
-        let steps = (t.duration / t.step).ceil() + samples + recording_samples + switches as f64;
+        // every sampling time of a sampled part (a sensor's clock, the links' packets) is one
+        // more step where it does not fall on the grid
+        let sampled = net.sample_rates().iter().map(|rate| (t.duration * rate).floor() + 1.0).sum::<f64>();
+        let steps = (t.duration / t.step).ceil() + samples + recording_samples + switches as f64 + sampled;
         let layouts = net.layouts();
         let columns = |entries: &[crate::signal::SignalEntry]| -> usize {
             entries.iter().filter_map(|e| e.record.as_ref()).map(|r| r.0.len()).sum()

@@ -64,6 +64,7 @@ pub mod visual;
 pub mod prelude {
     pub use crate::body::BodyState;
     pub use crate::build::{Access, BuildContext, Part, Senders, World};
+    pub use crate::clock::SampleClock;
     pub use crate::contract::SignalUse;
     pub use crate::error::{
         BuildError, RunError, SpecError, ensure_all_finite, ensure_finite, ensure_non_negative, ensure_positive,
@@ -81,7 +82,6 @@ pub mod prelude {
     pub use crate::record::{CsvRecorder, Recorder, Summary, SummaryRecorder};
     pub use crate::reference::{Reference, ReferenceSpec};
     pub use crate::schedule::{GraphSchedule, ScheduleSpec};
-    pub use crate::clock::SampleClock;
     pub use crate::sensor::{EdgeSensor, EdgeSensorSpec, MeasureContext, Sensor, SensorSpec};
     pub use crate::signal::{Bus, MessageView, Role, Signal, SignalValue, SliceSignal};
     pub use crate::simulate::{RunStats, Simulation};

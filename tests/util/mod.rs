@@ -205,3 +205,22 @@ pub fn swarm_text(n: usize, step: f64, duration: f64) -> String {
          topology: (schedule: {{\"Fixed\": (graph: (name: \"tree\", receives: {{{receives}}}))}}))"
     )
 }
+
+/// The steady errors of a run: (largest active range error, RMS over the samples from `from` s
+/// on; largest formation error there), or `None` when the run stopped early (a vehicle's pitch
+/// reached ±90°, say), with the reason printed.
+pub fn steady_errors(text: &str, from: f64) -> Option<(f64, f64)> {
+    let loaded = parse(text);
+    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let mut sim = Simulation::new(network, loaded.spec.time.clone());
+    let mut trace = Trace::default();
+    if let Err(e) = sim.run(&mut [&mut trace], |_| {}) {
+        println!("  stopped: {e}");
+        return None;
+    }
+    let from = trace.at(from);
+    let n = (trace.t.len() - from) as f64;
+    let rms = ((from..trace.t.len()).map(|k| trace.max_active_range_error(k).powi(2)).sum::<f64>() / n).sqrt();
+    let formation = (from..trace.t.len()).map(|k| trace.max_formation_error(k)).fold(0.0, f64::max);
+    Some((rms, formation))
+}

@@ -548,9 +548,11 @@ impl Network {
         let node_keys: Vec<u64> = agent_names.iter().chain(&reference_names).map(|name| seed.node_key(name)).collect();
         let mut sample_periods: Vec<f64> = Vec::new();
         for kind in &kinds {
-            let periods = kind.sensors.iter().filter_map(|s| s.sample_period()).chain(
-                kind.edge_sensors.iter().chain(&kind.reference_sensors).filter_map(|s| s.sample_period()),
-            );
+            let periods = kind
+                .sensors
+                .iter()
+                .filter_map(|s| s.sample_period())
+                .chain(kind.edge_sensors.iter().chain(&kind.reference_sensors).filter_map(|s| s.sample_period()));
             for p in periods {
                 if !sample_periods.contains(&p) {
                     sample_periods.push(p);
@@ -585,7 +587,8 @@ impl Network {
         let links = match link_signals {
             None => None,
             Some(_) => {
-                let ends: Vec<(usize, usize, bool)> = edges.iter().map(|e| (e.receiver, e.sender, e.reference)).collect();
+                let ends: Vec<(usize, usize, bool)> =
+                    edges.iter().map(|e| (e.receiver, e.sender, e.reference)).collect();
                 Some(
                     super::links::Links::new(link, &ends, &node_keys, n, ms, is, spec.time.step)
                         .map_err(|m| report.invalid("topology.link", m, &["topology".into()], "link"))?,

@@ -194,6 +194,11 @@ impl Links {
         }
     }
 
+    /// The packet rate, Hz, when packets go at a rate.
+    pub fn rate(&self) -> Option<f64> {
+        self.spec.rate
+    }
+
     /// The next sending time after t, when packets go at a rate (the run lands on it).
     pub fn next_send(&self, t: f64) -> Option<f64> {
         self.clock.map(|c| c.next_after(t))

@@ -336,6 +336,12 @@ impl Network {
         self.links.as_ref().is_some_and(|l| l.last_lost(edge))
     }
 
+    /// The rates (Hz) of the network's sampling clocks: its sampled sensors' and its links' packets.
+    pub fn sample_rates(&self) -> Vec<f64> {
+        let links = self.links.as_ref().and_then(|l| l.rate());
+        self.clocks.iter().map(|c| 1.0 / c.period()).chain(links).collect()
+    }
+
     /// Whether the spec's links are not ideal (packets at a rate, delayed or lost).
     pub fn has_links(&self) -> bool {
         self.links.is_some()

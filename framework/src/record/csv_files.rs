@@ -90,6 +90,8 @@ impl Recorder for CsvRecorder {
                     .iter()
                     .map(|s| {
                         s.name == crate::build::FORMATION_OFFSET
+                            || ([crate::build::MESSAGE_AGE, crate::build::PACKET_LOST].contains(&s.name.as_str())
+                                && net.link_stats(k).is_some())
                             || net.ports(e.receiver).iter().any(|p| {
                                 p.bus == Bus::Edge
                                     && p.access == Access::Write

@@ -2,11 +2,13 @@
 
 mod csv_files;
 mod csv_writer;
+mod link_summary;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 mod summary;
 
 pub use csv_files::CsvRecorder;
+pub use link_summary::{EdgeLinkSummary, LinkSummary};
 pub use summary::{AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError};
 
 use crate::error::RecordError;

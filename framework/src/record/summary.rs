@@ -140,6 +140,8 @@ pub struct Summary {
     pub flags: Vec<FlagSummary>,
     /// Intervals where Assumption 1 fails.
     pub unreachable: Vec<UnreachableInterval>,
+    /// The links' traffic, when the spec's links are not ideal.
+    pub links: Option<super::LinkSummary>,
     /// Wall-clock time of the run, s (filled in by the caller).
     pub wall_time_s: f64,
 }
@@ -183,6 +185,7 @@ pub struct SummaryRecorder {
     flag_state: Vec<FlagState>,
     last_sample: Option<f64>,
     last_graph: Option<usize>,
+    links: super::link_summary::LinkTally,
 }
 
 /// One flag of one agent over the samples so far.
@@ -212,6 +215,7 @@ impl SummaryRecorder {
             flag_state: Vec::new(),
             last_sample: None,
             last_graph: None,
+            links: Default::default(),
         }
     }
 
@@ -288,6 +292,7 @@ impl Recorder for SummaryRecorder {
             }
         }
         self.flag_state = vec![FlagState::default(); self.flags.len()];
+        self.links = super::link_summary::LinkTally::start(net);
         self.last_sample = None;
         self.has_range = range_entry(net).is_some();
         self.summary = Some(Summary {
@@ -328,6 +333,7 @@ impl Recorder for SummaryRecorder {
                 .collect(),
             flags: Vec::new(),
             unreachable: Vec::new(),
+            links: None,
             wall_time_s: 0.0,
         });
         if let Some(s) = self.summary.as_mut() {
@@ -400,6 +406,7 @@ impl Recorder for SummaryRecorder {
                 state.samples += 1;
             }
         }
+        self.links.sample(net);
         if let (Some(r), Some(max)) = (s.range.as_mut(), max_range) {
             r.final_max_error = max;
             if let Some(tol) = self.report.range_tolerance {
@@ -440,6 +447,7 @@ impl Recorder for SummaryRecorder {
             above.sort_by(|a, b| b.error.total_cmp(&a.error));
             r.final_edges_above_tolerance = above;
         }
+        s.links = self.links.finish(net);
         s.flags = self
             .flags
             .iter()
@@ -609,6 +617,17 @@ impl Summary {
         }
         if self.flags.len() > TABLE_ROWS {
             let _ = writeln!(out, "  ... and {} more notes (summary.json lists them)", self.flags.len() - TABLE_ROWS);
+        }
+        if let Some(l) = &self.links {
+            let share = if l.sent > 0 { 100.0 * l.lost as f64 / l.sent as f64 } else { 0.0 };
+            let _ = writeln!(
+                out,
+                "  links: {} packets sent, {} lost ({share:.1} %); message age {:.1} ms on average, {:.1} ms at most",
+                l.sent,
+                l.lost,
+                1e3 * l.mean_age,
+                1e3 * l.max_age
+            );
         }
         for u in self.unreachable.iter().take(TABLE_ROWS) {
             let mut names = u.agents.iter().take(TABLE_ROWS).cloned().collect::<Vec<_>>().join(", ");

@@ -444,8 +444,9 @@ pub struct TopologySpec {
     /// is an error (a state-dependent schedule's graphs are only reported).
     #[serde(default)]
     pub allow_unreachable: bool,
-    /// How the messages of the edges between agents travel: a packet rate, delays, losses
-    /// ([`crate::link`]). By default, ideally: every message at once.
+    /// How the messages of the edges between agents travel: a packet rate, delays, losses (see
+    /// docs/imperfections.md). By default, ideally: every message at once, and the run is the
+    /// same as without links.
     #[serde(default)]
     pub link: crate::link::LinkSpec,
 }

@@ -280,9 +280,8 @@ mod tests {
 
     #[test]
     fn a_misalignment_rotates_the_direction_exactly() {
-        let noise = NoiseModel::Direction { std_deg: 0.0, bias_deg: [0.0, 0.0, 90.0], drift_deg: 0.0 }
-            .prepare(3)
-            .unwrap();
+        let noise =
+            NoiseModel::Direction { std_deg: 0.0, bias_deg: [0.0, 0.0, 90.0], drift_deg: 0.0 }.prepare(3).unwrap();
         let mut y = [1.0, 0.0, 0.0];
         noise.apply(1, 0, &[], &mut y);
         assert!((Vector3::from(y) - Vector3::y()).norm() < 1e-15);
@@ -297,8 +296,10 @@ mod tests {
         let e = NoiseModel::Direction { std_deg: 1.0, bias_deg: [0.0; 3], drift_deg: 0.0 }.prepare(4).unwrap_err();
         assert!(e.to_string().contains("use `Gaussian`"), "{e}");
         assert!(gaussian(0.0, 0.0, 0.0).is_zero());
-        assert!(NoiseModel::Gaussian { std: Components::All(-1.0), bias: Components::All(0.0), drift: 0.0 }
-            .prepare(1)
-            .is_err());
+        assert!(
+            NoiseModel::Gaussian { std: Components::All(-1.0), bias: Components::All(0.0), drift: 0.0 }
+                .prepare(1)
+                .is_err()
+        );
     }
 }

@@ -125,8 +125,7 @@ impl Sampler {
             if outputs.iter().any(|p: &Perturbed| &p.name == name) {
                 return Err(BuildError::Other(format!("noise[{k}]: `{name}` has noise twice")));
             }
-            let noise =
-                sn.model.prepare(*dim).map_err(|e| BuildError::Other(format!("noise[{k}] (`{name}`): {e}")))?;
+            let noise = sn.model.prepare(*dim).map_err(|e| BuildError::Other(format!("noise[{k}] (`{name}`): {e}")))?;
             if noise.is_zero() {
                 continue;
             }
@@ -205,11 +204,7 @@ impl Sampler {
 }
 
 /// The value y and the drift β of one output: two distinct signals of one bus.
-fn value_and_drift(
-    bus: &mut [f64],
-    y: std::ops::Range<usize>,
-    beta: std::ops::Range<usize>,
-) -> (&mut [f64], &[f64]) {
+fn value_and_drift(bus: &mut [f64], y: std::ops::Range<usize>, beta: std::ops::Range<usize>) -> (&mut [f64], &[f64]) {
     if beta.is_empty() {
         return (&mut bus[y], &[]);
     }
@@ -232,7 +227,8 @@ pub struct Noisy {
 impl SensorSpec for NoisySpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
         let mark = ctx.mark();
-        let inner = self.sensor.build(ctx).map_err(|e| in_sensor(self.sensor.typetag_name(), e))?;
+        let name = self.sensor.typetag_name();
+        let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
         let sampler = Sampler::build(self.rate, &self.noise, ctx, Bus::Agent, mark)?;
         Ok(Box::new(Noisy { inner, sampler }))
     }
@@ -248,7 +244,8 @@ pub struct NoisyEdge {
 impl EdgeSensorSpec for NoisyEdgeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
         let mark = ctx.mark();
-        let inner = self.sensor.build(ctx).map_err(|e| in_sensor(self.sensor.typetag_name(), e))?;
+        let name = self.sensor.typetag_name();
+        let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
         let sampler = Sampler::build(self.rate, &self.noise, ctx, Bus::Edge, mark)?;
         Ok(Box::new(NoisyEdge { inner, sampler }))
     }
@@ -258,16 +255,21 @@ fn in_sensor(name: &str, e: BuildError) -> BuildError {
     BuildError::Other(format!("sensor ({name}): {e}"))
 }
 
-const NOISY_SIGNALS: &[SignalUse] = &[
-    SignalUse::wrapped(Bus::Agent, Access::Read, "what the wrapped sensor reads"),
-    SignalUse::wrapped(Bus::Agent, Access::Write, "what the wrapped sensor writes, sampled and noisy; and `<signal>_sample`, `<signal>_drift`"),
-];
+/// What `Noisy` adds to the wrapped sensor's signals (checked against that sensor's own
+/// contract): its bookkeeping, named after the signals.
+const NOISY_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
+    Bus::Agent,
+    Access::Write,
+    "`<first output>_sample` (2 numbers: the last sample, its node) with a `rate`; `<signal>_drift` with a drift",
+)
+.when("with a rate")];
 
 const NOISY_EDGE_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
     Bus::Edge,
     Access::Write,
-    "what the wrapped sensor writes, sampled and noisy; and `<signal>_sample`, `<signal>_drift`",
-)];
+    "`<first output>_sample` (2 numbers: the last sample, its node) with a `rate`; `<signal>_drift` with a drift",
+)
+.when("with a rate")];
 
 cohort::register_plugin!(Sensor, "Noisy", NoisySpec, contract: NOISY_SIGNALS);
 cohort::register_plugin!(EdgeSensor, "Noisy", NoisyEdgeSpec, contract: NOISY_EDGE_SIGNALS);

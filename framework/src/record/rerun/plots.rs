@@ -223,6 +223,25 @@ impl Plots {
                     let mut plot = Plot::new("plots/graph", format!("Active graph ({})", legend.join(", ")));
                     plot.series("active graph", white(), Source::Graph);
                     group.plots.push(p.push(plot));
+                    // imperfect links: the age of the message each edge holds, and its losses
+                    let find = |name: &str| net.layouts().edge.find(name).map(|e| e.offset);
+                    if let (true, Some(age), Some(lost)) =
+                        (net.has_links(), find(crate::build::MESSAGE_AGE), find(crate::build::PACKET_LOST))
+                    {
+                        let linked: Vec<usize> =
+                            (0..net.edge_count()).filter(|&e| net.link_stats(e).is_some()).collect();
+                        let mut ages = Plot::new("plots/links/message_age", "Message age t − t_m (s)");
+                        let mut losses = Plot::new("plots/links/packet_lost", "Newest packet lost (1) or not (0)");
+                        for &e in linked.iter().take(spec.max_series.max(1)) {
+                            let info = net.edge_info(e);
+                            let label = format!("{}←{}", name(info.receiver), net.node_name(info.sender));
+                            let rgb = agent_rgb(info.receiver, false);
+                            ages.series(label.clone(), rgb, Source::EdgeBus { edge: e, offset: age });
+                            losses.series(label, rgb, Source::EdgeBus { edge: e, offset: lost });
+                        }
+                        group.plots.push(p.push(ages));
+                        group.plots.push(p.push(losses));
+                    }
                 }
                 Panel::Signals => {
                     group.title = "Signals".into();

@@ -379,7 +379,12 @@ impl Scene {
         let mut fresh = Rows::default();
         push_graph(&mut fresh, net, self.scale);
         rec.set_duration_secs("sim_time", t);
-        rec.log("world/graph", &Arrows3D::from_vectors(fresh.b).with_origins(fresh.a))
+        let arrows = Arrows3D::from_vectors(fresh.b).with_origins(fresh.a);
+        if fresh.colors.is_empty() {
+            rec.log("world/graph", &arrows)
+        } else {
+            rec.log("world/graph", &arrows.with_colors(fresh.colors))
+        }
     }
 
     /// Sends the buffered samples with their time column.
@@ -436,14 +441,11 @@ impl Scene {
             r.clear();
         }
         let g = &mut self.graph;
-        rec.send_columns(
-            "world/graph",
-            [time()],
-            Arrows3D::update_fields()
-                .with_origins(g.a.iter().copied())
-                .with_vectors(g.b.iter().copied())
-                .columns(g.lengths.iter().copied())?,
-        )?;
+        let mut arrows = Arrows3D::update_fields().with_origins(g.a.iter().copied()).with_vectors(g.b.iter().copied());
+        if !g.colors.is_empty() {
+            arrows = arrows.with_colors(g.colors.iter().copied());
+        }
+        rec.send_columns("world/graph", [time()], arrows.columns(g.lengths.iter().copied())?)?;
         g.clear();
         if !self.observed.is_empty() {
             let b = &mut self.bearings;
@@ -538,6 +540,11 @@ fn push_graph(rows: &mut Rows, net: &Network, scale: f64) {
             let u = d / len;
             rows.a.push(f3(&(from + u * gap)));
             rows.b.push(f3(&(u * (len - 2.0 * gap))));
+            // with imperfect links, an edge whose newest packet was lost is drawn dim
+            if net.has_links() {
+                let lost = net.packet_lost(e.edge as usize);
+                rows.colors.push(if lost { color([200, 200, 200], 40) } else { color([200, 200, 200], 255) });
+            }
         }
     }
     rows.lengths.push(rows.a.len() - before);

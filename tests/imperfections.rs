@@ -1,0 +1,39 @@
+//! `specs/paper_section5_real.ron`: the paper's scenario with every imperfection of issue 9 at
+//! once (bearings at 30 Hz with 0.5° of noise, a noisy biased gyro at 500 Hz, 20 ms delays,
+//! 10 % packet loss, thrust ≤ 1.5 × weight). Each of these alone already breaks the range
+//! observers (tests/noise.rs, tests/links.rs); together the formation never forms and the AUV's
+//! observers, running on edges outside the graph, diverge until its state is not a number at
+//! 10.60 s. The run says so, keeps what it recorded, and its summary counts the losses and the
+//! saturation.
+
+mod util;
+
+use cohort::prelude::*;
+
+#[test]
+fn the_paper_scenario_in_a_real_world_does_not_form_and_says_why() {
+    let text = std::fs::read_to_string(util::root().join("specs/paper_section5_real.ron")).unwrap();
+    let loaded = util::parse(&text);
+    let net = Network::assemble(&loaded).unwrap();
+    assert!(net.has_links());
+    let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    let mut summary = SummaryRecorder::new("real", loaded.spec.report.clone());
+    let err = sim.run(&mut [&mut summary], |_| {}).unwrap_err();
+    let RunError::NonFinite { t, what, .. } = &err else { panic!("{err}") };
+    assert!((10.0..11.0).contains(t), "{err}");
+    assert!(what.contains("auv5"), "{err}");
+    let s = summary.summary().expect("the summary of what was recorded");
+    // the formation is metres off when the run stops
+    let worst = s.agents.iter().filter_map(|a| a.final_formation_error).fold(0.0, f64::max);
+    assert!(worst > 5.0, "{worst}");
+    // 10 % of the packets are lost, and the messages are 20 ms old (+ up to the step per loss)
+    let links = s.links.as_ref().expect("links are reported");
+    let share = links.lost as f64 / links.sent as f64;
+    assert!((share - 0.1).abs() < 0.005, "{share}");
+    assert!((links.mean_age - 0.0201).abs() < 5e-4 && links.max_age < 0.03, "{links:?}");
+    // every quadrotor hits its thrust limit, for longer than in the ideal world (0.1 to 0.3 s)
+    for q in ["uav1", "uav2", "uav3", "uav4"] {
+        let f = s.flags.iter().find(|f| f.agent == q && f.flag == "actuator_saturated").expect("saturated");
+        assert!(f.time_raised >= 0.1, "{f:?}");
+    }
+}
