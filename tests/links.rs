@@ -202,3 +202,40 @@ fn packet_loss_on_the_paper_scenario() {
         assert!(r.2 > r.1, "bursts hurt more than independent losses of the same rate: {rows:?}");
     }
 }
+
+/// A link of its own for one edge: uav2 ← uav1 gets 50 ms, every other edge the network's link
+/// (here the ideal one, which with links on means packets every step: one step old).
+#[test]
+fn one_edge_can_have_a_link_of_its_own() {
+    let text = util::paper_variant(&[
+        ("duration: 20.0", "duration: 1.0"),
+        (
+            "    topology: (",
+            r#"    topology: (edge_links: [(agent: "uav2", neighbor: "uav1", delay: Constant(0.05))],"#,
+        ),
+    ]);
+    let loaded = util::parse(&text);
+    let net = Network::assemble(&loaded).unwrap();
+    let slow = (0..net.edges().len())
+        .find(|&e| net.node_name(net.edges()[e].receiver) == "uav2" && net.node_name(net.edges()[e].sender) == "uav1")
+        .unwrap();
+    let age = net.layouts().edge.find("message_age").unwrap().offset;
+    struct Edges(usize, usize, Vec<(f64, f64, f64)>);
+    impl Recorder for Edges {
+        fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+            let others = (0..net.edges().len())
+                .filter(|&e| e != self.0 && !net.edges()[e].from_reference && net.edge_active(e))
+                .map(|e| net.edge_bus(e)[self.1])
+                .fold(0.0, f64::max);
+            self.2.push((t, net.edge_bus(self.0)[self.1], others));
+            Ok(())
+        }
+    }
+    let mut rec = Edges(slow, age, Vec::new());
+    let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    sim.run(&mut [&mut rec], |_| {}).unwrap();
+    for &(t, slow_age, others) in rec.2.iter().filter(|r| r.0 > 0.06) {
+        assert!((slow_age - 0.05).abs() < 1e-9, "{slow_age} at {t}");
+        assert!((others - 0.001).abs() < 1e-9, "{others} at {t}");
+    }
+}

@@ -165,6 +165,7 @@ fn the_spec_reference_covers_the_whole_spec_language() {
         "GraphSpec",
         "NeighborSpec",
         "LinkSpec",
+        "EdgeLinkSpec",
         "Delay",
         "Loss",
     ] {

@@ -432,7 +432,45 @@ impl Network {
                 &field,
             ));
         }
-        let link_signals = if link.is_ideal() {
+        // links of particular edges: two agents of the spec, an edge some graph may have
+        let mut edge_links: Vec<((usize, usize), crate::link::LinkSpec)> = Vec::new();
+        for (k, el) in spec.topology.edge_links.iter().enumerate() {
+            let path = || vec!["topology".to_string(), "edge_links".to_string()];
+            let index = |name: &str, field: &str| {
+                agent_names.iter().position(|a| a == name).ok_or_else(|| {
+                    report.invalid(
+                        format!("topology.edge_links[{k}].{field}"),
+                        format!("`{name}` is not an agent of the spec ({})", list(&agent_names)),
+                        &path(),
+                        name,
+                    )
+                })
+            };
+            let (i, j) = (index(&el.agent, "agent")?, index(&el.neighbor, "neighbor")?);
+            let model = crate::link::LinkSpec { rate: None, delay: el.delay.clone(), loss: el.loss.clone() };
+            if let Err((field, message)) = model.validate() {
+                return Err(report.invalid(format!("topology.edge_links[{k}].{field}"), message, &path(), &field));
+            }
+            let possible = slots || edges.iter().any(|e| !e.reference && e.receiver == i && e.sender == j);
+            if !possible {
+                return Err(report.invalid(
+                    format!("topology.edge_links[{k}]"),
+                    format!("no graph of the schedule has the edge {} ← {}", el.agent, el.neighbor),
+                    &path(),
+                    &el.agent,
+                ));
+            }
+            if edge_links.iter().any(|(ends, _)| *ends == (i, j)) {
+                return Err(report.invalid(
+                    format!("topology.edge_links[{k}]"),
+                    format!("the edge {} ← {} has a link already", el.agent, el.neighbor),
+                    &path(),
+                    &el.agent,
+                ));
+            }
+            edge_links.push(((i, j), model));
+        }
+        let link_signals = if link.is_ideal() && edge_links.iter().all(|(_, l)| l.is_ideal()) {
             None
         } else {
             let mut declare = |name: &str, label: &str| {
@@ -590,7 +628,7 @@ impl Network {
                 let ends: Vec<(usize, usize, bool)> =
                     edges.iter().map(|e| (e.receiver, e.sender, e.reference)).collect();
                 Some(
-                    super::links::Links::new(link, &ends, &node_keys, n, ms, is, spec.time.step)
+                    super::links::Links::new(link, &edge_links, &ends, &node_keys, n, ms, is, spec.time.step)
                         .map_err(|m| report.invalid("topology.link", m, &["topology".into()], "link"))?,
                 )
             }

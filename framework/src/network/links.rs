@@ -33,6 +33,8 @@ pub struct LinkStats {
 /// One edge that a link serves.
 struct LinkedEdge {
     sender: u32,
+    /// Its model: 0 for the network's link, k for `overrides[k − 1]`.
+    model: u16,
     key: u64,
     /// The Gilbert–Elliott state.
     bad: bool,
@@ -46,7 +48,10 @@ struct LinkedEdge {
 
 /// The links of a network.
 pub(crate) struct Links {
-    spec: LinkSpec,
+    /// The network's link, then the models of particular edges.
+    models: Vec<LinkSpec>,
+    /// (receiver, sender) → model, for the edges whose link is their own.
+    model_of: std::collections::BTreeMap<(usize, usize), u16>,
     clock: Option<SampleClock>,
     ring: usize,
     /// Packets sent so far: the next packet's number.
@@ -96,9 +101,13 @@ pub(crate) const MAX_RING_NUMBERS: usize = 1 << 28;
 impl Links {
     /// Links for `edges` (receiver, sender, is a reference's edge) of a network of `agents`
     /// agents whose messages are `ms` numbers (`is` packed input-derived), sending at the
-    /// spec's rate or once per step of length `step`. `keys` are the nodes' keys.
+    /// spec's rate or once per step of length `step`; the edges (receiver, sender) of
+    /// `overrides` have links of their own (the rate is the network's). `keys` are the nodes'
+    /// keys.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         spec: &LinkSpec,
+        overrides: &[((usize, usize), LinkSpec)],
         edges: &[(usize, usize, bool)],
         keys: &[u64],
         agents: usize,
@@ -108,13 +117,17 @@ impl Links {
     ) -> Result<Links, String> {
         let clock = spec.rate.map(SampleClock::from_rate);
         let period = clock.map_or(step, |c| c.period());
+        let mut models = vec![spec.clone()];
+        models.extend(overrides.iter().map(|(_, l)| LinkSpec { rate: spec.rate, ..l.clone() }));
+        let model_of: std::collections::BTreeMap<(usize, usize), u16> =
+            overrides.iter().enumerate().map(|(k, (ends, _))| (*ends, (k + 1) as u16)).collect();
+        let max_delay = models.iter().map(LinkSpec::max_delay).fold(0.0, f64::max);
         // a step may be shortened to land on a sampling time: keep twice the packets a delay spans
-        let ring = 2 * (spec.max_delay() / period).ceil() as usize + 4;
+        let ring = 2 * (max_delay / period).ceil() as usize + 4;
         let numbers = ring.saturating_mul(agents).saturating_mul(ms + is);
         if numbers > MAX_RING_NUMBERS {
             return Err(format!(
-                "keeping the packets of a {} s delay at one per {period} s for {agents} agents takes {numbers} numbers, more than {MAX_RING_NUMBERS}: shorten the delay or give the link a lower `rate`",
-                spec.max_delay()
+                "keeping the packets of a {max_delay} s delay at one per {period} s for {agents} agents takes {numbers} numbers, more than {MAX_RING_NUMBERS}: shorten the delay or give the link a lower `rate`"
             ));
         }
         let mut row = vec![NOT_LINKED; edges.len()];
@@ -126,6 +139,7 @@ impl Links {
             row[e] = linked.len() as u32;
             linked.push(LinkedEdge {
                 sender: sender as u32,
+                model: model_of.get(&(receiver, sender)).copied().unwrap_or(0),
                 key: purpose_key(keys[receiver], keys[sender], "link"),
                 bad: false,
                 current: 0,
@@ -136,7 +150,8 @@ impl Links {
         }
         let n = linked.len();
         Ok(Links {
-            spec: spec.clone(),
+            models,
+            model_of,
             clock,
             ring,
             sent: 0,
@@ -196,7 +211,7 @@ impl Links {
 
     /// The packet rate, Hz, when packets go at a rate.
     pub fn rate(&self) -> Option<f64> {
-        self.spec.rate
+        self.models[0].rate
     }
 
     /// The next sending time after t, when packets go at a rate (the run lands on it).
@@ -226,12 +241,13 @@ impl Links {
             self.input_ring[at * is..(at + 1) * is].copy_from_slice(&input_message[node * is..(node + 1) * is]);
         }
         for (r, e) in self.edges.iter_mut().enumerate() {
-            let lost = self.spec.lost(e.key, m, &mut e.bad);
+            let model = &self.models[e.model as usize];
+            let lost = model.lost(e.key, m, &mut e.bad);
             e.last_lost = lost;
             self.lost_flags[r] = lost as u8 as f64;
             e.stats.sent += 1;
             e.stats.lost += lost as u64;
-            self.arrival[r * h + slot] = if lost { f64::INFINITY } else { t + self.spec.delay_of(e.key, m) };
+            self.arrival[r * h + slot] = if lost { f64::INFINITY } else { t + model.delay_of(e.key, m) };
         }
         self.sent += 1;
     }
@@ -278,6 +294,7 @@ impl Links {
         let r = r as usize;
         let e = &mut self.edges[r];
         e.sender = sender as u32;
+        e.model = self.model_of.get(&(receiver, sender)).copied().unwrap_or(0);
         e.key = purpose_key(keys[receiver], keys[sender], "link");
         e.bad = false;
         for a in &mut self.arrival[r * self.ring..(r + 1) * self.ring] {

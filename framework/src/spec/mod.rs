@@ -449,6 +449,26 @@ pub struct TopologySpec {
     /// same as without links.
     #[serde(default)]
     pub link: crate::link::LinkSpec,
+    /// Links of particular edges, in place of `link` (their delay and loss; the packet rate is
+    /// the network's): `[(agent: "uav2", neighbor: "uav1", delay: Constant(0.05))]`.
+    #[serde(default)]
+    pub edge_links: Vec<EdgeLinkSpec>,
+}
+
+/// The link of one edge agent ← neighbor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeLinkSpec {
+    /// The receiving agent.
+    pub agent: String,
+    /// The sending agent.
+    pub neighbor: String,
+    /// The delay of its packets.
+    #[serde(default)]
+    pub delay: crate::link::Delay,
+    /// Which of its packets are lost.
+    #[serde(default)]
+    pub loss: crate::link::Loss,
 }
 
 /// What the summary of a run reports.
