@@ -42,6 +42,7 @@ pub trait Sensor: Send + Sync {
     fn measure(&self, t: f64, body: &BodyState, agent_bus: &mut [f64]);
 
     /// Measures in a context (the engine calls this; by default it is `measure`).
+    #[inline]
     fn measure_in(&self, at: &MeasureContext, body: &BodyState, agent_bus: &mut [f64]) {
         self.measure(at.t, body, agent_bus);
     }
@@ -69,6 +70,7 @@ pub trait EdgeSensor: Send + Sync {
     fn measure(&self, t: f64, own: &BodyState, other: &BodyState, edge_bus: &mut [f64]);
 
     /// Measures in a context (the engine calls this; by default it is `measure`).
+    #[inline]
     fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, edge_bus: &mut [f64]) {
         self.measure(at.t, own, other, edge_bus);
     }

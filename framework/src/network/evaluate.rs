@@ -228,7 +228,7 @@ impl Evaluation<'_> {
             s.message,
             s.input,
             i,
-            self.links,
+            self.links.as_ref(),
         );
         if self.moving_formation {
             self.write_edge_offsets(slot, edge_bus);
@@ -249,13 +249,15 @@ impl Evaluation<'_> {
         // an observer is measured and observed when it is active or the policy is `Run`, and its
         // observer is held (zero derivative) otherwise
         let body = &bodies[i];
+        let own_key = self.node_keys[i];
+        let links = self.links.as_ref().zip(self.link_signals);
         for e in edges.clone() {
             let edge = &self.edges[e];
             let active = self.topology.edge_active(e);
             let observer = kind.observer_for(edge);
             let observe = observer.is_some() && edge.assigned && (active || self.policy == InactiveEdgePolicy::Run);
             let bus = &mut edge_bus[(e - edges.start) * s.edge..(e - edges.start + 1) * s.edge];
-            if let (Some(links), Some((age, lost))) = (self.links, self.link_signals) {
+            if let Some((links, (age, lost))) = links {
                 let r = links.row[e];
                 if r != super::links::NOT_LINKED {
                     bus[age] = t - links.held_time[r as usize];
@@ -264,12 +266,8 @@ impl Evaluation<'_> {
             }
             if active || observe {
                 let sensors = if edge.reference { &kind.reference_sensors } else { &kind.edge_sensors };
-                let at = MeasureContext {
-                    t,
-                    accepted: self.accepted,
-                    own: self.node_keys[i],
-                    other: self.node_keys[edge.sender],
-                };
+                let at =
+                    MeasureContext { t, accepted: self.accepted, own: own_key, other: self.node_keys[edge.sender] };
                 for sensor in sensors {
                     sensor.measure_in(&at, body, &bodies[edge.sender], bus);
                 }
@@ -707,6 +705,7 @@ impl Network {
         }
         self.references = references;
         let strides = Strides::of(&self.layouts, &self.buffers);
+        let link_view = self.links.as_ref().map(|l| l.view());
         for &e in edges {
             let edge = &self.edges[e];
             let i = edge.receiver;
@@ -727,7 +726,7 @@ impl Network {
                 strides.message,
                 strides.input,
                 i,
-                self.links.as_ref().map(|l| l.view()),
+                link_view.as_ref(),
             );
             let io = EdgeIo {
                 t,

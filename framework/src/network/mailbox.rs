@@ -31,7 +31,7 @@ pub struct Mailbox<'a> {
     stride: usize,
     input_stride: usize,
     receiver: usize,
-    links: Option<LinkView<'a>>,
+    links: Option<&'a LinkView<'a>>,
 }
 
 impl<'a> Mailbox<'a> {
@@ -51,14 +51,14 @@ impl<'a> Mailbox<'a> {
         stride: usize,
         input_stride: usize,
         receiver: usize,
-        links: Option<LinkView<'a>>,
+        links: Option<&'a LinkView<'a>>,
     ) -> Self {
         Mailbox { state, input, delayed, input_index, stride, input_stride, receiver, links }
     }
 
     /// The message of node `sender` as the receiver sees it along network edge `edge`: what
     /// the edge's link holds when a link serves it, and otherwise [`view`](Mailbox::view).
-    #[inline]
+    #[inline(always)]
     pub fn view_edge(&self, edge: usize, sender: usize, fresh: bool) -> MessageView<'a> {
         if let Some(links) = self.links {
             let r = links.row[edge];
