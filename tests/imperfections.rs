@@ -26,7 +26,8 @@ fn the_paper_scenario_in_a_real_world_does_not_form_and_says_why() {
     // the formation is metres off when the run stops
     let worst = s.agents.iter().filter_map(|a| a.final_formation_error).fold(0.0, f64::max);
     assert!(worst > 5.0, "{worst}");
-    // 10 % of the packets are lost, and the messages are 20 ms old (+ up to the step per loss)
+    // 10 % of the packets are lost (within 6 standard errors √(p(1−p)/n) over 1.4·10^5 packets),
+    // and the mean age is d + h p/(1−p) = 20 ms + 1 ms · 0.1/0.9 = 20.11 ms (a loss adds a step)
     let links = s.links.as_ref().expect("links are reported");
     let share = links.lost as f64 / links.sent as f64;
     assert!((share - 0.1).abs() < 0.005, "{share}");

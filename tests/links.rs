@@ -70,19 +70,12 @@ fn packets_at_a_rate_age_in_a_sawtooth() {
     let (rows, _) = ages(&paper_with_link("(rate: 50.0)", &[("duration: 20.0", "duration: 2.0")]));
     let max = rows.iter().map(|r| r.1).fold(0.0, f64::max);
     assert!((max - 0.02).abs() < 1e-9, "{max}");
-    // a packet sent at t_m = m/50 is used from the next step (1 ms) on: at t_m + 1 ms the age is 1 ms
-    for &(t, age, _) in &rows {
-        let phase = (t * 50.0).fract() / 50.0;
-        let expected = if phase < 0.0005 {
-            phase + 0.02
-        } else if phase < 0.0015 {
-            0.001
-        } else {
-            phase
-        };
-        if t > 0.03 {
-            assert!((age - expected).abs() < 1e-6 || (age - phase).abs() < 1e-6, "age {age} at {t}");
-        }
+    // packet m, sent at t_m = m/50, is used from t_m + 1 ms (the next step) until t_m + 21 ms:
+    // a sample at phase φ = t − t_m sees it φ old, except at φ = 0, where packet m − 1 is 20 ms old
+    for &(t, age, _) in rows.iter().filter(|r| r.0 > 0.03) {
+        let phase = t - (t * 50.0 + 1e-6).floor() / 50.0;
+        let expected = if phase < 5e-4 { 0.02 } else { phase };
+        assert!((age - expected).abs() < 1e-9, "age {age} at {t}");
     }
 }
 

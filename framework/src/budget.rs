@@ -66,8 +66,8 @@ impl RunEstimate {
         let samples = (t.duration / t.sample_period).floor() + 2.0;
         let recording_period = spec.recording.period.unwrap_or(t.sample_period);
         let recording_samples = if recording { (t.duration / recording_period).floor() + 2.0 } else { 0.0 };
-        // every sampling time of a sampled part (a sensor's clock, the links' packets) is one
-        // more step where it does not fall on the grid
+        // every sampling time of a sampled part (a sensor's clock, the links' packets) may add a
+        // step (an upper bound: a time that falls on the grid adds none)
         let sampled = net.sample_rates().iter().map(|rate| (t.duration * rate).floor() + 1.0).sum::<f64>();
         let steps = (t.duration / t.step).ceil() + samples + recording_samples + switches as f64 + sampled;
         let layouts = net.layouts();

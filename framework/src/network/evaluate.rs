@@ -80,8 +80,6 @@ pub(super) struct Evaluation<'a> {
     /// start knowing each other's messages), and where their signals go on the edge bus.
     pub links: Option<super::links::LinkView<'a>>,
     pub link_signals: Option<(usize, usize)>,
-    /// For each linked edge, 1 when its newest packet was lost.
-    pub link_lost: &'a [f64],
     /// Whether the stage's state is an accepted one (the first stage of a step, x(0)): sampled
     /// sensors sample only then.
     pub accepted: bool,
@@ -261,7 +259,7 @@ impl Evaluation<'_> {
                 let r = links.row[e];
                 if r != super::links::NOT_LINKED {
                     bus[age] = t - links.held_time[r as usize];
-                    bus[lost] = self.link_lost[r as usize];
+                    bus[lost] = links.lost[r as usize];
                 }
             }
             if active || observe {
@@ -519,7 +517,6 @@ impl Network {
             accepted: matches!(input, StageInput::State),
             links: if finish == Finish::Initialise { None } else { links.as_ref().map(|l| l.view()) },
             link_signals: *link_signals,
-            link_lost: links.as_ref().map_or(&[], |l| l.lost_flags()),
         }
     }
 

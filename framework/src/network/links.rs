@@ -38,11 +38,8 @@ struct LinkedEdge {
     key: u64,
     /// The Gilbert–Elliott state.
     bad: bool,
-    /// The number of the packet held, and when it was sent.
+    /// The number of the packet held (its send time is in `Links::held_time`).
     current: u64,
-    held_time: f64,
-    /// Whether the newest packet sent on the edge was lost.
-    last_lost: bool,
     stats: LinkStats,
 }
 
@@ -82,6 +79,8 @@ pub(crate) struct LinkView<'a> {
     pub held_state: &'a [f64],
     pub held_input: &'a [f64],
     pub held_time: &'a [f64],
+    /// 1 for each linked edge whose newest packet was lost, else 0.
+    pub lost: &'a [f64],
     pub ms: usize,
     pub is: usize,
 }
@@ -143,8 +142,6 @@ impl Links {
                 key: purpose_key(keys[receiver], keys[sender], "link"),
                 bad: false,
                 current: 0,
-                held_time: 0.0,
-                last_lost: false,
                 stats: LinkStats::default(),
             });
         }
@@ -171,11 +168,6 @@ impl Links {
         })
     }
 
-    /// 1 for each linked edge (by row) whose newest packet was lost.
-    pub fn lost_flags(&self) -> &[f64] {
-        &self.lost_flags
-    }
-
     /// What evaluations read.
     pub fn view(&self) -> LinkView<'_> {
         LinkView {
@@ -183,6 +175,7 @@ impl Links {
             held_state: &self.held_state,
             held_input: &self.held_input,
             held_time: &self.held_time,
+            lost: &self.lost_flags,
             ms: self.ms,
             is: self.is,
         }
@@ -195,8 +188,7 @@ impl Links {
         self.send(0.0, state_message, input_message);
         for r in 0..self.edges.len() {
             self.hold(r, 0);
-            let e = &mut self.edges[r];
-            (e.stats, e.last_lost) = (LinkStats::default(), false);
+            self.edges[r].stats = LinkStats::default();
             self.lost_flags[r] = 0.0;
         }
     }
@@ -243,7 +235,6 @@ impl Links {
         for (r, e) in self.edges.iter_mut().enumerate() {
             let model = &self.models[e.model as usize];
             let lost = model.lost(e.key, m, &mut e.bad);
-            e.last_lost = lost;
             self.lost_flags[r] = lost as u8 as f64;
             e.stats.sent += 1;
             e.stats.lost += lost as u64;
@@ -280,8 +271,7 @@ impl Links {
         self.held_state[r * ms..(r + 1) * ms].copy_from_slice(&self.state_ring[at * ms..(at + 1) * ms]);
         self.held_input[r * is..(r + 1) * is].copy_from_slice(&self.input_ring[at * is..(at + 1) * is]);
         e.current = m;
-        e.held_time = self.send_time[slot];
-        self.held_time[r] = e.held_time;
+        self.held_time[r] = self.send_time[slot];
     }
 
     /// Edge `edge` now carries the packets of `sender` (an edge slot of a state-dependent
@@ -316,6 +306,6 @@ impl Links {
 
     /// Whether the newest packet sent on a network edge was lost.
     pub fn last_lost(&self, edge: usize) -> bool {
-        self.row(edge).is_some_and(|r| self.edges[r].last_lost)
+        self.row(edge).is_some_and(|r| self.lost_flags[r] != 0.0)
     }
 }

@@ -103,14 +103,13 @@ impl Sampler {
     ) -> Result<Sampler, BuildError> {
         let written = ctx.written_since(mark, bus);
         let clock = match rate {
+            Some(r) if !(r.is_finite() && r > 0.0 && r <= 1e6) => {
+                return Err(BuildError::Other(format!(
+                    "`rate` must be a number of samples per second in (0, 10^6], got {r}"
+                )));
+            }
+            Some(r) => Some(SampleClock::from_rate(r)),
             None => None,
-            Some(rate) => Some(SampleClock::from_rate(ensure_positive("rate", rate).and_then(|r| {
-                ensure_finite("rate", r)?;
-                if r > 1e6 {
-                    return Err(BuildError::Other(format!("`rate` must be at most 10^6 Hz, got {r}")));
-                }
-                Ok(r)
-            })?)),
         };
         let names: Vec<&str> = written.iter().map(|(n, _, _)| n.as_str()).collect();
         let mut outputs = Vec::new();
