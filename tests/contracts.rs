@@ -11,8 +11,8 @@ use cohort::prelude::*;
 use cohort::registry::{Kind, plugins};
 
 /// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
-/// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, each checked
-/// against its own contract), and variants
+/// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, the
+/// pre-excitation study's law in `PreExcitation`, each checked against its own contract), and variants
 /// of the paper's that use the exact desired-attitude rate (jerk, rates) and the other references.
 fn networks() -> Vec<(String, LoadedSpec)> {
     let mut out = Vec::new();
@@ -23,6 +23,7 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         "quadrotor_ring",
         "studies/thrust_limit",
         "paper_section5_real",
+        "studies/pre_excitation",
     ] {
         let path = util::root().join("specs").join(format!("{name}.ron"));
         out.push((name.to_string(), load_spec(&path).expect("a shipped spec loads")));
@@ -51,7 +52,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
     // every shipped plugin declares a contract, and every entry of every contract (conditional
     // ones included) is declared by some part in some network above
     let shipped: Vec<_> = plugins().into_iter().filter(|p| p.krate == "cohort_plugins").collect();
-    assert_eq!(shipped.len(), 31, "the shipped plugins");
+    assert_eq!(shipped.len(), 32, "the shipped plugins");
     let mut unseen = Vec::new();
     for p in &shipped {
         let contract = p.contract.unwrap_or_else(|| panic!("{} declares no contract", p.name));

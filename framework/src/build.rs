@@ -150,7 +150,8 @@ pub struct Port {
     pub name: String,
     /// Write or read.
     pub access: Access,
-    /// For a message read: which senders it is read from.
+    /// For a message read, or an edge read ([`BuildContext::read_edge_from`]): which senders it
+    /// is read from (on their edges).
     pub from: Senders,
     /// The Rust type it was declared with ([`crate::signal::SignalValue::TYPE_NAME`], `slice`).
     pub ty: &'static str,
@@ -410,6 +411,17 @@ impl<'a> BuildContext<'a> {
     /// Reads a signal of the bus of each edge the part works on.
     pub fn read_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
         let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
+        Ok(Signal::new(o))
+    }
+
+    /// Reads a signal of the bus of the part's edges from some senders only (a protocol that
+    /// reads what the observers of its edges from other agents write, `Senders::Agents`, needs
+    /// nothing on its edge from the reference, which it does not read there).
+    pub fn read_edge_from<T: SignalValue>(&mut self, name: &str, from: Senders) -> Result<Signal<T>, BuildError> {
+        let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
+        if let Some(p) = self.ports.last_mut() {
+            p.from = from;
+        }
         Ok(Signal::new(o))
     }
 

@@ -219,6 +219,11 @@ pub enum Role {
     /// Edge bus: the sender's position relative to the receiver in the receiver's body frame (an
     /// estimate), drawn where it puts the sender.
     RelativePosition,
+    /// Edge bus: the range error (m) that the edge's excitation so far could have removed (for
+    /// a sliding-mode range observer, γ × the time its regressor was exciting, Proposition 1):
+    /// the summary reports when it first exceeded the edge's initial range error, and warns of
+    /// the edges where it never did.
+    Excitation,
 }
 
 /// One signal of a bus layout.

@@ -11,9 +11,10 @@
 //! | sensor | `Attitude`, `AngularRate`, `BodyVelocity` | on-board attitude, gyro, body velocity | |
 //! | edge sensor | `Bearing` | bearing σ_ij of j in i's body frame | (12), (15) |
 //! | edge sensor | `RelativePosition` | exact relative position (a leader's reference) | (11) |
-//! | observer | `RangeObserver` | finite-time sliding-mode range observer | (16)–(20) |
+//! | observer | `RangeObserver` | finite-time sliding-mode range observer, with an optional excitation monitor | (16)–(20), Remark 1 |
 //! | protocol | `SlotineLiFormation` | generalized Slotine–Li law for position and the independent angle | (44), (45) |
 //! | protocol | `GeneralizedSlotineLi` | generalized Slotine–Li law for integrator chains of any order | (40), (41) |
+//! | protocol | `PreExcitation` | a sway that excites the range observers before another law takes over | Remark 1 |
 //! | inner loop | `AttitudeCascade` | attitude resolution and sliding-mode attitude tracking | (26)–(34), (46), (47) |
 //! | inner loop | `ActuatorLimits` | thrust, torque and thrust-rate limits on another inner loop's output | |
 //! | reference | `Circle`, `Constant` | leader references | |

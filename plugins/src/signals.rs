@@ -63,6 +63,8 @@ pub const ASIN_ARGUMENT: &str = "asin_argument";
 /// Agent bus: 1 while an actuator limit holds the vehicle's inputs back (a thrust or torque
 /// bound, or the thrust rate), else 0.
 pub const ACTUATOR_SATURATED: &str = "actuator_saturated";
+/// Agent bus: 1 while a pre-excitation phase replaces the formation law, else 0.
+pub const PRE_EXCITATION: &str = "pre_excitation";
 /// Agent bus: how far the inner loop's demand is beyond the actuator limits: the thrust beyond
 /// its bounds (N), the largest torque beyond its bound over the axes (N m), and the thrust still
 /// to come while the rate limit holds it back (N).
@@ -79,3 +81,9 @@ pub const RELATIVE_POSITION: &str = "relative_position";
 pub const RELATIVE_POSITION_RATE: &str = "relative_position_rate";
 /// Edge bus: the range estimate r̂_ij of (19), m.
 pub const RANGE_ESTIMATE: &str = "range_estimate";
+/// Edge bus: ∫ΦᵀΦ dt of a range observer's excitation monitor, 1/s.
+pub const EXCITATION: &str = "excitation";
+/// Edge bus: ΦᵀΦ over the monitor's forgetting window, 1/s.
+pub const EXCITATION_WINDOW: &str = "excitation_window";
+/// Edge bus: γ × the (weighted) time excited, the range error the excitation is sure to have removed so far, m.
+pub const EXCITATION_CAPACITY: &str = "excitation_capacity";

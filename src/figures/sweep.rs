@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use cohort::sweep::output::read_table;
-use cohort::sweep::table::Table;
+use cohort::sweep::table::{Table, cell_text};
 use cohort::sweep::value::ColumnKind;
 use plotters::prelude::*;
 
@@ -110,7 +110,8 @@ pub fn draw_sweep(dir: &Path, metric: Option<&str>) -> Result<Vec<PathBuf>, Figu
     }
     if !record.kept.is_empty() {
         let path = out.join("kept_formation_errors.png");
-        kept_errors(dir, &record.kept, &path)?;
+        let labels: Vec<String> = record.kept.iter().map(|&k| run_label(&table, &record.varied, k)).collect();
+        kept_errors(dir, &record.kept, &labels, &path)?;
         written.push(path);
     }
     Ok(written)
@@ -313,7 +314,26 @@ fn histogram(path: &Path, metric: &str, y: &[Option<f64>]) -> Result<(), String>
     root.present().map_err(|e| e.to_string())
 }
 
-fn kept_errors(dir: &Path, kept: &[usize], path: &Path) -> Result<(), FigureError> {
+/// `run k`, with the run's varied values when they are short enough for a legend
+/// (`run 1: consensus = FiniteTime(gain: 1.0, exponent: 0.5)`).
+fn run_label(table: &Table, varied: &[String], k: usize) -> String {
+    let index = table.column("index");
+    let row = table.rows.iter().find(|r| index.is_some_and(|c| cell_text(&r[c]) == k.to_string()));
+    let values: Vec<String> = varied
+        .iter()
+        .filter_map(|name| {
+            let cell = &row?[table.column(name)?];
+            let text = cell_text(cell);
+            // a value the runs share says nothing about the run
+            let shared = table.rows.iter().all(|r| table.column(name).is_some_and(|c| cell_text(&r[c]) == text));
+            (!shared).then(|| format!("{} = {text}", name.rsplit('.').next().unwrap_or(name)))
+        })
+        .collect();
+    let label = format!("run {k}: {}", values.join(", "));
+    if values.is_empty() || label.chars().count() > 80 { format!("run {k}") } else { label }
+}
+
+fn kept_errors(dir: &Path, kept: &[usize], labels: &[String], path: &Path) -> Result<(), FigureError> {
     let runs: Vec<(usize, RunData)> = kept
         .iter()
         .map(|k| Ok((*k, RunData::read(&dir.join("runs").join(k.to_string()))?)))
@@ -333,12 +353,13 @@ fn kept_errors(dir: &Path, kept: &[usize], path: &Path) -> Result<(), FigureErro
     let lines: Vec<Line<'_>> = maxima
         .iter()
         .enumerate()
-        .map(|(c, (k, t, y))| Line {
+        .zip(labels)
+        .map(|((c, (_, t, y)), label)| Line {
             t,
             y: y.clone(),
             color: agent_color(c),
             dashed: false,
-            label: Some(format!("run {k}")),
+            label: Some(label.clone()),
         })
         .collect();
     let mut data = RunData::default();

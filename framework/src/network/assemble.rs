@@ -1043,7 +1043,7 @@ fn validate_wiring(
                             Part::ReferenceObserver => kind_is_reference,
                             _ => false,
                         };
-                        if !present || !applies {
+                        if !present || !applies || !p.from.includes(kind_is_reference) {
                             continue;
                         }
                         let ok = ports[i].iter().any(|q| {

@@ -2,12 +2,14 @@
 
 mod csv_files;
 mod csv_writer;
+mod excitation_summary;
 mod link_summary;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 mod summary;
 
 pub use csv_files::CsvRecorder;
+pub use excitation_summary::{EdgeExcitation, ExcitationSummary};
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
 pub use summary::{AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError};
 

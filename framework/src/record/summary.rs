@@ -142,6 +142,8 @@ pub struct Summary {
     pub unreachable: Vec<UnreachableInterval>,
     /// The links' traffic, when the spec's links are not ideal.
     pub links: Option<super::LinkSummary>,
+    /// The edges' excitation, when their observers monitor it.
+    pub excitation: Option<super::ExcitationSummary>,
     /// Wall-clock time of the run, s (filled in by the caller).
     pub wall_time_s: f64,
 }
@@ -186,6 +188,7 @@ pub struct SummaryRecorder {
     last_sample: Option<f64>,
     last_graph: Option<usize>,
     links: super::link_summary::LinkTally,
+    excitation: super::excitation_summary::ExcitationTally,
 }
 
 /// One flag of one agent over the samples so far.
@@ -216,6 +219,7 @@ impl SummaryRecorder {
             last_sample: None,
             last_graph: None,
             links: Default::default(),
+            excitation: Default::default(),
         }
     }
 
@@ -293,6 +297,7 @@ impl Recorder for SummaryRecorder {
         }
         self.flag_state = vec![FlagState::default(); self.flags.len()];
         self.links = super::link_summary::LinkTally::start(net);
+        self.excitation = super::excitation_summary::ExcitationTally::start(net);
         self.last_sample = None;
         self.has_range = range_entry(net).is_some();
         self.summary = Some(Summary {
@@ -334,6 +339,7 @@ impl Recorder for SummaryRecorder {
             flags: Vec::new(),
             unreachable: Vec::new(),
             links: None,
+            excitation: None,
             wall_time_s: 0.0,
         });
         if let Some(s) = self.summary.as_mut() {
@@ -407,6 +413,7 @@ impl Recorder for SummaryRecorder {
             }
         }
         self.links.sample(net);
+        self.excitation.sample(t, net);
         if let (Some(r), Some(max)) = (s.range.as_mut(), max_range) {
             r.final_max_error = max;
             if let Some(tol) = self.report.range_tolerance {
@@ -448,6 +455,7 @@ impl Recorder for SummaryRecorder {
             r.final_edges_above_tolerance = above;
         }
         s.links = self.links.finish(net);
+        s.excitation = self.excitation.finish(net);
         s.flags = self
             .flags
             .iter()
@@ -468,7 +476,7 @@ impl Recorder for SummaryRecorder {
 }
 
 /// The edge signal that estimates the range, if some observer records one ([`Role::Range`]).
-fn range_entry(net: &Network) -> Option<&crate::signal::SignalEntry> {
+pub(super) fn range_entry(net: &Network) -> Option<&crate::signal::SignalEntry> {
     net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Range))))
 }
 
@@ -628,6 +636,12 @@ impl Summary {
                 1e3 * l.mean_age,
                 1e3 * l.max_age
             );
+        }
+        if let Some(x) = &self.excitation {
+            let tolerance = self.range.as_ref().map_or(DEFAULT_RANGE_TOLERANCE, |r| r.tolerance);
+            for line in x.lines(TABLE_ROWS, tolerance) {
+                let _ = writeln!(out, "{line}");
+            }
         }
         for u in self.unreachable.iter().take(TABLE_ROWS) {
             let mut names = u.agents.iter().take(TABLE_ROWS).cloned().collect::<Vec<_>>().join(", ");

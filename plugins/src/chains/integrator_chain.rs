@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
+use super::disturbance::Disturbance;
 use crate::signals;
 
 /// The highest order m of a chain (the references give derivatives up to 6).
@@ -30,6 +31,9 @@ pub struct IntegratorChainSpec {
     pub order: usize,
     /// n, the dimension of x.
     pub dim: usize,
+    /// A matched disturbance δ(t): x^(m) = u + δ (none by default).
+    #[serde(default)]
+    pub disturbance: Option<Disturbance>,
 }
 
 /// The built chain.
@@ -40,6 +44,7 @@ pub struct IntegratorChain {
     own_state: SliceSignal,
     state: SliceSignal,
     top: SliceSignal,
+    disturbance: Option<Disturbance>,
 }
 
 impl IntegratorChain {
@@ -64,6 +69,9 @@ impl PlantSpec for IntegratorChainSpec {
             return Err(BuildError::field("dim", format!("must be 1 to {MAX_CHAIN_DIM}, got {}", self.dim)));
         }
         let (m, n) = (self.order, self.dim);
+        if let Some(d) = &self.disturbance {
+            d.validate(n)?;
+        }
         let input = ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Read)?;
         let labels: Vec<String> = (0..n).map(|k| format!("u{k}")).collect();
         let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
@@ -75,6 +83,7 @@ impl PlantSpec for IntegratorChainSpec {
             own_state: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Write)?,
             state: ctx.publish_state_slice(signals::CHAIN_STATE, m * n)?,
             top: ctx.slice(Bus::Message, signals::CHAIN_TOP, n, Access::Write)?,
+            disturbance: self.disturbance.clone(),
         }))
     }
 }
@@ -84,7 +93,7 @@ const INTEGRATOR_CHAIN_SIGNALS: &[SignalUse] = &[
     SignalUse::read_slice(Bus::Agent, signals::CHAIN_INPUT, "dim", "the unit of x per s^order"),
     SignalUse::write_slice(Bus::Agent, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)"),
     SignalUse::write_slice(Bus::Message, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)").from_state(),
-    SignalUse::write_slice(Bus::Message, signals::CHAIN_TOP, "dim", "x^(m) = u"),
+    SignalUse::write_slice(Bus::Message, signals::CHAIN_TOP, "dim", "x^(m) = u + δ"),
 ];
 
 cohort::register_plugin!(Plant, "IntegratorChain", IntegratorChainSpec, contract: INTEGRATOR_CHAIN_SIGNALS);
@@ -145,14 +154,20 @@ impl Plant for IntegratorChain {
         self.own_state.get_mut(agent_bus).copy_from_slice(x);
     }
 
-    /// d/dt x^(k) = x^(k+1) for k < m − 1, and d/dt x^(m−1) = u.
-    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+    /// d/dt x^(k) = x^(k+1) for k < m − 1, and d/dt x^(m−1) = u + δ(t); the chain publishes
+    /// its actual x^(m).
+    fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
         let n = self.dim;
         let top = (self.order - 1) * n;
         dx[..top].copy_from_slice(&x[n..]);
         let u = self.input.get(agent_bus);
         dx[top..].copy_from_slice(u);
-        self.top.get_mut(message).copy_from_slice(u);
+        if let Some(d) = &self.disturbance {
+            for (c, v) in dx[top..].iter_mut().enumerate() {
+                *v += d.at(t, c);
+            }
+        }
+        self.top.get_mut(message).copy_from_slice(&dx[top..]);
     }
 }
 
@@ -167,7 +182,7 @@ mod tests {
     #[test]
     fn the_chain_state_is_published_from_the_state_and_the_top_derivative_from_the_input() {
         let mut h = Harness::new([0.0; 3]);
-        let spec = IntegratorChainSpec { order: 3, dim: 2 };
+        let spec = IntegratorChainSpec { order: 3, dim: 2, disturbance: None };
         let plant = spec.build(&mut h.context("a", Part::Plant, None)).expect("the chain builds");
         assert_eq!(plant.state_dim(), 6);
         let message = h.layout(Bus::Message);

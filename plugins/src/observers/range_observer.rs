@@ -27,13 +27,15 @@
 //! its proof). With sign replaced by tanh(k·), the approach is exponential near zero at rate
 //! γ k ΦᵀΦ.
 //!
-//! State layout: `[r̂, y (3), p (3), a (3), b (3)]`.
+//! State layout: `[r̂, y (3), p (3), a (3), b (3)]`, then the three states of the optional
+//! [`ExcitationMonitor`] (∫ΦᵀΦ, its window, the time excited).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
+use super::excitation_monitor::{ExcitationMonitor, ExcitationMonitorSpec, MONITOR_STATES};
 use crate::sign::Sign;
 use crate::signals;
 
@@ -61,6 +63,10 @@ pub struct RangeObserverSpec {
     /// r̂(0).
     #[serde(default = "desired")]
     pub initial_range: InitialRange,
+    /// An excitation monitor (Remark 1): ∫ΦᵀΦ, its window and γ × the time excited on the edge
+    /// bus, in `edges.csv` and the summary. None by default.
+    #[serde(default)]
+    pub excitation: Option<ExcitationMonitorSpec>,
 }
 
 fn desired() -> InitialRange {
@@ -83,6 +89,15 @@ pub struct RangeObserver {
     relative_position: Signal<Vector3<f64>>,
     relative_position_rate: Option<Signal<Vector3<f64>>>,
     range_estimate: Signal<f64>,
+    monitor: Option<Monitor>,
+}
+
+/// The monitor and the signals it writes.
+struct Monitor {
+    monitor: ExcitationMonitor,
+    integral: Signal<f64>,
+    window: Signal<f64>,
+    capacity: Signal<f64>,
 }
 
 #[typetag::serde(name = "RangeObserver")]
@@ -98,6 +113,19 @@ impl ObserverSpec for RangeObserverSpec {
         let relative_position_rate =
             if wants_rate { Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?) } else { None };
         let bearing_rate = if wants_rate { Some(ctx.read_edge(signals::BEARING_RATE)?) } else { None };
+        let monitor = match &self.excitation {
+            None => None,
+            Some(spec) => {
+                let monitor = ExcitationMonitor::build(spec, self.sign)?;
+                let integral = ctx.write_edge(signals::EXCITATION)?;
+                ctx.record(Bus::Edge, signals::EXCITATION, &["excitation"], Role::Trace)?;
+                let window = ctx.write_edge(signals::EXCITATION_WINDOW)?;
+                ctx.record(Bus::Edge, signals::EXCITATION_WINDOW, &["excitation_window"], Role::Trace)?;
+                let capacity = ctx.write_edge(signals::EXCITATION_CAPACITY)?;
+                ctx.record(Bus::Edge, signals::EXCITATION_CAPACITY, &["excitation_capacity"], Role::Excitation)?;
+                Some(Monitor { monitor, integral, window, capacity })
+            }
+        };
         let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
         ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Range)?;
         let relative_position = ctx.write_edge(signals::RELATIVE_POSITION)?;
@@ -122,6 +150,7 @@ impl ObserverSpec for RangeObserverSpec {
             relative_position,
             relative_position_rate,
             range_estimate,
+            monitor,
         }))
     }
 }
@@ -144,6 +173,14 @@ const RANGE_OBSERVER_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, body frame (ζ̂ = σ r̂)"),
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION_RATE, "m/s, body frame")
         .when("if a later part reads it"),
+    SignalUse::write::<f64>(Bus::Edge, signals::EXCITATION, "1/s, ∫ΦᵀΦ dt").when("with `excitation`"),
+    SignalUse::write::<f64>(Bus::Edge, signals::EXCITATION_WINDOW, "1/s, over the window").when("with `excitation`"),
+    SignalUse::write::<f64>(
+        Bus::Edge,
+        signals::EXCITATION_CAPACITY,
+        "m, the range error the excitation is sure to have removed",
+    )
+    .when("with `excitation`"),
 ];
 
 cohort::register_plugin!(Observer, "RangeObserver", RangeObserverSpec, contract: RANGE_OBSERVER_SIGNALS);
@@ -165,11 +202,15 @@ impl RangeObserver {
         z[1..4].copy_from_slice(sigma.as_slice());
         z[4..13].fill(0.0);
     }
+
+    fn start_monitor(&self, z: &mut [f64]) {
+        z[13..].fill(0.0);
+    }
 }
 
 impl EdgeObserver for RangeObserver {
     fn state_dim(&self) -> usize {
-        13
+        13 + if self.monitor.is_some() { MONITOR_STATES } else { 0 }
     }
 
     fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
@@ -178,9 +219,10 @@ impl EdgeObserver for RangeObserver {
             InitialRange::Value(r) => r,
         };
         self.start_filters(io, z);
+        self.start_monitor(z);
     }
 
-    /// Under the freeze policy: the filters restart as at t = 0, r̂ is kept.
+    /// Under the freeze policy: the filters restart as at t = 0, r̂ and the monitor are kept.
     fn restart(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
         self.start_filters(io, z);
     }
@@ -208,6 +250,12 @@ impl EdgeObserver for RangeObserver {
         dz[7..10].copy_from_slice(a_dot.as_slice());
         dz[10..13].copy_from_slice(b_dot.as_slice());
 
+        if let Some(m) = &self.monitor {
+            m.monitor.derivative(phi.norm_squared(), &z[13..], &mut dz[13..]);
+            m.integral.set(io.edge_bus, z[13]);
+            m.window.set(io.edge_bus, z[14]);
+            m.capacity.set(io.edge_bus, self.gamma * z[15]);
+        }
         self.relative_position.set(io.edge_bus, sigma * r_hat);
         self.range_estimate.set(io.edge_bus, r_hat);
         if let (Some(rate), Some(bearing_rate)) = (self.relative_position_rate, self.bearing_rate) {

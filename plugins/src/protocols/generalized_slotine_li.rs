@@ -18,6 +18,12 @@
 //! u_i = (1/Ξ_i) Σ_j a_ij [ẋ_j − α_1 (x_i − x_j − d_ij)], with no state.
 //!
 //! z(0) = ẋ(0) and its derivatives x^(k+1)(0), so that s and its derivatives start at zero.
+//!
+//! Remark 4's variants: `consensus` replaces the linear first-order law inside z^(m−1) (see
+//! [`ConsensusLaw`]; with the local disagreement ε_i of q, (40) is z^(m−1) = (1/Ξ_i) Σ_j a_ij
+//! [x_j^(m) + d_ij^(m) − Σ_{k=1}^{m−1} α_k Δ_ij^(k)] − ψ(ε_i), Δ_ij^(k) = x_i^(k) − x_j^(k) − d_ij^(k),
+//! ε_i = (1/Ξ_i) Σ_j a_ij [Δ_ij^(m−1) + Σ_{k=1}^{m−1} α_k Δ_ij^(k−1)], and ψ(ε) = ε gives back the c_k
+//! form above), and `sliding` replaces the linear law of s (see [`SlidingLaw`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -25,7 +31,9 @@ use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
 
+use super::consensus_law::ConsensusLaw;
 use super::hurwitz::is_hurwitz;
+use super::sliding_law::SlidingLaw;
 use crate::chains::IntegratorChain;
 use crate::references::MAX_ORDER as REFERENCE_ORDER;
 use crate::signals;
@@ -35,11 +43,20 @@ use crate::signals;
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename = "GeneralizedSlotineLi", deny_unknown_fields)]
 pub struct GeneralizedSlotineLiSpec {
-    /// α_1, …, α_{m−1}: A(α) of (41) must be Hurwitz (for m = 1, one number: Lemma 1's α > 0).
+    /// α_1, …, α_{m−1}: A(α) of (41) must be Hurwitz (for m = 1, one number: Lemma 1's α > 0;
+    /// none with a nonlinear `consensus`, which carries its own gain).
     pub alpha: Vec<f64>,
-    /// k_1, …, k_{m−1}: A(k) of (41) must be Hurwitz (empty for m = 1).
+    /// k_1, …, k_{m−1}: A(k) of (41) must be Hurwitz (empty for m = 1). With `sliding: Sign`,
+    /// k_1, …, k_{m−2} make the surface's polynomial (Hurwitz) and k_{m−1} > 0 is the switching gain.
     #[serde(default)]
     pub k: Vec<f64>,
+    /// The first-order consensus law inside z^(m−1): the paper's `Linear` (9), or Remark 4's
+    /// `FiniteTime` and `Bounded`.
+    #[serde(default)]
+    pub consensus: ConsensusLaw,
+    /// The law of the sliding variable s: the paper's `Linear`, or Remark 4's `Sign`.
+    #[serde(default)]
+    pub sliding: SlidingLaw,
     /// Accept gains whose companion matrices are not Hurwitz (for experiments outside Theorem 1).
     #[serde(default)]
     pub unchecked_gains: bool,
@@ -50,7 +67,10 @@ pub struct GeneralizedSlotineLi {
     m: usize,
     n: usize,
     c: Vec<f64>,
+    alpha: Vec<f64>,
     k: Vec<f64>,
+    consensus: ConsensusLaw,
+    sliding: SlidingLaw,
     own: SliceSignal,
     input: SliceSignal,
     neighbor_state: SliceSignal,
@@ -64,21 +84,57 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         let chain = ctx.plant_as::<IntegratorChain>()?;
         let (m, n) = (chain.order(), chain.dim());
-        let wanted = if m == 1 { 1 } else { m - 1 };
+        self.consensus.validate("consensus")?;
+        let linear = self.consensus.is_linear();
+        let wanted = if m > 1 {
+            m - 1
+        } else if linear {
+            1
+        } else {
+            0
+        };
         if self.alpha.len() != wanted {
-            return Err(BuildError::field(
-                "alpha",
-                format!(
-                    "needs {wanted} number(s) for a chain of order {m} (α_1, …, α_{{m−1}}), got {}",
-                    self.alpha.len()
-                ),
-            ));
+            let what = if m == 1 && !linear {
+                "none for a chain of order 1 with a nonlinear consensus law, whose gain takes α's place".to_string()
+            } else {
+                format!("{wanted} number(s) for a chain of order {m} (α_1, …, α_{{m−1}})")
+            };
+            return Err(BuildError::field("alpha", format!("needs {what}, got {}", self.alpha.len())));
         }
         if self.k.len() != m - 1 {
             return Err(BuildError::field("k", format!("needs m − 1 = {} numbers, got {}", m - 1, self.k.len())));
         }
+        if let SlidingLaw::Sign(sign) = self.sliding {
+            if m == 1 {
+                return Err(BuildError::field(
+                    "sliding",
+                    "a chain of order 1 has no sliding variable; only `Linear` applies",
+                ));
+            }
+            sign.validate("sliding")?;
+            ensure_positive("k", self.k[m - 2]).map_err(|_| {
+                BuildError::field(
+                    "k",
+                    format!(
+                        "k_{} = {} is the switching gain of `sliding: Sign` and must be positive",
+                        m - 1,
+                        self.k[m - 2]
+                    ),
+                )
+            })?;
+            if !self.unchecked_gains && !is_hurwitz(&self.k[..m - 2]) {
+                return Err(BuildError::field(
+                    "k",
+                    format!(
+                        "{:?}: with `sliding: Sign`, A(k_1, …, k_{}) of the sliding surface must be Hurwitz",
+                        &self.k[..m - 2],
+                        m - 2
+                    ),
+                ));
+            }
+        }
         if !self.unchecked_gains {
-            let alpha_ok = if m == 1 { self.alpha[0] > 0.0 } else { is_hurwitz(&self.alpha) };
+            let alpha_ok = if m == 1 { !linear || self.alpha[0] > 0.0 } else { is_hurwitz(&self.alpha) };
             if !alpha_ok {
                 return Err(BuildError::field(
                     "alpha",
@@ -92,7 +148,7 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
                     ),
                 ));
             }
-            if !is_hurwitz(&self.k) {
+            if self.sliding.is_linear() && !is_hurwitz(&self.k) {
                 return Err(BuildError::field(
                     "k",
                     format!("{:?}: the companion matrix A(k) of (41) is not Hurwitz; Theorem 1 needs it", self.k),
@@ -101,7 +157,7 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
         }
         let a = &self.alpha;
         let c: Vec<f64> = if m == 1 {
-            vec![a[0]]
+            a.clone()
         } else {
             (0..m)
                 .map(|k| match k {
@@ -115,7 +171,10 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
             m,
             n,
             c,
+            alpha: self.alpha.clone(),
             k: self.k.clone(),
+            consensus: self.consensus,
+            sliding: self.sliding,
             own: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Read)?,
             input: ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Write)?,
             neighbor_state: ctx.subscribe_slice_from(signals::CHAIN_STATE, m * n, Senders::Agents)?,
@@ -180,23 +239,26 @@ impl Protocol for GeneralizedSlotineLi {
         let total = io.neighbors.total_weight();
         for coord in 0..n {
             let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
-            let mut sum = 0.0;
-            for nb in io.neighbors.iter() {
-                let d = self.offsets.get(nb.edge_bus);
-                let dk = |k: usize| d[k * n + coord];
-                let mut term = self.neighbor(&nb, m, coord) + dk(m);
-                for (k, ck) in self.c.iter().enumerate() {
-                    term -= ck * (x(k) - self.neighbor(&nb, k, coord) - dk(k));
-                }
-                sum += nb.weight * term;
-            }
             // z^(m−1); without neighbours, hold the reference (its top derivative is zero)
-            let top = if total > 0.0 { sum / total } else { 0.0 };
-            let mut u = top;
-            for (k, gain) in self.k.iter().enumerate() {
-                // s^(k) = x^(k+1) − z^(k)
-                u -= gain * (x(k + 1) - z[k * n + coord]);
-            }
+            let top = if total > 0.0 {
+                if self.consensus.is_linear() {
+                    self.linear_top(io, coord) / total
+                } else {
+                    self.nonlinear_top(io, coord, total)
+                }
+            } else {
+                0.0
+            };
+            let u = if self.sliding.is_linear() {
+                let mut u = top;
+                for (k, gain) in self.k.iter().enumerate() {
+                    // s^(k) = x^(k+1) − z^(k)
+                    u -= gain * (x(k + 1) - z[k * n + coord]);
+                }
+                u
+            } else {
+                top + self.sliding.feedback(&self.k, |k| x(k + 1) - z[k * n + coord])
+            };
             self.input.get_mut(io.agent_bus)[coord] = u;
             if m > 1 {
                 for k in 0..m - 2 {
@@ -205,5 +267,46 @@ impl Protocol for GeneralizedSlotineLi {
                 dz[(m - 2) * n + coord] = top;
             }
         }
+    }
+}
+
+impl GeneralizedSlotineLi {
+    /// Ξ_i z^(m−1) of the linear law (40), one coordinate.
+    fn linear_top(&self, io: &ProtocolIo<'_>, coord: usize) -> f64 {
+        let (m, n) = (self.m, self.n);
+        let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
+        let mut sum = 0.0;
+        for nb in io.neighbors.iter() {
+            let d = self.offsets.get(nb.edge_bus);
+            let dk = |k: usize| d[k * n + coord];
+            let mut term = self.neighbor(&nb, m, coord) + dk(m);
+            for (k, ck) in self.c.iter().enumerate() {
+                term -= ck * (x(k) - self.neighbor(&nb, k, coord) - dk(k));
+            }
+            sum += nb.weight * term;
+        }
+        sum
+    }
+
+    /// z^(m−1) with a nonlinear consensus law: the neighbours' motion, less ψ(ε_i) (module docs).
+    fn nonlinear_top(&self, io: &ProtocolIo<'_>, coord: usize, total: f64) -> f64 {
+        let (m, n) = (self.m, self.n);
+        let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
+        let (mut motion, mut disagreement) = (0.0, 0.0);
+        for nb in io.neighbors.iter() {
+            let d = self.offsets.get(nb.edge_bus);
+            // Δ^(k) = x_i^(k) − x_j^(k) − d_ij^(k)
+            let delta = |k: usize| x(k) - self.neighbor(&nb, k, coord) - d[k * n + coord];
+            let mut feed = self.neighbor(&nb, m, coord) + d[m * n + coord];
+            let mut eps = delta(m - 1);
+            for (k, ak) in self.alpha.iter().enumerate() {
+                // α_{k+1}: Δ^(k+1) in the motion, Δ^(k) in q
+                feed -= ak * delta(k + 1);
+                eps += ak * delta(k);
+            }
+            motion += nb.weight * feed;
+            disagreement += nb.weight * eps;
+        }
+        motion / total - self.consensus.apply(1.0, disagreement / total)
     }
 }

@@ -35,6 +35,19 @@
 //! A = (1/Ξ_i) Σ_j a_ij [ξ⃛_j + d⃛_ij + (α_1 + 1)(ξ̈_j + d̈_ij) + α_1 (d/dt(R(η_i) ζ̂_ij) + ḋ_ij)] + k_1 ż_1i
 //! B = α_1 + 1 + k_1
 //! ```
+//!
+//! Remark 4's variants of the position loop (the angle loop (45) stays linear): `consensus`
+//! replaces the first-order law inside ż_1i by ψ of the local disagreement of q = ξ̇ + α_1 ξ
+//! (see [`ConsensusLaw`]),
+//!
+//! ```text
+//! ε_i  = (1/Ξ_i) Σ_j a_ij [ (ξ̇_i − ξ̇_j − ḋ_ij) − α_1 (R(η_i) ζ̂_ij + d_ij) ]
+//! ż_1i = (1/Ξ_i) Σ_j a_ij [ ξ̈_j + d̈_ij − α_1 (ξ̇_i − ξ̇_j − ḋ_ij) ] − ψ(ε_i)
+//! ```
+//!
+//! (ψ(ε) = ε is (44)), and `sliding: Sign` makes ν_i = ż_1i − k_1 sign(s_1i) (see
+//! [`SlidingLaw`]). Neither is differentiable everywhere, so neither goes with the exact
+//! derivative of ν.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -44,6 +57,8 @@ use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
 
+use super::consensus_law::ConsensusLaw;
+use super::sliding_law::SlidingLaw;
 use crate::signals;
 use crate::vehicle::SpatialVehicle;
 use crate::vehicle::euler::EulerTrig;
@@ -87,6 +102,14 @@ pub struct SlotineLiFormationSpec {
     /// axis fixes (x: roll, y: pitch, z: yaw).
     #[serde(default)]
     pub angle: Option<Angle>,
+    /// The first-order consensus law inside ż_1 of the position loop: the paper's `Linear`, or
+    /// Remark 4's `FiniteTime` and `Bounded`.
+    #[serde(default)]
+    pub consensus: ConsensusLaw,
+    /// The law of s_1 = ξ̇ − z_1: the paper's `Linear` (ν = ż_1 − k_1 s_1), or Remark 4's `Sign`
+    /// (ν = ż_1 − k_1 sign(s_1), k_1 the switching gain).
+    #[serde(default)]
+    pub sliding: SlidingLaw,
 }
 
 /// The built law.
@@ -96,6 +119,8 @@ pub struct SlotineLiFormation {
     alpha_2: f64,
     k_2: f64,
     chi: usize,
+    consensus: ConsensusLaw,
+    sliding: SlidingLaw,
     rotation: Signal<Matrix3<f64>>,
     body_velocity: Signal<Vector3<f64>>,
     euler: Signal<Vector3<f64>>,
@@ -140,7 +165,20 @@ impl ProtocolSpec for SlotineLiFormationSpec {
                 .thrust_axis
                 .index(),
         };
-        let rates = if ctx.is_read(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE) {
+        self.consensus.validate("consensus")?;
+        if let SlidingLaw::Sign(sign) = self.sliding {
+            sign.validate("sliding")?;
+        }
+        let exact_rate = ctx.is_read(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE);
+        if exact_rate && !(self.consensus.is_linear() && self.sliding.is_linear()) {
+            let field = if self.consensus.is_linear() { "sliding" } else { "consensus" };
+            return Err(BuildError::field(
+                field,
+                "a nonlinear law is not differentiable everywhere, so the inner loop's `desired_rate: Exact` cannot \
+                 differentiate ν; use `desired_rate: DirtyDerivative(time_constant: …)` with it",
+            ));
+        }
+        let rates = if exact_rate {
             Some(Rates {
                 jerk: ctx.subscribe(signals::JERK)?,
                 relative_position_rate: ctx.read_edge(signals::RELATIVE_POSITION_RATE)?,
@@ -157,6 +195,8 @@ impl ProtocolSpec for SlotineLiFormationSpec {
             alpha_2: self.alpha_2,
             k_2: self.k_2,
             chi,
+            consensus: self.consensus,
+            sliding: self.sliding,
             rotation: ctx.read(signals::ROTATION)?,
             body_velocity: ctx.read(signals::BODY_VELOCITY)?,
             euler: ctx.read(signals::ATTITUDE_EULER)?,
@@ -233,7 +273,9 @@ impl Protocol for SlotineLiFormation {
         let chi_dot = eta_dot[c];
         let (a1, a2) = (self.alpha_1, self.alpha_2);
 
+        let linear = self.consensus.is_linear();
         let mut sum_1 = Vector3::zeros();
+        let mut disagreement = Vector3::zeros();
         let mut sum_2 = 0.0;
         let mut sum_rate = Vector3::zeros();
         let mut total = 0.0;
@@ -245,7 +287,13 @@ impl Protocol for SlotineLiFormation {
             let d = |k: usize| Vector3::new(od[3 * k], od[3 * k + 1], od[3 * k + 2]);
             let xi_dot_j = n.message.get(self.velocity);
             let xi_ddot_j = n.message.get(self.acceleration);
-            sum_1 += a * (xi_ddot_j + d(2) - (a1 + 1.0) * (xi_dot - xi_dot_j - d(1)) + a1 * (r * zeta_hat + d(0)));
+            if linear {
+                sum_1 += a * (xi_ddot_j + d(2) - (a1 + 1.0) * (xi_dot - xi_dot_j - d(1)) + a1 * (r * zeta_hat + d(0)));
+            } else {
+                let velocity_error = xi_dot - xi_dot_j - d(1);
+                sum_1 += a * (xi_ddot_j + d(2) - a1 * velocity_error);
+                disagreement += a * (velocity_error - a1 * (r * zeta_hat + d(0)));
+            }
             let chi_j = n.message.get(self.neighbor_euler)[c];
             let chi_dot_j = n.message.get(self.neighbor_euler_rate)[c];
             let chi_ddot_j = n.message.get(self.neighbor_euler_acceleration)[c];
@@ -257,13 +305,21 @@ impl Protocol for SlotineLiFormation {
                     a * (n.message.get(rates.jerk) + d(3) + (a1 + 1.0) * (xi_ddot_j + d(2)) + a1 * (rho_dot + d(1)));
             }
         }
-        let (z1_dot, z2_dot, rate_sum) = if total > 0.0 {
+        let (mut z1_dot, z2_dot, rate_sum) = if total > 0.0 {
             (sum_1 / total, sum_2 / total, sum_rate / total)
         } else {
             (Vector3::zeros(), 0.0, Vector3::zeros())
         };
+        if !linear && total > 0.0 {
+            let eps = disagreement / total;
+            z1_dot -= eps.map(|e| self.consensus.apply(1.0, e));
+        }
         let z1 = Vector3::new(z[0], z[1], z[2]);
-        let nu = z1_dot - self.k_1 * (xi_dot - z1);
+        let s1 = xi_dot - z1;
+        let nu = match self.sliding {
+            SlidingLaw::Linear => z1_dot - self.k_1 * s1,
+            SlidingLaw::Sign(sign) => z1_dot - self.k_1 * s1.map(|s| sign.apply(s)),
+        };
         let tau_chi = z2_dot - self.k_2 * (chi_dot - z[3]);
 
         dz[..3].copy_from_slice(z1_dot.as_slice());

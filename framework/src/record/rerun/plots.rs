@@ -203,6 +203,23 @@ impl Plots {
                         );
                     }
                     group.plots.push(p.push(plot));
+                    // an excitation monitor: the range error each edge's excitation could remove
+                    let capacity =
+                        net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Excitation))));
+                    if let Some(capacity) = capacity {
+                        let mut plot =
+                            Plot::new("plots/excitation", "Excitation: the range error it could remove so far (m)");
+                        for &e in observed.iter().take(spec.max_series.max(1)) {
+                            let info = net.edge_info(e);
+                            let label = format!("{}←{}", name(info.receiver), net.node_name(info.sender));
+                            plot.series(
+                                label,
+                                agent_rgb(info.receiver, false),
+                                Source::EdgeBus { edge: e, offset: capacity.offset },
+                            );
+                        }
+                        group.plots.push(p.push(plot));
+                    }
                 }
                 Panel::Inputs => {
                     group.title = "Inputs".into();
