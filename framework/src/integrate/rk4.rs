@@ -1,12 +1,6 @@
 //! Fixed-step integration: the classic fourth-order Runge–Kutta method.
 
-/// A system of ordinary differential equations ẋ = F(t, x).
-pub trait OdeSystem {
-    /// The dimension of x.
-    fn dim(&self) -> usize;
-    /// Writes F(t, x) into `dx`.
-    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]);
-}
+use super::{OdeSystem, axpy};
 
 /// The classic RK4 stepper, with its stage buffers allocated once:
 ///
@@ -59,39 +53,10 @@ impl Rk4 {
     }
 }
 
-/// out = x + a·k
-#[inline]
-fn axpy(out: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
-    for ((o, &xi), &ki) in out.iter_mut().zip(x).zip(k) {
-        *o = xi + a * ki;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// ẋ = A x with A = [[0, 1], [-1, -0.2]]: a damped oscillator. Exact solution through the
-    /// matrix exponential, written out: x(t) = e^{-0.1 t} (c cos ωt + s sin ωt), ω² = 0.99.
-    struct Damped;
-    impl OdeSystem for Damped {
-        fn dim(&self) -> usize {
-            2
-        }
-        fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
-            dx[0] = x[1];
-            dx[1] = -x[0] - 0.2 * x[1];
-        }
-    }
-
-    fn exact(t: f64) -> [f64; 2] {
-        // x(0) = (1, 0): x = e^{-t/10}(cos ωt + (0.1/ω) sin ωt)
-        let w = 0.99f64.sqrt();
-        let e = (-0.1 * t).exp();
-        let x = e * ((w * t).cos() + 0.1 / w * (w * t).sin());
-        let v = e * (-(w * t).sin() / w) * (0.1 * 0.1 + w * w);
-        [x, v]
-    }
+    use crate::integrate::test_systems::{Damped, distance, exact};
 
     fn error_at(t_end: f64, steps: usize) -> f64 {
         let mut rk = Rk4::new(2);
@@ -100,8 +65,7 @@ mod tests {
         for k in 0..steps {
             rk.step(&mut Damped, k as f64 * h, h, &mut x);
         }
-        let e = exact(t_end);
-        ((x[0] - e[0]).powi(2) + (x[1] - e[1]).powi(2)).sqrt()
+        distance(&x, t_end)
     }
 
     #[test]
