@@ -703,6 +703,45 @@ fn check_time(spec: &NetworkSpec, report: &Reporter<'_>) -> Result<(), SpecError
             "duration",
         ));
     }
+    check_integrator(t, report)
+}
+
+/// The Dormand–Prince tolerances and step limits: finite, positive, in order.
+fn check_integrator(t: &crate::spec::TimeSpec, report: &Reporter<'_>) -> Result<(), SpecError> {
+    let crate::spec::IntegratorSpec::DormandPrince { rtol, atol, min_step, max_step, initial_step } = t.integrator
+    else {
+        return Ok(());
+    };
+    let at = ["time".to_string()];
+    let bad = |field: &str, message: String| {
+        report.invalid(format!("time.integrator.{field}"), message, &at, &format!("integrator.{field}"))
+    };
+    if !(rtol.is_finite() && (0.0..1.0).contains(&rtol)) {
+        return Err(bad("rtol", format!("must be a relative tolerance, 0 ≤ rtol < 1 (1e-6, say), got {rtol}")));
+    }
+    if !(atol.is_finite() && atol > 0.0) {
+        return Err(bad("atol", format!("must be a positive absolute tolerance (1e-8, say), got {atol}")));
+    }
+    for (field, v) in [("min_step", min_step), ("max_step", max_step), ("initial_step", initial_step)] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(bad(field, format!("must be a positive number of seconds, got {v}")));
+        }
+    }
+    let min = min_step.unwrap_or(1e-10 * t.duration);
+    let max = max_step.unwrap_or(t.duration);
+    if min > max {
+        return Err(bad("min_step", format!("is {min} s, longer than max_step ({max} s); min_step ≤ max_step")));
+    }
+    if min > t.duration {
+        return Err(bad("min_step", format!("is {min} s, longer than the whole run (`duration: {}`)", t.duration)));
+    }
+    if let Some(h) = initial_step
+        && !(min..=max).contains(&h)
+    {
+        return Err(bad("initial_step", format!("is {h} s, outside [min_step, max_step] = [{min}, {max}] s")));
+    }
     Ok(())
 }
 

@@ -25,6 +25,9 @@ use super::mailbox::Mailbox;
 pub(super) enum StageInput {
     /// The state x itself (the first stage of a step, or F(t, x) for another integrator).
     State,
+    /// A trial state of an adaptive step, in x: read as `State`, but not an accepted state
+    /// (sampled sensors hold their last sample).
+    Trial,
     /// y = x + c h k of the previous stage, which is added to the derivative sum with weight
     /// `weight` (the sum starts over when `restart`).
     Combined { ch: f64, weight: f64, restart: bool },
@@ -346,7 +349,7 @@ impl Evaluation<'_> {
         let s = self.strides;
         let block = slot.block();
         let state = match self.input {
-            StageInput::State => &self.x,
+            StageInput::State | StageInput::Trial => &self.x,
             StageInput::Combined { .. } => &self.y,
         };
         state.prefetch(block.clone());
@@ -370,7 +373,7 @@ impl Evaluation<'_> {
         // SAFETY: the caller's promise.
         unsafe {
             match self.input {
-                StageInput::State => self.x.reader().part(range),
+                StageInput::State | StageInput::Trial => self.x.reader().part(range),
                 StageInput::Combined { .. } => self.y.reader().part(range),
             }
         }
@@ -798,12 +801,30 @@ impl OdeSystem for Network {
         self.state_dim
     }
 
-    /// F(t, x): one evaluation of the whole network (see the module documentation).
+    /// F(t, x): one evaluation of the whole network (see the module documentation), at an
+    /// accepted state (sampled sensors sample if they are due).
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         // the evaluation reads x only; it takes it mutably for the initialisation pass
         let mut state = std::mem::take(&mut self.buffers.stage_state);
         state.copy_from_slice(x);
         self.evaluate_parallel(t, &mut state, Some(dx), StageInput::State, Finish::None);
         self.buffers.stage_state = state;
+    }
+}
+
+impl Network {
+    /// F(t, y) at a trial stage of an adaptive step (Dormand–Prince): an evaluation that is not
+    /// an accepted state, so sampled sensors hold and no packet is sent or delivered. The
+    /// one-step delay of a cycle's edges is that of the last accepted step.
+    pub fn trial_derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let mut state = std::mem::take(&mut self.buffers.stage_state);
+        state.copy_from_slice(y);
+        self.evaluate_parallel(t, &mut state, Some(dy), StageInput::Trial, Finish::None);
+        self.buffers.stage_state = state;
+    }
+
+    /// k1 = F(t, x) of the last [`first_stage`](Network::first_stage).
+    pub fn first_stage_derivative(&self) -> &[f64] {
+        &self.buffers.stage_derivative
     }
 }

@@ -179,6 +179,54 @@ pub struct TimeSpec {
     pub duration: f64,
     /// The period at which outputs are recorded, s (t = 0 and the final time are recorded too).
     pub sample_period: f64,
+    /// How the run integrates: fixed-step `Rk4` (the default) or the adaptive `DormandPrince`.
+    #[serde(default, skip_serializing_if = "IntegratorSpec::is_rk4")]
+    pub integrator: IntegratorSpec,
+}
+
+/// The integrator of a run. Either lands exactly on every switching and sampling time.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub enum IntegratorSpec {
+    /// Classic fourth-order Runge–Kutta with fixed steps of `time.step`.
+    #[default]
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) with error control: a step is accepted when the scaled RMS
+    /// norm of its error estimate, over the state's components, with component i scaled by
+    /// `atol + rtol·|x_i|`, is at most 1. `time.step` is unused, except by the run's cost
+    /// estimate (`--no-limits`).
+    DormandPrince {
+        /// Relative tolerance (0 ≤ rtol < 1).
+        rtol: f64,
+        /// Absolute tolerance (> 0), in the state's units.
+        atol: f64,
+        /// The shortest step, s (default 1e-10 × duration): a step that would have to be
+        /// shorter stops the run with an error.
+        #[serde(default)]
+        min_step: Option<f64>,
+        /// The longest step, s (default: no limit but the switching and sampling times).
+        #[serde(default)]
+        max_step: Option<f64>,
+        /// The first step, s (default: 0.01 ‖x(0)‖/‖F(0, x(0))‖ in the scaled norm, within the
+        /// limits).
+        #[serde(default)]
+        initial_step: Option<f64>,
+    },
+}
+
+impl IntegratorSpec {
+    /// Whether this is the default, `Rk4`.
+    pub fn is_rk4(&self) -> bool {
+        matches!(self, IntegratorSpec::Rk4)
+    }
+
+    /// The integrator's name, as a summary reports it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            IntegratorSpec::Rk4 => "Rk4",
+            IntegratorSpec::DormandPrince { .. } => "DormandPrince",
+        }
+    }
 }
 
 /// Constants of the world.
