@@ -163,6 +163,12 @@ pub enum RunError {
         /// The simulated time reached.
         t: f64,
     },
+    /// The adaptive integrator could not meet its tolerances with a step of at least
+    /// `min_step`.
+    #[error(
+        "{0}; the run stopped (everything recorded until then was kept): loosen `rtol` or `atol`, or lower `min_step`, in `time.integrator`"
+    )]
+    StepTooSmall(crate::integrate::StepTooSmall),
     /// A recorder failed to write.
     #[error("recording failed: {0}")]
     Record(#[from] RecordError),

@@ -5,16 +5,23 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::error::RunError;
+use crate::integrate::{DormandPrince, OdeSystem, StepControl, StepTooSmall, Tolerances};
 use crate::network::Network;
 use crate::record::Recorder;
-use crate::spec::TimeSpec;
+use crate::spec::{IntegratorSpec, TimeSpec};
 
 /// What a run did.
 #[derive(Clone, Debug, Default)]
 pub struct RunStats {
-    /// RK4 steps taken.
+    /// The integrator (`Rk4`, `DormandPrince`).
+    pub integrator: &'static str,
+    /// Steps taken (accepted steps, for Dormand–Prince).
     pub steps: u64,
-    /// Evaluations of F(t, x) (four per step, plus one per sample where no step starts).
+    /// Dormand–Prince steps rejected by the error control and retried shorter (0 for RK4).
+    pub rejected_steps: u64,
+    /// Evaluations of F(t, x): one at every accepted state (the first stage of each step, and
+    /// the final state), plus three more per RK4 step, or six more per Dormand–Prince attempt:
+    /// 1 + 4·steps for RK4, 1 + 7·steps + 6·rejected_steps for Dormand–Prince.
     pub evaluations: u64,
     /// Sampling times (at which at least one recorder sampled).
     pub samples: u64,
@@ -62,7 +69,8 @@ impl Simulation {
         &self.x
     }
 
-    /// Runs from t = 0 to the spec's duration with fixed RK4 steps, never stepping over a
+    /// Runs from t = 0 to the spec's duration with fixed RK4 steps (or adaptive Dormand–Prince
+    /// steps, as `time.integrator` says), never stepping over a
     /// switching time, a recorder's sampling time or a sampled sensor's (a step that would cross
     /// one is shortened to end on it; the grid then restarts there). Samples are taken at t = 0, every sample period, and at the
     /// end, each from an evaluation of F at exactly that (t, x), after any switch at t; a switch
@@ -114,6 +122,18 @@ impl Simulation {
         stats: &mut RunStats,
         progress: &mut impl FnMut(f64),
     ) -> Result<(), RunError> {
+        stats.integrator = self.time.integrator.name();
+        let mut adaptive = match self.time.integrator {
+            IntegratorSpec::Rk4 => None,
+            IntegratorSpec::DormandPrince { rtol, atol, min_step, max_step, initial_step } => Some(Adaptive {
+                stepper: DormandPrince::new(self.x.len(), Tolerances { rtol, atol }),
+                control: StepControl::new(
+                    min_step.unwrap_or(1e-10 * self.time.duration),
+                    max_step.unwrap_or(self.time.duration),
+                ),
+                h: initial_step,
+            }),
+        };
         let dt = self.time.step;
         let t_end = self.time.duration;
         let eps = 1e-9 * dt;
@@ -160,17 +180,23 @@ impl Simulation {
             let switch = net.next_switch(t);
             let sensor_sample = net.next_sample_time(t).unwrap_or(f64::INFINITY);
             let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample);
-            let grid = grid_start + (grid_k + 1) as f64 * dt;
-            let (t_next, landed) = if grid >= b - eps { (b, true) } else { (grid, false) };
-            start.copy_from_slice(&self.x);
-            net.finish_step(t, t_next - t, &mut self.x);
-            stats.steps += 1;
-            stats.evaluations += 3;
-            if landed {
-                (grid_start, grid_k) = (b, 0);
-            } else {
-                grid_k += 1;
-            }
+            let (t_next, landed) = match adaptive.as_mut() {
+                None => {
+                    let grid = grid_start + (grid_k + 1) as f64 * dt;
+                    let (t_next, landed) = if grid >= b - eps { (b, true) } else { (grid, false) };
+                    start.copy_from_slice(&self.x);
+                    net.finish_step(t, t_next - t, &mut self.x);
+                    stats.steps += 1;
+                    stats.evaluations += 3;
+                    if landed {
+                        (grid_start, grid_k) = (b, 0);
+                    } else {
+                        grid_k += 1;
+                    }
+                    (t_next, landed)
+                }
+                Some(a) => a.step(net, t, b, eps, &mut self.x, stats)?,
+            };
             let t_prev = t;
             t = t_next;
             if let Some(k) = self.x.iter().position(|v| !v.is_finite()) {
@@ -197,5 +223,87 @@ impl Simulation {
         }
         stats.t_final = t;
         if interrupted && t < t_end - eps { Err(RunError::Interrupted { t }) } else { Ok(()) }
+    }
+}
+
+/// The Dormand–Prince stepper of a run and the step its controller chose.
+struct Adaptive {
+    stepper: DormandPrince,
+    control: StepControl,
+    /// The next step to try (`None` before the first: then estimated from k1); a step
+    /// shortened to land on a boundary leaves it as it was.
+    h: Option<f64>,
+}
+
+impl Adaptive {
+    /// One accepted step from the accepted state (t, x), whose first stage the network has just
+    /// evaluated (k1 is taken from it: a retried step never evaluates it again), landing on the
+    /// boundary b when the step reaches it. Rejected tries (an error above the tolerance, or a
+    /// number that is not finite) are retried shorter, down to the controller's `min_step`.
+    /// Returns the time reached and whether it is b.
+    fn step(
+        &mut self,
+        net: &mut Network,
+        t: f64,
+        b: f64,
+        eps: f64,
+        x: &mut [f64],
+        stats: &mut RunStats,
+    ) -> Result<(f64, bool), RunError> {
+        self.stepper.k1_mut().copy_from_slice(net.first_stage_derivative());
+        let mut h = match self.h {
+            Some(h) => h,
+            None => self.stepper.initial_step(x, &self.control),
+        };
+        let mut rejected = false;
+        loop {
+            let land = t + h >= b - eps;
+            let step = if land { b - t } else { h };
+            let err = self.stepper.attempt(&mut Trials(net), t, step, x);
+            stats.evaluations += 6;
+            if err <= 1.0 {
+                let next = self.control.next(step, err, rejected);
+                self.h = Some(if land { next.max(h) } else { next });
+                self.stepper.accept(x);
+                stats.steps += 1;
+                return Ok(if land { (b, true) } else { (t + step, false) });
+            }
+            stats.rejected_steps += 1;
+            rejected = true;
+            if step <= self.control.min_step {
+                return Err(self.give_up(net, t, step, err, x));
+            }
+            h = self.control.next(step, err, true).max(self.control.min_step);
+        }
+    }
+
+    /// The error of a step that failed at the shortest step: a number that is not finite
+    /// (named, with where it began), or an error control that cannot be satisfied.
+    fn give_up(&self, net: &mut Network, t: f64, h: f64, err: f64, x: &[f64]) -> RunError {
+        let candidate = self.stepper.candidate();
+        match candidate.iter().position(|v| !v.is_finite()) {
+            Some(k) if err.is_infinite() => {
+                let what = match net.locate_blow_up(t, h, x) {
+                    Some(origin) => format!("{} (where it began: {origin})", net.describe_state_index(k)),
+                    None => net.describe_state_index(k),
+                };
+                RunError::NonFinite { t: t + h, what, value: candidate[k] }
+            }
+            _ => RunError::StepTooSmall(StepTooSmall { t, min_step: self.control.min_step, error: err }),
+        }
+    }
+}
+
+/// The network seen by the Dormand–Prince stepper: its evaluations are trial stages, not
+/// accepted states.
+struct Trials<'a>(&'a mut Network);
+
+impl OdeSystem for Trials<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.0.trial_derivative(t, x, dx);
     }
 }

@@ -117,6 +117,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let mut summary = summary.into_summary();
     if let Some(s) = summary.as_mut() {
         s.wall_time_s = stats.wall_time.as_secs_f64();
+        s.set_integrator(&stats);
     }
     let (status, error) = match &result {
         Ok(_) => ("ok", None),

@@ -9,7 +9,9 @@ mod summary;
 
 pub use csv_files::CsvRecorder;
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
-pub use summary::{AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError};
+pub use summary::{
+    AgentSummary, FlagSummary, IntegratorSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError,
+};
 
 use crate::error::RecordError;
 use crate::network::Network;

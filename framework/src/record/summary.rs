@@ -144,6 +144,34 @@ pub struct Summary {
     pub links: Option<super::LinkSummary>,
     /// Wall-clock time of the run, s (filled in by the caller).
     pub wall_time_s: f64,
+    /// What the integrator did (filled in by the caller, with [`Summary::set_integrator`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<IntegratorSummary>,
+}
+
+/// What the integrator did over the run.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct IntegratorSummary {
+    /// `Rk4` or `DormandPrince`.
+    pub name: String,
+    /// Steps taken (accepted).
+    pub steps: u64,
+    /// Steps the error control rejected (always 0 for RK4).
+    pub rejected_steps: u64,
+    /// Evaluations of F(t, x).
+    pub evaluations: u64,
+}
+
+impl Summary {
+    /// Records what the integrator did (from the run's [`RunStats`](crate::simulate::RunStats)).
+    pub fn set_integrator(&mut self, stats: &crate::simulate::RunStats) {
+        self.integrator = Some(IntegratorSummary {
+            name: stats.integrator.to_string(),
+            steps: stats.steps,
+            rejected_steps: stats.rejected_steps,
+            evaluations: stats.evaluations,
+        });
+    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -335,6 +363,7 @@ impl Recorder for SummaryRecorder {
             unreachable: Vec::new(),
             links: None,
             wall_time_s: 0.0,
+            integrator: None,
         });
         if let Some(s) = self.summary.as_mut() {
             for (i, _, label) in &self.inputs {
@@ -485,6 +514,13 @@ impl Summary {
             "{}: {:.3} s simulated, {} samples, {:.3} s wall time",
             self.name, self.duration, self.samples, self.wall_time_s
         );
+        if let Some(i) = self.integrator.as_ref().filter(|i| i.name != "Rk4") {
+            let _ = writeln!(
+                out,
+                "  {}: {} steps, {} rejected, {} evaluations of F",
+                i.name, i.steps, i.rejected_steps, i.evaluations
+            );
+        }
         let largest_formation = self
             .agents
             .iter()

@@ -286,6 +286,7 @@ impl PreparedSweep {
             Ok(stats) => {
                 if let (Some(dir), Some(s)) = (keep, s.as_mut()) {
                     s.wall_time_s = stats.wall_time.as_secs_f64();
+                    s.set_integrator(&stats);
                     let json =
                         serde_json::json!({ "run": run.index, "seed": run.seed.0, "steps": stats.steps, "summary": s });
                     let _ = std::fs::write(
