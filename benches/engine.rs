@@ -3,6 +3,9 @@
 //! `cargo bench --bench engine -- [paper] [swarm] [threads] [swarm_10k] [assembly] [--runs K]
 //! [--duration S] [--cpu]`. Cases are run round-robin so that
 //! a slow moment of a shared machine hits all of them; each line gives the median.
+//!
+//! `cargo bench --bench engine -- integrators [--runs K]` (only when named): work against
+//! accuracy of RK4 and Dormand–Prince on the paper run (`docs/performance.md`).
 
 #[path = "util/swarm_spec.rs"]
 mod swarm_spec;
@@ -211,5 +214,85 @@ fn main() {
     }
     if want("assembly") {
         assembly(&[10_000, 100_000]);
+    }
+    if args.iter().any(|a| a == "integrators") {
+        integrators(runs.min(3));
+    }
+}
+
+/// Every agent's position at every sample.
+#[derive(Default)]
+struct Positions(Vec<f64>);
+
+impl Recorder for Positions {
+    fn sample(&mut self, _t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+        for i in 0..net.agent_count() {
+            self.0.extend(net.body(i).position.iter());
+        }
+        Ok(())
+    }
+}
+
+/// The paper run with `integrator` (an `integrator:` field, or none) at `step`: its positions
+/// at the samples, what it did and its median wall time over `runs` runs (`None` if it
+/// diverged).
+fn paper_with(integrator: &str, step: f64, runs: usize) -> Option<(Positions, RunStats, Duration)> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper_section5.ron");
+    let text = std::fs::read_to_string(&path).expect("the paper spec is readable");
+    let from = "time: (step: 0.001, duration: 20.0, sample_period: 0.01),";
+    assert!(text.contains(from));
+    let time = format!("time: (step: {step}, duration: 20.0, sample_period: 0.01{integrator}),");
+    let loaded = parse_spec(text.replace(from, &time), path).expect("the variant parses");
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs {
+        let net = Network::assemble(&loaded).expect("the spec assembles");
+        let mut sim = Simulation::new(net, loaded.spec.time.clone());
+        let mut positions = Positions::default();
+        let started = Instant::now();
+        let stats = sim.run(&mut [&mut positions], |_| {}).ok()?;
+        times.push(started.elapsed());
+        last = Some((positions, stats));
+    }
+    last.map(|(p, s)| (p, s, median(times)))
+}
+
+/// Work against accuracy on the paper run: RK4 at 4 … 0.25 ms and Dormand–Prince at
+/// rtol = atol = 1e-4 … 1e-10, each against RK4 at 0.05 ms.
+fn integrators(runs: usize) {
+    let (reference, _, _) = paper_with("", 0.00005, 1).expect("the reference run succeeds");
+    let error = |p: &Positions| {
+        assert_eq!(p.0.len(), reference.0.len());
+        p.0.chunks_exact(3)
+            .zip(reference.0.chunks_exact(3))
+            .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt())
+            .fold(0.0, f64::max)
+    };
+    println!("paper_section5, 20 s: largest position error over the 2001 samples against RK4 at 0.05 ms");
+    println!("(wall times: medians of {runs}, recording every agent's position)");
+    println!("{:<28} {:>12} {:>10} {:>10} {:>12} {:>10}", "integrator", "max error m", "steps", "rejected", "evaluations", "wall ms");
+    let mut cases: Vec<(String, String, f64)> = [0.004, 0.002, 0.001, 0.0005, 0.00025]
+        .iter()
+        .map(|&h| (format!("RK4 h = {} ms", h * 1e3), String::new(), h))
+        .collect();
+    for tol in [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10] {
+        cases.push((
+            format!("DP rtol = atol = {tol:e}"),
+            format!(", integrator: DormandPrince(rtol: {tol:e}, atol: {tol:e})"),
+            0.001,
+        ));
+    }
+    for (name, integrator, step) in cases {
+        match paper_with(&integrator, step, runs) {
+            Some((p, stats, wall)) => println!(
+                "{name:<28} {:>12.3e} {:>10} {:>10} {:>12} {:>10.1}",
+                error(&p),
+                stats.steps,
+                stats.rejected_steps,
+                stats.evaluations,
+                ms(wall)
+            ),
+            None => println!("{name:<28} {:>12}", "diverged"),
+        }
     }
 }
