@@ -198,8 +198,10 @@ fn main() {
         args.iter().position(|a| a == "--runs").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok()).unwrap_or(5);
     let duration =
         args.iter().position(|a| a == "--duration").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
-    let cases = ["paper", "swarm", "threads", "swarm_10k", "assembly"];
+    let cases = ["paper", "swarm", "threads", "swarm_10k", "assembly", "integrators"];
     let want = |name: &str| !args.iter().any(|a| cases.contains(&a.as_str())) || args.iter().any(|a| a == name);
+    // `integrators` runs only when named
+    let want = |name: &str| want(name) && (name != "integrators" || args.iter().any(|a| a == name));
     if want("paper") {
         paper(runs, duration);
     }
@@ -215,7 +217,7 @@ fn main() {
     if want("assembly") {
         assembly(&[10_000, 100_000]);
     }
-    if args.iter().any(|a| a == "integrators") {
+    if want("integrators") {
         integrators(runs.min(3));
     }
 }
@@ -270,7 +272,10 @@ fn integrators(runs: usize) {
     };
     println!("paper_section5, 20 s: largest position error over the 2001 samples against RK4 at 0.05 ms");
     println!("(wall times: medians of {runs}, recording every agent's position)");
-    println!("{:<28} {:>12} {:>10} {:>10} {:>12} {:>10}", "integrator", "max error m", "steps", "rejected", "evaluations", "wall ms");
+    println!(
+        "{:<28} {:>12} {:>10} {:>10} {:>12} {:>10}",
+        "integrator", "max error m", "steps", "rejected", "evaluations", "wall ms"
+    );
     let mut cases: Vec<(String, String, f64)> = [0.004, 0.002, 0.001, 0.0005, 0.00025]
         .iter()
         .map(|&h| (format!("RK4 h = {} ms", h * 1e3), String::new(), h))

@@ -148,6 +148,7 @@ fn the_spec_reference_covers_the_whole_spec_language() {
     for expected in [
         "NetworkSpec",
         "TimeSpec",
+        "IntegratorSpec",
         "WorldSpec",
         "AgentParts",
         "AgentSpec",

@@ -173,7 +173,8 @@ pub enum Panel {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
-    /// The RK4 step, s (shortened where a switching or sampling time falls inside a step).
+    /// The RK4 step, s (shortened where a switching or sampling time falls inside a step;
+    /// under `DormandPrince` only the run's cost estimate uses it).
     pub step: f64,
     /// The simulated duration, s.
     pub duration: f64,
@@ -193,7 +194,7 @@ pub enum IntegratorSpec {
     Rk4,
     /// Adaptive Dormand–Prince 5(4) with error control: a step is accepted when the scaled RMS
     /// norm of its error estimate, over the state's components, with component i scaled by
-    /// `atol + rtol·|x_i|`, is at most 1. `time.step` is unused, except by the run's cost
+    /// `atol + rtol·max(|x_i|, |x_new_i|)`, is at most 1. `time.step` is unused, except by the run's cost
     /// estimate (`--no-limits`).
     DormandPrince {
         /// Relative tolerance (0 ≤ rtol < 1).
