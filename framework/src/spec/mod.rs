@@ -194,8 +194,8 @@ pub enum IntegratorSpec {
     Rk4,
     /// Adaptive Dormand–Prince 5(4) with error control: a step is accepted when the scaled RMS
     /// norm of its error estimate, over the state's components, with component i scaled by
-    /// `atol + rtol·max(|x_i|, |x_new_i|)`, is at most 1. `time.step` is unused, except by the run's cost
-    /// estimate (`--no-limits`).
+    /// `atol + rtol·max(|x_i|, |x_new_i|)`, is at most 1. `time.step` is unused, except by the
+    /// run's cost estimate (`--no-limits`).
     DormandPrince {
         /// Relative tolerance (0 ≤ rtol < 1).
         rtol: f64,
