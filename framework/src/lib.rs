@@ -2,7 +2,8 @@
 //!
 //! A framework for multi-agent control systems: agents made of a plant, sensors, observers, a
 //! consensus protocol and an inner loop, connected by a switching directed communication graph,
-//! written in a RON spec, assembled once and integrated with fixed-step RK4.
+//! written in a RON spec, assembled once and integrated with fixed-step RK4 (or adaptive
+//! Dormand–Prince 5(4)).
 //!
 //! The framework knows nothing of any particular vehicle or law: those are plugins (see the
 //! `cohort-plugins` crate for the paper's), registered with typetag and named in the spec.
@@ -14,7 +15,7 @@
 //! | [`signal`], [`build`], [`contract`] | how parts declare and exchange signals, and the contracts plugins register |
 //! | [`spec`] | the RON spec and its loading |
 //! | [`network`] | assembly, the evaluation order, one evaluation of the network's ODE |
-//! | [`integrate`], [`simulate`], [`budget`] | RK4 and the run loop (switching, sampling, checks, interrupts); a run's cost estimated before it starts |
+//! | [`integrate`], [`simulate`], [`budget`] | RK4, adaptive Dormand–Prince 5(4) and the run loop (switching, sampling, checks, interrupts); a run's cost estimated before it starts |
 //! | [`record`] | CSV files and the summary |
 //!
 //! A minimal run:
