@@ -11,7 +11,9 @@ mod summary;
 pub use csv_files::CsvRecorder;
 pub use excitation_summary::{EdgeExcitation, ExcitationSummary};
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
-pub use summary::{AgentSummary, FlagSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError};
+pub use summary::{
+    AgentSummary, FlagSummary, IntegratorSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError,
+};
 
 use crate::error::RecordError;
 use crate::network::Network;
