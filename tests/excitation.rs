@@ -68,11 +68,9 @@ fn an_edge_on_its_line_of_sight_is_never_excited_and_the_summary_says_so() {
 #[test]
 fn a_pre_excitation_phase_excites_the_edge_and_the_formation_follows() {
     // a sway across the line of sight until the monitor has seen R/γ = 4/5 s of excitation
-    let wrapped = format!(
-        r#"protocol: {{"PreExcitation": (protocol: {{"SlotineLiFormation": (alpha_1: 2.0, k_1: 3.0, alpha_2: 3.0, k_2: 3.0)}},
-            amplitude: 3.0, angular_rate: 2.0, direction: (0.0, 1.0, 0.0), until: Excited(range_error: 4.0))}}"#
-    );
-    let (summary, trace) = summarise(&line_of_sight(MONITORED, &wrapped, 20.0));
+    let wrapped = r#"protocol: {"PreExcitation": (protocol: {"SlotineLiFormation": (alpha_1: 2.0, k_1: 3.0, alpha_2: 3.0, k_2: 3.0)},
+            amplitude: 3.0, angular_rate: 2.0, direction: (0.0, 1.0, 0.0), until: Excited(range_error: 4.0))}"#;
+    let (summary, trace) = summarise(&line_of_sight(MONITORED, wrapped, 20.0));
     let x = summary.excitation.as_ref().expect("the monitor is summarised");
     let e = &x.edges[0];
     let phase = summary.flags.iter().find(|f| f.flag == "pre_excitation").expect("the phase is a flag");

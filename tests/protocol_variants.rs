@@ -130,12 +130,10 @@ fn the_finite_time_law_reaches_consensus_at_its_settling_bound_on_a_fixed_graph(
 #[test]
 fn the_finite_time_law_settles_after_a_switch_and_stays_through_later_switches() {
     // star until 0.5 s, then the tree until 10 s, then the star, then the tree again
-    let schedule = format!(
-        r#"{{"Scripted": (graphs: [(name: "star", receives: {{"a1": ["a0"], "a2": ["a0"], "a3": ["a0"], "a4": ["a0"]}}),
-            (name: "tree", receives: {{"a1": ["a0"], "a2": ["a1"], "a3": ["a0"], "a4": ["a1", "a3"]}})],
-            sequence: [(0.0, "star"), (0.5, "tree"), (10.0, "star"), (11.0, "tree")])}}"#
-    );
-    let text = chain_spec(1, &format!("(alpha: [], consensus: {FINITE_TIME})"), "", &schedule, 0.001, 13.0);
+    let schedule = r#"{"Scripted": (graphs: [(name: "star", receives: {"a1": ["a0"], "a2": ["a0"], "a3": ["a0"], "a4": ["a0"]}),
+            (name: "tree", receives: {"a1": ["a0"], "a2": ["a1"], "a3": ["a0"], "a4": ["a1", "a3"]})],
+            sequence: [(0.0, "star"), (0.5, "tree"), (10.0, "star"), (11.0, "tree")])}"#;
+    let text = chain_spec(1, &format!("(alpha: [], consensus: {FINITE_TIME})"), "", schedule, 0.001, 13.0);
     let chains = run(&text);
     // the sample at 0.5 s is taken after the switch: ε of the tree
     let k = chains.at(0.5);

@@ -104,7 +104,7 @@ impl ExcitationSummary {
     pub fn lines(&self, rows: usize, tolerance: f64) -> Vec<String> {
         let never = |e: &&EdgeExcitation| e.sufficed_at.is_none();
         let stuck: Vec<&EdgeExcitation> =
-            self.edges.iter().filter(never).filter(|e| !(e.final_error <= tolerance)).collect();
+            self.edges.iter().filter(never).filter(|e| e.final_error.is_nan() || e.final_error > tolerance).collect();
         let lucky = self.edges.iter().filter(never).count() - stuck.len();
         let mut lines = Vec::new();
         if let Some(t) = self.all_sufficed_at {

@@ -70,7 +70,7 @@ impl ConsensusLaw {
                 if !(exponent > 0.0 && exponent < 1.0) {
                     return Err(BuildError::field(
                         format!("{field}.exponent"),
-                        format!("β must lie strictly between 0 and 1 (β = 1 is the linear law), got {exponent}"),
+                        format!("must lie strictly between 0 and 1 (β = 1 is the linear law), got {exponent}"),
                     ));
                 }
                 Ok(())

@@ -138,7 +138,6 @@ impl ProtocolSpec for PreExcitationSpec {
 
 /// What `PreExcitation` reads and writes besides what the law it wraps does.
 const PRE_EXCITATION_SIGNALS: &[SignalUse] = &[
-    SignalUse::wrapped(Bus::Agent, Access::Write, "what the wrapped law writes"),
     SignalUse::rewrite::<Vector3<f64>>(Bus::Agent, signals::VIRTUAL_ACCELERATION, "m/s², the sway during the phase"),
     SignalUse::read::<Matrix3<f64>>(Bus::Agent, signals::ROTATION, "R(η_i), body to inertial"),
     SignalUse::read::<Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame"),
