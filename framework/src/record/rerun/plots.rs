@@ -208,7 +208,7 @@ impl Plots {
                         net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Excitation))));
                     if let Some(capacity) = capacity {
                         let mut plot =
-                            Plot::new("plots/excitation", "Excitation: the range error it could remove so far (m)");
+                            Plot::new("plots/excitation", "Excitation: the range error it is sure to have removed (m)");
                         for &e in observed.iter().take(spec.max_series.max(1)) {
                             let info = net.edge_info(e);
                             let label = format!("{}←{}", name(info.receiver), net.node_name(info.sender));
