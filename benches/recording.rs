@@ -1,5 +1,6 @@
-//! What recording costs: the paper run (20 s at 1 ms) without recorders, with the CSV files and
-//! the summary, and with the Rerun recording at the paper's 10 ms and at every step.
+//! What recording costs: the paper run (20 s at 1 ms) without recorders, with the summary alone,
+//! with the CSV files and the summary, with the Parquet files and the summary, and with the
+//! Rerun recording at the paper's 10 ms and at every step.
 //!
 //! `cargo bench --bench recording` (add `-- --runs 11` for more repetitions). The cases are
 //! run round-robin, so that a slow moment of a shared machine hits all of them; the table gives
@@ -15,7 +16,9 @@ use cohort_plugins as _;
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Case {
     Simulation,
+    SummaryOnly,
     CsvAndSummary,
+    ParquetAndSummary,
     #[cfg(feature = "rerun")]
     Rerun10ms,
     #[cfg(feature = "rerun")]
@@ -40,10 +43,15 @@ fn run(case: Case, loaded: &LoadedSpec, out: &Path) -> (Duration, u64) {
         Case::Simulation => {
             sim.run(&mut [], |_| {}).unwrap();
         }
-        Case::CsvAndSummary => {
-            let mut csv = CsvRecorder::new(out);
+        Case::SummaryOnly => {
             let mut summary = SummaryRecorder::new("bench", loaded.spec.report.clone());
-            sim.run(&mut [&mut csv, &mut summary], |_| {}).unwrap();
+            sim.run(&mut [&mut summary], |_| {}).unwrap();
+        }
+        Case::CsvAndSummary | Case::ParquetAndSummary => {
+            let format = if case == Case::CsvAndSummary { TableFormat::Csv } else { TableFormat::Parquet };
+            let mut tables = TableRecorder::with_format(out, format);
+            let mut summary = SummaryRecorder::new("bench", loaded.spec.report.clone());
+            sim.run(&mut [&mut tables, &mut summary], |_| {}).unwrap();
         }
         #[cfg(feature = "rerun")]
         Case::Rerun10ms | Case::RerunEveryStep => {
@@ -66,7 +74,9 @@ fn main() {
     let loaded = load_spec(root.join("specs/paper_section5.ron")).unwrap();
     let cases = [
         Case::Simulation,
+        Case::SummaryOnly,
         Case::CsvAndSummary,
+        Case::ParquetAndSummary,
         #[cfg(feature = "rerun")]
         Case::Rerun10ms,
         #[cfg(feature = "rerun")]
@@ -93,7 +103,9 @@ fn main() {
         let m = median(&mut times[k]).as_secs_f64();
         let label = match case {
             Case::Simulation => "simulation only".to_string(),
+            Case::SummaryOnly => "summary only".to_string(),
             Case::CsvAndSummary => "CSV + summary at 10 ms".to_string(),
+            Case::ParquetAndSummary => "Parquet + summary at 10 ms".to_string(),
             #[cfg(feature = "rerun")]
             Case::Rerun10ms => "Rerun file at 10 ms".to_string(),
             #[cfg(feature = "rerun")]

@@ -80,7 +80,7 @@ pub mod prelude {
     };
     pub use crate::plant::{InitialCondition, Plant, PlantSpec};
     pub use crate::protocol::{Neighbor, Neighbors, Protocol, ProtocolIo, ProtocolSpec};
-    pub use crate::record::{CsvRecorder, Recorder, Summary, SummaryRecorder};
+    pub use crate::record::{CsvRecorder, Recorder, Summary, SummaryRecorder, TableFormat, TableRecorder};
     pub use crate::reference::{Reference, ReferenceSpec};
     pub use crate::schedule::{GraphSchedule, ScheduleSpec};
     pub use crate::sensor::{EdgeSensor, EdgeSensorSpec, MeasureContext, Sensor, SensorSpec};

@@ -27,6 +27,10 @@ pub struct RunArgs {
     /// 256 agents at most, and its outputs do not depend on the count).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// How to write the time histories: `csv` (agents.csv, edges.csv) or `parquet`
+    /// (agents.parquet, edges.parquet: typed columns, fewer bytes, for large runs).
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    pub format: Format,
     /// Do not draw the figures.
     #[arg(long)]
     pub no_figures: bool,
@@ -63,6 +67,22 @@ pub struct RunArgs {
     pub viewer_timeout: f64,
 }
 
+/// The `--format` of the time histories.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Format {
+    Csv,
+    Parquet,
+}
+
+impl From<Format> for TableFormat {
+    fn from(f: Format) -> TableFormat {
+        match f {
+            Format::Csv => TableFormat::Csv,
+            Format::Parquet => TableFormat::Parquet,
+        }
+    }
+}
+
 /// Runs a spec.
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
@@ -88,9 +108,10 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     sim.network_mut().set_threads(threads).map_err(Failure::Output)?;
     let stop = super::interrupt::stop_flag();
     sim.stop_when(stop.clone());
-    let mut csv = CsvRecorder::new(&out);
+    let format = TableFormat::from(args.format);
+    let mut tables = TableRecorder::with_format(&out, format);
     let mut summary = SummaryRecorder::new(&name, loaded.spec.report.clone());
-    let mut recorders: Vec<&mut dyn Recorder> = vec![&mut csv, &mut summary];
+    let mut recorders: Vec<&mut dyn Recorder> = vec![&mut tables, &mut summary];
     #[cfg(feature = "rerun")]
     let (mut rerun, rrd) = rerun_recorder(&args, &loaded, &name, &out)?;
     #[cfg(feature = "rerun")]
@@ -157,7 +178,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     };
     if !args.quiet {
         super::say(summary.table());
-        super::say(format!("\n  wrote {}/agents.csv, edges.csv, summary.json\n", out.display()));
+        let [agents, edges] = format.files();
+        super::say(format!("\n  wrote {}/{agents}, {edges}, summary.json\n", out.display()));
         #[cfg(feature = "rerun")]
         if let Some(path) = &rrd {
             super::say(format!("  recorded {} (open it with `rerun {}`)\n", path.display(), path.display()));

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use super::report::Failure;
 
 /// The files and folders a run writes.
-const RUN_FILES: [&str; 4] = ["agents.csv", "edges.csv", "summary.json", "recording.rrd"];
+const RUN_FILES: [&str; 6] =
+    ["agents.csv", "edges.csv", "agents.parquet", "edges.parquet", "summary.json", "recording.rrd"];
 const RUN_FOLDERS: [&str; 1] = ["figures"];
 
 /// A prepared output folder.

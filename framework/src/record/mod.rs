@@ -1,16 +1,18 @@
-//! Recording a run: what is sampled, and where it goes (CSV files, a summary, a viewer).
+//! Recording a run: what is sampled, and where it goes (CSV or Parquet tables, a summary, a viewer).
 
-mod csv_files;
-mod csv_writer;
+mod csv_sink;
 mod excitation_summary;
 mod link_summary;
+mod parquet_sink;
 #[cfg(feature = "rerun")]
 pub mod rerun;
+mod run_tables;
 mod summary;
+mod table_writer;
 
-pub use csv_files::CsvRecorder;
 pub use excitation_summary::{EdgeExcitation, ExcitationSummary};
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
+pub use run_tables::{CsvRecorder, TableFormat, TableRecorder};
 pub use summary::{
     AgentSummary, FlagSummary, IntegratorSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError,
 };

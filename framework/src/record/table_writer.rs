@@ -1,17 +1,12 @@
-//! The thread that formats and writes the CSV files, so that a run's float formatting (most of
-//! what recording costs) happens beside the simulation instead of inside it.
+//! The thread that turns a run's samples into files (CSV text or Parquet columns), so that the
+//! encoding (most of what recording costs) happens beside the simulation instead of inside it.
 //!
 //! The recorder hands over a [`Block`] of raw numbers per sample and takes an empty one back;
 //! a few blocks circulate between the two threads, so after the first samples nothing is
-//! allocated, and a slow disk only makes the recorder wait for a free block. The bytes
-//! written are those the recorder would write itself: every number with Rust's shortest
-//! round-trip `{}` form, an empty cell where a value is absent.
+//! allocated, and a slow disk only makes the recorder wait for a free block. What the thread
+//! does with a block is its [`TableSink`]'s business (`csv_sink.rs`, `parquet_sink.rs`).
 
 use std::collections::VecDeque;
-use std::fmt::Write as _;
-use std::fs::File;
-use std::io::BufWriter;
-use std::path::PathBuf;
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 
@@ -45,18 +40,6 @@ pub(super) struct Names {
     pub graphs: Vec<String>,
     pub agent_width: usize,
     pub edge_width: usize,
-}
-
-/// One CSV file being written.
-pub(super) struct CsvFile {
-    pub path: PathBuf,
-    pub writer: csv::Writer<BufWriter<File>>,
-}
-
-impl CsvFile {
-    fn fail(&self, e: csv::Error) -> RecordError {
-        RecordError::Io { path: self.path.clone(), source: std::io::Error::other(e) }
-    }
 }
 
 /// Blocks passed one way between the threads: a queue that never holds more than [`BLOCKS`]
@@ -106,43 +89,51 @@ impl Drop for CloseOnExit {
     }
 }
 
+/// Where the writer thread puts the blocks: one encoding of `agents` and `edges` tables.
+pub(super) trait TableSink: Send + 'static {
+    /// Encodes one sample's rows.
+    fn write(&mut self, names: &Names, block: &Block) -> Result<(), RecordError>;
+    /// Flushes and closes the files (called once, also when the run stopped early).
+    fn finish(&mut self) -> Result<(), RecordError>;
+}
+
 /// The recorder's end of the writer thread.
-pub(super) struct CsvWriter {
+pub(super) struct TableWriter {
     full: Arc<Handover>,
     empty: Arc<Handover>,
     thread: Option<JoinHandle<Result<(), RecordError>>>,
 }
 
-impl CsvWriter {
-    /// Starts the thread writing `agents` and `edges` (their headers already written).
-    pub fn start(names: Names, agents: CsvFile, edges: CsvFile) -> Result<Self, RecordError> {
+impl TableWriter {
+    /// Starts the thread handing every block to `sink`.
+    pub fn start(names: Names, sink: impl TableSink) -> Result<Self, RecordError> {
         let (full, empty) = (Handover::new(), Handover::new());
         for _ in 0..BLOCKS {
             empty.put(Box::default());
         }
         let (from, to) = (full.clone(), empty.clone());
         let thread = std::thread::Builder::new()
-            .name("cohort-csv".into())
+            .name("cohort-tables".into())
             .spawn(move || {
                 let _closes = CloseOnExit(to.clone());
-                write_blocks(names, agents, edges, &from, &to)
+                write_blocks(names, sink, &from, &to)
             })
-            .map_err(|e| RecordError::Other(format!("cannot start the CSV writer thread: {e}")))?;
-        Ok(CsvWriter { full, empty, thread: Some(thread) })
+            .map_err(|e| RecordError::Other(format!("cannot start the table writer thread: {e}")))?;
+        Ok(TableWriter { full, empty, thread: Some(thread) })
     }
 
     /// An empty block to fill (waits while the writer holds them all).
     pub fn block(&mut self) -> Result<Box<Block>, RecordError> {
         match self.empty.take() {
             Some(block) => Ok(block),
-            None => Err(self.stop().err().unwrap_or_else(|| RecordError::Other("the CSV writer stopped".into()))),
+            None => Err(self.stop().err().unwrap_or_else(|| RecordError::Other("the table writer stopped".into()))),
         }
     }
 
     /// Hands a filled block to the writer.
     pub fn write(&mut self, block: Box<Block>) -> Result<(), RecordError> {
         if self.thread.is_none() {
-            return Err(RecordError::Other("the CSV writer stopped".into()));
+            return Err(RecordError::Other("the table writer stopped".into()));
         }
         self.full.put(block);
         Ok(())
@@ -155,76 +146,38 @@ impl CsvWriter {
         match self.thread.take().map(JoinHandle::join) {
             None => Ok(()),
             Some(Ok(result)) => result,
-            Some(Err(_)) => Err(RecordError::Other("the CSV writer thread panicked".into())),
+            Some(Err(_)) => Err(RecordError::Other("the table writer thread panicked".into())),
         }
     }
 }
 
-impl Drop for CsvWriter {
+impl Drop for TableWriter {
     fn drop(&mut self) {
         let _ = self.stop();
     }
 }
 
-/// The thread's loop: format every block it receives, hand it back empty, flush at the end.
+/// The thread's loop: encode every block it receives, hand it back empty, close at the end.
 fn write_blocks(
     mut names: Names,
-    mut agents: CsvFile,
-    mut edges: CsvFile,
+    mut sink: impl TableSink,
     full: &Handover,
     empty: &Handover,
 ) -> Result<(), RecordError> {
-    let mut cell = String::with_capacity(32);
+    let mut result = Ok(());
     while let Some(mut block) = full.take() {
         names.graphs.append(&mut block.new_graphs);
-        write_agents(&names, &block, &mut agents.writer, &mut cell).map_err(|e| agents.fail(e))?;
-        write_edges(&names, &block, &mut edges.writer, &mut cell).map_err(|e| edges.fail(e))?;
+        if result.is_ok() {
+            result = sink.write(&names, &block);
+        }
         block.agents.clear();
         block.edges.clear();
+        if result.is_err() {
+            break;
+        }
         empty.put(block);
     }
-    for file in [&mut agents, &mut edges] {
-        file.writer.flush().map_err(|source| RecordError::Io { path: file.path.clone(), source })?;
-    }
-    Ok(())
-}
-
-type Writer = csv::Writer<BufWriter<File>>;
-
-fn number(w: &mut Writer, cell: &mut String, v: f64) -> csv::Result<()> {
-    if v.is_nan() {
-        return w.write_field(b"");
-    }
-    cell.clear();
-    let _ = write!(cell, "{v}");
-    w.write_field(cell.as_bytes())
-}
-
-fn write_agents(names: &Names, block: &Block, w: &mut Writer, cell: &mut String) -> csv::Result<()> {
-    let graph = names.graphs[block.graph].as_bytes();
-    let width = names.agent_width;
-    for (name, row) in names.agents.iter().zip(block.agents.chunks_exact(width)) {
-        number(w, cell, block.t)?;
-        w.write_field(name.as_bytes())?;
-        w.write_field(graph)?;
-        for v in row {
-            number(w, cell, *v)?;
-        }
-        w.write_record(None::<&[u8]>)?;
-    }
-    Ok(())
-}
-
-fn write_edges(names: &Names, block: &Block, w: &mut Writer, cell: &mut String) -> csv::Result<()> {
-    for row in block.edges.chunks_exact(3 + names.edge_width) {
-        number(w, cell, block.t)?;
-        w.write_field(names.nodes[row[0] as usize].as_bytes())?;
-        w.write_field(names.nodes[row[1] as usize].as_bytes())?;
-        w.write_field(if row[2] != 0.0 { b"1" } else { b"0" })?;
-        for v in &row[3..] {
-            number(w, cell, *v)?;
-        }
-        w.write_record(None::<&[u8]>)?;
-    }
-    Ok(())
+    // what was written stays readable: a sink closes its files also after a failed block
+    let closed = sink.finish();
+    result.and(closed)
 }

@@ -1,34 +1,58 @@
-//! `agents.csv` and `edges.csv`: the time histories of a run, one row per sample per agent and
-//! per observed edge.
+//! The time histories of a run as two tables, `agents` and `edges`: one row per sample per agent
+//! and per observed edge, written as CSV or Parquet.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use super::Recorder;
-use super::csv_writer::{CsvFile, CsvWriter, Names};
+use super::csv_sink::CsvSink;
+use super::parquet_sink::ParquetSink;
+use super::table_writer::{Names, TableWriter};
 use crate::build::{Access, Part};
 use crate::error::RecordError;
 use crate::network::Network;
 use crate::signal::{Bus, SignalEntry};
 
-/// Writes `agents.csv` and `edges.csv` in a folder.
+/// How a run's tables are written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TableFormat {
+    /// `agents.csv` and `edges.csv`: text, readable by anything, and readable up to the last
+    /// sample even when the process was killed.
+    #[default]
+    Csv,
+    /// `agents.parquet` and `edges.parquet`: typed columns (absent values are nulls), a third
+    /// of the bytes and a fraction of the encoding time; for large runs (pandas, polars).
+    Parquet,
+}
+
+impl TableFormat {
+    /// The two files this format writes.
+    pub fn files(self) -> [&'static str; 2] {
+        match self {
+            TableFormat::Csv => ["agents.csv", "edges.csv"],
+            TableFormat::Parquet => ["agents.parquet", "edges.parquet"],
+        }
+    }
+}
+
+/// Writes a run's time histories in a folder: `agents.csv` and `edges.csv`, or with
+/// [`TableFormat::Parquet`] the same columns in `agents.parquet` and `edges.parquet`.
 ///
-/// `agents.csv`: `t, agent, graph, x, y, z, vx, vy, vz, phi, theta, psi, formation_error,
+/// `agents`: `t, agent, graph, x, y, z, vx, vy, vz, phi, theta, psi, formation_error,
 /// formation_error_x, formation_error_y, formation_error_z`, then every recorded agent-bus
 /// signal (for a vehicle: `thrust, tau_phi, tau_theta, tau_psi`, desired angles, ...). Positions
 /// in m, velocities in m/s (inertial), angles in rad; a cell is empty where the agent has no such
 /// signal.
 ///
-/// `edges.csv`: one row per sample per edge that carries an observer: `t, agent, neighbor,
+/// `edges`: one row per sample per edge that carries an observer: `t, agent, neighbor,
 /// active, range`, then every recorded edge-bus signal (`range_estimate`, ...).
 ///
-/// The recorder copies each sample's numbers and a thread of its own formats and writes them
-/// (see `csv_writer.rs`); [`finish`](Recorder::finish) waits for it, so the files are complete
+/// The recorder copies each sample's numbers and a thread of its own encodes and writes them
+/// (see `table_writer.rs`); [`finish`](Recorder::finish) waits for it, so the files are complete
 /// once the run returns, also when it stopped early.
-pub struct CsvRecorder {
+pub struct TableRecorder {
     dir: PathBuf,
-    writer: Option<CsvWriter>,
+    format: TableFormat,
+    writer: Option<TableWriter>,
     agent_signals: Vec<SignalEntry>,
     agent_has: Vec<Vec<bool>>,
     edge_signals: Vec<SignalEntry>,
@@ -37,11 +61,20 @@ pub struct CsvRecorder {
     graphs_named: usize,
 }
 
-impl CsvRecorder {
-    /// A recorder writing into `dir` (created if needed).
+/// The recorder of `agents.csv` and `edges.csv` (a [`TableRecorder`] in its default format).
+pub type CsvRecorder = TableRecorder;
+
+impl TableRecorder {
+    /// A recorder writing CSV files into `dir` (created if needed).
     pub fn new(dir: impl AsRef<Path>) -> Self {
-        CsvRecorder {
+        Self::with_format(dir, TableFormat::Csv)
+    }
+
+    /// A recorder writing `format` into `dir` (created if needed).
+    pub fn with_format(dir: impl AsRef<Path>, format: TableFormat) -> Self {
+        TableRecorder {
             dir: dir.as_ref().to_path_buf(),
+            format,
             writer: None,
             agent_signals: Vec::new(),
             agent_has: Vec::new(),
@@ -50,20 +83,9 @@ impl CsvRecorder {
             graphs_named: 0,
         }
     }
-
-    /// Creates `name` in the folder and writes its header.
-    fn open(&self, name: &str, header: &[String]) -> Result<CsvFile, RecordError> {
-        let path = self.dir.join(name);
-        let file = File::create(&path).map_err(|source| RecordError::Io { path: path.clone(), source })?;
-        let mut writer = csv::WriterBuilder::new().from_writer(BufWriter::with_capacity(1 << 16, file));
-        writer
-            .write_record(header)
-            .map_err(|e| RecordError::Io { path: path.clone(), source: std::io::Error::other(e) })?;
-        Ok(CsvFile { path, writer })
-    }
 }
 
-/// The columns of `agents.csv` that every agent has, before its recorded signals.
+/// The columns of `agents` that every agent has, before its recorded signals.
 const AGENT_COLUMNS: &str = "t, agent, graph, x, y, z, vx, vy, vz, phi, theta, psi, \
      formation_error, formation_error_x, formation_error_y, formation_error_z";
 
@@ -71,7 +93,7 @@ fn recorded(entries: &[SignalEntry]) -> Vec<SignalEntry> {
     entries.iter().filter(|e| e.record.is_some()).cloned().collect()
 }
 
-impl Recorder for CsvRecorder {
+impl Recorder for TableRecorder {
     fn start(&mut self, net: &Network) -> Result<(), RecordError> {
         std::fs::create_dir_all(&self.dir).map_err(|source| RecordError::Io { path: self.dir.clone(), source })?;
         self.agent_signals = recorded(net.layouts().agent.entries());
@@ -108,30 +130,33 @@ impl Recorder for CsvRecorder {
         for s in &self.agent_signals {
             header.extend(s.record.as_ref().expect("recorded").0.iter().cloned());
         }
-        let agent_width = header.len() - 3;
-        let agents = self.open("agents.csv", &header)?;
+        let agent_header = header;
         let mut header: Vec<String> =
             ["t", "agent", "neighbor", "active", "range"].iter().map(|s| s.to_string()).collect();
         for s in &self.edge_signals {
             header.extend(s.record.as_ref().expect("recorded").0.iter().cloned());
         }
-        let edge_width = header.len() - 4;
-        let edges = self.open("edges.csv", &header)?;
+        let edge_header = header;
         let names = Names {
             agents: net.agent_names().to_vec(),
             nodes: (0..net.agent_count() + net.reference_names().len()).map(|k| net.node_name(k).to_string()).collect(),
             graphs: net.topologies().iter().map(|g| g.name().to_string()).collect(),
-            agent_width,
-            edge_width,
+            agent_width: agent_header.len() - 3,
+            edge_width: edge_header.len() - 4,
         };
         self.graphs_named = names.graphs.len();
-        self.writer = Some(CsvWriter::start(names, agents, edges)?);
+        self.writer = Some(match self.format {
+            TableFormat::Csv => TableWriter::start(names, CsvSink::create(&self.dir, &agent_header, &edge_header)?)?,
+            TableFormat::Parquet => {
+                TableWriter::start(names, ParquetSink::create(&self.dir, &agent_header, &edge_header)?)?
+            }
+        });
         Ok(())
     }
 
     fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), RecordError> {
         let Some(writer) = self.writer.as_mut() else {
-            return Err(RecordError::Other("the CSV recorder was not started".into()));
+            return Err(RecordError::Other("the table recorder was not started".into()));
         };
         let mut block = writer.block()?;
         block.t = t;
@@ -180,6 +205,6 @@ impl Recorder for CsvRecorder {
     }
 
     fn finish(&mut self, _net: &Network) -> Result<(), RecordError> {
-        self.writer.as_mut().map_or(Ok(()), CsvWriter::stop)
+        self.writer.as_mut().map_or(Ok(()), TableWriter::stop)
     }
 }
