@@ -20,6 +20,11 @@ use crate::signal::{NOT_PACKED, SliceSignal};
 
 use super::mailbox::Mailbox;
 
+/// The size from which a network evaluated on one thread prefetches the next agent's numbers:
+/// below it (a few hundred kilobytes at about 4 KB per agent) everything stays in cache, and
+/// the hints would only cost instructions (about 5 % of the paper run's).
+const PREFETCH_FROM_AGENTS: usize = 64;
+
 /// Where the state of a stage comes from.
 #[derive(Clone, Copy)]
 pub(super) enum StageInput {
@@ -342,7 +347,8 @@ impl Evaluation<'_> {
     }
 
     /// Asks the processor to bring agent i's numbers of phase 2 into cache while another agent
-    /// is evaluated: in a large network the order of a graph jumps around memory.
+    /// is evaluated: in a large network the order of a graph jumps around memory (a network of
+    /// fewer than [`PREFETCH_FROM_AGENTS`] stays in cache, and one thread skips the hints).
     #[inline]
     pub fn prefetch(&self, i: usize) {
         let slot = &self.agents[i];
@@ -544,8 +550,9 @@ impl Network {
                     eval.phase_one(i);
                 }
                 let order = eval.topology.order();
+                let prefetch = order.len() >= PREFETCH_FROM_AGENTS;
                 for (k, &i) in order.iter().enumerate() {
-                    if let Some(&next) = order.get(k + 1) {
+                    if prefetch && let Some(&next) = order.get(k + 1) {
                         eval.prefetch(next as usize);
                     }
                     eval.phase_two(i as usize, 0);

@@ -30,7 +30,6 @@ pub struct CircleSpec {
 /// The built reference.
 pub struct Circle {
     path: CirclePath,
-    euler: Vector3<f64>,
     signals: ReferenceSignals,
 }
 
@@ -73,7 +72,7 @@ impl ReferenceSpec for CircleSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
         let path = CirclePath::new(self.center, self.radius, self.angular_rate, self.phase)?;
         ensure_all_finite("euler", &self.euler)?;
-        Ok(Box::new(Circle { path, euler: Vector3::from(self.euler), signals: ReferenceSignals::declare(ctx)? }))
+        Ok(Box::new(Circle { path, signals: ReferenceSignals::declare(ctx, self.euler)? }))
     }
 }
 
@@ -81,6 +80,6 @@ cohort::register_plugin!(Reference, "Circle", CircleSpec, contract: super::REFER
 
 impl Reference for Circle {
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
-        self.signals.publish(message, &self.path.derivatives(t), self.euler)
+        self.signals.publish(message, &self.path.derivatives(t))
     }
 }

@@ -21,7 +21,6 @@ pub struct ConstantSpec {
 /// The built reference.
 pub struct Constant {
     position: Vector3<f64>,
-    euler: Vector3<f64>,
     signals: ReferenceSignals,
 }
 
@@ -32,8 +31,7 @@ impl ReferenceSpec for ConstantSpec {
         ensure_all_finite("euler", &self.euler)?;
         Ok(Box::new(Constant {
             position: Vector3::from(self.position),
-            euler: Vector3::from(self.euler),
-            signals: ReferenceSignals::declare(ctx)?,
+            signals: ReferenceSignals::declare(ctx, self.euler)?,
         }))
     }
 }
@@ -44,6 +42,6 @@ impl Reference for Constant {
     fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
         d[0] = self.position;
-        self.signals.publish(message, &d, self.euler)
+        self.signals.publish(message, &d)
     }
 }

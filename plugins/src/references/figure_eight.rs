@@ -36,7 +36,6 @@ pub struct FigureEight {
     b: f64,
     rate: f64,
     phase: f64,
-    euler: Vector3<f64>,
     signals: ReferenceSignals,
 }
 
@@ -55,8 +54,7 @@ impl ReferenceSpec for FigureEightSpec {
             b: self.b,
             rate: self.angular_rate,
             phase: self.phase,
-            euler: Vector3::from(self.euler),
-            signals: ReferenceSignals::declare(ctx)?,
+            signals: ReferenceSignals::declare(ctx, self.euler)?,
         }))
     }
 }
@@ -78,7 +76,7 @@ impl Reference for FigureEight {
             ay *= 2.0 * self.rate;
         }
         d[0] += self.center;
-        self.signals.publish(message, &d, self.euler)
+        self.signals.publish(message, &d)
     }
 }
 

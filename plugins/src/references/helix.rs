@@ -1,7 +1,6 @@
 //! A helix: the horizontal circle of `Circle` climbing at a constant vertical speed, with a
 //! constant attitude: ξ_r(t) = c + (ρ cos(ωt + φ_0), ρ sin(ωt + φ_0), v_z t).
 
-use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
@@ -33,7 +32,6 @@ pub struct HelixSpec {
 pub struct Helix {
     circle: CirclePath,
     climb_rate: f64,
-    euler: Vector3<f64>,
     signals: ReferenceSignals,
 }
 
@@ -46,8 +44,7 @@ impl ReferenceSpec for HelixSpec {
         Ok(Box::new(Helix {
             circle,
             climb_rate: self.climb_rate,
-            euler: Vector3::from(self.euler),
-            signals: ReferenceSignals::declare(ctx)?,
+            signals: ReferenceSignals::declare(ctx, self.euler)?,
         }))
     }
 }
@@ -61,7 +58,7 @@ impl Reference for Helix {
         let mut d = self.circle.derivatives(t);
         d[0].z += self.climb_rate * t;
         d[1].z = self.climb_rate;
-        self.signals.publish(message, &d, self.euler)
+        self.signals.publish(message, &d)
     }
 }
 
@@ -71,6 +68,7 @@ mod tests {
     use crate::references::CircleSpec;
     use crate::references::MAX_ORDER;
     use crate::references::probe::{Probe, rejection};
+    use nalgebra::Vector3;
     use proptest::prelude::*;
 
     fn spec(center: [f64; 3], radius: f64, angular_rate: f64, phase: f64, climb_rate: f64) -> HelixSpec {

@@ -14,7 +14,7 @@ pub use figure_eight::{FigureEight, FigureEightSpec};
 pub use helix::{Helix, HelixSpec};
 pub use waypoints::{Waypoints, WaypointsSpec};
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use cohort::prelude::*;
 
@@ -43,6 +43,8 @@ pub(crate) const REFERENCE_SIGNALS: &[SignalUse] = &[
 /// first three by name for the vehicles' laws, all of them for integrator chains) and an
 /// attitude with zero rates.
 pub(crate) struct ReferenceSignals {
+    /// The constant attitude, and its rotation (computed once, not at every evaluation).
+    attitude: (Vector3<f64>, Matrix3<f64>),
     derivatives: SliceSignal,
     velocity: Signal<Vector3<f64>>,
     acceleration: Signal<Vector3<f64>>,
@@ -53,8 +55,11 @@ pub(crate) struct ReferenceSignals {
 }
 
 impl ReferenceSignals {
-    pub(crate) fn declare(ctx: &mut BuildContext<'_>) -> Result<Self, BuildError> {
+    /// The signals of a reference whose attitude is the constant `euler`.
+    pub(crate) fn declare(ctx: &mut BuildContext<'_>, euler: [f64; 3]) -> Result<Self, BuildError> {
+        let euler = Vector3::from(euler);
         Ok(ReferenceSignals {
+            attitude: (euler, EulerTrig::new(&euler).rotation()),
             derivatives: ctx.slice(Bus::Message, signals::POSITION_DERIVATIVES, 3 * (MAX_ORDER + 1), Access::Write)?,
             velocity: ctx.publish(signals::VELOCITY)?,
             acceleration: ctx.publish(signals::ACCELERATION)?,
@@ -67,7 +72,8 @@ impl ReferenceSignals {
 
     /// Publishes ξ_r and its derivatives with a constant attitude, and returns the reference's
     /// body.
-    pub(crate) fn publish(&self, message: &mut [f64], d: &Derivatives, euler: Vector3<f64>) -> BodyState {
+    pub(crate) fn publish(&self, message: &mut [f64], d: &Derivatives) -> BodyState {
+        let (euler, rotation) = self.attitude;
         let out = self.derivatives.get_mut(message);
         for (k, v) in d.iter().enumerate() {
             out[3 * k..3 * k + 3].copy_from_slice(v.as_slice());
@@ -79,12 +85,6 @@ impl ReferenceSignals {
         self.euler.set(message, euler);
         self.euler_rate.set(message, Vector3::zeros());
         self.euler_acceleration.set(message, Vector3::zeros());
-        BodyState {
-            position,
-            rotation: EulerTrig::new(&euler).rotation(),
-            euler,
-            velocity,
-            angular_velocity: Vector3::zeros(),
-        }
+        BodyState { position, rotation, euler, velocity, angular_velocity: Vector3::zeros() }
     }
 }

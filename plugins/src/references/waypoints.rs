@@ -26,7 +26,6 @@ pub struct WaypointsSpec {
 pub struct Waypoints {
     times: Vec<f64>,
     positions: Vec<Vector3<f64>>,
-    euler: Vector3<f64>,
     signals: ReferenceSignals,
 }
 
@@ -64,8 +63,7 @@ impl ReferenceSpec for WaypointsSpec {
         Ok(Box::new(Waypoints {
             times: self.knots.iter().map(|k| k.0).collect(),
             positions: self.knots.iter().map(|k| Vector3::from(k.1)).collect(),
-            euler: Vector3::from(self.euler),
-            signals: ReferenceSignals::declare(ctx)?,
+            signals: ReferenceSignals::declare(ctx, self.euler)?,
         }))
     }
 }
@@ -109,7 +107,7 @@ impl Reference for Waypoints {
             }
             d[0] += pa;
         }
-        self.signals.publish(message, &d, self.euler)
+        self.signals.publish(message, &d)
     }
 }
 
