@@ -3,8 +3,9 @@
 //!
 //! The columns are those of the CSV files, with their types: `t` and the numbers as 64-bit
 //! floats (an absent value, an empty cell in the CSV, is a null), `agent`, `graph` and
-//! `neighbor` as text, `active` as a boolean. Rows go to disk in row groups of [`GROUP_ROWS`]
-//! as the run goes; the file's footer, without which a reader sees nothing, is written when the
+//! `neighbor` as text, `active` as a boolean. The leading columns (time and names, which repeat
+//! from row to row) are dictionary-encoded, the numbers plain, and every page is compressed
+//! with LZ4. Rows go to disk in row groups of [`GROUP_ROWS`] as the run goes; the file's footer, without which a reader sees nothing, is written when the
 //! run ends, also when it stopped early or failed (only a killed process leaves a file that
 //! does not open: the CSV files stay the default for that reason).
 
@@ -18,12 +19,17 @@ use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
 use parquet::file::properties::WriterProperties;
+use parquet::schema::types::ColumnPath;
 
 use super::table_writer::{Block, Names, TableSink};
 use crate::error::RecordError;
 
-/// The rows of one row group (and of one batch handed to the Parquet writer).
+/// The rows of one row group.
 const GROUP_ROWS: usize = 1 << 16;
+
+/// The rows gathered before they are handed to the Parquet writer, which encodes them then:
+/// often enough that the encoding runs beside the simulation rather than all at the end.
+const BATCH_ROWS: usize = 1 << 12;
 
 /// The columns before the numbers: `agents` has `t, agent, graph`, `edges` has
 /// `t, agent, neighbor, active`.
@@ -63,11 +69,15 @@ impl ParquetFile {
             .collect();
         let schema: SchemaRef = Arc::new(Schema::new(fields));
         let file = File::create(&path).map_err(|source| RecordError::Io { path: path.clone(), source })?;
-        let properties = WriterProperties::builder()
+        let mut properties = WriterProperties::builder()
             .set_compression(Compression::LZ4_RAW)
+            .set_dictionary_enabled(false)
             .set_max_row_group_row_count(Some(GROUP_ROWS))
-            .set_created_by(format!("cohort {}", env!("CARGO_PKG_VERSION")))
-            .build();
+            .set_created_by(format!("cohort {}", env!("CARGO_PKG_VERSION")));
+        for name in &header[..leading.min(header.len())] {
+            properties = properties.set_column_dictionary_enabled(ColumnPath::from(name.as_str()), true);
+        }
+        let properties = properties.build();
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties)).map_err(|e| fail(&path, e))?;
         let width = header.len().saturating_sub(leading);
         Ok(ParquetFile {
@@ -75,10 +85,10 @@ impl ParquetFile {
             kind,
             schema,
             writer: Some(writer),
-            t: Float64Builder::with_capacity(GROUP_ROWS),
+            t: Float64Builder::with_capacity(BATCH_ROWS),
             texts: [StringBuilder::new(), StringBuilder::new()],
             active: BooleanBuilder::new(),
-            numbers: (0..width).map(|_| Float64Builder::with_capacity(GROUP_ROWS)).collect(),
+            numbers: (0..width).map(|_| Float64Builder::with_capacity(BATCH_ROWS)).collect(),
             rows: 0,
         })
     }
@@ -96,7 +106,7 @@ impl ParquetFile {
             if v.is_nan() { b.append_null() } else { b.append_value(v) }
         }
         self.rows += 1;
-        if self.rows >= GROUP_ROWS { self.flush_rows() } else { Ok(()) }
+        if self.rows >= BATCH_ROWS { self.flush_rows() } else { Ok(()) }
     }
 
     /// Hands the rows gathered so far to the Parquet writer as one batch.
