@@ -1,13 +1,14 @@
 //! `agents.parquet` and `edges.parquet`: the table writer's Parquet encoding, for runs too large
-//! for text (a swarm of 10⁴ vehicles writes about 2.5x fewer bytes, and no float is formatted).
+//! for text (the paper run's tables take 4.1 MB instead of 10.9 MB, and no float is formatted).
 //!
 //! The columns are those of the CSV files, with their types: `t` and the numbers as 64-bit
 //! floats (an absent value, an empty cell in the CSV, is a null), `agent`, `graph` and
 //! `neighbor` as text, `active` as a boolean. The leading columns (time and names, which repeat
 //! from row to row) are dictionary-encoded, the numbers plain, and every page is compressed
-//! with LZ4. Rows go to disk in row groups of [`GROUP_ROWS`] as the run goes; the file's footer, without which a reader sees nothing, is written when the
-//! run ends, also when it stopped early or failed (only a killed process leaves a file that
-//! does not open: the CSV files stay the default for that reason).
+//! with LZ4. Rows go to disk in row groups of [`GROUP_ROWS`] as the run goes; the file's
+//! footer, without which a reader sees nothing, is written when the run ends, also when it
+//! stopped early or failed (only a killed process leaves a file that does not open: the CSV
+//! files stay the default for that reason).
 
 use std::fs::File;
 use std::path::{Path, PathBuf};

@@ -19,8 +19,8 @@ pub enum TableFormat {
     /// sample even when the process was killed.
     #[default]
     Csv,
-    /// `agents.parquet` and `edges.parquet`: typed columns (absent values are nulls), a third
-    /// of the bytes and a fraction of the encoding time; for large runs (pandas, polars).
+    /// `agents.parquet` and `edges.parquet`: typed columns (absent values are nulls), about
+    /// 40 % of the bytes and no float formatting; for large runs (pandas, polars).
     Parquet,
 }
 
