@@ -1,7 +1,7 @@
 //! The engine's speed: the paper run, quadrotor swarms from 10 to 10^5 agents, threads.
 //!
 //! `cargo bench --bench engine -- [paper] [swarm] [threads] [swarm_10k] [assembly] [--runs K]
-//! [--duration S] [--cpu]`. Cases are run round-robin so that
+//! [--duration S] [--agents N] [--on THREADS] [--cpu]`. Cases are run round-robin so that
 //! a slow moment of a shared machine hits all of them; each line gives the median.
 //!
 //! `cargo bench --bench engine -- integrators [--runs K]` (only when named): work against
@@ -90,8 +90,8 @@ fn paper(runs: usize, duration: Option<f64>) {
     println!("paper_section5 (20 s, 1 ms RK4, 5 vehicles, 13 observers): {:.1} ms median of {runs}", ms(m));
 }
 
-fn swarm(runs: usize, sizes: &[usize]) {
-    println!("quadrotor swarms, 2 random switching trees, no recording:");
+fn swarm(runs: usize, sizes: &[usize], threads: usize) {
+    println!("quadrotor swarms, 2 random switching trees, no recording, {threads} thread(s):");
     println!("{:>8} {:>10} {:>14} {:>16}", "agents", "steps", "ns/agent-step", "agent-steps/s");
     for &n in sizes {
         // about 2e7 agent-steps per run, at least 20 steps
@@ -103,7 +103,7 @@ fn swarm(runs: usize, sizes: &[usize]) {
         let mut times = Vec::new();
         let mut steps_taken = 0;
         for _ in 0..runs {
-            let (t, stats) = simulate(&loaded);
+            let (t, stats) = simulate_on(&loaded, threads);
             times.push(t);
             steps_taken = stats.steps;
         }
@@ -118,7 +118,8 @@ fn threads(runs: usize, sizes: &[usize]) {
     println!("quadrotor swarms on 1 and 2 threads (medians of {runs}, interleaved):");
     println!("{:>8} {:>12} {:>12} {:>8}", "agents", "1 thread", "2 threads", "speedup");
     for &n in sizes {
-        let steps = (4e7 / n as f64).clamp(20.0, 2000.0);
+        // about 2e6 agent-steps per run, at least 50 steps
+        let steps = (2e6 / n as f64).clamp(50.0, 2000.0);
         let text = swarm_spec::swarm_spec(n, steps * 0.001, 2);
         let loaded = parse_spec(text, Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/swarm.ron"))
             .expect("the swarm spec parses");
@@ -198,6 +199,12 @@ fn main() {
         args.iter().position(|a| a == "--runs").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok()).unwrap_or(5);
     let duration =
         args.iter().position(|a| a == "--duration").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
+    // `--agents N`: only that size in `swarm` and `threads`
+    let agents: Option<usize> =
+        args.iter().position(|a| a == "--agents").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
+    // `--on K`: the `swarm` case on K threads
+    let on = args.iter().position(|a| a == "--on").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
+    let sizes = |all: &[usize]| agents.map_or_else(|| all.to_vec(), |n| vec![n]);
     let cases = ["paper", "swarm", "threads", "swarm_10k", "assembly", "integrators"];
     let want = |name: &str| !args.iter().any(|a| cases.contains(&a.as_str())) || args.iter().any(|a| a == name);
     // `integrators` runs only when named
@@ -206,10 +213,10 @@ fn main() {
         paper(runs, duration);
     }
     if want("swarm") {
-        swarm(runs.min(3), &[10, 100, 1000, 10_000, 100_000]);
+        swarm(runs.min(3), &sizes(&[10, 100, 1000, 10_000, 100_000]), on.unwrap_or(1));
     }
     if want("threads") {
-        threads(runs.min(5), &[1000, 10_000]);
+        threads(runs.min(5), &sizes(&[1000, 10_000]));
     }
     if want("swarm_10k") {
         swarm_10k(runs.min(3), duration.unwrap_or(0.2));

@@ -182,3 +182,36 @@ fn a_diverging_run_is_a_row_and_the_sweep_goes_on() {
     assert_eq!(t.rows[0][t_end], Cell::Float(3.0));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn kept_runs_write_their_time_histories_as_csv_or_parquet() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let dir = temp("kept");
+    let file = sweep_file(
+        &dir,
+        r#"    set: {"time.duration": 1.0},
+    vary: [Grid({"templates.quadrotor.observer.RangeObserver.gamma": [3.0, 5.0]})],
+    keep: [1],"#,
+    );
+    let file = file.to_str().unwrap();
+    cohort(&["sweep", file, "--out", "csv", "--no-figures", "-q"], &dir);
+    cohort(&["sweep", file, "--out", "parquet", "--no-figures", "-q", "--format", "parquet"], &dir);
+    let (csv, parquet) = (dir.join("csv/runs/1"), dir.join("parquet/runs/1"));
+    assert!(!dir.join("csv/runs/0").exists() && !dir.join("parquet/runs/0").exists(), "run 0 is not kept");
+    for table in ["agents", "edges"] {
+        assert!(!parquet.join(format!("{table}.csv")).exists() && !csv.join(format!("{table}.parquet")).exists());
+        let lines = std::fs::read_to_string(csv.join(format!("{table}.csv"))).unwrap().lines().count();
+        let reader = SerializedFileReader::new(std::fs::File::open(parquet.join(format!("{table}.parquet"))).unwrap())
+            .unwrap_or_else(|e| panic!("{table}.parquet opens: {e}"));
+        // 101 samples (1 s at 10 ms) of 5 agents, or of the edges
+        assert_eq!(reader.metadata().file_metadata().num_rows() as usize, lines - 1, "{table}");
+        if table == "agents" {
+            assert_eq!(lines - 1, 101 * 5);
+        }
+    }
+    // the table of runs is the same, in both formats
+    for name in ["runs.csv", "runs.parquet"] {
+        assert!(dir.join("csv").join(name).exists() && dir.join("parquet").join(name).exists(), "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -42,6 +42,41 @@ fn a_swarm_gives_the_same_bits_on_one_two_and_three_threads() {
 }
 
 #[test]
+fn threads_take_whole_subtrees_so_few_edges_cross() {
+    // 1000 quadrotors under a random tree: the depth-first cut leaves only the edges into the
+    // subtrees of one path across threads (the list scheduling it replaced sent half across)
+    let loaded = util::parse(&swarm_spec::swarm_spec(1000, 0.01, 2));
+    let mut net = Network::assemble(&loaded).unwrap();
+    for threads in [2, 3] {
+        net.set_threads(Threads::Exactly(threads)).unwrap();
+        for graph in net.topologies() {
+            let split = graph.agents_per_thread();
+            assert_eq!(split.iter().sum::<usize>(), 1000);
+            let fair = 1000 / threads;
+            assert!(split.iter().all(|&k| k.abs_diff(fair) < fair / 5), "{threads} threads share {split:?}");
+            let across = graph.edges_across_threads();
+            assert!(across > 0 && across < 30, "{across} of 999 edges cross {threads} threads");
+        }
+    }
+    net.set_threads(Threads::Exactly(1)).unwrap();
+    assert_eq!(net.topologies()[0].agents_per_thread(), vec![1000]);
+    assert_eq!(net.topologies()[0].edges_across_threads(), 0);
+}
+
+#[test]
+fn a_network_too_large_for_whole_subtrees_is_split_by_earliest_start_with_the_same_bits() {
+    // beyond 2048 agents the threads sweep the agents side by side, and many edges cross
+    let text = swarm_spec::swarm_spec(2100, 0.02, 1);
+    let loaded = util::parse(&text);
+    let mut net = Network::assemble(&loaded).unwrap();
+    net.set_threads(Threads::Exactly(2)).unwrap();
+    let across = net.topologies()[0].edges_across_threads();
+    assert!(across > 500, "{across} of 2099 edges cross two threads");
+    let one = run(&loaded, 1, "large");
+    assert!(run(&loaded, 2, "large") == one, "the outputs differ on 2 threads");
+}
+
+#[test]
 fn the_paper_run_gives_the_same_bits_on_two_threads() {
     let mut loaded = util::parse(&util::paper_text());
     loaded.spec.time.duration = 6.0; // past the first switch

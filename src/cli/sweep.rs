@@ -40,6 +40,10 @@ pub struct SweepArgs {
     /// Draw no figures of the kept runs.
     #[arg(long)]
     pub no_figures: bool,
+    /// How the kept runs write their time histories: `csv` or `parquet` (the table of runs is
+    /// written in both).
+    #[arg(long, value_enum, default_value_t = super::run::Format::Csv)]
+    pub format: super::run::Format,
 }
 
 /// The subcommands of `cohort sweep`.
@@ -107,6 +111,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let bar = progress_bar(chosen as u64, args.quiet);
     let mut prepared = prepared;
     prepared.stop = super::interrupt::stop_flag();
+    prepared.kept_format = args.format.into();
     let said = std::sync::atomic::AtomicBool::new(false);
     let runs_dir = out.join("runs");
     let mut rows =

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicU32;
 
 use nalgebra::Vector3;
 
-use super::step::Team;
+use super::team::Team;
 use super::{AgentKind, AgentSlot, Buffers, Edge, Network, Topology};
 use crate::body::BodyState;
 use crate::build::{

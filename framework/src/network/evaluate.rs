@@ -343,7 +343,11 @@ impl Evaluation<'_> {
                 *x += h6 * (sum + k);
             }
         }
-        self.done[i].store(self.epoch, Ordering::Release);
+        // only the agents another thread waits for raise their flag (none on one thread): a
+        // flag written by one core and read by another is a cache line that changes hands
+        if self.topology.thread_plan().is_awaited(i) {
+            self.done[i].store(self.epoch, Ordering::Release);
+        }
     }
 
     /// Asks the processor to bring agent i's numbers of phase 2 into cache while another agent
@@ -427,15 +431,7 @@ fn write_offsets(
 /// Waits until agent `j` is done with the evaluation `epoch`.
 #[inline]
 pub(super) fn wait_for(done: &std::sync::atomic::AtomicU32, epoch: u32) {
-    let mut spins = 0u32;
-    while done.load(Ordering::Acquire) != epoch {
-        spins += 1;
-        if spins < 1 << 12 {
-            std::hint::spin_loop();
-        } else {
-            std::thread::yield_now();
-        }
-    }
+    super::team::wait_until(|| done.load(Ordering::Acquire) == epoch);
 }
 
 impl Network {

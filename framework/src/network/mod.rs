@@ -35,10 +35,13 @@
 //! that a receiver never reads a buffer its sender is writing.)
 //!
 //! # Threads
-//! Phase 1 is split over threads by agents; phase 2 follows a [`thread_plan`] per graph, in
-//! which every thread takes its agents in the graph's order and waits, before an agent, for its
-//! fresh senders that other threads evaluate. Every agent computes from exactly the values it
-//! would see on one thread, so a run's outputs do not depend on the number of threads.
+//! A network keeps a [`team`] of threads that spin between evaluations (the caller is one of
+//! them). Phase 1 is split over threads by contiguous chunks of agents; phase 2 follows a
+//! [`thread_plan`] per graph, in which each thread owns whole subtrees of the graph, takes its
+//! agents in the graph's order and waits, before an agent, for its fresh senders that other
+//! threads evaluate. Every agent computes from
+//! exactly the values it would see on one thread, so a run's outputs do not depend on the
+//! number of threads.
 //!
 //! # Switching
 //! The graph changes only at the schedule's switching times, which the integrator never steps
@@ -52,6 +55,7 @@ mod links;
 pub(crate) mod mailbox;
 pub(crate) mod shared;
 mod step;
+mod team;
 mod thread_plan;
 mod topology;
 
@@ -111,7 +115,7 @@ pub struct Network {
     /// lost (edge bus), with links.
     link_signals: Option<(usize, usize)>,
     buffers: Buffers,
-    threads: step::Team,
+    threads: team::Team,
 }
 
 /// The engine-owned buffers of an evaluation, each laid out per node, agent or edge.

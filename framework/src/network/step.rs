@@ -13,30 +13,12 @@
 //! end of its phase 2 of the last stage. So a step passes over each agent's numbers while they
 //! are in cache, with four vectors (x, y, k and the sum) instead of six.
 //!
-//! On several threads (a rayon pool), phase 1 is split by agents and phase 2 follows the graph's
-//! [`ThreadPlan`](super::thread_plan::ThreadPlan).
-
-use std::sync::atomic::{AtomicUsize, Ordering};
+//! On several threads (the network's [`Team`]), phase 1 is split into contiguous chunks of
+//! agents and phase 2 follows the graph's [`ThreadPlan`](super::thread_plan::ThreadPlan).
 
 use super::Network;
 use super::evaluate::{Finish, StageInput, wait_for};
-
-/// The threads a network evaluates itself on.
-pub(super) struct Team {
-    pool: Option<rayon::ThreadPool>,
-}
-
-impl Team {
-    /// One thread: the caller's.
-    pub fn single() -> Self {
-        Team { pool: None }
-    }
-
-    /// The number of threads.
-    pub fn size(&self) -> usize {
-        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
-    }
-}
+use super::team::{SpinBarrier, Team};
 
 /// How many threads to run a network on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,31 +43,6 @@ impl Threads {
     }
 }
 
-/// A barrier for the threads of one evaluation, spinning (they wait for microseconds at most).
-struct SpinBarrier {
-    arrived: AtomicUsize,
-    threads: usize,
-}
-
-impl SpinBarrier {
-    fn new(threads: usize) -> Self {
-        SpinBarrier { arrived: AtomicUsize::new(0), threads }
-    }
-
-    fn wait(&self) {
-        self.arrived.fetch_add(1, Ordering::AcqRel);
-        let mut spins = 0u32;
-        while self.arrived.load(Ordering::Acquire) < self.threads {
-            spins += 1;
-            if spins < 1 << 12 {
-                std::hint::spin_loop();
-            } else {
-                std::thread::yield_now();
-            }
-        }
-    }
-}
-
 impl Network {
     /// Runs the network's evaluations on `threads` threads (see [`Threads`]); the outputs of a
     /// run do not depend on it.
@@ -94,16 +51,11 @@ impl Network {
         if n == self.threads.size() {
             return Ok(());
         }
-        self.threads = if n == 1 {
-            Team::single()
-        } else {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .thread_name(|k| format!("cohort-{k}"))
-                .build()
-                .map_err(|e| format!("cannot start {n} threads: {e}"))?;
-            Team { pool: Some(pool) }
-        };
+        // the old team stops before the new one starts
+        self.threads = Team::single();
+        if n > 1 {
+            self.threads = Team::new(n).map_err(|e| format!("cannot start {n} threads: {e}"))?;
+        }
         self.buffers.publish_scratch.resize(n * self.layouts.message.stride(), 0.0);
         let costs = self.agent_costs();
         for topo in &mut self.topologies {
@@ -161,34 +113,35 @@ impl Network {
         input: StageInput,
         finish: Finish,
     ) {
-        let Some(pool) = self.threads.pool.take() else {
+        if self.threads.size() == 1 {
             self.evaluate_here(t, x, out, input, finish);
             return;
-        };
+        }
+        let mut team = std::mem::replace(&mut self.threads, Team::single());
         let references = std::mem::take(&mut self.references);
         {
             let eval = self.evaluation(t, x, out, input, finish);
             let n = eval.agents.len();
-            let threads = pool.current_num_threads();
+            let threads = team.size();
             let plan = eval.topology.thread_plan();
             debug_assert_eq!(plan.thread_count(), threads);
             let barrier = SpinBarrier::new(threads);
-            pool.broadcast(|ctx| {
-                let id = ctx.index();
+            team.run(&|id| {
                 if id == 0 {
                     eval.references_in_place(&references);
                 }
-                // SAFETY: each agent's phase 1 runs on exactly one thread (contiguous chunks);
-                // the barrier ends every phase 1 before any phase 2; each agent's phase 2 runs on
-                // the one thread of the plan, after its fresh senders on other threads are done
-                // (their flags hold this epoch); senders on the same thread come earlier in its
-                // list.
+                let work = &plan.threads[id];
+                // SAFETY: each agent's phase 1 runs on exactly one thread (contiguous chunks of
+                // agents, which stream through memory and share no cache line but at their ends:
+                // that beat running phase 1 on the plan's thread of each agent); the barrier
+                // ends every phase 1 before any phase 2; each agent's phase 2 runs on the one
+                // thread of the plan, after its fresh senders on other threads are done (their
+                // flags hold this epoch); senders on the same thread come earlier in its list.
                 unsafe {
                     for i in id * n / threads..(id + 1) * n / threads {
                         eval.phase_one(i);
                     }
                     barrier.wait();
-                    let work = &plan.threads[id];
                     for (k, (&i, &(from, to))) in work.agents.iter().zip(&work.wait_ranges).enumerate() {
                         if let Some(&next) = work.agents.get(k + 1) {
                             eval.prefetch(next as usize);
@@ -202,6 +155,6 @@ impl Network {
             });
         }
         self.references = references;
-        self.threads.pool = Some(pool);
+        self.threads = team;
     }
 }

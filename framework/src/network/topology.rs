@@ -104,6 +104,21 @@ impl Topology {
         &self.plan
     }
 
+    /// How many agents each of the network's threads evaluates in this graph (one entry on one
+    /// thread).
+    pub fn agents_per_thread(&self) -> Vec<usize> {
+        match self.plan.thread_count() {
+            0 => vec![self.order.len()],
+            _ => self.plan.threads.iter().map(|w| w.agents.len()).collect(),
+        }
+    }
+
+    /// How many of the graph's fresh edges join agents of different threads: the receiver waits
+    /// for its sender, and reads numbers another core wrote.
+    pub fn edges_across_threads(&self) -> usize {
+        self.plan.threads.iter().map(|w| w.waits.len()).sum()
+    }
+
     /// The graph's name.
     pub fn name(&self) -> &str {
         &self.name

@@ -17,7 +17,7 @@ use super::vary::PlannedRun;
 use crate::budget::{Limits, RunEstimate};
 use crate::error::{RunError, SpecError};
 use crate::network::Network;
-use crate::record::{CsvRecorder, Recorder, SummaryRecorder};
+use crate::record::{Recorder, SummaryRecorder, TableFormat, TableRecorder};
 use crate::simulate::Simulation;
 use crate::spec::LoadedSpec;
 
@@ -95,6 +95,8 @@ pub struct PreparedSweep {
     /// Set to stop the sweep: runs not started are skipped, running ones stop at a step
     /// boundary with status `interrupted` (a Ctrl-C handler sets it).
     pub stop: Arc<AtomicBool>,
+    /// The format of the kept runs' time histories (CSV unless set).
+    pub kept_format: TableFormat,
 }
 
 /// What one run gave.
@@ -167,7 +169,15 @@ impl PreparedSweep {
         })?;
         let report = &loaded.spec.report;
         let metrics = MetricColumns::from_summary(&empty, &report.formation_tolerances, report.range_tolerance);
-        Ok(PreparedSweep { sweep, base, runs, varied, metrics, stop: Arc::new(AtomicBool::new(false)) })
+        Ok(PreparedSweep {
+            sweep,
+            base,
+            runs,
+            varied,
+            metrics,
+            stop: Arc::new(AtomicBool::new(false)),
+            kept_format: TableFormat::Csv,
+        })
     }
 
     /// The table's columns: `index`, `seed`, the varied values, the metrics.
@@ -222,7 +232,8 @@ impl PreparedSweep {
         bad
     }
 
-    /// Runs one run; with `keep`, its full outputs (CSV, summary, spec) go to that folder.
+    /// Runs one run; with `keep`, its full outputs (time histories in `kept_format`, summary,
+    /// spec) go to that folder.
     pub fn run_one(&self, run: &PlannedRun, keep: Option<&Path>) -> RunRow {
         let started = Instant::now();
         let mut simulate_time = 0.0;
@@ -270,8 +281,8 @@ impl PreparedSweep {
                 if let Ok(text) = self.text(run) {
                     let _ = std::fs::write(dir.join("spec.ron"), text);
                 }
-                let mut csv = CsvRecorder::new(dir);
-                let mut recorders: Vec<&mut dyn Recorder> = vec![&mut csv, &mut summary];
+                let mut tables = TableRecorder::with_format(dir, self.kept_format);
+                let mut recorders: Vec<&mut dyn Recorder> = vec![&mut tables, &mut summary];
                 sim.run(&mut recorders, |_| {})
             }
             None => sim.run(&mut [&mut summary], |_| {}),
