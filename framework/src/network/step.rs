@@ -51,17 +51,17 @@ impl Network {
         if n == self.threads.size() {
             return Ok(());
         }
-        // the old team stops before the new one starts
+        // the old team stops before the new one starts; if the new one cannot start, the
+        // network goes on with the caller alone, planned for one thread
         self.threads = Team::single();
-        if n > 1 {
-            self.threads = Team::new(n).map_err(|e| format!("cannot start {n} threads: {e}"))?;
-        }
-        self.buffers.publish_scratch.resize(n * self.layouts.message.stride(), 0.0);
+        let started = if n > 1 { Team::new(n).map(|team| self.threads = team) } else { Ok(()) };
+        let size = self.threads.size();
+        self.buffers.publish_scratch.resize(size * self.layouts.message.stride(), 0.0);
         let costs = self.agent_costs();
         for topo in &mut self.topologies {
-            topo.plan_threads(&costs, n);
+            topo.plan_threads(&costs, size);
         }
-        Ok(())
+        started.map_err(|e| format!("cannot start {n} threads: {e}"))
     }
 
     /// The number of threads the network evaluates itself on.
