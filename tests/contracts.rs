@@ -13,7 +13,8 @@ use cohort::registry::{Kind, plugins};
 /// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
 /// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, the
 /// pre-excitation study's law in `PreExcitation`, each checked against its own contract), and variants
-/// of the paper's that use the exact desired-attitude rate (jerk, rates) and the other references.
+/// of the paper's that use the exact desired-attitude rate (jerk, rates), the other references and
+/// the commanded feedforward of `SlotineLiFormation`.
 fn networks() -> Vec<(String, LoadedSpec)> {
     let mut out = Vec::new();
     for name in [
@@ -34,6 +35,7 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ("exact rate", ("DirtyDerivative(time_constant: 0.01)", "Exact")),
         ("constant reference", (circle, r#"{"Constant": (position: (0.0, 0.0, 10.0))}"#)),
         ("waypoints", (circle, r#"{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (20.0, (5.0, 0.0, 10.0))])}"#)),
+        ("commanded feedforward", ("k_2: 3.0)}", "k_2: 3.0, feedforward: Commanded)}")),
     ];
     for (name, replacement) in variants {
         out.push((name.to_string(), util::parse(&util::paper_variant(&[replacement]))));

@@ -9,6 +9,9 @@ pub const VELOCITY: &str = "velocity";
 pub const ACCELERATION: &str = "acceleration";
 /// Message: inertial jerk ξ⃛_j, m/s³ (published only when a receiver needs exact derivatives).
 pub const JERK: &str = "jerk";
+/// Message: ν_j, the acceleration an agent's protocol commands (its virtual input (25)), published for
+/// the neighbours of a `SlotineLiFormation` with `feedforward: Commanded`, m/s², inertial.
+pub const COMMANDED_ACCELERATION: &str = "commanded_acceleration";
 /// Message: a reference's position and its time derivatives, orders 0 to 6, 3 numbers each
 /// (m, m/s, m/s², …): what an integrator chain of any order follows.
 pub const POSITION_DERIVATIVES: &str = "position_derivatives";

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use cohort::angle::wrap;
 use cohort::prelude::*;
 
-use super::attitude_resolution::{resolve_rate_with, resolve_with};
+use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with, resolve_with};
 use super::attitude_tracking::SlidingModeTracking;
 use crate::sign::Sign;
 use crate::signals;
@@ -57,11 +57,22 @@ pub struct AttitudeCascadeSpec {
     pub sign: Sign,
     /// How η̇_d is obtained.
     pub desired_rate: DesiredRate,
+    /// The largest tilt of the desired attitude θ_max, rad, in (0, π/2): |θ_d| (Case 1), |φ_d|
+    /// (Case 2), |φ_d| and |θ_d| (Case 3) stay within it, and the thrust becomes μ's part along
+    /// the thrust axis while a bound holds (no bound if absent; not with `desired_rate: Exact`).
+    #[serde(default)]
+    pub max_tilt: Option<f64>,
+    /// Whether the thrust may be negative (a propeller that runs backwards): of the two attitudes
+    /// that realise μ, with the thrust along μ or against it, the one nearer the current attitude
+    /// is taken (default false, the paper's u = |μ|; not with `desired_rate: Exact`).
+    #[serde(default)]
+    pub reversible_thrust: bool,
 }
 
 /// The built inner loop.
 pub struct AttitudeCascade {
     params: VehicleParams,
+    bounds: ResolutionBounds,
     dependent: [usize; 2],
     tracking: [SlidingModeTracking; 2],
     rate: RateSource,
@@ -91,6 +102,21 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
         self.sign.validate("sign")?;
         if let DesiredRate::DirtyDerivative { time_constant } = self.desired_rate {
             ensure_positive("desired_rate.time_constant", time_constant)?;
+        }
+        if let Some(max_tilt) = self.max_tilt
+            && !(max_tilt > 0.0 && max_tilt < std::f64::consts::FRAC_PI_2)
+        {
+            return Err(BuildError::field(
+                "max_tilt",
+                format!("must lie between 0 and π/2 rad (1.5708), got {max_tilt}"),
+            ));
+        }
+        let bounds = ResolutionBounds { max_tilt: self.max_tilt, reversible: self.reversible_thrust };
+        if !bounds.is_none() && self.desired_rate == DesiredRate::Exact {
+            return Err(BuildError::field(
+                if self.max_tilt.is_some() { "max_tilt" } else { "reversible_thrust" },
+                "cannot go with `desired_rate: Exact`, which differentiates the unbounded resolution: use `desired_rate: DirtyDerivative(time_constant: 0.01)`",
+            ));
         }
         let params = ctx.plant_as::<SpatialVehicle>()?.params().clone();
         let chi = params.thrust_axis.index();
@@ -129,6 +155,7 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
         ctx.record(Bus::Agent, signals::ASIN_ARGUMENT, &["asin_argument"], Role::Peak)?;
         Ok(Box::new(AttitudeCascade {
             params,
+            bounds,
             dependent,
             tracking: [
                 SlidingModeTracking { lambda: self.lambda_1, k: self.k_3, sign: self.sign },
@@ -204,7 +231,11 @@ impl AttitudeCascade {
         let xi_dot = r * self.body_velocity.get(bus);
         let mu = p.damping_acceleration(&r, &self.body_velocity.get(bus)) + self.virtual_acceleration.get(bus)
             - p.weight / p.mass;
-        let resolution = resolve_with(p.thrust_axis, &mu, &eta, &trig);
+        let resolution = if self.bounds.is_none() {
+            resolve_with(p.thrust_axis, &mu, &eta, &trig)
+        } else {
+            resolve_bounded(p.thrust_axis, &mu, &eta, &trig, &self.bounds)
+        };
         Resolved { r, trig, eta, eta_dot: trig.euler_rate(&omega), omega, xi_dot, mu, resolution }
     }
 

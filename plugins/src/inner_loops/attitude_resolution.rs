@@ -21,7 +21,7 @@
 
 use nalgebra::Vector3;
 
-use cohort::angle::unwrap_near;
+use cohort::angle::{unwrap_near, wrap};
 
 use crate::vehicle::Axis;
 use crate::vehicle::euler::EulerTrig;
@@ -29,11 +29,13 @@ use crate::vehicle::euler::EulerTrig;
 /// The outcome of the resolution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Resolution {
-    /// u = |μ|, the thrust acceleration, m/s².
+    /// u = |μ|, the thrust acceleration, m/s² (under [`ResolutionBounds`], μ's part along the
+    /// thrust axis, negative for a reversed thrust).
     pub thrust: f64,
     /// η_d; its independent angle is the current one.
     pub attitude: Vector3<f64>,
-    /// Whether an arcsin argument was clipped, or μ = 0 left the attitude undetermined.
+    /// Whether η_d fails to realise μ: an arcsin argument was clipped, μ = 0 left the attitude
+    /// undetermined, or a [`ResolutionBounds::max_tilt`] held an angle back.
     pub clipped: bool,
     /// The arcsin argument before clipping (0 when μ = 0); |·| near 1 means the resolution is
     /// near its singularity.
@@ -85,6 +87,91 @@ pub fn resolve_with(axis: Axis, mu: &Vector3<f64>, eta: &Vector3<f64>, trig: &Eu
             Resolution { thrust: u, attitude: Vector3::new(phi_d, theta_d, psi), clipped, asin_argument }
         }
     }
+}
+
+/// Bounds a vehicle puts on the resolution, beyond the paper's: what an AUV or a quadrotor
+/// whose μ must not be followed into any direction asks for.
+///
+/// - `max_tilt` θ_max bounds the tilt angles of η_d: |θ_d| ≤ θ_max in Case 1, |φ_d| ≤ θ_max in
+///   Case 2, |φ_d|, |θ_d| ≤ θ_max in Case 3. When a bound holds an angle back, η_d no longer
+///   realises μ; the thrust becomes the part of μ along the thrust axis it gives,
+///   u = μ · R(η_d) e_k (at least 0 unless the thrust is reversible), and the outcome is
+///   reported as clipped.
+/// - `reversible` lets the thrust be negative (a propeller that runs backwards). Of the two
+///   attitudes that realise μ, R(η_d) e_k = μ/|μ| with u = |μ| and R(η_d) e_k = −μ/|μ| with
+///   u = −|μ|, the resolution takes the one whose dependent angles are nearer the current ones:
+///   a cruising AUV asked to brake runs its propeller backwards instead of turning round.
+///
+/// The default bounds nothing: [`resolve_bounded`] is then [`resolve_with`], bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ResolutionBounds {
+    /// θ_max, rad, in (0, π/2).
+    pub max_tilt: Option<f64>,
+    /// Whether the thrust may be negative.
+    pub reversible: bool,
+}
+
+impl ResolutionBounds {
+    /// Whether these bounds change anything.
+    pub fn is_none(&self) -> bool {
+        self.max_tilt.is_none() && !self.reversible
+    }
+}
+
+/// The indices of the dependent angles in (φ, θ, ψ) for thrust along `axis`.
+fn dependent_angles(axis: Axis) -> [usize; 2] {
+    match axis {
+        Axis::X => [1, 2],
+        Axis::Y => [0, 2],
+        Axis::Z => [0, 1],
+    }
+}
+
+/// The indices of the angles that tilt the thrust axis, which `max_tilt` bounds.
+fn tilt_angles(axis: Axis) -> &'static [usize] {
+    match axis {
+        Axis::X => &[1],
+        Axis::Y => &[0],
+        Axis::Z => &[0, 1],
+    }
+}
+
+/// How far the dependent angles of `attitude` lie from the current `eta`: Σ |wrap(η_d,k − η_k)|.
+fn turn(axis: Axis, attitude: &Vector3<f64>, eta: &Vector3<f64>) -> f64 {
+    dependent_angles(axis).iter().map(|&k| wrap(attitude[k] - eta[k]).abs()).sum()
+}
+
+/// [`resolve_with`] under `bounds` (see [`ResolutionBounds`]).
+pub fn resolve_bounded(
+    axis: Axis,
+    mu: &Vector3<f64>,
+    eta: &Vector3<f64>,
+    trig: &EulerTrig,
+    bounds: &ResolutionBounds,
+) -> Resolution {
+    let mut res = resolve_with(axis, mu, eta, trig);
+    if bounds.reversible && res.thrust > 0.0 {
+        let back = resolve_with(axis, &-mu, eta, trig);
+        if turn(axis, &back.attitude, eta) < turn(axis, &res.attitude, eta) {
+            res = Resolution { thrust: -back.thrust, ..back };
+        }
+    }
+    if let Some(max_tilt) = bounds.max_tilt {
+        let mut held = false;
+        for &k in tilt_angles(axis) {
+            if res.attitude[k].abs() > max_tilt {
+                res.attitude[k] = max_tilt.copysign(res.attitude[k]);
+                held = true;
+            }
+        }
+        if held {
+            let thrust_axis = EulerTrig::new(&res.attitude).rotation().column(axis.index()).into_owned();
+            let along = mu.dot(&thrust_axis);
+            res.thrust = if bounds.reversible { along } else { along.max(0.0) };
+            res.clipped = true;
+        }
+    }
+    res
 }
 
 /// d/dt asin(n/d) for n/d inside (−1, 1); zero where the argument is clipped.
@@ -230,6 +317,87 @@ mod tests {
             let exact = resolve_rate(axis, &mu, &mu_dot, &eta, &eta_dot);
             prop_assert!((fd - exact).norm() < 1e-5 * (1.0 + exact.norm()), "case {:?}: fd {} exact {}", axis, fd, exact);
         }
+    }
+
+    proptest! {
+        /// No bounds: the bounded resolution is the paper's, bit for bit.
+        #[test]
+        fn no_bounds_change_no_bit(axis in axis_strategy(), mu in v3(-20.0..20.0), eta in v3(-1.2..1.2)) {
+            let trig = EulerTrig::new(&eta);
+            let bounded = resolve_bounded(axis, &mu, &eta, &trig, &ResolutionBounds::default());
+            prop_assert_eq!(bounded, resolve_with(axis, &mu, &eta, &trig));
+        }
+
+        /// A tilt bound holds every tilt angle within θ_max; where it holds one back, the thrust
+        /// is μ's part along the thrust axis η_d gives (never negative), and elsewhere the
+        /// outcome is the unbounded one.
+        #[test]
+        fn a_tilt_bound_holds_the_tilt_and_keeps_the_thrust_along_the_axis(
+            axis in axis_strategy(), mu in v3(-20.0..20.0), eta in v3(-1.2..1.2), max_tilt in 0.1f64..1.4,
+        ) {
+            prop_assume!(mu.norm() > 1e-3);
+            let trig = EulerTrig::new(&eta);
+            let bounds = ResolutionBounds { max_tilt: Some(max_tilt), reversible: false };
+            let free = resolve_with(axis, &mu, &eta, &trig);
+            let res = resolve_bounded(axis, &mu, &eta, &trig, &bounds);
+            for &k in tilt_angles(axis) {
+                prop_assert!(res.attitude[k].abs() <= max_tilt);
+            }
+            if tilt_angles(axis).iter().all(|&k| free.attitude[k].abs() <= max_tilt) {
+                prop_assert_eq!(res, free);
+            } else {
+                prop_assert!(res.clipped);
+                let thrust_axis = EulerTrig::new(&res.attitude).rotation().column(axis.index()).into_owned();
+                prop_assert_eq!(res.thrust, mu.dot(&thrust_axis).max(0.0));
+            }
+        }
+
+        /// A reversible thrust realises μ with whichever attitude turns the vehicle less: both
+        /// realise it, and the one taken is never farther than the paper's.
+        #[test]
+        fn a_reversible_thrust_realises_mu_with_the_nearer_attitude(
+            axis in axis_strategy(), mu in v3(-20.0..20.0), eta in v3(-1.2..1.2),
+        ) {
+            prop_assume!(mu.norm() > 1e-3);
+            let trig = EulerTrig::new(&eta);
+            let bounds = ResolutionBounds { max_tilt: None, reversible: true };
+            let free = resolve_with(axis, &mu, &eta, &trig);
+            let res = resolve_bounded(axis, &mu, &eta, &trig, &bounds);
+            prop_assert_eq!(res.thrust.abs(), free.thrust);
+            prop_assert!(turn(axis, &res.attitude, &eta) <= turn(axis, &free.attitude, &eta));
+            if !res.clipped {
+                let achieved = EulerTrig::new(&res.attitude).rotation().column(axis.index()) * res.thrust;
+                prop_assert!((achieved - mu).norm() < 1e-9 * mu.norm(), "case {:?}: {} vs {}", axis, achieved, mu);
+            }
+        }
+    }
+
+    #[test]
+    fn a_cruising_auv_asked_to_brake_reverses_its_thrust_instead_of_turning_round() {
+        // heading +y (ψ = π/2), asked for 0.3 m/s² towards −y
+        let (mu, eta) = (Vector3::new(0.0, -0.3, 0.0), Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+        let trig = EulerTrig::new(&eta);
+        let paper = resolve_with(Axis::X, &mu, &eta, &trig);
+        assert!((paper.attitude.z - eta.z).abs() > 3.0, "the paper's law turns it round: ψ_d = {}", paper.attitude.z);
+        let bounds = ResolutionBounds { max_tilt: None, reversible: true };
+        let res = resolve_bounded(Axis::X, &mu, &eta, &trig, &bounds);
+        assert!((res.attitude.z - eta.z).abs() < 1e-12 && res.attitude.y.abs() < 1e-12, "{}", res.attitude);
+        assert!((res.thrust + 0.3).abs() < 1e-15, "thrust {}", res.thrust);
+        // a hovering quadrotor stays upright
+        let hover = Vector3::new(0.0, 0.0, 9.81);
+        let up = resolve_bounded(Axis::Z, &hover, &Vector3::zeros(), &EulerTrig::new(&Vector3::zeros()), &bounds);
+        assert_eq!((up.thrust, up.attitude), (9.81, Vector3::zeros()));
+    }
+
+    #[test]
+    fn an_auv_asked_to_dive_straight_down_pitches_to_its_bound_and_thrusts_along_it() {
+        // μ = (0, 0, −1): the paper's law points the nose straight down (θ_d = π/2)
+        let (mu, eta) = (Vector3::new(0.0, 0.0, -1.0), Vector3::zeros());
+        let bounds = ResolutionBounds { max_tilt: Some(0.5), reversible: false };
+        let res = resolve_bounded(Axis::X, &mu, &eta, &EulerTrig::new(&eta), &bounds);
+        assert_eq!(res.attitude, Vector3::new(0.0, 0.5, 0.0));
+        assert!((res.thrust - 0.5f64.sin()).abs() < 1e-15, "u = |μ| sin θ_max, got {}", res.thrust);
+        assert!(res.clipped);
     }
 
     #[test]

@@ -36,6 +36,24 @@
 //! B = α_1 + 1 + k_1
 //! ```
 //!
+//! `feedforward: Commanded` adds to ν_i what the agent neighbours have been commanded but do not
+//! yet realise, (1/Ξ_i) Σ_j a_ij (ν_j − ξ̈_j), with ν_j published by j (a reference has no such
+//! gap). Once j's attitude tracks its demand (the paper's setting) the term vanishes and the law
+//! is (44). While j lags, it matters for long chains. With ξ̈_j alone, for vehicles whose inner
+//! loop realises L(s) ν and C(s) = (α_1 + 1 + k_1) s + α_1 + k_1 (α_1 + 1) + α_1 k_1 / s, a
+//! follower's position answers its neighbour's as
+//!
+//! ```text
+//! X_i / X_j = T(s) = L (s² + C) / (s² + L C),
+//! ```
+//!
+//! and |T(jω)| > 1 on a band of frequencies for any lag in L: each hop amplifies a pulse (the
+//! chain is *string unstable*), which over the hundred hops of a large grid turns centimetres
+//! at the leader into a flip. With the gap fed forward, ν_i − ν_j depends on the disagreement
+//! alone, so for vehicles with the same L the disagreement e = ξ_i − ξ_j − d_ij obeys
+//! s² e = −L C e whatever j does: T = 1, and a pulse travels down the chain without growing.
+//! `docs/performance.md` (target 6) shows both on `specs/swarm_10k.ron`.
+//!
 //! Remark 4's variants of the position loop (the angle loop (45) stays linear): `consensus`
 //! replaces the first-order law inside ż_1i by ψ of the local disagreement of q = ξ̇ + α_1 ξ
 //! (see [`ConsensusLaw`]),
@@ -110,6 +128,24 @@ pub struct SlotineLiFormationSpec {
     /// (ν = ż_1 − k_1 sign(s_1), k_1 the switching gain).
     #[serde(default)]
     pub sliding: SlidingLaw,
+    /// What of the neighbours' accelerations ν_i feeds forward: the paper's `Measured` ξ̈_j, or
+    /// `Commanded`, which also adds the part of an agent neighbour's commanded ν_j it has not
+    /// realised yet (ν_j − ξ̈_j), and keeps long chains of lagging vehicles string stable (see
+    /// the module's documentation).
+    #[serde(default)]
+    pub feedforward: Feedforward,
+}
+
+/// What of an agent neighbour j's acceleration the position law (44) feeds forward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub enum Feedforward {
+    /// ξ̈_j, the acceleration j has (the paper's (44)).
+    #[default]
+    Measured,
+    /// ξ̈_j in ż_1 as in (44), and ν_j − ξ̈_j added to ν_i: what j's law commands (its virtual
+    /// input (25), which j publishes as `commanded_acceleration`) and its vehicle has not
+    /// realised yet.
+    Commanded,
 }
 
 /// The built law.
@@ -130,12 +166,22 @@ pub struct SlotineLiFormation {
     offsets: SliceSignal,
     velocity: Signal<Vector3<f64>>,
     acceleration: Signal<Vector3<f64>>,
+    /// With `feedforward: Commanded`: the neighbours' ν_j and this agent's own.
+    commanded: Option<CommandedSignals>,
     neighbor_euler: Signal<Vector3<f64>>,
     neighbor_euler_rate: Signal<Vector3<f64>>,
     neighbor_euler_acceleration: Signal<Vector3<f64>>,
     virtual_acceleration: Signal<Vector3<f64>>,
     angle_acceleration: Signal<f64>,
     rates: Option<Rates>,
+}
+
+/// What `feedforward: Commanded` reads and publishes.
+struct CommandedSignals {
+    /// ν_j in an agent neighbour's message.
+    neighbor: Signal<Vector3<f64>>,
+    /// ν_i in this agent's message.
+    own: Signal<Vector3<f64>>,
 }
 
 /// What the exact derivative of ν_i needs.
@@ -178,6 +224,20 @@ impl ProtocolSpec for SlotineLiFormationSpec {
                  differentiate ν; use `desired_rate: DirtyDerivative(time_constant: …)` with it",
             ));
         }
+        if exact_rate && self.feedforward == Feedforward::Commanded {
+            return Err(BuildError::field(
+                "feedforward",
+                "`Commanded` adds the neighbours' ν_j − ξ̈_j, whose rate no neighbour publishes, so the inner loop's \
+                 `desired_rate: Exact` cannot differentiate ν; use `desired_rate: DirtyDerivative(time_constant: …)` with it",
+            ));
+        }
+        let commanded = match self.feedforward {
+            Feedforward::Measured => None,
+            Feedforward::Commanded => Some(CommandedSignals {
+                neighbor: ctx.subscribe_from(signals::COMMANDED_ACCELERATION, Senders::Agents)?,
+                own: ctx.publish(signals::COMMANDED_ACCELERATION)?,
+            }),
+        };
         let rates = if exact_rate {
             Some(Rates {
                 jerk: ctx.subscribe(signals::JERK)?,
@@ -206,6 +266,7 @@ impl ProtocolSpec for SlotineLiFormationSpec {
             offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,
             velocity: ctx.subscribe(signals::VELOCITY)?,
             acceleration: ctx.subscribe(signals::ACCELERATION)?,
+            commanded,
             neighbor_euler: ctx.subscribe(signals::EULER)?,
             neighbor_euler_rate: ctx.subscribe(signals::EULER_RATE)?,
             neighbor_euler_acceleration: ctx.subscribe(signals::EULER_ACCELERATION)?,
@@ -230,6 +291,11 @@ const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
     SignalUse::read_slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, "3 × 7", "m, m/s, …, m/s⁶ (the engine writes it)"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
+    SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::COMMANDED_ACCELERATION, "m/s², inertial (ν_j)")
+        .from(Senders::Agents)
+        .when("with `feedforward: Commanded`"),
+    SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::COMMANDED_ACCELERATION, "m/s², inertial (ν_i)")
+        .when("with `feedforward: Commanded`"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial")
         .when("with `desired_rate: Exact` in the inner loop"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER, "rad"),
@@ -316,15 +382,27 @@ impl Protocol for SlotineLiFormation {
         }
         let z1 = Vector3::new(z[0], z[1], z[2]);
         let s1 = xi_dot - z1;
-        let nu = match self.sliding {
+        let mut nu = match self.sliding {
             SlidingLaw::Linear => z1_dot - self.k_1 * s1,
             SlidingLaw::Sign(sign) => z1_dot - self.k_1 * s1.map(|s| sign.apply(s)),
         };
+        if let Some(commanded) = &self.commanded
+            && total > 0.0
+        {
+            let mut lag = Vector3::zeros();
+            for n in io.neighbors.iter().filter(|n| !n.is_reference) {
+                lag += n.weight * (n.message.get(commanded.neighbor) - n.message.get(self.acceleration));
+            }
+            nu += lag / total;
+        }
         let tau_chi = z2_dot - self.k_2 * (chi_dot - z[3]);
 
         dz[..3].copy_from_slice(z1_dot.as_slice());
         dz[3] = z2_dot;
         self.virtual_acceleration.set(io.agent_bus, nu);
+        if let Some(commanded) = &self.commanded {
+            commanded.own.set(io.message, nu);
+        }
         self.angle_acceleration.set(io.agent_bus, tau_chi);
         if let Some(rates) = &self.rates {
             let big_a = rate_sum + self.k_1 * z1_dot;

@@ -38,6 +38,28 @@ pub struct RangeLimitedSpec {
     /// The most agents one agent receives from at a time (any number of agents then).
     #[serde(default)]
     pub max_neighbors: Option<usize>,
+    /// Whom an agent may hear: `Any` agent in range (the default), or only the agents in range
+    /// that come `Earlier` in the spec's agent order, which makes every graph acyclic.
+    #[serde(default)]
+    pub hear: Hear,
+}
+
+/// Whom a range-limited agent may hear.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub enum Hear {
+    /// Any agent in range.
+    #[default]
+    Any,
+    /// Only the agents in range that come before it in the spec's agent order (j < i): a
+    /// hierarchy in which information flows down the order, so that no graph has a cycle.
+    ///
+    /// Cycles matter to the consensus laws that feed a neighbour's acceleration forward (the
+    /// Slotine–Li laws (40), (44)): around a cycle the accelerations are taken one step late
+    /// (the network's rule for algebraic loops), and each vehicle realises its demand through
+    /// its attitude dynamics, with a lag. Around the many cycles of a large grid that loop can
+    /// run away (`specs/swarm_10k.ron` without `Earlier` does, docs/performance.md, target 6);
+    /// on acyclic graphs it does not exist.
+    Earlier,
 }
 
 /// The most agents a range-limited network without `max_neighbors` may have (its observers
@@ -49,6 +71,7 @@ pub struct RangeLimited {
     connect: f64,
     disconnect: f64,
     max_neighbors: Option<usize>,
+    hear: Hear,
     is_leader: Vec<bool>,
     /// The agents each agent receives from now, by increasing index.
     linked: Vec<Vec<u32>>,
@@ -108,6 +131,7 @@ impl RangeLimitedSpec {
             connect: self.connect_range,
             disconnect: self.disconnect_range,
             max_neighbors: self.max_neighbors,
+            hear: self.hear,
             is_leader,
             linked: vec![Vec::new(); n],
             initialised: false,
@@ -140,10 +164,11 @@ impl GraphSchedule for RangeLimited {
             return None;
         }
         let n = self.is_leader.len();
+        let earlier_only = self.hear == Hear::Earlier;
         Some(
             (0..n)
                 .filter(|&i| !self.is_leader[i])
-                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (j, i)))
+                .flat_map(|i| (0..n).filter(move |&j| j != i && !(earlier_only && j > i)).map(move |j| (j, i)))
                 .collect(),
         )
     }
@@ -162,6 +187,7 @@ impl GraphSchedule for RangeLimited {
         self.full_updates += 1;
         self.grid.fill(&bodies[..n], self.disconnect);
         let (connect, disconnect) = (self.connect, self.disconnect);
+        let earlier_only = self.hear == Hear::Earlier;
         // pairs in non-adjacent cells are at least a cell (the disconnect range) apart
         let mut slack = disconnect - connect;
         for i in (0..n).filter(|&i| !self.is_leader[i]) {
@@ -170,7 +196,7 @@ impl GraphSchedule for RangeLimited {
             let linked = &self.linked[i];
             let candidates = &mut self.candidates;
             self.grid.near(&p, |j| {
-                if j as usize == i {
+                if j as usize == i || (earlier_only && j as usize > i) {
                     return;
                 }
                 let d = (bodies[j as usize].position - p).norm();
@@ -306,9 +332,10 @@ mod tests {
     fn edges_follow_the_range_with_hysteresis() {
         let agents = vec!["l".to_string(), "f".to_string()];
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
-        let mut s = RangeLimitedSpec { connect_range: 2.0, disconnect_range: 3.0, max_neighbors: None }
-            .build(&outline)
-            .unwrap();
+        let mut s =
+            RangeLimitedSpec { connect_range: 2.0, disconnect_range: 3.0, max_neighbors: None, hear: Hear::Any }
+                .build(&outline)
+                .unwrap();
         assert_eq!(s.possible_edges(), Some(vec![(0, 1)]), "no edge into the leader");
         let edges = |g: Option<CommGraph>| g.map(|g| g.edges().len());
         assert_eq!(edges(s.update(0.0, &[at(0.0), at(2.5)])), Some(0), "the first update gives the graph");
@@ -316,6 +343,31 @@ mod tests {
         assert_eq!(edges(s.update(0.2, &[at(0.0), at(2.9)])), None, "stays between 2 and 3 m");
         assert_eq!(edges(s.update(0.3, &[at(0.0), at(3.1)])), Some(0), "disconnects over 3 m");
         assert_eq!(edges(s.update(0.4, &[at(0.0), at(2.5)])), None, "and stays so between 2 and 3 m");
+    }
+
+    /// With `hear: Earlier` an agent hears only agents before it in the order: on a line of
+    /// five agents 1 m apart, each follower hears its predecessor, and no graph has a cycle.
+    #[test]
+    fn earlier_agents_only_make_acyclic_graphs() {
+        let agents: Vec<String> = (0..5).map(|k| format!("a{k}")).collect();
+        let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
+        let line: Vec<BodyState> = (0..5).map(|k| at(k as f64)).collect();
+        let graph = |hear: Hear, max_neighbors: Option<usize>| {
+            let spec = RangeLimitedSpec { connect_range: 1.5, disconnect_range: 2.0, max_neighbors, hear };
+            let mut s = spec.build(&outline).unwrap();
+            (s.update(0.0, &line).unwrap().edges().to_vec(), s.possible_edges())
+        };
+        let (any, _) = graph(Hear::Any, Some(2));
+        assert_eq!(
+            any,
+            vec![(0, 1, 1.0), (2, 1, 1.0), (1, 2, 1.0), (3, 2, 1.0), (2, 3, 1.0), (4, 3, 1.0), (3, 4, 1.0)]
+        );
+        let (earlier, _) = graph(Hear::Earlier, Some(2));
+        assert_eq!(earlier, vec![(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (3, 4, 1.0)]);
+        let (_, possible) = graph(Hear::Earlier, None);
+        let possible = possible.unwrap();
+        assert_eq!(possible.len(), 4 + 3 + 2 + 1, "the pairs j < i into the followers");
+        assert!(possible.iter().all(|&(j, i)| j < i));
     }
 
     /// The graph from the grid equals the graph from comparing every pair.
@@ -331,9 +383,10 @@ mod tests {
                 BodyState { position: Vector3::new(h(7919), h(104_729), h(1_299_709) / 4.0), ..Default::default() }
             })
             .collect();
-        let mut s = RangeLimitedSpec { connect_range: 3.0, disconnect_range: 3.0, max_neighbors: Some(64) }
-            .build(&outline)
-            .unwrap();
+        let mut s =
+            RangeLimitedSpec { connect_range: 3.0, disconnect_range: 3.0, max_neighbors: Some(64), hear: Hear::Any }
+                .build(&outline)
+                .unwrap();
         let g = s.update(0.0, &bodies).unwrap();
         let mut expected = Vec::new();
         for i in 1..n {
@@ -352,9 +405,10 @@ mod tests {
     fn at_most_max_neighbors_are_heard_the_nearest_first() {
         let agents: Vec<String> = (0..5).map(|k| format!("a{k}")).collect();
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
-        let mut s = RangeLimitedSpec { connect_range: 10.0, disconnect_range: 12.0, max_neighbors: Some(2) }
-            .build(&outline)
-            .unwrap();
+        let mut s =
+            RangeLimitedSpec { connect_range: 10.0, disconnect_range: 12.0, max_neighbors: Some(2), hear: Hear::Any }
+                .build(&outline)
+                .unwrap();
         assert_eq!((s.edge_slots(0), s.edge_slots(4)), (0, 2), "none for the leader");
         assert!(s.possible_edges().is_none());
         // a4 at 0 hears the two nearest of a0..a3 (at 1, 2, 3, 4 m): a0 and a1
@@ -375,7 +429,8 @@ mod tests {
         let n = columns * rows;
         let agents: Vec<String> = (0..n).map(|k| format!("a{k}")).collect();
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
-        let spec = RangeLimitedSpec { connect_range: 2.0, disconnect_range: 2.4, max_neighbors: Some(3) };
+        let spec =
+            RangeLimitedSpec { connect_range: 2.0, disconnect_range: 2.4, max_neighbors: Some(3), hear: Hear::Any };
         let mut skipping = spec.schedule(&outline).unwrap();
         let mut full = spec.schedule(&outline).unwrap();
         let start = |k: usize| Vector3::new(1.5 * (k % columns) as f64, -1.5 * (k / columns) as f64, 0.0);
@@ -405,7 +460,7 @@ mod tests {
     fn many_agents_need_a_neighbour_limit() {
         let agents: Vec<String> = (0..301).map(|k| format!("a{k}")).collect();
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
-        let err = RangeLimitedSpec { connect_range: 1.0, disconnect_range: 1.0, max_neighbors: None }
+        let err = RangeLimitedSpec { connect_range: 1.0, disconnect_range: 1.0, max_neighbors: None, hear: Hear::Any }
             .build(&outline)
             .err()
             .unwrap();
