@@ -228,13 +228,15 @@ fn the_recording_id_comes_from_the_spec_and_seed_or_the_option() {
 
 #[test]
 fn a_blow_up_is_traced_to_the_part_and_signal_where_it_began() {
-    // 0.25 s steps are far too long for the attitude loops; with every bound lifted the run
-    // goes on until a number is not finite
+    // 0.35 s steps are far too long for the attitude loops; with every bound lifted the run
+    // goes on until a number is not finite. Which agent's number comes first depends on the last
+    // bits of a run gone wild (it moved when cohort's own sine replaced glibc's); this step is
+    // one where it is not the agent where the NaN began, the case a trace is for
     let dir = scratch("blow-up");
     let text = util::paper_text()
         .replace(
             "time: (step: 0.001, duration: 20.0, sample_period: 0.01)",
-            "time: (step: 0.25, duration: 3.0, sample_period: 0.25)",
+            "time: (step: 0.35, duration: 3.0, sample_period: 0.35)",
         )
         .replacen(
             "    topology: (",
@@ -247,9 +249,10 @@ fn a_blow_up_is_traced_to_the_part_and_signal_where_it_began() {
         cohort(&["run", spec.to_str().unwrap(), "-q", "--no-figures", "--out", dir.join("run").to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    // the state's first non-finite number is uav1's, but the NaN came from uav3's inner loop
+    // the state's first non-finite number is uav2's, but the NaN came from auv5's inner loop
+    assert!(stderr.contains("at t = 1.05 s, agent `uav2`, plant state `body_velocity_x`"), "{stderr}");
     assert!(
-        stderr.contains("where it began: RK4 stage 3 of the step from t = 0.5 s: signal `actuation` of agent `uav3`, written by its inner_loop, became NaN"),
+        stderr.contains("where it began: RK4 stage 2 of the step from t = 0.7 s: signal `actuation` of agent `auv5`, written by its inner_loop, became NaN"),
         "{stderr}"
     );
     std::fs::remove_dir_all(dir).ok();

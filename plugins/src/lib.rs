@@ -41,5 +41,4 @@ pub mod schedules;
 pub mod sensors;
 pub mod sign;
 pub mod signals;
-mod trig;
 pub mod vehicle;

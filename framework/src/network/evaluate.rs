@@ -159,10 +159,7 @@ impl Evaluation<'_> {
                     self.sum.part_mut(block.clone()),
                 )
             };
-            for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
-                *y = x + ch * k;
-                *sum = if restart { weight * k } else { *sum + weight * k };
-            }
+            stage_state(y, sum, x, k, ch, weight, restart);
         }
         // SAFETY: the caller's promise: these are agent i's parts.
         let (state, body_out, message, bus) = unsafe {
@@ -339,9 +336,7 @@ impl Evaluation<'_> {
         if let Finish::Rk4 { h6 } = self.finish {
             // SAFETY: agent i's block of x and of the derivative sum.
             let (x, sum) = unsafe { (self.x.part_mut(slot.block()), self.sum.part(slot.block())) };
-            for ((x, &sum), &k) in x.iter_mut().zip(sum).zip(&*dx) {
-                *x += h6 * (sum + k);
-            }
+            rk4_update(x, sum, dx, h6);
         }
         // only the agents another thread waits for raise their flag (none on one thread): a
         // flag written by one core and read by another is a cache line that changes hands
@@ -402,6 +397,33 @@ impl Evaluation<'_> {
             let bus = &mut edge_bus[(e - slot.edges.start) * es..(e - slot.edges.start + 1) * es];
             write_offsets(edge, offsets, block, dim, offset, derivatives, bus);
         }
+    }
+}
+
+/// y = x + c h k of a stage, and the weighted sum of the stages' derivatives (started over with
+/// this one when `restart`). The slices, distinct as arguments, let the loops run in vector
+/// registers (taken from the shared buffers inside `phase_one`, they could alias for all the
+/// compiler knew).
+#[inline]
+fn stage_state(y: &mut [f64], sum: &mut [f64], x: &[f64], k: &[f64], ch: f64, weight: f64, restart: bool) {
+    if restart {
+        for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
+            *y = x + ch * k;
+            *sum = weight * k;
+        }
+    } else {
+        for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
+            *y = x + ch * k;
+            *sum += weight * k;
+        }
+    }
+}
+
+/// The last stage of an RK4 step: x += h/6 (sum + k), with sum = k₁ + 2 k₂ + 2 k₃.
+#[inline]
+fn rk4_update(x: &mut [f64], sum: &[f64], k: &[f64], h6: f64) {
+    for ((x, &sum), &k) in x.iter_mut().zip(sum).zip(k) {
+        *x += h6 * (sum + k);
     }
 }
 

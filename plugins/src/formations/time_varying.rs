@@ -8,7 +8,7 @@ use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
-use crate::trig::quarter_turns;
+use cohort::math::{quarter_turns, sin_cos};
 
 /// A formation turning about the vertical at a constant rate: p_i(t) = R_z(ω t) p_i⁰, with
 /// d^k/dt^k R_z(ωt) = ω^k R_z(ωt + kπ/2) in the horizontal plane (the height does not move).
@@ -103,7 +103,7 @@ impl Formation for Moving {
         debug_assert!(k <= MAX_OFFSET_ORDER);
         match self.motion {
             Motion::Rotating { rate } => {
-                let (s, c) = quarter_turns((rate * t).sin_cos(), k);
+                let (s, c) = quarter_turns(sin_cos(rate * t), k);
                 let w = rate.powi(k as i32);
                 out[0] = w * (c * p[0] - s * p[1]);
                 out[1] = w * (s * p[0] + c * p[1]);
@@ -113,7 +113,7 @@ impl Formation for Moving {
                 let g = if k == 0 {
                     1.0 + amplitude * (frequency * t).sin()
                 } else {
-                    amplitude * frequency.powi(k as i32) * quarter_turns((frequency * t).sin_cos(), k).0
+                    amplitude * frequency.powi(k as i32) * quarter_turns(sin_cos(frequency * t), k).0
                 };
                 for c in 0..3 {
                     out[c] = g * p[c];

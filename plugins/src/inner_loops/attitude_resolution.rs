@@ -22,6 +22,7 @@
 use nalgebra::Vector3;
 
 use cohort::angle::{unwrap_near, wrap};
+use cohort::math::{atan2, sin_cos};
 
 use crate::vehicle::Axis;
 use crate::vehicle::euler::EulerTrig;
@@ -69,21 +70,21 @@ pub fn resolve_with(axis: Axis, mu: &Vector3<f64>, eta: &Vector3<f64>, trig: &Eu
         Axis::X => {
             let asin_argument = -mu.z / u;
             let (theta_d, clipped) = asin_clipped(asin_argument);
-            let psi_d = unwrap_near(mu.y.atan2(mu.x), psi);
+            let psi_d = unwrap_near(atan2(mu.y, mu.x), psi);
             Resolution { thrust: u, attitude: Vector3::new(phi, theta_d, psi_d), clipped, asin_argument }
         }
         Axis::Y => {
             let asin_argument = mu.z / (u * trig.ctheta);
             let (phi_d, clipped) = asin_clipped(asin_argument);
-            let (sphi, cphi) = phi_d.sin_cos();
-            let psi_d = unwrap_near(mu.y.atan2(mu.x) - cphi.atan2(sphi * trig.stheta), psi);
+            let (sphi, cphi) = sin_cos(phi_d);
+            let psi_d = unwrap_near(atan2(mu.y, mu.x) - atan2(cphi, sphi * trig.stheta), psi);
             Resolution { thrust: u, attitude: Vector3::new(phi_d, theta, psi_d), clipped, asin_argument }
         }
         Axis::Z => {
             let (spsi, cpsi) = (trig.spsi, trig.cpsi);
             let asin_argument = (mu.x * spsi - mu.y * cpsi) / u;
             let (phi_d, clipped) = asin_clipped(asin_argument);
-            let theta_d = (mu.x * cpsi + mu.y * spsi).atan2(mu.z);
+            let theta_d = atan2(mu.x * cpsi + mu.y * spsi, mu.z);
             Resolution { thrust: u, attitude: Vector3::new(phi_d, theta_d, psi), clipped, asin_argument }
         }
     }
@@ -225,7 +226,7 @@ pub fn resolve_rate_with(
             let d_dot = u_dot * ct - u * st * eta_dot.y;
             let phi_d = asin_clipped(mu.z / d).0;
             let phi_d_dot = asin_rate(mu.z, mu_dot.z, d, d_dot);
-            let (sp, cp) = phi_d.sin_cos();
+            let (sp, cp) = sin_cos(phi_d);
             let (a, b) = (sp * st, cp);
             let a_dot = cp * phi_d_dot * st + sp * ct * eta_dot.y;
             let b_dot = -sp * phi_d_dot;

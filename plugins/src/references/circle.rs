@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
-use crate::trig::quarter_turns;
+use cohort::math::{quarter_turns, sin_cos};
 
 /// A horizontal circle ξ_r = c + ρ (cos(ωt + φ_0), sin(ωt + φ_0), 0), with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -54,11 +54,11 @@ impl CirclePath {
     /// ξ and its derivatives at t: d^k/dt^k of ρ (cos θ, sin θ) is ρ ω^k (cos(θ + kπ/2),
     /// sin(θ + kπ/2)).
     pub(crate) fn derivatives(&self, t: f64) -> Derivatives {
-        let sin_cos = (self.rate * t + self.phase).sin_cos();
+        let trig = sin_cos(self.rate * t + self.phase);
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
         let mut amplitude = self.radius;
         for (k, dk) in d.iter_mut().enumerate() {
-            let (sin, cos) = quarter_turns(sin_cos, k);
+            let (sin, cos) = quarter_turns(trig, k);
             *dk = Vector3::new(amplitude * cos, amplitude * sin, 0.0);
             amplitude *= self.rate;
         }

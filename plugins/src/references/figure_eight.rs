@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
-use crate::trig::quarter_turns;
+use cohort::math::{quarter_turns, sin_cos};
 
 /// A horizontal figure eight (lemniscate of Gerono) ξ_r = c + (a sin θ, (b/2) sin 2θ, 0) with θ = ωt + φ_0, with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -65,7 +65,7 @@ impl Reference for FigureEight {
     /// d^k/dt^k of a sin θ is a ω^k sin(θ + kπ/2), and of (b/2) sin 2θ it is
     /// (b/2) (2ω)^k sin(2θ + kπ/2).
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
-        let (sin, cos) = (self.rate * t + self.phase).sin_cos();
+        let (sin, cos) = sin_cos(self.rate * t + self.phase);
         // sin 2θ and cos 2θ from θ's, so that the curve crosses c exactly where sin θ = 0
         let (sin2, cos2) = (2.0 * sin * cos, (cos - sin) * (cos + sin));
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];

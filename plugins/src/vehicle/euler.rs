@@ -5,6 +5,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use cohort::math::sin_cos;
 use cohort::signal::SignalValue;
 
 /// Sines, cosines and the tangent of one set of Euler angles, computed once.
@@ -28,9 +29,9 @@ impl EulerTrig {
     /// The trigonometry of η.
     #[inline]
     pub fn new(eta: &Vector3<f64>) -> Self {
-        let (sphi, cphi) = eta.x.sin_cos();
-        let (stheta, ctheta) = eta.y.sin_cos();
-        let (spsi, cpsi) = eta.z.sin_cos();
+        let (sphi, cphi) = sin_cos(eta.x);
+        let (stheta, ctheta) = sin_cos(eta.y);
+        let (spsi, cpsi) = sin_cos(eta.z);
         EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
     }
 

@@ -1,9 +1,7 @@
-//! Elementary functions that control laws call in the hot loop, where the C library's are slow.
-//!
-//! [`tanh`] is the smooth sign of sliding-mode laws, called several times per agent and
-//! evaluation; glibc's costs about 16 ns here. This one is within 2 ulp of the exact value (checked
-//! against 40-digit arithmetic while it was fitted) and within 3 ulp of glibc's, itself up to
-//! 2 ulp off (`tests` sweeps the whole range), at a fraction of the cost.
+//! The hyperbolic tangent, the smooth sign of sliding-mode laws, called several times per agent
+//! and evaluation; glibc's costs about 16 ns here. This one is within 2 ulp of the exact value
+//! (checked against 40-digit arithmetic while it was fitted) and within 3 ulp of glibc's, itself
+//! up to 2 ulp off (`tests` sweeps the whole range), at a fraction of the cost.
 
 /// The hyperbolic tangent, within 2 ulp.
 ///
@@ -59,12 +57,8 @@ const P: [f64; 10] = [
 
 #[cfg(test)]
 mod tests {
+    use super::super::ulps;
     use super::*;
-
-    /// The distance in units in the last place between two finite numbers of the same sign.
-    fn ulps(a: f64, b: f64) -> u64 {
-        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
-    }
 
     #[test]
     fn tanh_is_within_three_ulp_of_the_c_library() {
