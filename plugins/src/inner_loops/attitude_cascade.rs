@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use cohort::angle::wrap;
 use cohort::prelude::*;
 
-use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with, resolve_with};
+use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with};
 use super::attitude_tracking::SlidingModeTracking;
 use crate::sign::Sign;
 use crate::signals;
@@ -231,11 +231,7 @@ impl AttitudeCascade {
         let xi_dot = r * self.body_velocity.get(bus);
         let mu = p.damping_acceleration(&r, &self.body_velocity.get(bus)) + self.virtual_acceleration.get(bus)
             - p.weight / p.mass;
-        let resolution = if self.bounds.is_none() {
-            resolve_with(p.thrust_axis, &mu, &eta, &trig)
-        } else {
-            resolve_bounded(p.thrust_axis, &mu, &eta, &trig, &self.bounds)
-        };
+        let resolution = resolve_bounded(p.thrust_axis, &mu, &eta, &trig, &self.bounds);
         Resolved { r, trig, eta, eta_dot: trig.euler_rate(&omega), omega, xi_dot, mu, resolution }
     }
 

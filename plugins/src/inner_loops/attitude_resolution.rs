@@ -142,7 +142,8 @@ fn turn(axis: Axis, attitude: &Vector3<f64>, eta: &Vector3<f64>) -> f64 {
     dependent_angles(axis).iter().map(|&k| wrap(attitude[k] - eta[k]).abs()).sum()
 }
 
-/// [`resolve_with`] under `bounds` (see [`ResolutionBounds`]).
+/// [`resolve_with`] under `bounds` (see [`ResolutionBounds`]); with none, `resolve_with` itself.
+#[inline]
 pub fn resolve_bounded(
     axis: Axis,
     mu: &Vector3<f64>,
@@ -151,6 +152,9 @@ pub fn resolve_bounded(
     bounds: &ResolutionBounds,
 ) -> Resolution {
     let mut res = resolve_with(axis, mu, eta, trig);
+    if bounds.is_none() {
+        return res;
+    }
     if bounds.reversible && res.thrust > 0.0 {
         let back = resolve_with(axis, &-mu, eta, trig);
         if turn(axis, &back.attitude, eta) < turn(axis, &res.attitude, eta) {

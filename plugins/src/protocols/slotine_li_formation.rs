@@ -345,6 +345,8 @@ impl Protocol for SlotineLiFormation {
         let mut sum_2 = 0.0;
         let mut sum_rate = Vector3::zeros();
         let mut total = 0.0;
+        // with `feedforward: Commanded`: Σ a_ij (ν_j − ξ̈_j) over the agent neighbours
+        let mut lag = Vector3::zeros();
         for n in io.neighbors.iter() {
             let a = n.weight;
             total += a;
@@ -353,6 +355,11 @@ impl Protocol for SlotineLiFormation {
             let d = |k: usize| Vector3::new(od[3 * k], od[3 * k + 1], od[3 * k + 2]);
             let xi_dot_j = n.message.get(self.velocity);
             let xi_ddot_j = n.message.get(self.acceleration);
+            if let Some(commanded) = &self.commanded
+                && !n.is_reference
+            {
+                lag += a * (n.message.get(commanded.neighbor) - xi_ddot_j);
+            }
             if linear {
                 sum_1 += a * (xi_ddot_j + d(2) - (a1 + 1.0) * (xi_dot - xi_dot_j - d(1)) + a1 * (r * zeta_hat + d(0)));
             } else {
@@ -386,13 +393,7 @@ impl Protocol for SlotineLiFormation {
             SlidingLaw::Linear => z1_dot - self.k_1 * s1,
             SlidingLaw::Sign(sign) => z1_dot - self.k_1 * s1.map(|s| sign.apply(s)),
         };
-        if let Some(commanded) = &self.commanded
-            && total > 0.0
-        {
-            let mut lag = Vector3::zeros();
-            for n in io.neighbors.iter().filter(|n| !n.is_reference) {
-                lag += n.weight * (n.message.get(commanded.neighbor) - n.message.get(self.acceleration));
-            }
+        if self.commanded.is_some() && total > 0.0 {
             nu += lag / total;
         }
         let tau_chi = z2_dot - self.k_2 * (chi_dot - z[3]);

@@ -62,6 +62,13 @@ pub enum Hear {
     Earlier,
 }
 
+impl Hear {
+    /// Whether agent `receiver` may hear agent `sender` (when in range).
+    fn allows(self, sender: usize, receiver: usize) -> bool {
+        sender != receiver && (self == Hear::Any || sender < receiver)
+    }
+}
+
 /// The most agents a range-limited network without `max_neighbors` may have (its observers
 /// are laid out for every ordered pair).
 pub const MAX_AGENTS: usize = 300;
@@ -164,11 +171,11 @@ impl GraphSchedule for RangeLimited {
             return None;
         }
         let n = self.is_leader.len();
-        let earlier_only = self.hear == Hear::Earlier;
+        let hear = self.hear;
         Some(
             (0..n)
                 .filter(|&i| !self.is_leader[i])
-                .flat_map(|i| (0..n).filter(move |&j| j != i && !(earlier_only && j > i)).map(move |j| (j, i)))
+                .flat_map(|i| (0..n).filter(move |&j| hear.allows(j, i)).map(move |j| (j, i)))
                 .collect(),
         )
     }
@@ -187,7 +194,7 @@ impl GraphSchedule for RangeLimited {
         self.full_updates += 1;
         self.grid.fill(&bodies[..n], self.disconnect);
         let (connect, disconnect) = (self.connect, self.disconnect);
-        let earlier_only = self.hear == Hear::Earlier;
+        let hear = self.hear;
         // pairs in non-adjacent cells are at least a cell (the disconnect range) apart
         let mut slack = disconnect - connect;
         for i in (0..n).filter(|&i| !self.is_leader[i]) {
@@ -196,7 +203,7 @@ impl GraphSchedule for RangeLimited {
             let linked = &self.linked[i];
             let candidates = &mut self.candidates;
             self.grid.near(&p, |j| {
-                if j as usize == i || (earlier_only && j as usize > i) {
+                if !hear.allows(j as usize, i) {
                     return;
                 }
                 let d = (bodies[j as usize].position - p).norm();
