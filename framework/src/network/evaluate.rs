@@ -16,7 +16,7 @@ use crate::observer::{EdgeIo, InactiveEdgePolicy};
 use crate::protocol::{Neighbors, ProtocolIo};
 use crate::reference::Reference;
 use crate::sensor::MeasureContext;
-use crate::signal::{NOT_PACKED, SliceSignal};
+use crate::signal::SliceSignal;
 
 use super::mailbox::Mailbox;
 
@@ -129,10 +129,8 @@ impl Evaluation<'_> {
                 self.bodies.part_mut(node..node + 1)[0] = reference.evaluate(self.t, message);
                 // a reference's signals are never stale: the input-derived ones in both buffers
                 let input = self.input_message.part_mut(node * is..(node + 1) * is);
-                for (&value, &k) in message.iter().zip(self.input_index) {
-                    if k != NOT_PACKED {
-                        input[k as usize] = value;
-                    }
+                for &(full, at) in self.input_pairs {
+                    input[at as usize] = message[full as usize];
                 }
             }
         }
