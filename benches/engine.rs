@@ -113,23 +113,60 @@ fn swarm(runs: usize, sizes: &[usize], threads: usize) {
     }
 }
 
-/// One large network on one and on two threads, side by side.
+/// How long a cache line written by one thread takes to reach another, in ns: two threads hand
+/// a counter back and forth. On a virtual machine this moves with where the host puts the
+/// virtual cores (from about 50 ns when they share a cache to over 200 ns when they do not),
+/// and a network on two threads gains or loses with it, so `threads` prints it with each row.
+fn handoff_ns() -> f64 {
+    use std::sync::atomic::AtomicU64;
+    const ROUNDS: u64 = 200_000;
+    let flag = AtomicU64::new(0);
+    let started = Instant::now();
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            for k in 0..ROUNDS {
+                while flag.load(Ordering::Acquire) != 2 * k + 1 {
+                    std::hint::spin_loop();
+                }
+                flag.store(2 * k + 2, Ordering::Release);
+            }
+        });
+        for k in 0..ROUNDS {
+            flag.store(2 * k + 1, Ordering::Release);
+            while flag.load(Ordering::Acquire) != 2 * k + 2 {
+                std::hint::spin_loop();
+            }
+        }
+    });
+    started.elapsed().as_secs_f64() * 1e9 / (2 * ROUNDS) as f64
+}
+
+/// One large network on one and on two threads, side by side, with the cores' hand-off time
+/// measured before and after each pair of runs.
 fn threads(runs: usize, sizes: &[usize]) {
     println!("quadrotor swarms on 1 and 2 threads (medians of {runs}, interleaved):");
-    println!("{:>8} {:>12} {:>12} {:>8}", "agents", "1 thread", "2 threads", "speedup");
+    println!("{:>8} {:>12} {:>12} {:>8} {:>16}", "agents", "1 thread", "2 threads", "speedup", "hand-off (ns)");
     for &n in sizes {
         // about 2e6 agent-steps per run, at least 50 steps
         let steps = (2e6 / n as f64).clamp(50.0, 2000.0);
         let text = swarm_spec::swarm_spec(n, steps * 0.001, 2);
         let loaded = parse_spec(text, Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/swarm.ron"))
             .expect("the swarm spec parses");
-        let (mut one, mut two) = (Vec::new(), Vec::new());
+        let (mut one, mut two, mut handoff) = (Vec::new(), Vec::new(), vec![handoff_ns()]);
         for _ in 0..runs {
             one.push(simulate_on(&loaded, 1).0);
             two.push(simulate_on(&loaded, 2).0);
+            handoff.push(handoff_ns());
         }
         let (a, b) = (median(one), median(two));
-        println!("{n:>8} {:>10.1}ms {:>10.1}ms {:>8.2}", ms(a), ms(b), a.as_secs_f64() / b.as_secs_f64());
+        let (low, high) = handoff.iter().fold((f64::MAX, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        println!(
+            "{n:>8} {:>10.1}ms {:>10.1}ms {:>8.2} {:>16}",
+            ms(a),
+            ms(b),
+            a.as_secs_f64() / b.as_secs_f64(),
+            format!("{low:.0}-{high:.0}")
+        );
     }
 }
 
