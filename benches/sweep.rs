@@ -33,8 +33,8 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
     let value =
         |name: &str| args.iter().position(|a| a == name).and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
-    let draws: usize = value("--draws").unwrap_or(100);
-    let rounds: usize = value("--rounds").unwrap_or(3);
+    let draws: usize = value("--draws").unwrap_or(100).max(1);
+    let rounds: usize = value("--rounds").unwrap_or(3).max(1);
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/sweeps/bench_1000.ron");
     let prepared = PreparedSweep::new(SweepFile::read(&path).expect("bench_1000.ron reads")).expect("the sweep plans");
     let draws = draws.min(prepared.runs.len());
@@ -47,7 +47,8 @@ fn main() {
             let (wall, rows) = sweep_on(&prepared, draws, threads);
             times.push(wall.as_secs_f64());
             if threads == 1 {
-                // on one thread a run's times are not shared with another run's
+                // on one thread no other run competes for the core: wall time less simulation
+                // is the run's own overhead
                 overhead.extend(rows.iter().map(|r| (r.wall_time - r.simulate_time) / r.simulate_time));
             }
         }
