@@ -121,21 +121,29 @@ fn handoff_ns() -> f64 {
     use std::sync::atomic::AtomicU64;
     const ROUNDS: u64 = 200_000;
     let flag = AtomicU64::new(0);
+    // spins, then gives the core away (on a single core the other thread needs it)
+    let wait_for = |value: u64| {
+        let mut spins = 0u32;
+        while flag.load(Ordering::Acquire) != value {
+            spins += 1;
+            if spins < 1 << 12 {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    };
     let started = Instant::now();
     std::thread::scope(|s| {
         s.spawn(|| {
             for k in 0..ROUNDS {
-                while flag.load(Ordering::Acquire) != 2 * k + 1 {
-                    std::hint::spin_loop();
-                }
+                wait_for(2 * k + 1);
                 flag.store(2 * k + 2, Ordering::Release);
             }
         });
         for k in 0..ROUNDS {
             flag.store(2 * k + 1, Ordering::Release);
-            while flag.load(Ordering::Acquire) != 2 * k + 2 {
-                std::hint::spin_loop();
-            }
+            wait_for(2 * k + 2);
         }
     });
     started.elapsed().as_secs_f64() * 1e9 / (2 * ROUNDS) as f64
