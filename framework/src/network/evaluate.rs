@@ -128,10 +128,7 @@ impl Evaluation<'_> {
                 message.fill(0.0);
                 self.bodies.part_mut(node..node + 1)[0] = reference.evaluate(self.t, message);
                 // a reference's signals are never stale: the input-derived ones in both buffers
-                let input = self.input_message.part_mut(node * is..(node + 1) * is);
-                for &(full, at) in self.input_pairs {
-                    input[at as usize] = message[full as usize];
-                }
+                pack(self.input_pairs, message, self.input_message.part_mut(node * is..(node + 1) * is));
             }
         }
     }
@@ -217,9 +214,7 @@ impl Evaluation<'_> {
         // numbers are the agent's own, unpacked here and packed back at the end
         // SAFETY: agent i's packed input-derived message.
         let packed = unsafe { self.input_message.part_mut(i * s.input..(i + 1) * s.input) };
-        for &(full, at) in self.input_pairs {
-            own_message[full as usize] = packed[at as usize];
-        }
+        unpack(self.input_pairs, packed, own_message);
         let dx_of = |r: &std::ops::Range<usize>| r.start - slot.x..r.end - slot.x;
         let mailbox = Mailbox::new(
             state_message,
@@ -327,9 +322,7 @@ impl Evaluation<'_> {
         // SAFETY: agent i's state.
         kind.plant.derivative(t, unsafe { self.state(r.clone()) }, agent_bus, &mut dx[dx_of(&r)], own_message);
 
-        for &(full, at) in self.input_pairs {
-            packed[at as usize] = own_message[full as usize];
-        }
+        pack(self.input_pairs, own_message, packed);
 
         if let Finish::Rk4 { h6 } = self.finish {
             // SAFETY: agent i's block of x and of the derivative sum.
@@ -414,6 +407,23 @@ fn stage_state(y: &mut [f64], sum: &mut [f64], x: &[f64], k: &[f64], ch: f64, we
             *y = x + ch * k;
             *sum += weight * k;
         }
+    }
+}
+
+/// Copies the input-derived numbers of a whole message into its packed form; `pairs` holds the
+/// (whole, packed) offset of each.
+#[inline]
+fn pack(pairs: &[(u32, u32)], whole: &[f64], packed: &mut [f64]) {
+    for &(full, at) in pairs {
+        packed[at as usize] = whole[full as usize];
+    }
+}
+
+/// The inverse of [`pack`]: the packed numbers back into their places in a whole message.
+#[inline]
+fn unpack(pairs: &[(u32, u32)], packed: &[f64], whole: &mut [f64]) {
+    for &(full, at) in pairs {
+        whole[full as usize] = packed[at as usize];
     }
 }
 
