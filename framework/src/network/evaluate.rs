@@ -243,7 +243,7 @@ impl Evaluation<'_> {
 
         // edge sensors and observers: every edge of the current graph is measured; an edge with
         // an observer is measured and observed when it is active or the policy is `Run`, and its
-        // observer is held (zero derivative) otherwise
+        // observer is held (zero derivative) otherwise, its outputs those of its held state
         let body = &bodies[i];
         let own_key = self.node_keys[i];
         let links = self.links.as_ref().zip(self.link_signals);
@@ -252,6 +252,13 @@ impl Evaluation<'_> {
             let active = self.topology.edge_active(e);
             let observer = kind.observer_for(edge);
             let observe = observer.is_some() && edge.assigned && (active || self.policy == InactiveEdgePolicy::Run);
+            // x(0): every observer of an assigned edge starts from its edge's measurements at
+            // t = 0, also one that the freeze policy holds until its edge first becomes active
+            // (it is restarted then, and keeps what `EdgeObserver::restart` keeps of this start)
+            let start = init && observer.is_some() && edge.assigned;
+            // a held observer shows the estimates of its held state: it is evaluated at every
+            // accepted state (x(0) among them), its derivative discarded
+            let show = self.accepted && observer.is_some() && edge.assigned;
             let bus = &mut edge_bus[(e - edges.start) * s.edge..(e - edges.start + 1) * s.edge];
             if let Some((links, (age, lost))) = links {
                 let r = links.row[e];
@@ -260,7 +267,7 @@ impl Evaluation<'_> {
                     bus[lost] = links.lost[r as usize];
                 }
             }
-            if active || observe {
+            if active || observe || start {
                 let sensors = if edge.reference { &kind.reference_sensors } else { &kind.edge_sensors };
                 let at =
                     MeasureContext { t, accepted: self.accepted, own: own_key, other: self.node_keys[edge.sender] };
@@ -270,7 +277,7 @@ impl Evaluation<'_> {
             }
             let r = edge.observer_x.clone();
             match observer {
-                Some(o) if observe => {
+                Some(o) if observe || show => {
                     let mut io = EdgeIo {
                         t,
                         agent_bus,
@@ -283,6 +290,9 @@ impl Evaluation<'_> {
                     }
                     // SAFETY: agent i's state.
                     o.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+                    if !observe {
+                        dx[dx_of(&r)].fill(0.0);
+                    }
                 }
                 _ => dx[dx_of(&r)].fill(0.0),
             }
