@@ -130,26 +130,31 @@ fn with_initial_ranges_of_1_m_the_observers_converge_within_about_4_s() {
 
 #[test]
 fn with_the_freeze_policy_centimetre_residuals_remain() {
-    // ERRATA.md: an observer that runs only while its edge is active loses its excitation;
-    // with tanh for sign its error never dies out.
-    // Under Freeze the AUV's pitch passes −π/2 near t = 11.9 s, where its roll-pitch-yaw angles
-    // are singular: by default the run stops there (`bounds`); here it is let through to show
-    // the residuals, and the crossing is asserted.
-    let trace = util::run_text(&util::paper_variant(&[
-        ("inactive_edges: Run", "inactive_edges: Freeze"),
-        ("    topology: (", "    bounds: (stop_at_euler_singularity: false),\n    topology: ("),
-    ]));
-    let auv = trace.agent("auv5");
-    let crossing = auv.euler.iter().position(|e| e[1].abs() >= std::f64::consts::FRAC_PI_2).map(|k| trace.t[k]);
-    assert!(crossing.is_some_and(|t| (11.0..12.5).contains(&t)), "the AUV's pitch reaches ±π/2 at {crossing:?}");
-    let run = paper();
+    // ERRATA.md: an observer that runs only while its edge is active loses its excitation; with
+    // tanh for sign its error never dies out. The run completes, errors appear at the switches,
+    // centimetre residuals remain at 20 s, and the AUV's pitch stays as far from ±π/2 as under
+    // the run policy (measured: switch errors 5.7e-2, 4.0e-2, 3.9e-2 m; at 20 s the largest
+    // active range error 3.9e-2 m and formation error 3.9e-2 m; the AUV's |θ| at most 0.504 rad).
+    let trace = util::run_text(&util::paper_variant(&[("inactive_edges: Run", "inactive_edges: Freeze")]));
+    assert_eq!(trace.t.len(), 2001, "the run covers its 20 s");
+    let times: Vec<f64> = trace.after_switch.iter().map(|s| s.0).collect();
+    assert_eq!(times, vec![5.0, 10.0, 15.0]);
     for (t, err) in &trace.after_switch {
-        assert!(*err > 1e-2, "at the switch at {t} s the error is only {err}");
+        assert!((1e-2..1e-1).contains(err), "right after the switch at {t} s the largest active range error is {err}");
     }
     let end = trace.t.len() - 1;
-    assert!(trace.max_active_range_error(end) > 5e-3);
-    assert!(trace.max_formation_error(end) > 5e-3);
-    assert!(trace.max_formation_error(end) > 10.0 * run.max_formation_error(end));
+    let range = trace.max_active_range_error(end);
+    let formation = trace.max_formation_error(end);
+    assert!((1e-2..1e-1).contains(&range), "largest active range error at 20 s: {range} m");
+    assert!((1e-2..1e-1).contains(&formation), "largest formation error at 20 s: {formation} m");
+    // the leader knows its reference exactly: its error is the run policy's
+    let leader = trace.agent("uav1").formation_error[end];
+    assert!(leader < 1e-3, "the leader's formation error at 20 s: {leader} m");
+    assert!(formation > 10.0 * paper().max_formation_error(end));
+    let auv = trace.agent("auv5");
+    assert!(auv.euler.iter().all(|e| e.iter().all(|v| v.is_finite())), "the AUV's attitude is finite");
+    let pitch = auv.euler.iter().map(|e| e.y.abs()).fold(0.0, f64::max);
+    assert!(pitch < 0.6, "the AUV's largest |pitch| is {pitch} rad (π/2 = 1.571)");
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! memory, and keep the time histories a test asserts on.
 #![allow(dead_code)]
 
+pub mod reference;
 pub mod toys;
 
 use std::path::PathBuf;
