@@ -47,12 +47,22 @@ fn allocations_during_run(duration: f64, record: bool) -> u64 {
     let mut csv = CsvRecorder::new(&dir);
     let mut summary = SummaryRecorder::new("alloc", loaded.spec.report.clone());
     let before = ALLOCATIONS.with(Cell::get);
-    if record {
-        sim.run(&mut [&mut csv, &mut summary], |_| {}).unwrap();
+    let stats = if record {
+        sim.run(&mut [&mut csv, &mut summary], |_| {}).unwrap()
     } else {
-        sim.run(&mut [], |_| {}).unwrap();
-    }
+        sim.run(&mut [], |_| {}).unwrap()
+    };
     let n = ALLOCATIONS.with(Cell::get) - before;
+    // the run did its steps (1 ms each) to the end: a run that stopped or skipped its steps
+    // would allocate as little
+    assert_eq!(stats.t_final, duration, "the run reached {} s", stats.t_final);
+    assert_eq!(stats.steps, (duration / 0.001).round() as u64, "{} steps in {duration} s", stats.steps);
+    if record {
+        // one row per agent and 10 ms sample, t = 0 included, with finite numbers
+        let csv = std::fs::read_to_string(dir.join("agents.csv")).expect("agents.csv");
+        assert_eq!(csv.lines().count(), 1 + 5 * (100 * duration as usize + 1));
+        assert!(!csv.contains("NaN") && !csv.contains("inf"), "every number is finite");
+    }
     std::fs::remove_dir_all(&dir).ok();
     n
 }

@@ -44,29 +44,78 @@ fn the_paper_run_writes_its_csv_files_and_summary() {
     assert_eq!(rows.len(), 2001 * 5, "one row per sample per agent, t = 0 and t = 20 included");
     assert_eq!((&rows[0][0], &rows[0][1]), ("0", "uav1"));
     assert_eq!((&rows[rows.len() - 1][0], &rows[rows.len() - 1][1]), ("20", "auv5"));
-    assert!(rows.iter().all(|r| r.iter().all(|c| c != "NaN" && c != "inf")));
+    // every number is a finite number (an empty cell is an absent value); "-inf" and "inf" and
+    // "NaN" all fail to be finite
+    let text_columns = ["agent", "graph"];
+    for r in &rows {
+        for (h, c) in header.iter().zip(r.iter()) {
+            if !text_columns.contains(&h.as_str()) && !c.is_empty() {
+                let v: f64 = c.parse().unwrap_or_else(|_| panic!("`{h}` holds `{c}`, not a number"));
+                assert!(v.is_finite(), "`{h}` holds {c} at t = {}", &r[0]);
+            }
+        }
+    }
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let value = |r: &csv::StringRecord, name: &str| -> f64 { r[column(name)].parse().unwrap() };
+    // the values are the run's: uav1 starts at (−1, 1.5, 7) m (SCENARIO.md), and every agent ends
+    // within 1 cm of its slot
+    assert_eq!([value(&rows[0], "x"), value(&rows[0], "y"), value(&rows[0], "z")], [-1.0, 1.5, 7.0]);
+    let last: Vec<&csv::StringRecord> = rows.iter().filter(|r| &r[0] == "20").collect();
+    assert_eq!(last.len(), 5);
+    for r in &last {
+        let e = value(r, "formation_error");
+        assert!(e > 0.0 && e < 0.01, "{} ends {e} m from its slot", &r[1]);
+    }
 
     let mut edges = csv::Reader::from_path(out_dir.join("edges.csv")).unwrap();
     let header: Vec<String> = edges.headers().unwrap().iter().map(String::from).collect();
     for column in ["t", "agent", "neighbor", "active", "range", "range_estimate"] {
         assert!(header.iter().any(|h| h == column), "edges.csv has `{column}`");
     }
-    assert_eq!(edges.records().count(), 2001 * 13);
+    let edge_rows: Vec<csv::StringRecord> = edges.records().map(|r| r.unwrap()).collect();
+    assert_eq!(edge_rows.len(), 2001 * 13);
+    let at = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (range, estimate) = (at("range"), at("range_estimate"));
+    let number = |r: &csv::StringRecord, k: usize| -> f64 {
+        let v: f64 = r[k].parse().unwrap_or_else(|_| panic!("`{}` is not a number", &r[k]));
+        assert!(v.is_finite(), "a range or estimate is {v}");
+        v
+    };
+    // the ranges are of the paper's pyramid (edge lengths 5 to 15.8 m, held within centimetres at
+    // the end), and the largest error over all 13 edges at 20 s is the summary's
+    let mut final_error: f64 = 0.0;
+    for r in &edge_rows {
+        let (true_range, estimated) = (number(r, range), number(r, estimate));
+        assert!((1.0..30.0).contains(&true_range), "a range of {true_range} m at t = {}", &r[0]);
+        if &r[0] == "20" {
+            assert!((4.9..16.0).contains(&true_range), "a range of {true_range} m at 20 s");
+            final_error = util::nan_max(final_error, (estimated - true_range).abs());
+        }
+    }
 
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
     let s = &summary["summary"];
     assert_eq!(s["samples"], 2001);
     assert_eq!(s["formation"][0]["tolerance"], 0.05);
-    assert!(s["formation"][1]["after"].as_f64().unwrap() < 10.0);
+    // the README's 7.06 s and 8.96 s (the paper: "about 6 s"), within 0.05 s
+    let settled = [s["formation"][0]["after"].as_f64().unwrap(), s["formation"][1]["after"].as_f64().unwrap()];
+    assert!((settled[0] - 7.06).abs() < 0.05 && (settled[1] - 8.96).abs() < 0.05, "settled after {settled:?} s");
     // switches at 5, 10 and 15 s; the one at 20 s, the final time, is not made (G4 holds on [15, 20])
     let switches: Vec<f64> =
         s["range"]["after_switches"].as_array().unwrap().iter().map(|w| w["t"].as_f64().unwrap()).collect();
     assert_eq!(switches, [5.0, 10.0, 15.0]);
-    assert!(s["range"]["final_max_error_all_edges"].as_f64().unwrap() < 1e-6);
+    let summary_final = s["range"]["final_max_error_all_edges"].as_f64().unwrap();
+    assert!(summary_final < 1e-6, "{summary_final}");
+    assert!(
+        summary_final > 0.0 && (summary_final - final_error).abs() <= 1e-12 * final_error,
+        "the summary's final range error {summary_final} is edges.csv's {final_error}"
+    );
     assert_eq!(s["range"]["final_edges_above_tolerance"].as_array().unwrap().len(), 0);
     assert_eq!(s["agents"].as_array().unwrap().len(), 5);
-    assert!(s["agents"][0]["peak_inputs"]["thrust"].as_f64().unwrap() > 9.81);
+    // uav1's first demand, at t = 0, is its largest (the README's 16.092 N)
+    let peak = s["agents"][0]["peak_inputs"]["thrust"].as_f64().unwrap();
+    assert!((peak - 16.092).abs() < 1e-3, "uav1's peak thrust {peak} N");
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
 
     // the paper-style figures, drawn at the end of the run and again by `cohort plot`

@@ -43,6 +43,9 @@ fn the_engine_is_fourth_order_through_a_fresh_edge() {
     let (coarse, fine) = (error(0.2), error(0.1));
     let order = (coarse / fine).log2();
     assert!((order - 4.0).abs() < 0.3, "observed order {order} ({coarse:e}, {fine:e})");
+    // and the errors are RK4's, not a run gone wrong whose errors happen to halve: measured
+    // 1.09e-6 and 6.2e-8; bound 1.5x
+    assert!(coarse < 1.5 * 1.09e-6 && fine < 1.5 * 6.2e-8, "errors {coarse:e} at 0.2 s, {fine:e} at 0.1 s");
 }
 
 #[test]

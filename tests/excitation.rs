@@ -44,6 +44,7 @@ fn summarise(text: &str) -> (Summary, util::Trace) {
     let mut summary = SummaryRecorder::new("test", loaded.spec.report.clone());
     let mut trace = util::Trace::default();
     sim.run(&mut [&mut summary, &mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    trace.assert_complete(loaded.spec.time.duration);
     (summary.into_summary().expect("a summary"), trace)
 }
 
@@ -78,12 +79,14 @@ fn a_pre_excitation_phase_excites_the_edge_and_the_formation_follows() {
         "phase until {:.2} s, excitation sufficed at {:?}, final range error {:.2e}",
         phase.last, e.sufficed_at, e.final_error
     );
-    // the phase lasts at least the excited time Proposition 1 needs, R/γ = 0.8 s
-    assert!(phase.last >= 0.8, "phase ended at {}", phase.last);
+    // the phase lasts at least the excited time Proposition 1 needs, R/γ = 0.8 s, and not much
+    // longer (measured: until 1.48 s; bound 10 % above)
+    assert!(phase.last >= 0.8 && phase.last < 1.1 * 1.48, "phase ended at {}", phase.last);
     // the excitation sufficed for the actual |r̃(0)| = 3 m before the phase ended (R = 4 m ≥ 3 m)
     let sufficed = e.sufficed_at.expect("excited enough");
     assert!(sufficed <= phase.last, "sufficed at {sufficed}, phase until {}", phase.last);
-    assert!(e.capacity >= 4.0);
+    // measured 12.5 m of capacity (the sway goes on while the monitor's window fills); bound 10 %
+    assert!(e.capacity >= 4.0 && e.capacity < 1.1 * 12.5, "capacity {}", e.capacity);
     // and the observer converged, then the formation law did its work
     assert!(e.final_error < 1e-3, "final range error {}", e.final_error);
     let last = trace.t.len() - 1;
@@ -124,14 +127,16 @@ fn the_monitor_on_the_paper_run_says_when_every_edge_was_excited_enough() {
         }
         assert!(e.final_error < 1e-6);
     }
+    assert_eq!(x.edges.len(), 13, "the 13 observed pairs of SCENARIO.md");
     assert!(guaranteed >= x.edges.len() - 2, "{guaranteed} of {}", x.edges.len());
     let text = summary.table();
     assert!(!text.contains("never excited enough"), "{text}");
     // the monitor is a pure observer of the run: the trajectories are the paper's
     let ideal = util::run_text(&util::paper_text());
-    let worst = (0..ideal.t.len())
-        .flat_map(|k| ideal.agents.iter().zip(&trace.agents).map(move |(a, b)| (a.position[k] - b.position[k]).norm()))
-        .fold(0.0, f64::max);
+    assert_eq!((ideal.t.len(), ideal.agents.len(), trace.agents.len()), (2001, 5, 5));
+    let worst = util::max_of((0..ideal.t.len()).flat_map(|k| {
+        ideal.agents.iter().zip(&trace.agents).map(move |(a, b)| (a.position[k] - b.position[k]).norm())
+    }));
     assert_eq!(worst, 0.0, "the monitor changed the run by {worst} m");
 }
 

@@ -16,6 +16,7 @@ fn the_generated_pyramid_is_the_papers_formation() {
     let generated = util::paper_variant(&[(PAPER_OFFSETS, r#"formation: {"Pyramid": (side: 5.0, depth: 15.0)},"#)]);
     let (a, b) = (util::run_text(&generated), util::run_text(&util::paper_text()));
     let end = a.t.len() - 1;
+    assert_eq!((a.agents.len(), b.agents.len()), (5, 5));
     for (x, y) in a.agents.iter().zip(&b.agents) {
         assert_eq!(x.position[end], y.position[end], "{}", x.name);
     }
@@ -43,7 +44,12 @@ fn chains_track_a_rotating_ring_exactly() {
     );
     let trace = util::run_text(&text);
     let end = trace.t.len() - 1;
-    assert!(trace.max_formation_error(0) > 1.0);
+    // at t = 0 the largest error is a3's, which hears a0: x_3 − x_0 − (p_3 − p_0) with x_i = (i, 0, 0)
+    // and slot k at 4 (cos 2πk/5, sin 2πk/5, 0)
+    let angle = std::f64::consts::TAU * 3.0 / 5.0;
+    let initial = (3.0 - 4.0 * (angle.cos() - 1.0)).hypot(4.0 * angle.sin());
+    let e0 = trace.max_formation_error(0);
+    assert!((e0 - initial).abs() < 1e-9, "initial formation error {e0}, not {initial}");
     assert!(trace.max_formation_error(end) < 1e-8, "{}", trace.max_formation_error(end));
     // and the slots did turn: agent 0 has gone round its ring 30·0.5/2π ≈ 2.4 times
     let p = trace.agent("a0").position[end];

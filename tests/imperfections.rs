@@ -24,17 +24,22 @@ fn the_paper_scenario_in_a_real_world_does_not_form_and_says_why() {
     assert!(what.contains("auv5"), "{err}");
     let s = summary.summary().expect("the summary of what was recorded");
     // the formation is metres off when the run stops
-    let worst = s.agents.iter().filter_map(|a| a.final_formation_error).fold(0.0, f64::max);
-    assert!(worst > 5.0, "{worst}");
+    assert_eq!(s.agents.len(), 5);
+    let worst = util::max_of(s.agents.iter().map(|a| a.final_formation_error.expect("a formation error")));
+    // (measured: 37.0 m at the last sample, 10.60 s; bound ±10 %)
+    assert!(worst > 5.0 && (worst - 37.0).abs() < 0.1 * 37.0, "{worst}");
     // 10 % of the packets are lost (within 6 standard errors √(p(1−p)/n) over 1.4·10^5 packets),
     // and the mean age is d + h p/(1−p) = 20 ms + 1 ms · 0.1/0.9 = 20.11 ms (a loss adds a step)
     let links = s.links.as_ref().expect("links are reported");
     let share = links.lost as f64 / links.sent as f64;
     assert!((share - 0.1).abs() < 0.005, "{share}");
     assert!((links.mean_age - 0.0201).abs() < 5e-4 && links.max_age < 0.03, "{links:?}");
-    // every quadrotor hits its thrust limit, for longer than in the ideal world (0.1 to 0.3 s)
-    for q in ["uav1", "uav2", "uav3", "uav4"] {
+    // every quadrotor hits its thrust limit: uav1 as long as in the ideal world (0.105 s, at the
+    // start), the others for longer than there (0.205 to 0.305 s: tests/saturation.rs), again
+    // until the end; measured 0.105, 0.735, 0.800 and 0.525 s, bound ±0.02 s (two samples)
+    for (q, measured) in [("uav1", 0.105), ("uav2", 0.735), ("uav3", 0.8), ("uav4", 0.525)] {
         let f = s.flags.iter().find(|f| f.agent == q && f.flag == "actuator_saturated").expect("saturated");
         assert!(f.time_raised >= 0.1, "{f:?}");
+        assert!((f.time_raised - measured).abs() < 0.02, "{f:?}");
     }
 }

@@ -14,17 +14,19 @@ fn run_with_stats(text: &str) -> (Trace, RunStats) {
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     let stats = sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    trace.assert_complete(loaded.spec.time.duration);
     (trace, stats)
 }
 
 /// The largest distance between the agents' positions of two runs at the same samples.
 fn max_position_difference(a: &Trace, b: &Trace) -> f64 {
     assert_eq!(a.t, b.t, "the runs sample at the same times");
+    assert!(!a.agents.is_empty() && a.agents.len() == b.agents.len());
     let mut worst: f64 = 0.0;
     for (x, y) in a.agents.iter().zip(&b.agents) {
         assert_eq!(x.name, y.name);
         for (p, q) in x.position.iter().zip(&y.position) {
-            worst = worst.max((p - q).norm());
+            worst = util::nan_max(worst, (p - q).norm());
         }
     }
     worst
@@ -98,7 +100,8 @@ fn dormand_prince_lands_on_switching_and_sampling_times_and_counts_its_rejection
     assert!(stats.rejected_steps > 0, "no rejected step");
     assert!(stats.rejected_steps < stats.steps / 4, "{} rejected of {}", stats.rejected_steps, stats.steps);
     // at least one step per sampling interval, and every step ends on t = 20 s
-    assert!(stats.steps >= 2000, "{} steps", stats.steps);
+    // (measured: 9109 steps, 1450 rejected; bound 20 % above)
+    assert!(stats.steps >= 2000 && stats.steps < 11_000, "{} steps", stats.steps);
     assert_eq!(stats.t_final, 20.0);
     // k1 at every accepted state (first stages, and the final state), six trial stages per try
     assert_eq!(stats.evaluations, 1 + 7 * stats.steps + 6 * stats.rejected_steps);

@@ -55,7 +55,8 @@ fn an_ideal_link_is_the_ideal_run() {
 #[test]
 fn a_constant_delay_gives_messages_of_that_age() {
     let (rows, _) = ages(&paper_with_link("(delay: Constant(0.02))", &[("duration: 20.0", "duration: 2.0")]));
-    assert!(rows.len() > 500, "{}", rows.len());
+    // 201 samples (every 10 ms over 2 s) of the 4 active edges between agents (a spanning tree of 5)
+    assert_eq!(rows.len(), 201 * 4);
     for &(t, age, lost) in &rows {
         let expected = if t < 0.02 { t } else { 0.02 };
         assert!((age - expected).abs() < 1e-9, "age {age} at {t}");
@@ -68,11 +69,14 @@ fn a_constant_delay_gives_messages_of_that_age() {
 #[test]
 fn packets_at_a_rate_age_in_a_sawtooth() {
     let (rows, _) = ages(&paper_with_link("(rate: 50.0)", &[("duration: 20.0", "duration: 2.0")]));
-    let max = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+    assert_eq!(rows.len(), 201 * 4);
+    let max = util::max_of(rows.iter().map(|r| r.1));
     assert!((max - 0.02).abs() < 1e-9, "{max}");
     // packet m, sent at t_m = m/50, is used from t_m + 1 ms (the next step) until t_m + 21 ms:
     // a sample at phase φ = t − t_m sees it φ old, except at φ = 0, where packet m − 1 is 20 ms old
-    for &(t, age, _) in rows.iter().filter(|r| r.0 > 0.03) {
+    let later: Vec<_> = rows.iter().filter(|r| r.0 > 0.03).collect();
+    assert_eq!(later.len(), 197 * 4, "the samples from 0.04 s on");
+    for &&(t, age, _) in &later {
         let phase = t - (t * 50.0 + 1e-6).floor() / 50.0;
         let expected = if phase < 5e-4 { 0.02 } else { phase };
         assert!((age - expected).abs() < 1e-9, "age {age} at {t}");
@@ -87,6 +91,7 @@ fn packets_at_a_rate_age_in_a_sawtooth() {
 fn bernoulli_loss_loses_its_fraction_and_ages_messages_geometrically() {
     let p = 0.2;
     let (rows, _) = ages(&paper_with_link(&format!("(loss: Bernoulli({p}))"), &[]));
+    assert_eq!(rows.len(), 2001 * 4);
     let later: Vec<f64> = rows.iter().filter(|r| r.0 > 0.0).map(|r| r.1).collect();
     let mean = later.iter().sum::<f64>() / later.len() as f64;
     let h = 0.001;
@@ -118,8 +123,18 @@ fn the_same_seed_gives_the_same_losses_on_any_number_of_threads() {
     assert_ne!(a, final_state(&seeded(6), 1));
 }
 
+/// The largest formation error over [15, 20] s of a run that must reach 20 s (a run that stops
+/// early is a failure here, not an infinite error that "grows").
 fn steady_formation(text: &str) -> f64 {
-    util::steady_errors(text, 15.0).map_or(f64::INFINITY, |e| e.1)
+    match util::steady_errors(text, 15.0) {
+        Ok((_, formation)) => formation,
+        Err((t, e)) => panic!("the run stopped at {t} s: {e}"),
+    }
+}
+
+/// Whether `got` is within `share` of `want` (both relative).
+fn near(got: f64, want: f64, share: f64) -> bool {
+    (got - want).abs() <= share * want
 }
 
 /// Remark 5 on the paper's scenario: constant delays on every edge between agents (packets every
@@ -143,6 +158,10 @@ fn remark_5_the_paper_scenario_under_delays() {
     for w in rows.windows(2) {
         assert!(w[1].1 > w[0].1, "the error grows with the delay: {rows:?}");
     }
+    // and each is the measured value of docs/imperfections.md, within 10 %
+    for (&(d, e), want) in rows.iter().zip([1.0e-3, 0.088, 0.23, 0.54, 1.14, 1.53, 3.65]) {
+        assert!(near(e, want, 0.1), "delay {d}: {e} m, measured {want} m");
+    }
 }
 
 /// Remark 5 for Theorem 1's chains (third order, generalized Slotine–Li, switching graphs,
@@ -165,6 +184,10 @@ fn remark_5_theorem_1_chains_under_delays() {
         assert!(w[1].1 > w[0].1, "the error grows with the delay: {rows:?}");
     }
     assert!(rows.iter().all(|r| r.1 < 1.0), "bounded: {rows:?}");
+    // and each is the measured value of docs/imperfections.md, within 10 %
+    for (&(d, e), want) in rows.iter().zip([6.0e-6, 0.018, 0.029, 0.056, 0.14]) {
+        assert!(near(e, want, 0.1), "delay {d}: {e} m, measured {want} m");
+    }
 }
 
 /// Packet loss on the paper's scenario, packets every step: the steady formation error under
@@ -194,6 +217,11 @@ fn packet_loss_on_the_paper_scenario() {
     for r in &rows {
         assert!(r.2 > r.1, "bursts hurt more than independent losses of the same rate: {rows:?}");
     }
+    // and each is the measured value of docs/imperfections.md, within 10 %
+    let measured = [(0.088, 0.155), (0.101, 0.256), (0.213, 0.406)];
+    for (&(p, bernoulli, bursts), (want_b, want_g)) in rows.iter().zip(measured) {
+        assert!(near(bernoulli, want_b, 0.1) && near(bursts, want_g, 0.1), "loss {p}: {bernoulli} m, {bursts} m");
+    }
 }
 
 /// A link of its own for one edge: uav2 ← uav1 gets 50 ms, every other edge the network's link
@@ -219,7 +247,7 @@ fn one_edge_can_have_a_link_of_its_own() {
             let others = (0..net.edges().len())
                 .filter(|&e| e != self.0 && !net.edges()[e].from_reference && net.edge_active(e))
                 .map(|e| net.edge_bus(e)[self.1])
-                .fold(0.0, f64::max);
+                .fold(0.0, util::nan_max);
             self.2.push((t, net.edge_bus(self.0)[self.1], others));
             Ok(())
         }
@@ -227,7 +255,9 @@ fn one_edge_can_have_a_link_of_its_own() {
     let mut rec = Edges(slow, age, Vec::new());
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     sim.run(&mut [&mut rec], |_| {}).unwrap();
-    for &(t, slow_age, others) in rec.2.iter().filter(|r| r.0 > 0.06) {
+    let later: Vec<_> = rec.2.iter().filter(|r| r.0 > 0.06).collect();
+    assert_eq!(later.len(), 94, "the samples from 0.07 s to 1 s");
+    for &&(t, slow_age, others) in &later {
         assert!((slow_age - 0.05).abs() < 1e-9, "{slow_age} at {t}");
         assert!((others - 0.001).abs() < 1e-9, "{others} at {t}");
     }

@@ -97,8 +97,14 @@ fn a_sampled_bearing_is_held_between_samples() {
     assert_eq!(changes, 15, "one new bearing per sample: t_1 .. t_15 in (0, 0.5]");
 }
 
+/// The steady errors over [15, 20] s of a run that must reach 20 s.
 fn steady_errors(text: &str) -> (f64, f64) {
-    util::steady_errors(text, 15.0).unwrap_or((f64::INFINITY, f64::INFINITY))
+    util::steady_errors(text, 15.0).unwrap_or_else(|(t, e)| panic!("the run stopped at {t} s: {e}"))
+}
+
+/// Whether `got` is within `share` of `want` (both relative).
+fn near(got: f64, want: f64, share: f64) -> bool {
+    (got - want).abs() <= share * want
 }
 
 /// Issue 9: how fast the paper's observers need their bearings. Bearings sampled and held
@@ -113,27 +119,42 @@ fn the_observers_need_bearings_at_kilohertz_rates() {
     println!("1 kHz: range RMS {:.4} m, formation {:.4} m; 4 kHz: {:.4} m, {:.4} m", slow.0, slow.1, fast.0, fast.1);
     assert!(slow.1 > 0.5 && slow.1 < 3.0, "{slow:?}");
     assert!(fast.1 < 0.01 && fast.0 < 0.01, "{fast:?}");
+    // the measured values (docs/imperfections.md), within 10 %: 1 kHz 1.48 m RMS range error and
+    // 1.46 m formation error; 4 kHz 3.4 mm and 5.3 mm
+    assert!(near(slow.0, 1.48, 0.1) && near(slow.1, 1.46, 0.1), "{slow:?}");
+    assert!(near(fast.0, 3.4e-3, 0.1) && near(fast.1, 5.3e-3, 0.1), "{fast:?}");
 }
 
 /// Issue 9: the range observer under bearing noise of 0.1, 0.5 and 1 degree (bearings at 4 kHz,
 /// the rate at which it forms without noise). The steady range error grows with the noise, and
 /// even 0.1° ruins it (8.6 m RMS over [15, 20] s, formation 10 m off; at 0.5° and 1° a vehicle
-/// pitches through 90° before 20 s, seed 0): in the steady formation the bearings hardly move, so Φ of (18),
-/// a high-pass filter of σ, is mostly noise, and the sign term of (19) pushes r̂ by ±γ on that
-/// noise's sign. A softer sign (tanh(100)) does not help: it also weakens the correction.
+/// pitches through 90° before 20 s, seed 0): in the steady formation the bearings hardly move,
+/// so Φ of (18), a high-pass filter of σ, is mostly noise, and the sign term of (19) pushes r̂ by
+/// ±γ on that noise's sign. A softer sign (tanh(100)) does not help: it also weakens the
+/// correction, and at 0.5° a quadrotor pitches through 90° with it too.
 #[test]
 fn the_steady_range_error_grows_with_the_bearing_noise() {
     let mut rows = Vec::new();
     for &deg in &[0.0, 0.1, 0.5, 1.0] {
-        let e = steady_errors(&noisy_bearings(4000.0, deg, &[]));
-        println!("noise {deg}°: range RMS {:.4} m, formation {:.4} m", e.0, e.1);
+        let e = util::steady_errors(&noisy_bearings(4000.0, deg, &[]), 15.0);
+        println!("noise {deg}°: {e:?}");
         rows.push(e);
     }
-    let soft = steady_errors(&noisy_bearings(4000.0, 0.5, &[("sign: Tanh(1000.0)", "sign: Tanh(100.0)")]));
-    println!("noise 0.5°, tanh(100): range RMS {:.4} m, formation {:.4} m", soft.0, soft.1);
-    for w in rows.windows(2) {
-        assert!(w[1].0 >= w[0].0, "the range error grows with the noise: {rows:?}");
+    let soft = util::steady_errors(&noisy_bearings(4000.0, 0.5, &[("sign: Tanh(1000.0)", "sign: Tanh(100.0)")]), 15.0);
+    println!("noise 0.5°, tanh(100): {soft:?}");
+    // no noise and 0.1° run their 20 s; the range error grows from 3.4 mm (formation 5.3 mm) to
+    // 8.6 m (formation 10.2 m), the measured values of docs/imperfections.md, within 10 %
+    let (none, small) = (rows[0].clone().expect("no noise runs 20 s"), rows[1].clone().expect("0.1° runs 20 s"));
+    assert!(none.0 < 0.01 && small.0 > 1.0 && small.0 > none.0, "{rows:?}");
+    assert!(near(none.0, 3.4e-3, 0.1) && near(none.1, 5.3e-3, 0.1), "no noise: {none:?}");
+    assert!(near(small.0, 8.6, 0.1) && near(small.1, 10.2, 0.1), "0.1°: {small:?}");
+    // at 0.5° and 1°, and at 0.5° with the softer sign, a quadrotor pitches through 90° and the run
+    // stops there (measured: 10.32 s, 15.39 s and 15.26 s; bound ±0.5 s): a stopped run is the
+    // worst outcome, not a number that "grows"
+    let stopped = [(&rows[2], 10.32, "0.5°"), (&rows[3], 15.39, "1°"), (&soft, 15.26, "0.5°, tanh(100)")];
+    for (outcome, measured, what) in stopped {
+        let Err((t, e)) = outcome else { panic!("{what}: the run did not stop: {outcome:?}") };
+        assert!(e.contains("singularity of its roll-pitch-yaw angles"), "{what}: {e}");
+        assert!((t - measured).abs() < 0.5, "{what}: stopped at {t} s");
     }
-    assert!(rows[0].0 < 0.01 && rows[1].0 > 1.0, "{rows:?}");
-    assert!(soft.0 > 1.0, "{soft:?}");
 }

@@ -7,16 +7,18 @@ mod util;
 use std::f64::consts::FRAC_PI_2;
 use std::sync::OnceLock;
 
-use util::Trace;
+use util::{Trace, max_of, nan_max};
 
 fn paper() -> &'static Trace {
     static RUN: OnceLock<Trace> = OnceLock::new();
     RUN.get_or_init(|| util::run_text(&util::paper_text()))
 }
 
-/// Every sample at or after `from`.
-fn samples_from(trace: &Trace, from: f64) -> impl Iterator<Item = usize> + '_ {
-    (0..trace.t.len()).filter(move |&k| trace.t[k] >= from - 1e-9)
+/// Every sample at or after `from`: at least one (a bound over no sample proves nothing).
+fn samples_from(trace: &Trace, from: f64) -> Vec<usize> {
+    let samples: Vec<usize> = (0..trace.t.len()).filter(|&k| trace.t[k] >= from - 1e-9).collect();
+    assert!(!samples.is_empty(), "no sample from {from} s: the run ended at {:?}", trace.t.last());
+    samples
 }
 
 #[test]
@@ -40,8 +42,10 @@ fn formation_errors_are_below_5_cm_from_8_s_and_below_1_cm_from_10_s() {
             );
         }
     }
-    // and they were not small to begin with: the agents start metres away from their slots
-    assert!(trace.max_formation_error(0) > 5.0);
+    // and they were not small to begin with: the agents start metres away from their slots; the
+    // largest is the AUV's, ξ_5(0) − ξ_4(0) − d_54 = (−3.5, 4.5, −0.5) m in G1 (SCENARIO.md)
+    let initial = trace.max_formation_error(0);
+    assert!((initial - 32.75f64.sqrt()).abs() < 1e-9, "initial formation error {initial}, not √32.75 m");
 }
 
 #[test]
@@ -50,8 +54,10 @@ fn active_range_errors_are_below_1_cm_from_1_s() {
     for k in samples_from(trace, 1.0) {
         assert!(trace.max_active_range_error(k) < 0.01, "at t = {}", trace.t[k]);
     }
-    // the observers start from the desired ranges, which are off by metres
-    assert!(trace.max_active_range_error(0) > 1.0);
+    // the observers start from the desired ranges, which are off by metres: the largest on G1 is
+    // uav4←uav3's, |ξ_4(0) − ξ_3(0)| − |d_43| = |(−5, −4.5, 1)| − 5 m (SCENARIO.md)
+    let initial = trace.max_active_range_error(0);
+    assert!((initial - (46.25f64.sqrt() - 5.0)).abs() < 1e-9, "initial range error {initial}, not √46.25 − 5 m");
 }
 
 #[test]
@@ -105,27 +111,36 @@ fn the_auv_roll_tracks_its_neighbours_roll() {
     let mut worst: f64 = 0.0;
     for k in samples_from(trace, 10.0) {
         let j = trace.agent(neighbour[trace.graph[k]]);
-        worst = worst.max((auv.euler[k].x - j.euler[k].x).abs());
+        worst = nan_max(worst, (auv.euler[k].x - j.euler[k].x).abs());
     }
     // the neighbour's roll itself is about 0.015 rad on the circle
     assert!(worst < 1e-3, "largest roll difference {worst} rad");
     let end = trace.t.len() - 1;
-    assert!(auv.euler[end].x.abs() > 0.01, "the roll is not trivially zero");
+    // not trivially zero: measured 0.0152 rad at 20 s (the README's summary), bound ±5 %
+    let roll = auv.euler[end].x;
+    assert!((roll - 0.0152).abs() < 0.05 * 0.0152, "the AUV's roll at 20 s is {roll} rad");
 }
 
 #[test]
 fn with_initial_ranges_of_1_m_the_observers_converge_within_about_4_s() {
     let trace = util::run_text(&util::paper_variant(&[("initial_range: Desired", "initial_range: Value(1.0)")]));
     // all 13 observers run (run policy): every edge, active or not
-    let worst_after = |from: f64| {
-        samples_from(&trace, from)
-            .map(|k| trace.edges.iter().map(|e| e.error(k)).fold(0.0, f64::max))
-            .fold(0.0, f64::max)
-    };
+    let worst_after = |from: f64| max_of(samples_from(&trace, from).into_iter().map(|k| worst_at(&trace, k)));
     assert_eq!(trace.edges.len(), 13);
-    assert!(trace.edges.iter().map(|e| e.error(0)).fold(0.0, f64::max) > 10.0);
+    // the largest initial error is auv5←uav4's: |ξ_5(0) − ξ_4(0)| − 1 = |(−1, 7, −15.5)| − 1 m
+    let initial = worst_at(&trace, 0);
+    assert!((initial - (290.25f64.sqrt() - 1.0)).abs() < 1e-9, "initial range error {initial}, not √290.25 − 1 m");
     assert!(worst_after(4.0) < 0.01, "{}", worst_after(4.0));
-    assert!(worst_after(2.0) > 0.01, "convergence takes a few seconds from 1 m");
+    // convergence takes a few seconds from 1 m: no error falls faster than γ = 5 m/s
+    // (Proposition 1), so after 2 s the largest is still at least √290.25 − 1 − 2γ = 6.04 m;
+    // measured 6.45 m (at 2 s), bound 10 % above it
+    let late = worst_after(2.0);
+    assert!(late >= initial - 2.0 * 5.0 - 1e-9 && late < 1.1 * 6.45, "largest range error after 2 s: {late} m");
+}
+
+/// The largest range error over every observed edge at sample k, NaN if any is NaN.
+fn worst_at(trace: &Trace, k: usize) -> f64 {
+    max_of(trace.edges.iter().map(|e| e.error(k)))
 }
 
 #[test]
@@ -156,10 +171,12 @@ fn with_the_freeze_policy_centimetre_residuals_remain() {
 fn the_rigid_body_and_the_reduced_model_agree() {
     let reduced = util::run_text(&util::paper_variant(&[("model: RigidBody", "model: Reduced")]));
     let rigid = paper();
+    assert_eq!((rigid.agents.len(), reduced.agents.len()), (5, 5));
+    assert_eq!(rigid.t, reduced.t);
     let mut worst: f64 = 0.0;
     for (a, b) in rigid.agents.iter().zip(&reduced.agents) {
         for (p, q) in a.position.iter().zip(&b.position) {
-            worst = worst.max((p - q).norm());
+            worst = nan_max(worst, (p - q).norm());
         }
     }
     assert!(worst < 1e-4, "largest position difference {worst} m");
@@ -172,10 +189,14 @@ fn the_exact_desired_attitude_rate_also_meets_the_claims_and_is_the_derivative()
         "desired_rate: Exact",
     )]));
     for (from, tol) in [(8.0, 0.05), (10.0, 0.01)] {
-        assert!(samples_from(&exact, from).all(|k| exact.max_formation_error(k) < tol));
+        assert!(samples_from(&exact, from).into_iter().all(|k| exact.max_formation_error(k) < tol));
     }
     let end = exact.t.len() - 1;
-    assert!(exact.max_formation_error(end) < paper().max_formation_error(end));
+    let (exact_end, dirty_end) = (exact.max_formation_error(end), paper().max_formation_error(end));
+    assert!(exact_end < dirty_end, "exact {exact_end}, dirty {dirty_end}");
+    // measured: 3.16e-5 m with the exact rate, 3.48e-4 m with the dirty derivative; bound ±10 %
+    assert!((exact_end - 3.16e-5).abs() < 0.1 * 3.16e-5, "exact: final formation error {exact_end} m");
+    assert!((dirty_end - 3.48e-4).abs() < 0.1 * 3.48e-4, "dirty: final formation error {dirty_end} m");
 
     // η̇_d against a central difference of the recorded η_d, away from the switches (where η_d
     // jumps): the exact rate matches to the difference's own O(h²) error, the dirty derivative
@@ -190,11 +211,13 @@ fn the_exact_desired_attitude_rate_also_meets_the_claims_and_is_the_derivative()
             let h = trace.t[k + 1] - trace.t[k - 1];
             for a in &trace.agents {
                 let fd = (a.desired[k + 1] - a.desired[k - 1]) / h;
-                worst = worst.max((fd - a.desired_rate[k]).norm());
+                worst = nan_max(worst, (fd - a.desired_rate[k]).norm());
             }
         }
         worst
     };
     let (e, d) = (mismatch(&exact), mismatch(paper()));
     assert!(e < 1e-3 && e < d / 10.0, "exact rate mismatch {e}, dirty {d}");
+    // the dirty derivative's lag, τ η̈_d: measured 1.43e-2 rad/s, bound ±20 %
+    assert!((d - 1.43e-2).abs() < 0.2 * 1.43e-2, "dirty rate mismatch {d}");
 }

@@ -109,6 +109,15 @@ fn a_parquet_run_holds_the_csv_runs_columns_and_numbers_to_the_bit() {
         // 201 samples of 5 agents; of 13 observed edges
         assert_eq!(csv_rows.len(), if table == "agents" { 201 * 5 } else { 201 * 13 });
         assert_eq!(parquet.rows, csv_rows, "{table}: every cell, the numbers to the bit");
+        // and the cells are the run's, not two equal empty or broken tables: the first sample at
+        // t = 0, the last at 2 s, uav1 starting at (−1, 1.5, 7) m (SCENARIO.md); read_parquet
+        // asserted every number finite
+        assert_eq!((csv_rows[0][0].as_str(), csv_rows.last().unwrap()[0].as_str()), ("0", "2"));
+        if table == "agents" {
+            let at = |name: &str| header.iter().position(|h| h == name).unwrap();
+            let start: Vec<&str> = ["agent", "x", "y", "z"].iter().map(|c| csv_rows[0][at(c)].as_str()).collect();
+            assert_eq!(start, ["uav1", "-1", "1.5", "7"]);
+        }
     }
     // a run of a spec that is not the folder's writes only its own format's files
     let out = run(&spec, &dir.join("parquet"), "csv");

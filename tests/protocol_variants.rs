@@ -82,12 +82,13 @@ impl Chains {
         self.t.iter().position(|s| (s - t).abs() < 1e-9).unwrap_or_else(|| panic!("no sample at {t}"))
     }
     /// max over agents and components of |ε| at sample k.
+    /// NaN if any component is NaN.
     fn worst(&self, k: usize) -> f64 {
-        self.error[k].iter().map(|e| e.amax()).fold(0.0, f64::max)
+        util::max_of(self.error[k].iter().flat_map(|e| [e.x.abs(), e.y.abs(), e.z.abs()]))
     }
-    /// max over the samples of |u_ic| for agent i.
+    /// max over the samples of |u_ic| for agent i, NaN if any is NaN.
     fn peak_input(&self, i: usize) -> f64 {
-        self.input.iter().map(|u| u[i].amax()).fold(0.0, f64::max)
+        util::max_of(self.input.iter().flat_map(|u| [u[i].x.abs(), u[i].y.abs(), u[i].z.abs()]))
     }
 }
 
@@ -97,6 +98,8 @@ fn run(text: &str) -> Chains {
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut chains = Chains::default();
     sim.run(&mut [&mut chains], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    let duration = loaded.spec.time.duration;
+    assert!(chains.t.last().is_some_and(|t| (t - duration).abs() < 1e-9), "the run reached {duration} s");
     chains
 }
 
@@ -116,15 +119,24 @@ fn the_finite_time_law_reaches_consensus_at_its_settling_bound_on_a_fixed_graph(
     assert!((3.0..6.0).contains(&bound), "bound {bound}");
     let at = |t: f64| chains.worst(chains.at((t / 0.001f64).round() * 0.001));
     // the worst component is still far from zero at 80 % of the bound: (κ(1−β)(T − t))² = (0.1 T)²
+    // (measured 0.12010 against 0.12000; bound ±1 %)
     assert!(at(0.8 * bound) > 0.5 * (0.1 * bound).powi(2), "{}", at(0.8 * bound));
+    assert!((at(0.8 * bound) / (0.1 * bound).powi(2) - 1.0).abs() < 0.01, "{}", at(0.8 * bound));
     // and is zero (to the integrator's limit cycle, ~(κh)²) just after it, for good
     assert!(at(bound + 0.05) < 1e-4, "{}", at(bound + 0.05));
     let k = chains.at((bound / 0.001f64).ceil() * 0.001 + 0.05);
-    let after = (k..chains.t.len()).map(|k| chains.worst(k)).fold(0.0, f64::max);
+    let after = util::max_of((k..chains.t.len()).map(|k| chains.worst(k)));
     assert!(after < 1e-4, "after the bound: {after}");
     // the linear law with the same slope is still 0.45 % away then: e^{−T}·|ε(0)|
     let linear = run(&chain_spec(1, "(alpha: [1.0])", "", TREE, 0.001, 8.0));
     assert!(linear.worst(k) > 1e-3, "linear {}", linear.worst(k));
+    // exactly e^{−t}·max|ε(0)| (measured to 3e-14 m; bound 1e-6 relative)
+    let theory = chains.worst(0) * (-linear.t[k]).exp();
+    assert!(
+        (linear.worst(k) / theory - 1.0).abs() < 1e-6,
+        "linear {} against e^(-t)|ε(0)| = {theory}",
+        linear.worst(k)
+    );
 }
 
 #[test]
@@ -139,11 +151,20 @@ fn the_finite_time_law_settles_after_a_switch_and_stays_through_later_switches()
     let k = chains.at(0.5);
     let bound = 0.5 + settling_bound(&chains, k, 1.0, 0.5);
     let at = |t: f64| chains.worst(chains.at((t / 0.001f64).round() * 0.001));
-    assert!(bound < 9.0, "bound {bound}");
+    // measured: 3.464 s
+    assert!(bound < 9.0 && (bound - 3.464).abs() < 0.01, "bound {bound}");
     assert!(at(0.5 + 0.8 * (bound - 0.5)) > 1e-3);
+    // from 0.5 s on the tree: (κ(1−β)(T − t))² = (0.1 (T − 0.5))² at 80 % of the interval (measured
+    // 0.08794 against 0.08786; bound ±1 %)
+    let theory = (0.1 * (bound - 0.5)).powi(2);
+    assert!(
+        (at(0.5 + 0.8 * (bound - 0.5)) / theory - 1.0).abs() < 0.01,
+        "{} against {theory}",
+        at(0.5 + 0.8 * (bound - 0.5))
+    );
     assert!(at(bound + 0.05) < 1e-4, "{}", at(bound + 0.05));
     // consensus reached, a switch keeps every ε at zero
-    let late = (chains.at(10.0)..chains.t.len()).map(|k| chains.worst(k)).fold(0.0, f64::max);
+    let late = util::max_of((chains.at(10.0)..chains.t.len()).map(|k| chains.worst(k)));
     assert!(late < 1e-4, "after the switches at 10 s and 11 s: {late}");
 }
 
@@ -156,12 +177,17 @@ fn with_the_finite_time_law_q_settles_in_finite_time_and_x_follows_at_rate_alpha
     let chains = run(&text);
     let bound = settling_bound(&chains, 0, 1.0, 0.5);
     let q_error = |k: usize| {
-        (0..5)
-            .map(|i| ((chains.error[k + 1][i] - chains.error[k - 1][i]) / (2.0 * h) + chains.error[k][i]).amax())
-            .fold(0.0, f64::max)
+        util::max_of((0..5).flat_map(|i| {
+            let q = (chains.error[k + 1][i] - chains.error[k - 1][i]) / (2.0 * h) + chains.error[k][i];
+            [q.x.abs(), q.y.abs(), q.z.abs()]
+        }))
     };
     let kb = chains.at((bound / h).ceil() * h + 0.1);
-    assert!(q_error(chains.at((0.8 * bound / h).round() * h)) > 1e-3);
+    // ε_q obeys the finite-time law from ε_q(0) = ε(0): (0.1 T)² at 80 % of the bound (measured
+    // 0.12010 against 0.12000; bound ±1 %)
+    let q_early = q_error(chains.at((0.8 * bound / h).round() * h));
+    assert!(q_early > 1e-3);
+    assert!((q_early / (0.1 * bound).powi(2) - 1.0).abs() < 0.01, "q at 80 % of the bound: {q_early}");
     assert!(q_error(kb) < 1e-4, "q after the bound: {}", q_error(kb));
     let (k1, k2) = (kb, chains.at((bound / h).ceil() * h + 3.1));
     let (e1, e2) = (chains.worst(k1), chains.worst(k2));
@@ -188,6 +214,8 @@ fn the_bounded_laws_input_never_exceeds_its_bound_times_the_depth() {
     // the linear law of the same slope asks for far more at t = 0: κ |ε(0)| depth
     let linear = run(&chain_spec(1, "(alpha: [2.0])", "", TREE, 0.001, 2.0));
     assert!(linear.peak_input(0) > 5.0 * bound, "linear peak {}", linear.peak_input(0));
+    // a0's is at t = 0: κ |ε_0(0)| = 2 · |(2, 1, 0)|_∞ = 4
+    assert!((linear.peak_input(0) - 4.0).abs() < 1e-9, "linear peak {}", linear.peak_input(0));
     // with every agent hearing a0 or the reference, the bound is U itself for a0 and 2U else
     let star = run(&chain_spec(
         1,
@@ -215,9 +243,7 @@ fn the_sign_sliding_law_rejects_a_matched_disturbance_that_the_linear_law_does_n
     let steady = |chains: &Chains| {
         // the last two periods (π s)
         let from = chains.at(((20.0 - std::f64::consts::PI) / h).round() * h);
-        (from..chains.t.len())
-            .map(|k| chains.error[k].iter().map(|e| e.x.abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max)
+        util::max_of((from..chains.t.len()).flat_map(|k| chains.error[k].iter().map(|e| e.x.abs())))
     };
     let linear = run(&chain_spec(2, "(alpha: [1.0], k: [3.0])", disturbance, STAR, h, 20.0));
     let expected = linear_disturbance_amplitude(1.0, 2.0, 3.0, 1.0);
@@ -243,8 +269,11 @@ fn the_sign_law_of_a_third_order_chain_uses_the_first_gains_for_its_surface() {
     };
     let linear = run(&spec("[6.0, 5.0]", ""));
     let sliding = run(&spec("[3.0, 2.0]", ", sliding: Sign(Discontinuous)"));
-    let last = |c: &Chains| (c.at(20.0)..c.t.len()).map(|k| c.worst(k)).fold(0.0, f64::max);
+    let last = |c: &Chains| util::max_of((c.at(20.0)..c.t.len()).map(|k| c.worst(k)));
     assert!(last(&linear) > 5e-3, "linear {}", last(&linear));
+    // measured: 2.29e-2 m for the linear law (bound ±10 %), 1.9e-5 m for the sliding law (bound 2x)
+    assert!((last(&linear) - 2.29e-2).abs() < 0.1 * 2.29e-2, "linear {}", last(&linear));
+    assert!(last(&sliding) < 4e-5, "sliding {}", last(&sliding));
     assert!(last(&sliding) < last(&linear) / 20.0, "sliding {} linear {}", last(&sliding), last(&linear));
 }
 
@@ -309,7 +338,8 @@ fn a_bounded_correction_too_small_for_the_auv_takes_it_to_its_pitch_singularity(
     let mut trace = util::Trace::default();
     let err = sim.run(&mut [&mut trace], |_| {}).expect_err("stops at the singularity").to_string();
     assert!(err.contains("pitch of `auv5`") && err.contains("singularity"), "{err}");
-    assert!(sim.last_run().t_final < 1.0, "stopped at {}", sim.last_run().t_final);
+    // measured: at 0.76 s
+    assert!((sim.last_run().t_final - 0.76).abs() < 0.02, "stopped at {}", sim.last_run().t_final);
 }
 
 #[test]

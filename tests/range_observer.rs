@@ -68,7 +68,7 @@ fn rotation_alone_does_not_excite_the_observer() {
     let edge = &trace.edges[0];
     // (Φ = α e with ė = −α e, e(0) = 0; numerically e is RK4's truncation error, so r̂ drifts
     // by γ·1000·|e|²·t, some 1e-8 m, against metres when the target moves.)
-    let drift = edge.estimate.iter().map(|r| (r - edge.estimate[0]).abs()).fold(0.0, f64::max);
+    let drift = util::max_of(edge.estimate.iter().map(|r| (r - edge.estimate[0]).abs()));
     assert!(drift < 1e-6, "r̂ moved by {drift}");
     let moving = util::run_text(&spec(0.8, [0.0, 2.0, 0.5], 1.0, 5.0, 5.0));
     assert!(moving.edges[0].error(moving.t.len() - 1) < 1e-6, "with translation it converges");

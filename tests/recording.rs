@@ -172,14 +172,16 @@ fn poses_and_plots_hold_every_sample_with_the_csv_values() {
     let recorded = scalars(&store, "/plots/range_errors");
     let row = &recorded.iter().find(|(t, _)| (t - 10.0).abs() < 1e-9).unwrap().1;
     assert_eq!(row.len(), 13, "the first max_series = 12 of the 13 edges, then the largest of all 13");
+    assert_eq!(at_10s.len(), 13, "edges.csv has the 13 edges at 10 s");
     for (a, b) in row.iter().zip(&at_10s).take(12) {
         assert!((a - b).abs() < 1e-15, "{a} vs {b}");
     }
-    let largest = at_10s.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    let largest = at_10s.iter().fold(0.0f64, |m, e| util::nan_max(m, e.abs()));
     assert!((row[12] - largest).abs() < 1e-15);
     // the active graph's index: G1..G4 every 5 s; G4 holds on [15, 20], the switch that falls on
     // the final time is not made
     let graph = scalars(&store, "/plots/graph");
+    assert!(graph.len() >= 4, "the graph panel holds the four graphs: {} rows", graph.len());
     for (t, v) in &graph {
         let expected = ((t + 1e-9) / 5.0).floor().min(3.0);
         assert_eq!(v[0], expected, "graph at {t}");

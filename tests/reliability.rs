@@ -104,7 +104,8 @@ fn a_diverging_run_writes_its_summary_with_status_error_and_time() {
     assert_eq!(s["status"], "diverged");
     assert!(s["error"].as_str().unwrap().contains("beyond its bound"));
     let t = s["t_reached"].as_f64().unwrap();
-    assert!(t > 0.0 && t < 20.0, "stopped at {t}");
+    // where e^{4.6 t} crosses the bound: measured 2.26 s, bound ±0.05 s
+    assert!(t > 0.0 && t < 20.0 && (t - 2.26).abs() < 0.05, "stopped at {t}");
     assert!(s["summary"]["agents"].as_array().is_some_and(|a| a.len() == 6), "what was recorded is summarised");
     std::fs::remove_dir_all(dir).ok();
 }

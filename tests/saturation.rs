@@ -64,6 +64,7 @@ fn run(loaded: &LoadedSpec) -> (Histories, Summary) {
     let mut histories = Histories::default();
     let mut summary = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
     sim.run(&mut [&mut histories, &mut summary], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    assert_eq!(histories.t.last(), Some(&loaded.spec.time.duration), "the run reached its end");
     (histories, summary.into_summary().expect("a summary"))
 }
 
@@ -148,7 +149,7 @@ fn thrust_held_to_one_and_a_half_weights_saturates_briefly_and_the_formation_sti
         let i = limited.agent(name);
         (0..=last)
             .map(|k| ((limited.error[i][k] - ideal.error[i][k]).abs(), limited.t[k]))
-            .fold((0.0, 0.0), |m, v| if v.0 > m.0 { v } else { m })
+            .fold((0.0, 0.0), |m: (f64, f64), v| if m.0.is_nan() || v.0.is_nan() || v.0 > m.0 { v } else { m })
     };
     let (uav2, at) = largest_change("uav2");
     assert!(close(uav2, 0.0686, 0.002) && close(at, 0.57, 0.015), "uav2: {uav2} m at {at} s");
@@ -165,7 +166,7 @@ fn limits_beyond_every_demand_give_the_ideal_runs_bits() {
     let text = paper_with_limits("thrust_min: Newtons(-1e6), thrust_max: Weight(1e5), torque_max: (1e3, 1e3, 1e3)");
     let (limited, s) = run(&util::parse(&text));
     let (ideal, _) = run(&util::parse(&util::paper_text()));
-    assert_eq!(limited.states.len(), 2001);
+    assert_eq!((limited.states.len(), ideal.states.len()), (2001, 2001));
     assert_eq!(limited.states[0].len(), ideal.states[0].len(), "no state is added without a rate limit");
     for (k, (a, b)) in limited.states.iter().zip(&ideal.states).enumerate() {
         let same = a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
@@ -189,11 +190,12 @@ fn a_thrust_rate_limit_ramps_the_thrust_at_its_bound() {
     for name in QUADROTORS {
         let i = h.agent(name);
         assert_eq!(h.thrust[i][0], THRUST_MAX, "{name}: s(0) is the bounded demand at t = 0");
-        let slope = (1..h.t.len())
-            .map(|k| (h.thrust[i][k] - h.thrust[i][k - 1]).abs() / (h.t[k] - h.t[k - 1]))
-            .fold(0.0, f64::max);
+        let slope =
+            util::max_of((1..h.t.len()).map(|k| (h.thrust[i][k] - h.thrust[i][k - 1]).abs() / (h.t[k] - h.t[k - 1])));
         assert!(slope <= 20.0 * (1.0 + 1e-9), "{name} ramps at {slope} N/s");
         assert!(name == "uav1" || slope > 20.0 * (1.0 - 1e-9), "{name} ramps at {slope} N/s");
+        // uav1 drops from the bound first: measured 16.4 N/s, bound ±2 %
+        assert!(name != "uav1" || close(slope, 16.4, 0.02 * 16.4), "{name} ramps at {slope} N/s");
     }
     let times: Vec<f64> =
         QUADROTORS.iter().map(|n| s.flags.iter().find(|f| f.agent == *n).map_or(0.0, |f| f.time_raised)).collect();

@@ -36,6 +36,7 @@ fn run_with_summary(text: &str) -> (util::Trace, cohort::record::Summary) {
     let mut trace = util::Trace::default();
     let mut summary = SummaryRecorder::new("schedules", loaded.spec.report.clone());
     sim.run(&mut [&mut trace, &mut summary], |_| {}).unwrap();
+    trace.assert_complete(loaded.spec.time.duration);
     (trace, summary.into_summary().unwrap())
 }
 
@@ -47,9 +48,13 @@ fn theorem_1_holds_under_random_switching() {
     let (trace, summary) = run_with_summary(&text);
     assert!(summary.unreachable.is_empty(), "every random graph has a spanning tree");
     let switches = trace.graph.windows(2).filter(|w| w[0] != w[1]).count();
-    assert!(switches > 10, "it switches: {switches} times");
+    // dwell times of 0.3 to 1.5 s over 20 s: at most 20/0.3 switches (measured: 20)
+    assert!(switches > 10 && switches <= 66, "it switches: {switches} times");
     let end = trace.t.len() - 1;
-    assert!(trace.max_formation_error(0) > 10.0);
+    // the first random graph's largest disagreement at the start positions: measured 16 m (sums
+    // of the integers above, so exact)
+    let e0 = trace.max_formation_error(0);
+    assert!(e0 > 10.0 && (e0 - 16.0).abs() < 1e-9, "initial formation error {e0}");
     assert!(trace.max_formation_error(end) < 1e-5, "{}", trace.max_formation_error(end));
 }
 
@@ -129,7 +134,8 @@ fn edge_slots_give_the_run_of_the_same_fixed_graph() {
         sim.state().to_vec()
     };
     let (a, b) = (run(&loaded_slots), run(&loaded_chain));
-    let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert_eq!(a.len(), b.len());
+    let gap = util::max_of(a.iter().zip(&b).map(|(x, y)| (x - y).abs()));
     assert!(gap < 1e-12, "the slot run departs from the fixed chain by {gap}");
     let (trace, _) = run_with_summary(&slots);
     let end = trace.t.len() - 1;

@@ -210,6 +210,16 @@ fn the_sbatch_array_gives_the_table_of_a_local_sweep() {
     let b = std::fs::read_to_string(dir.join("local/runs.csv")).unwrap();
     assert_eq!(a.lines().count(), 9);
     assert_eq!(a, b, "the merged shards and the local sweep differ");
+    // two equal tables of failed runs would be equal too: every run reached its 2 s
+    let mut table = csv::Reader::from_reader(a.as_bytes());
+    let header: Vec<String> = table.headers().unwrap().iter().map(String::from).collect();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("a `{name}` column"));
+    let (status, t_end) = (column("status"), column("t_end"));
+    let rows: Vec<csv::StringRecord> = table.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 8);
+    for r in &rows {
+        assert_eq!((&r[status], r[t_end].parse::<f64>().ok()), ("ok", Some(2.0)), "{r:?}");
+    }
     drop(daemons);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -39,6 +39,7 @@ fn the_paper_with_its_vehicles_included_runs_to_the_same_numbers() {
     let paper = util::parse(&util::paper_text());
     let (a, b) = (util::run(&paper), util::run(&included));
     assert_eq!(a.t.len(), b.t.len());
+    assert_eq!((a.agents.len(), b.agents.len(), a.edges.len(), b.edges.len()), (5, 5, 13, 13));
     for (x, y) in a.agents.iter().zip(&b.agents) {
         assert_eq!(x.position, y.position, "{}: the same trajectory to the last bit", x.name);
         assert_eq!(x.euler, y.euler);
@@ -103,7 +104,8 @@ fn the_rotating_ring_of_twelve_quadrotors_forms_around_its_reference() {
     }
     // every switch changes the graph, and the graph switched at least 8 times
     let switches = trace.graph.windows(2).filter(|w| w[0] != w[1]).count();
-    assert!(switches >= 8, "{switches} switches");
+    // dwell times of 1.5 to 4 s over 30 s: at most 30/1.5 switches (measured: 10)
+    assert!((8..=20).contains(&switches), "{switches} switches");
 }
 
 #[test]

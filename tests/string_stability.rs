@@ -52,14 +52,11 @@ fn chain(feedforward: &str) -> String {
 /// max_t |e_k(t)| for each follower k = 1 … 19.
 fn peak_disagreements(feedforward: &str) -> Vec<f64> {
     let trace = util::run_text(&chain(feedforward));
+    assert_eq!(trace.agents.len(), 20);
     (1..trace.agents.len())
         .map(|k| {
             let (ahead, behind) = (&trace.agents[k - 1].position, &trace.agents[k].position);
-            ahead
-                .iter()
-                .zip(behind)
-                .map(|(a, b)| (b - a - nalgebra::Vector3::new(-3.0, 0.0, 0.0)).norm())
-                .fold(0.0, f64::max)
+            util::max_of(ahead.iter().zip(behind).map(|(a, b)| (b - a - nalgebra::Vector3::new(-3.0, 0.0, 0.0)).norm()))
         })
         .collect()
 }
@@ -75,12 +72,15 @@ fn the_measured_feedforward_amplifies_a_pulse_down_the_chain() {
     assert!(peaks[0] > 1e-4, "the leader's correction disturbs its follower: {:.3e} m", peaks[0]);
     assert!(peaks.windows(2).all(|w| w[1] > w[0]), "the peak grows at every hop: {}", show(&peaks));
     assert!(peaks[18] > 2.0 * peaks[0], "19 hops amplify it: {:.3e} m against {:.3e} m", peaks[18], peaks[0]);
+    // measured: 4.83e-4 m at the first hop, 1.46e-3 m at the tail; bound ±10 %
+    assert!((peaks[0] - 4.83e-4).abs() < 0.1 * 4.83e-4, "first hop {:.3e} m", peaks[0]);
+    assert!((peaks[18] - 1.46e-3).abs() < 0.1 * 1.46e-3, "tail {:.3e} m", peaks[18]);
 }
 
 #[test]
 fn the_commanded_feedforward_keeps_every_disagreement_at_zero() {
     let peaks = peak_disagreements("Commanded");
-    let worst = peaks.iter().copied().fold(0.0, f64::max);
+    let worst = util::max_of(peaks.iter().copied());
     assert!(
         worst < 1e-7,
         "T = 1: the followers copy the leader to integration error, yet one strays {worst:.3e} m: {}",

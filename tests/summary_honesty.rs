@@ -100,8 +100,11 @@ fn an_edge_outside_the_final_graph_is_still_reported() {
     let range = summary.range.as_ref().unwrap();
     // the only active observed edge at the end is uav2←uav1, exact from the start
     assert!(range.final_max_error < 1e-6, "{}", range.final_max_error);
-    assert!(range.final_max_error_all_edges > 0.5, "{}", range.final_max_error_all_edges);
+    // uav3←uav2 kept its initial error of 0.7 m, as in the run above
+    assert!((range.final_max_error_all_edges - 0.7).abs() < 0.05, "{}", range.final_max_error_all_edges);
+    assert_eq!(range.final_edges_above_tolerance.len(), 1);
     let edge = &range.final_edges_above_tolerance[0];
+    assert!(edge.error == range.final_max_error_all_edges, "{}", edge.error);
     assert_eq!((edge.agent.as_str(), edge.neighbor.as_str(), edge.active), ("uav3", "uav2", false));
     assert!(summary.table().contains("(not in the final graph)"));
 }

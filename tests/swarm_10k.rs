@@ -30,8 +30,11 @@ fn tenth(edits: &[(&str, &str)]) -> String {
 
 /// What the end of a run looks like.
 struct Outcome {
-    /// Whether the run reached its end, and the time of its last sample, s.
+    /// Whether the run reached its end (else why it stopped, and when), and the time of its last
+    /// sample, s.
     completed: bool,
+    stopped: Option<String>,
+    t_reached: f64,
     last_sample: f64,
     /// The largest formation error of the quadrotors and of the AUVs at the last sample, m.
     quadrotor_error: f64,
@@ -52,10 +55,14 @@ fn run(text: &str) -> Outcome {
     }
     let last = trace.t.len() - 1;
     let (quadrotors, auvs): (Vec<_>, Vec<_>) = trace.agents.iter().partition(|a| a.name.starts_with('q'));
-    let error = |agents: &[&util::AgentTrace]| agents.iter().map(|a| a.formation_error[last]).fold(0.0, f64::max);
-    let peak = |k: usize| auvs.iter().flat_map(|a| a.euler.iter().map(move |e| e[k].abs())).fold(0.0, f64::max);
+    assert!(!quadrotors.is_empty() && !auvs.is_empty());
+    // NaN-propagating maxima: a NaN formation error or angle must not pass for a small one
+    let error = |agents: &[&util::AgentTrace]| util::max_of(agents.iter().map(|a| a.formation_error[last]));
+    let peak = |k: usize| util::max_of(auvs.iter().flat_map(|a| a.euler.iter().map(move |e| e[k].abs())));
     Outcome {
         completed: stopped.is_none(),
+        stopped: stopped.map(|e| e.to_string()),
+        t_reached: sim.last_run().t_final,
         last_sample: trace.t[last],
         quadrotor_error: error(&quadrotors),
         auv_error: error(&auvs),
@@ -81,6 +88,10 @@ fn the_swarm_holds_with_commanded_feedforward_on_acyclic_graphs_and_not_without(
         "with the measured feedforward the swarm still ran to {} s",
         measured.last_sample
     );
+    // and it stops because a vehicle flips, at 1 s (measured; bound ±0.1 s), not for another reason
+    let why = measured.stopped.as_deref().unwrap_or_default();
+    assert!(why.contains("pitch") && why.contains("singularity"), "{why}");
+    assert!((measured.t_reached - 1.0).abs() < 0.1, "stopped at {} s: {why}", measured.t_reached);
 
     // cycles: the one-step delays around them let the AUVs' accelerations run away (at 0.68 s)
     let cyclic = run(&tenth(&[(", hear: Earlier", "")]));
@@ -89,4 +100,8 @@ fn the_swarm_holds_with_commanded_feedforward_on_acyclic_graphs_and_not_without(
         "on graphs with cycles the swarm still ran to {} s",
         cyclic.last_sample
     );
+    // the AUVs' actuation is what became NaN first, at 0.676 s (measured; bound ±0.05 s)
+    let why = cyclic.stopped.as_deref().unwrap_or_default();
+    assert!(why.contains("became NaN") && why.contains("`actuation`"), "{why}");
+    assert!((cyclic.t_reached - 0.676).abs() < 0.05, "stopped at {} s: {why}", cyclic.t_reached);
 }

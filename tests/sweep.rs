@@ -66,6 +66,21 @@ fn the_rows_do_not_depend_on_threads_or_shards() {
     // every run finished and the final formation errors differ between perturbations
     let status = one.column("status").unwrap();
     assert!(one.rows.iter().all(|r| r[status] == Cell::Text("ok".into())));
+    let (t_end, final_error) = (one.column("t_end").unwrap(), one.column("formation_final_error").unwrap());
+    let finals: Vec<f64> = one
+        .rows
+        .iter()
+        .map(|r| {
+            assert_eq!(r[t_end], Cell::Float(2.0), "the run reached 2 s");
+            let Cell::Float(e) = r[final_error] else { panic!("a final formation error: {:?}", r[final_error]) };
+            e
+        })
+        .collect();
+    // at 2 s the formation is still forming: measured 2.68 to 2.74 m; bound 10 % around them
+    assert!(finals.iter().all(|e| (2.4..3.0).contains(e)), "final formation errors {finals:?}");
+    for w in finals.windows(2) {
+        assert_ne!(w[0], w[1], "the perturbations give different runs: {finals:?}");
+    }
 
     // on the command line: the whole sweep, and three shards merged, give the same bytes
     let file = file.to_str().unwrap();
@@ -180,6 +195,7 @@ fn a_diverging_run_is_a_row_and_the_sweep_goes_on() {
     assert_eq!(t.rows[1][t_end], Cell::Float(0.25));
     assert_eq!(t.rows[1][settle], Cell::Null);
     assert_eq!(t.rows[0][t_end], Cell::Float(3.0));
+    assert_eq!(t.rows[2][t_end], Cell::Float(3.0));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -208,6 +224,10 @@ fn kept_runs_write_their_time_histories_as_csv_or_parquet() {
         if table == "agents" {
             assert_eq!(lines - 1, 101 * 5);
         }
+        // the rows hold the run: finite numbers, the last sample at 1 s
+        let text = std::fs::read_to_string(csv.join(format!("{table}.csv"))).unwrap();
+        assert!(!text.contains("NaN") && !text.contains("inf"), "{table}.csv: every number is finite");
+        assert!(text.lines().last().is_some_and(|l| l.starts_with("1,")), "{table}.csv ends at t = 1 s");
     }
     // the table of runs is the same, in both formats
     for name in ["runs.csv", "runs.parquet"] {

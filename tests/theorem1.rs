@@ -46,6 +46,10 @@ const SWITCHING: &str = r#"{"Periodic": (period: 2.0, graphs: [
 
 const CIRCLE: &str = r#"{"Circle": (center: (0.0, 0.0, 1.0), radius: 2.0, angular_rate: 0.5)}"#;
 
+/// The largest tracking error at t = 0 of [`chain_spec`] behind [`CIRCLE`]: a0's, x_0(0) − x_r(0) =
+/// (−3, 1, 0) − (2, 0, 1) m (the followers start within 2.3 m of their slots on T1).
+const INITIAL: f64 = 5.196152422706632; // √27
+
 /// The largest tracking error max_i |x_i − x_r − p_i| at each sample.
 fn tracking_errors(trace: &util::Trace) -> Vec<f64> {
     (0..trace.t.len()).map(|k| trace.max_formation_error(k)).collect()
@@ -90,7 +94,7 @@ fn consensus_tracking_is_exponential_under_switching_for_orders_2_3_4() {
         let (alpha, k) = gains(m);
         let trace = util::run_text(&chain_spec(m, &alpha, &k, CIRCLE, "", SWITCHING));
         let e = tracking_errors(&trace);
-        assert!(e[0] > 1.0);
+        assert!((e[0] - INITIAL).abs() < 1e-12, "m = {m}: initial error {}", e[0]);
         let end = *e.last().unwrap();
         assert!(end < 1e-4 * e[0], "m = {m}: error {end} at 25 s from {}", e[0]);
         // the slowest mode is the first-order consensus (43) of q, whose errors decay as e^{−t}
@@ -122,6 +126,7 @@ fn order_six_converges_too() {
     let (alpha, k) = gains(6);
     let trace = util::run_text(&chain_spec(6, &alpha, &k, CIRCLE, "", SWITCHING));
     let e = tracking_errors(&trace);
+    assert!((e[0] - INITIAL).abs() < 1e-12, "initial error {}", e[0]);
     assert!(*e.last().unwrap() < 1e-3 * e[0], "{}", e.last().unwrap());
 }
 
@@ -180,6 +185,7 @@ fn with_a_fixed_graph_and_alpha_zero_the_law_is_slotine_li_35() {
         s = std::array::from_fn(|i| s[i] + dt / 6.0 * (k1_[i] + 2.0 * (k2_[i] + k3_[i]) + k4_[i]));
     }
     let end = trace.t.len() - 1;
+    assert_eq!(trace.agents.len(), 3);
     for (i, (agent, exact)) in trace.agents.iter().zip(s).enumerate() {
         let x = agent.position[end].x;
         assert!((x - exact).abs() < 1e-9, "a{i}: {x} vs {exact}");
@@ -231,6 +237,8 @@ fn the_shipped_chain_spec_converges_at_the_rate_of_the_q_consensus() {
     let loaded = load_spec(util::root().join("specs/integrator_chains.ron")).unwrap_or_else(|e| panic!("{e}"));
     let trace = util::run(&loaded);
     let e = tracking_errors(&trace);
+    // c0 starts at (−2, 1, 0) m, the helix at (3, 0, 2) m
+    assert!((e[0] - 30f64.sqrt()).abs() < 1e-12, "initial error {}", e[0]);
     assert!(*e.last().unwrap() < 1e-6 * e[0], "{} from {}", e.last().unwrap(), e[0]);
     let (rate, r2) = fitted_rate(&trace, &e, 9.5, 16.0);
     assert!((rate - 1.0).abs() < 0.1 && r2 > 0.98, "fitted rate {rate}, R² = {r2}");

@@ -34,6 +34,12 @@ fn a_swarm_gives_the_same_bits_on_one_two_and_three_threads() {
     let loaded = util::parse(&text);
     let one = run(&loaded, 1, "swarm");
     assert!(one.1.len() > 100_000, "the run wrote its samples");
+    // all of them, 31 samples (every 10 ms over 0.3 s) of 60 agents, with finite numbers: the
+    // threads must agree on a run, not on a blow-up
+    let agents = std::str::from_utf8(&one.1).unwrap();
+    assert_eq!(agents.lines().count(), 1 + 31 * 60);
+    assert!(agents.lines().last().is_some_and(|l| l.starts_with("0.3,")), "the last sample is at 0.3 s");
+    assert!(!agents.contains("NaN") && !agents.contains("inf"), "every number is finite");
     for threads in [2, 3] {
         let many = run(&loaded, threads, "swarm");
         assert!(many.0 == one.0, "the state differs on {threads} threads");

@@ -33,6 +33,20 @@ pub fn paper_variant(replacements: &[(&str, &str)]) -> String {
     text
 }
 
+/// The larger of two numbers, NaN if either is: `f64::max` returns the other number when one is
+/// NaN, so a fold with it over a trace that went NaN would pass any upper bound.
+pub fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
+/// The largest of some numbers, NaN if any is; panics on none (a bound over nothing proves
+/// nothing).
+pub fn max_of(values: impl IntoIterator<Item = f64>) -> f64 {
+    let mut values = values.into_iter();
+    let first = values.next().expect("a maximum over at least one number");
+    values.fold(first, nan_max)
+}
+
 /// Parses spec text.
 pub fn parse(text: &str) -> LoadedSpec {
     parse_spec(text.to_string(), "test.ron").unwrap_or_else(|e| panic!("the spec parses: {e}"))
@@ -90,13 +104,36 @@ impl Trace {
         self.t.iter().position(|s| (s - t).abs() < 1e-9).unwrap_or_else(|| panic!("no sample at {t}"))
     }
 
-    /// The largest range error over the edges active at sample k.
+    /// The largest range error over the edges active at sample k: NaN if any of them is NaN,
+    /// and a panic if no observed edge is active there.
     pub fn max_active_range_error(&self, k: usize) -> f64 {
-        self.edges.iter().filter(|e| e.active[k]).map(|e| e.error(k)).fold(0.0, f64::max)
+        let active: Vec<f64> = self.edges.iter().filter(|e| e.active[k]).map(|e| e.error(k)).collect();
+        assert!(!active.is_empty(), "no observed edge is active at t = {}", self.t[k]);
+        max_of(active)
     }
 
+    /// The largest formation error over the agents at sample k: NaN if any agent's is NaN (an
+    /// agent without a neighbour has none), and a panic if there are no agents.
     pub fn max_formation_error(&self, k: usize) -> f64 {
-        self.agents.iter().map(|a| a.formation_error[k]).fold(0.0, f64::max)
+        max_of(self.agents.iter().map(|a| a.formation_error[k]))
+    }
+
+    /// Asserts that the run sampled from t = 0 up to `duration` (it did not stop early) and that
+    /// every recorded position, attitude, range and range estimate is a finite number.
+    pub fn assert_complete(&self, duration: f64) {
+        assert_eq!(self.t.first(), Some(&0.0), "the run sampled t = 0");
+        let last = *self.t.last().expect("samples");
+        assert!((last - duration).abs() < 1e-9, "the run stopped at {last} s, not at {duration} s");
+        for a in &self.agents {
+            assert_eq!(a.position.len(), self.t.len(), "{}: a position at every sample", a.name);
+            let bad = a.position.iter().chain(&a.euler).position(|v| !v.iter().all(|c| c.is_finite()));
+            assert!(bad.is_none(), "{}: a position or attitude is not finite", a.name);
+        }
+        for e in &self.edges {
+            assert_eq!(e.range.len(), self.t.len(), "{}←{}: a range at every sample", e.receiver, e.sender);
+            let bad = e.range.iter().chain(&e.estimate).find(|v| !v.is_finite());
+            assert!(bad.is_none(), "{}←{}: a range or estimate is {bad:?}", e.receiver, e.sender);
+        }
     }
 }
 
@@ -126,7 +163,7 @@ impl Recorder for Trace {
             .iter()
             .filter(|&&e| net.edge_active(e))
             .map(|&e| (net.edge_bus(e)[estimate] - net.edge_range(e)).abs())
-            .fold(0.0, f64::max);
+            .fold(0.0, nan_max);
         self.after_switch.push((t, worst));
         Ok(())
     }
@@ -162,6 +199,7 @@ pub fn run(loaded: &LoadedSpec) -> Trace {
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    trace.assert_complete(loaded.spec.time.duration);
     trace
 }
 
@@ -207,20 +245,26 @@ pub fn swarm_text(n: usize, step: f64, duration: f64) -> String {
 }
 
 /// The steady errors of a run: (largest active range error, RMS over the samples from `from` s
-/// on; largest formation error there), or `None` when the run stopped early (a vehicle's pitch
-/// reached ±90°, say), with the reason printed.
-pub fn steady_errors(text: &str, from: f64) -> Option<(f64, f64)> {
+/// on, NaN for a network without range observers; largest formation error there), or, when the
+/// run stopped early (a vehicle's pitch reached ±90°, say), `Err((the time it reached, why))`.
+/// Callers must say which they expect: a stopped run is not a large error.
+pub fn steady_errors(text: &str, from: f64) -> Result<(f64, f64), (f64, String)> {
     let loaded = parse(text);
     let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     if let Err(e) = sim.run(&mut [&mut trace], |_| {}) {
         println!("  stopped: {e}");
-        return None;
+        return Err((sim.last_run().t_final, e.to_string()));
     }
+    trace.assert_complete(loaded.spec.time.duration);
     let from = trace.at(from);
     let n = (trace.t.len() - from) as f64;
-    let rms = ((from..trace.t.len()).map(|k| trace.max_active_range_error(k).powi(2)).sum::<f64>() / n).sqrt();
-    let formation = (from..trace.t.len()).map(|k| trace.max_formation_error(k)).fold(0.0, f64::max);
-    Some((rms, formation))
+    let rms = if trace.edges.is_empty() {
+        f64::NAN
+    } else {
+        ((from..trace.t.len()).map(|k| trace.max_active_range_error(k).powi(2)).sum::<f64>() / n).sqrt()
+    };
+    let formation = max_of((from..trace.t.len()).map(|k| trace.max_formation_error(k)));
+    Ok((rms, formation))
 }

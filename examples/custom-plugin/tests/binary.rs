@@ -28,7 +28,10 @@ fn the_program_runs_the_example_spec_and_writes_its_files() {
         serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).expect("summary.json")).unwrap();
     let agents = summary["summary"]["agents"].as_array().expect("agents in the summary");
     assert_eq!(agents.len(), 7);
-    for a in agents.iter().filter(|a| a["name"].as_str().is_some_and(|n| n.starts_with("ugv"))) {
+    let unicycles: Vec<_> =
+        agents.iter().filter(|a| a["name"].as_str().is_some_and(|n| n.starts_with("ugv"))).collect();
+    assert_eq!(unicycles.len(), 3, "ugv1, ugv2, ugv3");
+    for a in unicycles {
         // (H2) at T = 20 s with α = 1 and initial errors of a few metres: about 1e-8 m
         let error = a["final_formation_error"].as_f64().expect("a final error");
         assert!(error < 1e-7, "{}: {error}", a["name"]);

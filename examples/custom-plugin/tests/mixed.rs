@@ -62,8 +62,12 @@ fn a_paper_quadrotor_follows_a_point_mass_and_a_point_mass_follows_it() {
     for (k, &t) in trace.t.iter().enumerate() {
         let predicted = (e0 + (-v_r0 + lambda * e0) * t) * (-lambda * t).exp();
         let e = trace.leader[k] - trace.reference[k].0;
-        worst = worst.max((e - predicted).norm() / e0.norm());
+        let deviation = (e - predicted).norm() / e0.norm();
+        // NaN-propagating: `f64::max` would drop a NaN deviation
+        worst = if deviation.is_nan() || worst.is_nan() { f64::NAN } else { worst.max(deviation) };
     }
+    let duration = loaded.spec.time.duration;
+    assert!(trace.t.last().is_some_and(|t| (t - duration).abs() < 1e-9), "the run reached {duration} s");
     assert!(worst < 1e-9, "the leader deviates from (F2) by {worst:e} of |e(0)|");
 
     // the quadrotor, following a point mass through bearings and a range observer, forms

@@ -58,7 +58,15 @@ fn run(loaded: &LoadedSpec) -> Trace {
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
+    let duration = loaded.spec.time.duration;
+    assert!(trace.t.last().is_some_and(|t| (t - duration).abs() < 1e-9), "the run reached {duration} s");
     trace
+}
+
+/// The larger of two numbers, NaN if either is (`f64::max` drops a NaN, so that a fold with it
+/// over a trace gone NaN would pass any upper bound).
+fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
 }
 
 fn spec_path() -> std::path::PathBuf {
@@ -98,7 +106,7 @@ fn worst_deviation_from_h2(trace: &Trace, i: usize, alpha: f64) -> f64 {
     let initial = horizontal(0);
     (0..trace.t.len())
         .map(|k| (horizontal(k) - (-alpha * trace.t[k]).exp() * initial).abs() / initial)
-        .fold(0.0, f64::max)
+        .fold(0.0, nan_max)
 }
 
 /// What rounding leaves of a position of a few metres after 20,000 steps, m.
@@ -158,7 +166,7 @@ fn the_quadrotors_still_meet_the_papers_claim() {
     let from = trace.t.iter().position(|&t| t >= 10.0).expect("the run lasts 10 s");
     for name in ["uav1", "uav2", "uav3", "uav4"] {
         let i = trace.agent(name);
-        let worst = trace.error[i][from..].iter().map(|e| e.norm()).fold(0.0, f64::max);
+        let worst = trace.error[i][from..].iter().map(|e| e.norm()).fold(0.0, nan_max);
         assert!(worst < 0.01, "{name}: formation error up to {worst} m after 10 s");
     }
 }
