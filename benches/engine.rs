@@ -70,11 +70,11 @@ fn simulate(loaded: &LoadedSpec) -> (Duration, RunStats) {
 
 /// [`simulate`] on `threads` threads.
 fn simulate_on(loaded: &LoadedSpec, threads: usize) -> (Duration, RunStats) {
-    let mut net = Network::assemble(loaded).expect("the spec assembles");
-    net.set_threads(cohort::network::Threads::Exactly(threads)).expect("threads start");
+    let net = Model::assemble(loaded).expect("the spec assembles");
     let cpu = std::env::args().any(|a| a == "--cpu");
     let (wall, busy) = (Instant::now(), thread_cpu_time());
-    let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    let threads = cohort::run::Threads::Exactly(threads);
+    let mut sim = Simulation::with_threads(net, loaded.spec.time.clone(), threads).expect("threads start");
     let stats = sim.run(&mut [], |_| {}).expect("the run succeeds");
     (if cpu { thread_cpu_time() - busy } else { wall.elapsed() }, stats)
 }
@@ -220,7 +220,7 @@ fn assembly(sizes: &[usize]) {
         let parsed = started.elapsed();
         let before = allocated();
         let started = Instant::now();
-        let net = Network::assemble(&loaded).expect("the swarm assembles");
+        let net = Model::assemble(&loaded).expect("the swarm assembles");
         let assembled = started.elapsed();
         let sim = Simulation::new(net, loaded.spec.time.clone());
         let bytes = allocated().saturating_sub(before) as f64 / n as f64;
@@ -279,7 +279,7 @@ fn main() {
 struct Positions(Vec<f64>);
 
 impl Recorder for Positions {
-    fn sample(&mut self, _t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, _t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         for i in 0..net.agent_count() {
             self.0.extend(net.body(i).position.iter());
         }
@@ -300,7 +300,7 @@ fn paper_with(integrator: &str, step: f64, runs: usize) -> Option<(Positions, Ru
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..runs {
-        let net = Network::assemble(&loaded).expect("the spec assembles");
+        let net = Model::assemble(&loaded).expect("the spec assembles");
         let mut sim = Simulation::new(net, loaded.spec.time.clone());
         let mut positions = Positions::default();
         let started = Instant::now();

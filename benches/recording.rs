@@ -35,7 +35,7 @@ fn dir_size(dir: &Path) -> u64 {
 fn run(case: Case, loaded: &LoadedSpec, out: &Path) -> (Duration, u64) {
     let _ = std::fs::remove_dir_all(out);
     std::fs::create_dir_all(out).unwrap();
-    let net = Network::assemble(loaded).unwrap();
+    let net = Model::assemble(loaded).unwrap();
     let time = loaded.spec.time.clone();
     let started = Instant::now();
     let mut sim = Simulation::new(net, time.clone());

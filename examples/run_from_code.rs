@@ -13,7 +13,7 @@ struct WorstAfter10s {
 }
 
 impl Recorder for WorstAfter10s {
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         if t >= 10.0 {
             for i in 0..net.agent_count() {
                 if let Some(e) = net.formation_error(i, t) {
@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let text = std::fs::read_to_string("specs/paper_section5.ron")?
         .replace("initial_range: Desired", "initial_range: Value(1.0)");
     let loaded = parse_spec(text, "paper_section5 (r0 = 1 m)")?;
-    let network = Network::assemble(&loaded)?;
+    let network = Model::assemble(&loaded)?;
     println!("{} agents, state of dimension {}", network.agent_count(), network.state_dim());
 
     let mut sim = Simulation::new(network, loaded.spec.time.clone());

@@ -41,7 +41,7 @@ fn allocations_during_run(duration: f64, record: bool) -> u64 {
     let loaded = util::parse(&util::paper_text());
     let mut time = loaded.spec.time.clone();
     time.duration = duration;
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, time);
     let dir = std::env::temp_dir().join(format!("cohort-alloc-{}-{duration}-{record}", std::process::id()));
     let mut csv = CsvRecorder::new(&dir);

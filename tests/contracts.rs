@@ -47,7 +47,7 @@ fn networks() -> Vec<(String, LoadedSpec)> {
 fn every_contract_is_what_its_plugin_declares_when_built() {
     let mut seen: BTreeSet<Seen> = BTreeSet::new();
     for (name, loaded) in networks() {
-        let net = Network::assemble(&loaded).unwrap_or_else(|e| panic!("{name} assembles: {e}"));
+        let net = Model::assemble(&loaded).unwrap_or_else(|e| panic!("{name} assembles: {e}"));
         let found = verify(&loaded, &net).unwrap_or_else(|e| panic!("{name}: contracts differ from the wiring:\n{e}"));
         seen.extend(found);
     }
@@ -98,7 +98,7 @@ cohort::register_plugin!(Sensor, "Misdeclared", MisdeclaredSpec, contract: MISDE
 fn a_contract_that_differs_from_the_wiring_is_reported() {
     let wrong = util::paper_variant(&[("{\"AngularRate\": ()}", "{\"Misdeclared\": ()}")]);
     let loaded = util::parse(&wrong);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let err = verify(&loaded, &net).expect_err("the contract is wrong");
     assert!(
         err.contains("uav1.sensors[1]: `Misdeclared` declares a write of `angular_rate` on the agent bus (vector of 3 numbers), which its contract does not list as such"),
@@ -111,7 +111,7 @@ fn a_contract_that_differs_from_the_wiring_is_reported() {
     // the toys of tests/util register without a contract: verify says so, per part
     let fixed = r#"{"Fixed": (graph: (name: "G", receives: {"a1": ["a0"]}))}"#;
     let toy = util::parse(&util::toys::toy_spec(0.01, 1.0, &[("a0", 1.0, 0.5, 0.0), ("a1", 0.0, 0.0, 0.8)], fixed, ""));
-    let net = Network::assemble(&toy).unwrap();
+    let net = Model::assemble(&toy).unwrap();
     let err = verify(&toy, &net).expect_err("the toys have no contract");
     assert!(err.contains("a0.plant: `ToyIntegrator` declares no contract"), "{err}");
 }

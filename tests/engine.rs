@@ -23,10 +23,10 @@ fn fixed(edges: &[(&str, &str, f64)]) -> String {
 /// Runs a toy spec and returns the final x of every agent.
 fn final_x(text: &str) -> Vec<f64> {
     let loaded = util::parse(text);
-    let net = Network::assemble(&loaded).unwrap_or_else(|e| panic!("{e}"));
+    let net = Model::assemble(&loaded).unwrap_or_else(|e| panic!("{e}"));
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     sim.run(&mut [], |_| {}).unwrap();
-    (0..sim.network().agent_count()).map(|i| sim.network().body(i).position.x).collect()
+    (0..sim.view().agent_count()).map(|i| sim.view().body(i).position.x).collect()
 }
 
 #[test]
@@ -62,7 +62,7 @@ fn an_edge_that_closes_a_cycle_delivers_the_message_of_the_previous_step() {
         "",
     );
     let loaded = util::parse(&spec);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let topo = &net.topologies()[0];
     assert!(topo.has_cycle());
     assert_eq!(topo.order(), &[0, 1]);
@@ -143,17 +143,17 @@ fn an_agent_observer_integrates_its_own_state() {
         ", agent_observer: {\"ToyLowPass\": (time_constant: 0.5)}",
     );
     let loaded = util::parse(&spec);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     sim.run(&mut [], |_| {}).unwrap();
-    let entry = sim.network().layouts().agent.find("x_filtered").unwrap().clone();
+    let entry = sim.view().layouts().agent.find("x_filtered").unwrap().clone();
     // the last evaluation was at t = 1
-    let z = sim.network().agent_bus(0)[entry.offset];
+    let z = sim.view().agent_bus(0)[entry.offset];
     assert!((z - 2.0 * (1.0 - (-2.0f64).exp())).abs() < 1e-9, "{z}");
 }
 
 fn assemble_error(text: &str) -> String {
-    match Network::assemble(&util::parse(text)) {
+    match Model::assemble(&util::parse(text)) {
         Ok(_) => panic!("the spec should be rejected"),
         Err(e) => e.to_string(),
     }

@@ -39,7 +39,7 @@ const MONITORED: &str = r#"observer: {"RangeObserver": (alpha: 5.0, gamma: 5.0, 
 
 fn summarise(text: &str) -> (Summary, util::Trace) {
     let loaded = util::parse(text);
-    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut summary = SummaryRecorder::new("test", loaded.spec.report.clone());
     let mut trace = util::Trace::default();
@@ -143,11 +143,10 @@ fn the_monitor_on_the_paper_run_says_when_every_edge_was_excited_enough() {
 #[test]
 fn a_monitor_with_bad_settings_or_a_phase_without_a_monitor_is_refused() {
     let bad = MONITORED.replace("window: 1.0", "window: -1.0");
-    let err = Network::assemble(&util::parse(&line_of_sight(&bad, PROTOCOL, 1.0))).err().expect("refused").to_string();
+    let err = Model::assemble(&util::parse(&line_of_sight(&bad, PROTOCOL, 1.0))).err().expect("refused").to_string();
     assert!(err.contains("excitation.window"), "{err}");
     let wrapped = r#"protocol: {"PreExcitation": (protocol: {"SlotineLiFormation": (alpha_1: 2.0, k_1: 3.0, alpha_2: 3.0, k_2: 3.0)},
             amplitude: 3.0, angular_rate: 2.0, direction: (0.0, 1.0, 0.0), until: Excited(range_error: 4.0))}"#;
-    let err =
-        Network::assemble(&util::parse(&line_of_sight(OBSERVER, wrapped, 1.0))).err().expect("refused").to_string();
+    let err = Model::assemble(&util::parse(&line_of_sight(OBSERVER, wrapped, 1.0))).err().expect("refused").to_string();
     assert!(err.contains("reads `excitation_capacity`") && err.contains("`RangeObserver`"), "{err}");
 }

@@ -162,7 +162,7 @@ fn exercise(text: String, file: &Path) -> Result<(), String> {
         Ok(l) => l,
         Err(e) => return refused(&e),
     };
-    let net = match Network::assemble(&loaded) {
+    let net = match Model::assemble(&loaded) {
         Ok(n) => n,
         Err(e) => return refused(&e),
     };

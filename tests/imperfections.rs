@@ -14,7 +14,7 @@ use cohort::prelude::*;
 fn the_paper_scenario_in_a_real_world_does_not_form_and_says_why() {
     let text = std::fs::read_to_string(util::root().join("specs/paper_section5_real.ron")).unwrap();
     let loaded = util::parse(&text);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     assert!(net.has_links());
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut summary = SummaryRecorder::new("real", loaded.spec.report.clone());

@@ -10,7 +10,7 @@ use util::Trace;
 /// Runs spec text, keeping its trace and what the run did.
 fn run_with_stats(text: &str) -> (Trace, RunStats) {
     let loaded = util::parse(text);
-    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     let stats = sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));

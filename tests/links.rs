@@ -20,7 +20,7 @@ fn paper_with_link(link: &str, extra: &[(&str, &str)]) -> String {
 struct Ages(Vec<(f64, f64, f64)>);
 
 impl Recorder for Ages {
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         let age = net.layouts().edge.find("message_age").unwrap().offset;
         let lost = net.layouts().edge.find("packet_lost").unwrap().offset;
         for (e, info) in net.edges().iter().enumerate() {
@@ -32,22 +32,22 @@ impl Recorder for Ages {
     }
 }
 
-fn ages(text: &str) -> (Vec<(f64, f64, f64)>, Network) {
+fn ages(text: &str) -> (Vec<(f64, f64, f64)>, Model) {
     let loaded = util::parse(text);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut rec = Ages(Vec::new());
     sim.run(&mut [&mut rec], |_| {}).unwrap();
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     (rec.0, net)
 }
 
 #[test]
 fn an_ideal_link_is_the_ideal_run() {
     let loaded = util::parse(&paper_with_link("(delay: Constant(0.0), loss: None)", &[]));
-    assert!(!Network::assemble(&loaded).unwrap().has_links());
+    assert!(!Model::assemble(&loaded).unwrap().has_links());
     let loaded = util::parse(&paper_with_link("(loss: Bernoulli(0.0))", &[]));
-    assert!(Network::assemble(&loaded).unwrap().has_links(), "a zero loss is still a link: packets every step");
+    assert!(Model::assemble(&loaded).unwrap().has_links(), "a zero loss is still a link: packets every step");
 }
 
 /// A constant delay of 20 ms with packets every step (1 ms): at every sample after 20 ms the
@@ -102,9 +102,9 @@ fn bernoulli_loss_loses_its_fraction_and_ages_messages_geometrically() {
 
 fn final_state(text: &str, threads: usize) -> Vec<u64> {
     let loaded = util::parse(text);
-    let mut net = Network::assemble(&loaded).unwrap();
-    net.set_threads(Threads::Exactly(threads)).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    sim.set_threads(Threads::Exactly(threads)).unwrap();
     sim.run(&mut [], |_| {}).unwrap();
     sim.state().iter().map(|v| v.to_bits()).collect()
 }
@@ -236,14 +236,14 @@ fn one_edge_can_have_a_link_of_its_own() {
         ),
     ]);
     let loaded = util::parse(&text);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let slow = (0..net.edges().len())
         .find(|&e| net.node_name(net.edges()[e].receiver) == "uav2" && net.node_name(net.edges()[e].sender) == "uav1")
         .unwrap();
     let age = net.layouts().edge.find("message_age").unwrap().offset;
     struct Edges(usize, usize, Vec<(f64, f64, f64)>);
     impl Recorder for Edges {
-        fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+        fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
             let others = (0..net.edges().len())
                 .filter(|&e| e != self.0 && !net.edges()[e].from_reference && net.edge_active(e))
                 .map(|e| net.edge_bus(e)[self.1])

@@ -20,9 +20,9 @@ fn noisy_bearings(rate: f64, deg: f64, extra: &[(&str, &str)]) -> String {
 
 fn final_state(text: &str, threads: usize) -> Vec<f64> {
     let loaded = util::parse(text);
-    let mut net = Network::assemble(&loaded).unwrap();
-    net.set_threads(Threads::Exactly(threads)).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    sim.set_threads(Threads::Exactly(threads)).unwrap();
     let mut summary = SummaryRecorder::new("t", loaded.spec.report.clone());
     sim.run(&mut [&mut summary], |_| {}).unwrap();
     sim.state().to_vec()
@@ -69,12 +69,13 @@ fn a_sampled_bearing_is_held_between_samples() {
         &[("duration: 20.0", "duration: 0.5"), ("sample_period: 0.01", "sample_period: 0.001")],
     );
     let loaded = util::parse(&text);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let bearing = net.layouts().edge.find("bearing").unwrap().offset;
-    let edge = (0..net.edges().len()).find(|&e| net.edge_active(e) && !net.edges()[e].from_reference).unwrap();
+    let first = &net.topologies()[net.schedule().graph_at(0.0)];
+    let edge = (0..net.edge_count()).find(|&e| first.edge_active(e) && !net.edges()[e].from_reference).unwrap();
     struct Bearings(usize, usize, Vec<(f64, [f64; 3])>);
     impl Recorder for Bearings {
-        fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+        fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
             let b = &net.edge_bus(self.0)[self.1..self.1 + 3];
             self.2.push((t, [b[0], b[1], b[2]]));
             Ok(())

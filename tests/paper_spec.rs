@@ -4,8 +4,8 @@ mod util;
 
 use cohort::prelude::*;
 
-fn network() -> Network {
-    Network::assemble(&util::parse(&util::paper_text())).unwrap_or_else(|e| panic!("{e}"))
+fn network() -> Model {
+    Model::assemble(&util::parse(&util::paper_text())).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]

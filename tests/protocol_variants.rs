@@ -60,7 +60,7 @@ struct Chains {
 }
 
 impl Recorder for Chains {
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         let input = net.layouts().agent.find("chain_input").expect("chains have an input").offset;
         self.t.push(t);
         let n = net.agent_count();
@@ -94,7 +94,7 @@ impl Chains {
 
 fn run(text: &str) -> Chains {
     let loaded = util::parse(text);
-    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut chains = Chains::default();
     sim.run(&mut [&mut chains], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
@@ -281,7 +281,7 @@ fn the_sign_law_of_a_third_order_chain_uses_the_first_gains_for_its_surface() {
 fn bad_variant_parameters_are_refused_with_their_field() {
     let reject = |protocol: &str, m: usize| {
         let loaded = util::parse(&chain_spec(m, protocol, "", STAR, 0.01, 1.0));
-        match Network::assemble(&loaded) {
+        match Model::assemble(&loaded) {
             Ok(_) => panic!("{protocol} should be refused"),
             Err(e) => e.to_string(),
         }
@@ -334,7 +334,7 @@ fn a_bounded_correction_too_small_for_the_auv_takes_it_to_its_pitch_singularity(
     // on body x) demand, and the attitude resolution asks for a pitch beyond 90°
     let text = paper_with("Bounded(gain: 1.0, bound: 1.0)", "Linear");
     let loaded = util::parse(&text);
-    let mut sim = Simulation::new(Network::assemble(&loaded).expect("assembles"), loaded.spec.time.clone());
+    let mut sim = Simulation::new(Model::assemble(&loaded).expect("assembles"), loaded.spec.time.clone());
     let mut trace = util::Trace::default();
     let err = sim.run(&mut [&mut trace], |_| {}).expect_err("stops at the singularity").to_string();
     assert!(err.contains("pitch of `auv5`") && err.contains("singularity"), "{err}");
@@ -346,6 +346,6 @@ fn a_bounded_correction_too_small_for_the_auv_takes_it_to_its_pitch_singularity(
 fn a_nonlinear_position_law_refuses_the_exact_desired_rate() {
     let text = paper_with("FiniteTime(gain: 1.0, exponent: 0.5)", "Linear")
         .replace("desired_rate: DirtyDerivative(time_constant: 0.01)", "desired_rate: Exact");
-    let err = Network::assemble(&util::parse(&text)).err().expect("refused").to_string();
+    let err = Model::assemble(&util::parse(&text)).err().expect("refused").to_string();
     assert!(err.contains("consensus") && err.contains("DirtyDerivative"), "{err}");
 }

@@ -34,7 +34,7 @@ impl Histories {
 }
 
 impl Recorder for Histories {
-    fn start(&mut self, net: &Network) -> Result<(), cohort::error::RecordError> {
+    fn start(&mut self, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.names = net.agent_names().to_vec();
         let agent = &net.layouts().agent;
         self.thrust_at = agent.find("actuation").expect("vehicles read `actuation`").offset;
@@ -44,7 +44,8 @@ impl Recorder for Histories {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
+        let x = net.x();
         self.t.push(t);
         for i in 0..self.names.len() {
             let bus = net.agent_bus(i);
@@ -59,7 +60,7 @@ impl Recorder for Histories {
 }
 
 fn run(loaded: &LoadedSpec) -> (Histories, Summary) {
-    let net = Network::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let net = Model::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut histories = Histories::default();
     let mut summary = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
@@ -214,13 +215,13 @@ fn a_thrust_rate_limit_ramps_the_thrust_at_its_bound() {
 fn a_wrong_limit_is_refused_where_it_is_written() {
     let text = paper_with_limits("thrust_min: Weight(2.0), thrust_max: Weight(1.5)");
     let loaded = util::parse(&text);
-    let e = Network::assemble(&loaded).err().expect("refused").to_string();
+    let e = Model::assemble(&loaded).err().expect("refused").to_string();
     assert!(e.contains("field `thrust_min` must be below `thrust_max` (14.715 N), got 19.62 N"), "{e}");
     let line = text.lines().position(|l| l.contains("thrust_min: Weight(2.0)")).unwrap() + 1;
     assert!(e.contains(&format!("(line {line}, column")), "line {line} in {e}");
     // an error of the wrapped loop names its field under `inner`
     let text = paper_with_limits("thrust_max: Weight(1.5)")
         .replace("lambda_1: 3.0, k_3: 20.0, lambda_2", "lambda_1: -3.0, k_3: 20.0, lambda_2");
-    let e = Network::assemble(&util::parse(&text)).err().expect("refused").to_string();
+    let e = Model::assemble(&util::parse(&text)).err().expect("refused").to_string();
     assert!(e.contains("field `inner.lambda_1` must be a positive number, got -3"), "{e}");
 }

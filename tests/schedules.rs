@@ -31,7 +31,7 @@ fn spec(x0: &[f64], reference: &str, schedule: &str, topology_extra: &str, durat
 
 fn run_with_summary(text: &str) -> (util::Trace, cohort::record::Summary) {
     let loaded = util::parse(text);
-    let net = Network::assemble(&loaded).unwrap_or_else(|e| panic!("{e}"));
+    let net = Model::assemble(&loaded).unwrap_or_else(|e| panic!("{e}"));
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut trace = util::Trace::default();
     let mut summary = SummaryRecorder::new("schedules", loaded.spec.report.clone());
@@ -126,10 +126,10 @@ fn edge_slots_give_the_run_of_the_same_fixed_graph() {
     let chain =
         quadrotor_line(r#"{"Fixed": (graph: (name: "chain", receives: {"a1": ["a0"], "a2": ["a1"], "a3": ["a2"]}))}"#);
     let (loaded_slots, loaded_chain) = (util::parse(&slots), util::parse(&chain));
-    let net = Network::assemble(&loaded_slots).unwrap();
+    let net = Model::assemble(&loaded_slots).unwrap();
     assert_eq!(net.edge_count(), 3 + 1, "one slot per follower and the leader's reference edge");
     let run = |loaded: &LoadedSpec| {
-        let mut sim = Simulation::new(Network::assemble(loaded).unwrap(), loaded.spec.time.clone());
+        let mut sim = Simulation::new(Model::assemble(loaded).unwrap(), loaded.spec.time.clone());
         sim.run(&mut [], |_| {}).unwrap();
         sim.state().to_vec()
     };

@@ -15,7 +15,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 }
 
 fn error_of(text: &str) -> SpecError {
-    match parse_spec(text.to_string(), "broken.ron").and_then(|l| Network::assemble(&l).map(|_| ())) {
+    match parse_spec(text.to_string(), "broken.ron").and_then(|l| Model::assemble(&l).map(|_| ())) {
         Ok(()) => panic!("the spec should be rejected"),
         Err(e) => e,
     }
@@ -115,7 +115,7 @@ fn a_graph_without_a_spanning_tree_from_the_leader_is_rejected() {
     // the explicit flag runs it anyway, and the summary reports the interval
     let text = broken("\"auv5\": [\"uav3\"]", "\"auv5\": []")
         .replace("inactive_edges: Run,", "inactive_edges: Run, allow_unreachable: true,");
-    assert!(Network::assemble(&util::parse(&text)).is_ok());
+    assert!(Model::assemble(&util::parse(&text)).is_ok());
 }
 
 #[test]

@@ -25,7 +25,7 @@ fn paper_with_include() -> LoadedSpec {
 }
 
 fn error_of(text: &str, file: &str) -> SpecError {
-    match parse_spec(text.to_string(), specs().join(file)).and_then(|l| Network::assemble(&l).map(|_| ())) {
+    match parse_spec(text.to_string(), specs().join(file)).and_then(|l| Model::assemble(&l).map(|_| ())) {
         Ok(()) => panic!("the spec should be rejected"),
         Err(e) => e,
     }
@@ -166,7 +166,7 @@ fn errors_in_an_included_file_point_into_that_file() {
     let negative = parts.replacen("mass: 11.85", "mass: -11.85", 1);
     std::fs::write(dir.join("vehicles.ron"), &negative).unwrap();
     let loaded = parse_spec(spec, dir.join("main.ron")).unwrap_or_else(|e| panic!("{e}"));
-    match Network::assemble(&loaded).err() {
+    match Model::assemble(&loaded).err() {
         Some(SpecError::Invalid { file, location, field, message }) => {
             assert_eq!(file, dir.join("vehicles.ron"));
             assert!(field.contains("auv") && message.contains("mass"), "{field}: {message}");

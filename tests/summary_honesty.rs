@@ -50,7 +50,7 @@ fn an_unexcited_edge_is_reported_at_the_end_even_when_a_switch_falls_on_the_fina
     let path = dir.join("unexcited_edge.ron");
     std::fs::write(&path, spec()).unwrap();
     let loaded = load_spec(&path).unwrap_or_else(|e| panic!("the spec loads: {e}"));
-    let net = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let net = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut recorder = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
     sim.run(&mut [&mut recorder], |_| {}).expect("the run");
@@ -92,7 +92,7 @@ fn an_edge_outside_the_final_graph_is_still_reported() {
         .replace(r#"(name: "G2", receives: {"uav2": ["uav1"], "uav3": ["uav2"]}),"#, r#"(name: "G2", receives: {"uav2": ["uav1"], "uav3": ["uav2"]}), (name: "G1", receives: {"uav2": ["uav1"]}),"#)
         .replace("duration: 10.0", "duration: 7.5");
     let loaded = util::parse(&text);
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut recorder = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
     sim.run(&mut [&mut recorder], |_| {}).unwrap();

@@ -46,7 +46,7 @@ struct Outcome {
 
 fn run(text: &str) -> Outcome {
     let loaded = util::parse(text);
-    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = util::Trace::default();
     let stopped = sim.run(&mut [&mut trace], |_| {}).err();

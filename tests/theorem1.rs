@@ -194,7 +194,7 @@ fn with_a_fixed_graph_and_alpha_zero_the_law_is_slotine_li_35() {
 }
 
 fn reject(spec: &str) -> String {
-    match Network::assemble(&util::parse(spec)) {
+    match Model::assemble(&util::parse(spec)) {
         Ok(_) => panic!("the spec should be rejected"),
         Err(e) => e.to_string(),
     }
@@ -220,7 +220,7 @@ fn an_interval_without_a_spanning_tree_is_rejected_or_reported() {
     assert!(e.contains("graph `T2`") && e.contains("`a5`") && e.contains("Assumption 1"), "{e}");
 
     let loaded = util::parse(&chain_spec(2, &alpha, &k, CIRCLE, "allow_unreachable: true,", &broken));
-    let net = Network::assemble(&loaded).unwrap();
+    let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
     let mut summary = SummaryRecorder::new("unreachable", loaded.spec.report.clone());
     sim.run(&mut [&mut summary], |_| {}).unwrap();

@@ -1,5 +1,5 @@
 //! A run's outputs do not depend on how many threads evaluate it: every agent computes from
-//! exactly the values it would see on one thread (see `cohort::network`), so the state and the
+//! exactly the values it would see on one thread (see `cohort::run`), so the state and the
 //! files are the same to the last bit.
 
 mod util;
@@ -7,15 +7,15 @@ mod util;
 #[path = "../benches/util/swarm_spec.rs"]
 mod swarm_spec;
 
-use cohort::network::Threads;
 use cohort::prelude::*;
+use cohort::run::Threads;
 
 /// Runs a spec on `threads` threads; returns the final state's bits and the CSV files' bytes.
 fn run(loaded: &LoadedSpec, threads: usize, tag: &str) -> (Vec<u64>, Vec<u8>, Vec<u8>) {
-    let mut net = Network::assemble(loaded).unwrap();
-    net.set_threads(Threads::Exactly(threads)).unwrap();
-    assert_eq!(net.threads(), threads);
+    let net = Model::assemble(loaded).unwrap();
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    sim.set_threads(Threads::Exactly(threads)).unwrap();
+    assert_eq!(sim.threads(), threads);
     let dir = std::env::temp_dir().join(format!("cohort-threads-{}-{tag}-{threads}", std::process::id()));
     let mut csv = CsvRecorder::new(&dir);
     sim.run(&mut [&mut csv], |_| {}).unwrap();
@@ -52,21 +52,21 @@ fn threads_take_whole_subtrees_so_few_edges_cross() {
     // 1000 quadrotors under a random tree: the depth-first cut leaves only the edges into the
     // subtrees of one path across threads (the list scheduling it replaced sent half across)
     let loaded = util::parse(&swarm_spec::swarm_spec(1000, 0.01, 2));
-    let mut net = Network::assemble(&loaded).unwrap();
+    let mut sim = Simulation::new(Model::assemble(&loaded).unwrap(), loaded.spec.time.clone());
+    let graphs = sim.model().topologies().len();
+    assert!(graphs > 0);
     for threads in [2, 3] {
-        net.set_threads(Threads::Exactly(threads)).unwrap();
-        for graph in net.topologies() {
-            let split = graph.agents_per_thread();
+        sim.set_threads(Threads::Exactly(threads)).unwrap();
+        for graph in 0..graphs {
+            let (split, across) = sim.thread_split(graph);
             assert_eq!(split.iter().sum::<usize>(), 1000);
             let fair = 1000 / threads;
             assert!(split.iter().all(|&k| k.abs_diff(fair) < fair / 5), "{threads} threads share {split:?}");
-            let across = graph.edges_across_threads();
             assert!(across > 0 && across < 30, "{across} of 999 edges cross {threads} threads");
         }
     }
-    net.set_threads(Threads::Exactly(1)).unwrap();
-    assert_eq!(net.topologies()[0].agents_per_thread(), vec![1000]);
-    assert_eq!(net.topologies()[0].edges_across_threads(), 0);
+    sim.set_threads(Threads::Exactly(1)).unwrap();
+    assert_eq!(sim.thread_split(0), (vec![1000], 0));
 }
 
 #[test]
@@ -74,9 +74,9 @@ fn a_network_too_large_for_whole_subtrees_is_split_by_earliest_start_with_the_sa
     // beyond 2048 agents the threads sweep the agents side by side, and many edges cross
     let text = swarm_spec::swarm_spec(2100, 0.02, 1);
     let loaded = util::parse(&text);
-    let mut net = Network::assemble(&loaded).unwrap();
-    net.set_threads(Threads::Exactly(2)).unwrap();
-    let across = net.topologies()[0].edges_across_threads();
+    let mut sim = Simulation::new(Model::assemble(&loaded).unwrap(), loaded.spec.time.clone());
+    sim.set_threads(Threads::Exactly(2)).unwrap();
+    let across = sim.thread_split(0).1;
     assert!(across > 500, "{across} of 2099 edges cross two threads");
     let one = run(&loaded, 1, "large");
     assert!(run(&loaded, 2, "large") == one, "the outputs differ on 2 threads");
@@ -92,9 +92,9 @@ fn the_paper_run_gives_the_same_bits_on_two_threads() {
 #[test]
 fn small_networks_stay_on_one_thread_unless_asked() {
     let loaded = util::parse(&util::paper_text());
-    let mut net = Network::assemble(&loaded).unwrap();
-    net.set_threads(Threads::UpTo(8)).unwrap();
-    assert_eq!(net.threads(), 1, "5 agents are not worth a second thread");
+    let mut sim = Simulation::new(Model::assemble(&loaded).unwrap(), loaded.spec.time.clone());
+    sim.set_threads(Threads::UpTo(8)).unwrap();
+    assert_eq!(sim.threads(), 1, "5 agents are not worth a second thread");
     assert_eq!(Threads::UpTo(2).for_agents(10_000), 2);
     assert_eq!(Threads::UpTo(64).for_agents(1_000), 1_000 / Threads::AGENTS_PER_THREAD);
 }

@@ -9,7 +9,7 @@
 //! that gives the estimate, the field to change and the option that allows the run.
 
 use crate::error::SpecError;
-use crate::network::Network;
+use crate::model::Model;
 use crate::spec::{LoadedSpec, Locator, NetworkSpec};
 
 /// Bytes per number in `agents.csv` and `edges.csv` (measured: 14 to 19 on the paper's run).
@@ -50,7 +50,7 @@ pub struct RunEstimate {
 impl RunEstimate {
     /// The estimate of a spec's run on its assembled network; `recording` says whether a Rerun
     /// recording will be written.
-    pub fn new(spec: &NetworkSpec, net: &Network, recording: bool) -> RunEstimate {
+    pub fn new(spec: &NetworkSpec, net: &Model, recording: bool) -> RunEstimate {
         let t = &spec.time;
         let n = net.agent_count();
         let schedule = net.schedule();

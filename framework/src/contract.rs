@@ -234,7 +234,7 @@ pub type Seen = (Kind, &'static str, usize);
 /// plant's message whether it is state-derived), and each entry without a `when` was declared.
 /// Returns the entries seen (so that a test can check that every conditional entry is seen in
 /// some network), or every discrepancy, one per line.
-pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::network::Network) -> Result<Vec<Seen>, String> {
+pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::model::Model) -> Result<Vec<Seen>, String> {
     use crate::build::Part;
     let registry = crate::registry::plugins();
     let mut problems = Vec::new();

@@ -172,6 +172,9 @@ pub enum RunError {
     /// A recorder failed to write.
     #[error("recording failed: {0}")]
     Record(#[from] RecordError),
+    /// The run was set up wrongly by its driver (a state restored into a run of another model).
+    #[error("{0}")]
+    Setup(String),
 }
 
 /// A recorder failed.

@@ -13,10 +13,11 @@
 use nalgebra::Vector3;
 
 use crate::build::{BuildContext, Part, Port, World};
-use crate::network::mailbox::{ActiveEdge, Mailbox};
-use crate::network::shared::SharedRead;
+use crate::model::ActiveEdge;
 use crate::plant::Plant;
 use crate::protocol::Neighbors;
+use crate::run::mailbox::Mailbox;
+use crate::run::shared::SharedRead;
 use crate::signal::{Bus, NOT_PACKED, Signal, SignalLayouts, SignalValue};
 
 /// The layouts and wiring of a one-agent network under construction.

@@ -14,7 +14,8 @@
 //! | [`schedule`], [`graph`], [`formation`] | the graph as a function of time (petgraph), and the desired offsets |
 //! | [`signal`], [`build`], [`contract`] | how parts declare and exchange signals, and the contracts plugins register |
 //! | [`spec`] | the RON spec and its loading |
-//! | [`network`] | assembly, the evaluation order, one evaluation of the network's ODE |
+//! | [`model`], [`assemble`] | the assembled network (immutable, shared by its runs) and the pipeline that builds it from a spec |
+//! | [`run`] | the state of one run, its evaluation (the evaluation order, threads, switching), and the view recorders get |
 //! | [`integrate`], [`simulate`], [`budget`] | RK4, adaptive Dormand–Prince 5(4) and the run loop (switching, sampling, checks, interrupts); a run's cost estimated before it starts |
 //! | [`record`] | CSV files and the summary |
 //!
@@ -24,14 +25,15 @@
 //! use cohort::prelude::*;
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let loaded = load_spec("specs/paper_section5.ron")?;
-//! let network = Network::assemble(&loaded)?;
-//! let mut sim = Simulation::new(network, loaded.spec.time.clone());
+//! let model = Model::assemble(&loaded)?;
+//! let mut sim = Simulation::new(model, loaded.spec.time.clone());
 //! let mut csv = CsvRecorder::new("runs/example");
 //! sim.run(&mut [&mut csv], |_t| {})?;
 //! # Ok(()) }
 //! ```
 
 pub mod angle;
+pub mod assemble;
 pub mod body;
 pub mod budget;
 pub mod build;
@@ -45,7 +47,7 @@ pub mod inner_loop;
 pub mod integrate;
 pub mod link;
 pub mod math;
-pub mod network;
+pub mod model;
 pub mod observer;
 pub mod plant;
 pub mod protocol;
@@ -53,6 +55,7 @@ pub mod random;
 pub mod record;
 pub mod reference;
 pub mod registry;
+pub mod run;
 pub mod schedule;
 pub mod sensor;
 pub mod signal;
@@ -74,7 +77,7 @@ pub mod prelude {
     pub use crate::graph::{CommGraph, GraphSpec};
     pub use crate::inner_loop::{InnerLoop, InnerLoopIo, InnerLoopSpec};
     pub use crate::integrate::{OdeSystem, Rk4};
-    pub use crate::network::{Network, Threads};
+    pub use crate::model::Model;
     pub use crate::observer::{
         AgentObserver, AgentObserverSpec, EdgeIo, EdgeObserver, InactiveEdgePolicy, ObserverSpec,
     };
@@ -82,6 +85,7 @@ pub mod prelude {
     pub use crate::protocol::{Neighbor, Neighbors, Protocol, ProtocolIo, ProtocolSpec};
     pub use crate::record::{CsvRecorder, Recorder, Summary, SummaryRecorder, TableFormat, TableRecorder};
     pub use crate::reference::{Reference, ReferenceSpec};
+    pub use crate::run::{RunState, RunView, Threads};
     pub use crate::schedule::{GraphSchedule, ScheduleSpec};
     pub use crate::sensor::{EdgeSensor, EdgeSensorSpec, MeasureContext, Sensor, SensorSpec};
     pub use crate::signal::{Bus, MessageView, Role, Signal, SignalValue, SliceSignal};

@@ -5,7 +5,8 @@ use std::fmt::Debug;
 
 use crate::build::BuildContext;
 use crate::error::BuildError;
-use crate::network::mailbox::{ActiveEdge, Mailbox};
+use crate::model::ActiveEdge;
+use crate::run::mailbox::Mailbox;
 use crate::signal::MessageView;
 
 /// The spec of a consensus protocol.

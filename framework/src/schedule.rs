@@ -43,9 +43,11 @@ pub trait ScheduleSpec: Debug + Send + Sync {
 ///
 /// A schedule whose graph depends on the state (range-limited communication) says so with
 /// [`possible_edges`](GraphSchedule::possible_edges) or
-/// [`edge_slots`](GraphSchedule::edge_slots) and changes its graph in
-/// [`update`](GraphSchedule::update), which the run calls after every step: such a switch
-/// happens at the end of the step in which its condition became true.
+/// [`edge_slots`](GraphSchedule::edge_slots) and gives each run a [`ScheduleRun`]
+/// ([`start_run`](GraphSchedule::start_run)), which changes the graph in
+/// [`update`](ScheduleRun::update): the run calls it after every step, so such a switch happens
+/// at the end of the step in which its condition became true. The schedule itself holds no
+/// state of a run, as no part does.
 pub trait GraphSchedule: Send + Sync {
     /// The distinct graphs the schedule uses.
     fn graphs(&self) -> &[CommGraph];
@@ -74,9 +76,9 @@ pub trait GraphSchedule: Send + Sync {
         0
     }
 
-    /// For a state-dependent schedule: given the bodies after a step ending at t, the new graph
-    /// if it changed (its index in the network's list of graphs is chosen by the network).
-    fn update(&mut self, _t: f64, _bodies: &[BodyState]) -> Option<CommGraph> {
+    /// For a state-dependent schedule, what one run of it keeps (the graph it is in, the
+    /// hysteresis of its edges); `None` for a time-driven schedule.
+    fn start_run(&self) -> Option<Box<dyn ScheduleRun>> {
         None
     }
 
@@ -92,5 +94,22 @@ pub trait GraphSchedule: Send + Sync {
             t = s;
         }
         out
+    }
+}
+
+/// What a state-dependent schedule keeps during one run: the graph it is in and whatever
+/// decides the next (a run's state, cloned with it).
+pub trait ScheduleRun: Send + Sync {
+    /// Given the bodies after a step ending at t, the new graph if it changed (its index among
+    /// the run's graphs is chosen by the engine).
+    fn update(&mut self, t: f64, bodies: &[BodyState]) -> Option<CommGraph>;
+
+    /// A copy, for a copy of the run.
+    fn clone_run(&self) -> Box<dyn ScheduleRun>;
+}
+
+impl Clone for Box<dyn ScheduleRun> {
+    fn clone(&self) -> Self {
+        self.clone_run()
     }
 }

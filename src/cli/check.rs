@@ -25,7 +25,7 @@ pub struct CheckArgs {
 /// and so does a run that `run` would refuse as too large.
 pub fn check(args: CheckArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
-    let net = Network::assemble(&loaded)?;
+    let net = Model::assemble(&loaded)?;
     let estimate = RunEstimate::new(&loaded.spec, &net, cfg!(feature = "rerun"));
     let limits = if args.no_limits { Limits::none() } else { Limits::default() };
     limits.check(&estimate, &loaded)?;
@@ -57,7 +57,7 @@ fn more(len: usize, shown: usize, what: &str) -> String {
 }
 
 /// The network, in words.
-pub fn describe(loaded: &LoadedSpec, net: &Network, estimate: &RunEstimate) -> String {
+pub fn describe(loaded: &LoadedSpec, net: &Model, estimate: &RunEstimate) -> String {
     let mut out = String::new();
     let n = net.agent_count();
     let edges = net.edges();

@@ -87,7 +87,7 @@ impl From<Format> for TableFormat {
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let loaded = load_spec(&args.spec)?;
     let name = loaded.name();
-    let network = Network::assemble(&loaded)?;
+    let network = Model::assemble(&loaded)?;
     #[cfg(feature = "rerun")]
     let recording = !args.no_rrd || args.spawn || args.connect.is_some();
     #[cfg(not(feature = "rerun"))]
@@ -105,7 +105,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         Some(n) => Threads::Exactly(n),
         None => Threads::UpTo(std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
-    sim.network_mut().set_threads(threads).map_err(Failure::Output)?;
+    sim.set_threads(threads).map_err(Failure::Output)?;
     let stop = super::interrupt::stop_flag();
     sim.stop_when(stop.clone());
     let format = TableFormat::from(args.format);

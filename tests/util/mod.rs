@@ -139,7 +139,7 @@ impl Trace {
 }
 
 impl Recorder for Trace {
-    fn start(&mut self, net: &Network) -> Result<(), cohort::error::RecordError> {
+    fn start(&mut self, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.agents = net.agent_names().iter().map(|n| AgentTrace { name: n.clone(), ..Default::default() }).collect();
         self.estimate = net.layouts().edge.find("range_estimate").cloned();
         self.desired = net.layouts().agent.find("desired_attitude").cloned();
@@ -157,7 +157,7 @@ impl Recorder for Trace {
         Ok(())
     }
 
-    fn switched(&mut self, t: f64, net: &Network) -> Result<(), cohort::error::RecordError> {
+    fn switched(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         let estimate = self.estimate.as_ref().map(|e| e.offset).unwrap_or(0);
         let worst = self
             .edge_ids
@@ -169,7 +169,7 @@ impl Recorder for Trace {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.t.push(t);
         self.graph.push(net.active_graph());
         for (i, a) in self.agents.iter_mut().enumerate() {
@@ -196,7 +196,7 @@ impl Recorder for Trace {
 
 /// Assembles and runs a spec, keeping its trace.
 pub fn run(loaded: &LoadedSpec) -> Trace {
-    let network = Network::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
@@ -251,7 +251,7 @@ pub fn swarm_text(n: usize, step: f64, duration: f64) -> String {
 /// Callers must say which they expect: a stopped run is not a large error.
 pub fn steady_errors(text: &str, from: f64) -> Result<(f64, f64), (f64, String)> {
     let loaded = parse(text);
-    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     if let Err(e) = sim.run(&mut [&mut trace], |_| {}) {

@@ -72,7 +72,7 @@ fn main() -> ExitCode {
 /// Loads, assembles and runs `spec`, writing into `out`.
 fn run(spec: &Path, out: &Path) -> Result<(), Failure> {
     let loaded = load_spec(spec)?;
-    let network = Network::assemble(&loaded)?;
+    let network = Model::assemble(&loaded)?;
     std::fs::create_dir_all(out).map_err(|e| Failure::Output(format!("cannot create {}: {e}", out.display())))?;
 
     let mut sim = Simulation::new(network, loaded.spec.time.clone());

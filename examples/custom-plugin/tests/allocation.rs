@@ -39,7 +39,7 @@ fn allocations_during_run(duration: f64) -> u64 {
     let loaded = load_spec(path).unwrap_or_else(|e| panic!("the example spec loads: {e}"));
     let mut time = loaded.spec.time.clone();
     time.duration = duration;
-    let network = Network::assemble(&loaded).unwrap_or_else(|e| panic!("the example spec assembles: {e}"));
+    let network = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the example spec assembles: {e}"));
     let mut sim = Simulation::new(network, time);
     let before = ALLOCATIONS.with(Cell::get);
     sim.run(&mut [], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));

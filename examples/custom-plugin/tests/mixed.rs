@@ -20,11 +20,11 @@ struct Trace {
 }
 
 impl Recorder for Trace {
-    fn start(&mut self, _net: &Network) -> Result<(), cohort::error::RecordError> {
+    fn start(&mut self, _net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.t.push(t);
         self.leader.push(net.body(0).position);
         let r = net.body(net.agent_count());
@@ -42,7 +42,7 @@ fn load() -> LoadedSpec {
 #[test]
 fn a_paper_quadrotor_follows_a_point_mass_and_a_point_mass_follows_it() {
     let loaded = load();
-    let net = Network::assemble(&loaded).unwrap_or_else(|e| panic!("mixed.ron assembles: {e}"));
+    let net = Model::assemble(&loaded).unwrap_or_else(|e| panic!("mixed.ron assembles: {e}"));
     // every part declares what its contract says (the point mass and its law, and the paper's)
     cohort::contract::verify(&loaded, &net).unwrap_or_else(|e| panic!("contracts: {e}"));
     let mut sim = Simulation::new(net, loaded.spec.time.clone());
@@ -96,7 +96,7 @@ fn a_leader_that_does_not_publish_what_the_quadrotor_subscribes_is_explained_in_
          protocol: {"HandPointConsensus": (alpha: 1.0, neighbor_velocity: Velocity)}, initial: (position: (-1.0, 1.0, 9.0)),"#,
         );
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("mixed.ron");
-    let err = parse_spec(text, &path).and_then(|l| Network::assemble(&l).map(|_| ())).expect_err("rejected");
+    let err = parse_spec(text, &path).and_then(|l| Model::assemble(&l).map(|_| ())).expect_err("rejected");
     let message = err.to_string();
     assert!(
         message.contains("agents `uav1`.observer (RangeObserver)") || message.contains("templates `quadrotor`."),

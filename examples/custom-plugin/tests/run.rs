@@ -33,14 +33,14 @@ impl Trace {
 }
 
 impl Recorder for Trace {
-    fn start(&mut self, net: &Network) -> Result<(), cohort::error::RecordError> {
+    fn start(&mut self, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.names = net.agent_names().to_vec();
         self.error = vec![Vec::new(); self.names.len()];
         self.position = vec![Vec::new(); self.names.len()];
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), cohort::error::RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.t.push(t);
         for i in 0..self.names.len() {
             let error = net.formation_error(i, t).ok_or_else(|| {
@@ -54,7 +54,7 @@ impl Recorder for Trace {
 }
 
 fn run(loaded: &LoadedSpec) -> Trace {
-    let network = Network::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let network = Model::assemble(loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut trace = Trace::default();
     sim.run(&mut [&mut trace], |_| {}).unwrap_or_else(|e| panic!("the run completes: {e}"));
@@ -230,7 +230,7 @@ fn along_a_chain_the_errors_to_the_slots_add_up() {
 #[test]
 fn a_unicycle_reading_velocity_from_a_unicycle_is_rejected_with_the_missing_signal() {
     let loaded = parse_spec(chain_text("Velocity"), "chain.ron").unwrap_or_else(|e| panic!("{e}"));
-    let err = Network::assemble(&loaded).err().expect("lead publishes no `velocity`").to_string();
+    let err = Model::assemble(&loaded).err().expect("lead publishes no `velocity`").to_string();
     assert!(err.contains("velocity") && err.contains("lead"), "{err}");
 }
 
@@ -239,6 +239,6 @@ fn a_negative_gain_is_rejected_with_its_field() {
     let text =
         spec_text().replace("alpha: 1.0, neighbor_velocity: Velocity", "alpha: -1.0, neighbor_velocity: Velocity");
     let loaded = parse_spec(text, "spec.ron").unwrap_or_else(|e| panic!("{e}"));
-    let err = Network::assemble(&loaded).err().expect("α < 0 is rejected").to_string();
+    let err = Model::assemble(&loaded).err().expect("α < 0 is rejected").to_string();
     assert!(err.contains("HandPointConsensus") && err.contains("alpha") && err.contains("-1"), "{err}");
 }

@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 use super::summary::range_entry;
-use crate::network::Network;
+use crate::run::RunView;
 use crate::signal::Role;
 
 /// The excitation of the observed edges over a run.
@@ -45,7 +45,7 @@ pub(super) struct ExcitationTally {
 }
 
 impl ExcitationTally {
-    pub fn start(net: &Network) -> ExcitationTally {
+    pub fn start(net: &RunView<'_>) -> ExcitationTally {
         let capacity = net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Excitation))));
         let (Some(capacity), Some(estimate)) = (capacity, range_entry(net)) else {
             return ExcitationTally::default();
@@ -60,7 +60,7 @@ impl ExcitationTally {
         ExcitationTally { capacity: Some(capacity.offset), estimate: estimate.offset, edges }
     }
 
-    pub fn sample(&mut self, t: f64, net: &Network) {
+    pub fn sample(&mut self, t: f64, net: &RunView<'_>) {
         let Some(capacity) = self.capacity else { return };
         for (e, initial, sufficed) in &mut self.edges {
             if !net.edge_info(*e).assigned {
@@ -74,7 +74,7 @@ impl ExcitationTally {
         }
     }
 
-    pub fn finish(&self, net: &Network) -> Option<ExcitationSummary> {
+    pub fn finish(&self, net: &RunView<'_>) -> Option<ExcitationSummary> {
         let capacity = self.capacity?;
         let edges: Vec<EdgeExcitation> = self
             .edges

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use crate::build::MESSAGE_AGE;
-use crate::network::Network;
+use crate::run::RunView;
 
 /// The traffic of the links of a run.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -43,7 +43,7 @@ pub(super) struct LinkTally {
 }
 
 impl LinkTally {
-    pub fn start(net: &Network) -> LinkTally {
+    pub fn start(net: &RunView<'_>) -> LinkTally {
         if !net.has_links() {
             return LinkTally::default();
         }
@@ -52,7 +52,7 @@ impl LinkTally {
         LinkTally { age, edges }
     }
 
-    pub fn sample(&mut self, net: &Network) {
+    pub fn sample(&mut self, net: &RunView<'_>) {
         let Some(age) = self.age else { return };
         for (e, sum, n, max) in &mut self.edges {
             if net.edge_active(*e) && net.edge_info(*e).assigned {
@@ -64,7 +64,7 @@ impl LinkTally {
         }
     }
 
-    pub fn finish(&self, net: &Network) -> Option<LinkSummary> {
+    pub fn finish(&self, net: &RunView<'_>) -> Option<LinkSummary> {
         self.age?;
         let mut s = LinkSummary { sent: 0, lost: 0, mean_age: 0.0, max_age: 0.0, edges: Vec::new() };
         let (mut sum, mut n) = (0.0, 0u64);

@@ -18,12 +18,12 @@ pub use summary::{
 };
 
 use crate::error::RecordError;
-use crate::network::Network;
+use crate::run::RunView;
 
 /// Something that watches a run at its sampling times.
 ///
-/// Every call comes right after an evaluation of the network at exactly (t, x), so everything
-/// the network shows (bodies, buses, the active graph) belongs to that instant.
+/// Every call comes right after an evaluation of the run at exactly (t, x), so everything the
+/// [`RunView`] shows (bodies, buses, the active graph) belongs to that instant.
 pub trait Recorder {
     /// The recorder's sampling period, s; `None` for the spec's `sample_period`. Every sampling
     /// time is a time the integrator lands on: a period that is a multiple of the step leaves
@@ -33,21 +33,21 @@ pub trait Recorder {
     }
 
     /// Called once before the first sample.
-    fn start(&mut self, _network: &Network) -> Result<(), RecordError> {
+    fn start(&mut self, _run: &RunView<'_>) -> Result<(), RecordError> {
         Ok(())
     }
 
-    /// One sample at time t with state x (every number is finite).
-    fn sample(&mut self, t: f64, network: &Network, x: &[f64]) -> Result<(), RecordError>;
+    /// One sample at time t (every number is finite; the state is `run.x()`).
+    fn sample(&mut self, t: f64, run: &RunView<'_>) -> Result<(), RecordError>;
 
     /// Called right after the graph switched at time t (after the evaluation at t with the new
     /// graph); a sample at t, if any, follows.
-    fn switched(&mut self, _t: f64, _network: &Network) -> Result<(), RecordError> {
+    fn switched(&mut self, _t: f64, _run: &RunView<'_>) -> Result<(), RecordError> {
         Ok(())
     }
 
     /// Called once at the end, also when the run stopped early; flush files here.
-    fn finish(&mut self, _network: &Network) -> Result<(), RecordError> {
+    fn finish(&mut self, _run: &RunView<'_>) -> Result<(), RecordError> {
         Ok(())
     }
 }

@@ -9,7 +9,7 @@ use super::parquet_sink::ParquetSink;
 use super::table_writer::{Names, TableWriter};
 use crate::build::{Access, Part};
 use crate::error::RecordError;
-use crate::network::Network;
+use crate::run::RunView;
 use crate::signal::{Bus, SignalEntry};
 
 /// How a run's tables are written.
@@ -94,7 +94,7 @@ fn recorded(entries: &[SignalEntry]) -> Vec<SignalEntry> {
 }
 
 impl Recorder for TableRecorder {
-    fn start(&mut self, net: &Network) -> Result<(), RecordError> {
+    fn start(&mut self, net: &RunView<'_>) -> Result<(), RecordError> {
         std::fs::create_dir_all(&self.dir).map_err(|source| RecordError::Io { path: self.dir.clone(), source })?;
         self.agent_signals = recorded(net.layouts().agent.entries());
         self.edge_signals = recorded(net.layouts().edge.entries());
@@ -140,7 +140,7 @@ impl Recorder for TableRecorder {
         let names = Names {
             agents: net.agent_names().to_vec(),
             nodes: (0..net.agent_count() + net.reference_names().len()).map(|k| net.node_name(k).to_string()).collect(),
-            graphs: net.topologies().iter().map(|g| g.name().to_string()).collect(),
+            graphs: net.topologies().map(|g| g.name().to_string()).collect(),
             agent_width: agent_header.len() - 3,
             edge_width: edge_header.len() - 4,
         };
@@ -154,16 +154,16 @@ impl Recorder for TableRecorder {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
         let Some(writer) = self.writer.as_mut() else {
             return Err(RecordError::Other("the table recorder was not started".into()));
         };
         let mut block = writer.block()?;
         block.t = t;
         block.graph = net.active_graph();
-        let graphs = net.topologies();
-        block.new_graphs.extend(graphs[self.graphs_named..].iter().map(|g| g.name().to_string()));
-        self.graphs_named = graphs.len();
+        let before = block.new_graphs.len();
+        block.new_graphs.extend(net.topologies().skip(self.graphs_named).map(|g| g.name().to_string()));
+        self.graphs_named += block.new_graphs.len() - before;
         let row = &mut block.agents;
         for i in 0..net.agent_count() {
             let b = net.body(i);
@@ -204,7 +204,7 @@ impl Recorder for TableRecorder {
         writer.write(block)
     }
 
-    fn finish(&mut self, _net: &Network) -> Result<(), RecordError> {
+    fn finish(&mut self, _net: &RunView<'_>) -> Result<(), RecordError> {
         self.writer.as_mut().map_or(Ok(()), TableWriter::stop)
     }
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::Recorder;
 use crate::error::RecordError;
-use crate::network::Network;
+use crate::run::RunView;
 use crate::signal::Role;
 use crate::spec::ReportSpec;
 
@@ -261,12 +261,12 @@ impl SummaryRecorder {
         self.summary
     }
 
-    fn max_range_error(net: &Network) -> Option<f64> {
+    fn max_range_error(net: &RunView<'_>) -> Option<f64> {
         Self::max_range_error_over(net, true)
     }
 
     /// max |r̂ − r| over the observed edges (the active ones only, or all).
-    fn max_range_error_over(net: &Network, active_only: bool) -> Option<f64> {
+    fn max_range_error_over(net: &RunView<'_>, active_only: bool) -> Option<f64> {
         let entry = range_entry(net)?;
         let mut max: Option<f64> = None;
         for e in 0..net.edge_count() {
@@ -280,8 +280,8 @@ impl SummaryRecorder {
         max
     }
 
-    fn note_unreachable(&mut self, t: f64, net: &Network) {
-        let topo = &net.topologies()[net.active_graph()];
+    fn note_unreachable(&mut self, t: f64, net: &RunView<'_>) {
+        let topo = &net.active_topology();
         if let (Some(s), false) = (self.summary.as_mut(), topo.unreachable().is_empty()) {
             s.unreachable.push(UnreachableInterval {
                 from: t,
@@ -293,7 +293,7 @@ impl SummaryRecorder {
 }
 
 impl Recorder for SummaryRecorder {
-    fn start(&mut self, net: &Network) -> Result<(), RecordError> {
+    fn start(&mut self, net: &RunView<'_>) -> Result<(), RecordError> {
         let agent = &net.layouts().agent;
         for entry in agent.entries() {
             let Some((labels, role)) = &entry.record else {
@@ -382,9 +382,9 @@ impl Recorder for SummaryRecorder {
         Ok(())
     }
 
-    fn switched(&mut self, t: f64, net: &Network) -> Result<(), RecordError> {
+    fn switched(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
         let max = Self::max_range_error(net);
-        let graph = net.topologies()[net.active_graph()].name().to_string();
+        let graph = net.active_topology().name().to_string();
         if let (Some(r), Some(max)) = (self.summary.as_mut().and_then(|s| s.range.as_mut()), max) {
             r.after_switches.push(SwitchError { t, graph, max_range_error: max });
         }
@@ -392,7 +392,7 @@ impl Recorder for SummaryRecorder {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
         if self.last_graph.is_none() {
             self.note_unreachable(t, net);
         }
@@ -452,7 +452,7 @@ impl Recorder for SummaryRecorder {
         Ok(())
     }
 
-    fn finish(&mut self, net: &Network) -> Result<(), RecordError> {
+    fn finish(&mut self, net: &RunView<'_>) -> Result<(), RecordError> {
         let Some(s) = self.summary.as_mut() else {
             return Ok(());
         };
@@ -505,8 +505,8 @@ impl Recorder for SummaryRecorder {
 }
 
 /// The edge signal that estimates the range, if some observer records one ([`Role::Range`]).
-pub(super) fn range_entry(net: &Network) -> Option<&crate::signal::SignalEntry> {
-    net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Range))))
+pub(super) fn range_entry<'a>(net: &RunView<'a>) -> Option<&'a crate::signal::SignalEntry> {
+    net.model().layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, Role::Range))))
 }
 
 /// How many rows of each list the terminal table shows; `summary.json` holds them all.

@@ -16,7 +16,7 @@ use super::value::{Cell, ColumnKind, Value};
 use super::vary::PlannedRun;
 use crate::budget::{Limits, RunEstimate};
 use crate::error::{RunError, SpecError};
-use crate::network::Network;
+use crate::model::Model;
 use crate::record::{Recorder, SummaryRecorder, TableFormat, TableRecorder};
 use crate::simulate::Simulation;
 use crate::spec::LoadedSpec;
@@ -153,9 +153,9 @@ impl PreparedSweep {
             Some(t) => t.load(),
             None => base.load(),
         }?;
-        let network = Network::assemble(&loaded)?;
+        let sim = Simulation::new(Model::assemble(&loaded)?, loaded.spec.time.clone());
         let mut recorder = SummaryRecorder::new("base", loaded.spec.report.clone());
-        recorder.start(&network).map_err(|e| SpecError::Invalid {
+        recorder.start(&sim.view()).map_err(|e| SpecError::Invalid {
             file: sweep.base.clone(),
             field: "report".into(),
             message: e.to_string(),
@@ -216,7 +216,7 @@ impl PreparedSweep {
             .filter(|r| select(r.index))
             .filter_map(|r| {
                 let error = match self.load(r) {
-                    Ok(loaded) => match Network::assemble(&loaded) {
+                    Ok(loaded) => match Model::assemble(&loaded) {
                         Ok(net) => {
                             let estimate = RunEstimate::new(&loaded.spec, &net, false);
                             Limits::default().check(&estimate, &loaded).err().map(|e| e.to_string())
@@ -270,9 +270,9 @@ impl PreparedSweep {
     ) -> Result<(Option<crate::record::Summary>, f64), Box<(Option<crate::record::Summary>, Status, String, f64)>> {
         let failed = |m: String| Box::new((None, Status::Failed, m, 0.0));
         let loaded = self.load(run).map_err(failed)?;
-        let network = Network::assemble(&loaded).map_err(|e| failed(e.to_string()))?;
+        let model = Model::assemble(&loaded).map_err(|e| failed(e.to_string()))?;
         let time = loaded.spec.time.clone();
-        let mut sim = Simulation::new(network, time);
+        let mut sim = Simulation::new(model, time);
         sim.stop_when(self.stop.clone());
         let mut summary = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
         let result = match keep {

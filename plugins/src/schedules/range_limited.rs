@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::graph::CommGraph;
 use cohort::prelude::*;
-use cohort::schedule::Outline;
+use cohort::schedule::{Outline, ScheduleRun};
 
 /// Agent i receives from agent j while they are within range: the edge appears when
 /// |ξ_i − ξ_j| < `connect_range` and disappears when |ξ_i − ξ_j| > `disconnect_range`
@@ -75,15 +75,29 @@ pub const MAX_AGENTS: usize = 300;
 
 /// The built schedule.
 pub struct RangeLimited {
+    rule: Rule,
+    /// The graph at t = 0, before the first update (no edge).
+    start: Vec<CommGraph>,
+}
+
+/// Who hears whom, and when.
+#[derive(Clone)]
+struct Rule {
     connect: f64,
     disconnect: f64,
     max_neighbors: Option<usize>,
     hear: Hear,
     is_leader: Vec<bool>,
+}
+
+/// What one run of the schedule keeps: who hears whom now, and what lets it skip the updates
+/// that cannot change the graph.
+#[derive(Clone)]
+pub struct RangeLimitedRun {
+    rule: Rule,
     /// The agents each agent receives from now, by increasing index.
     linked: Vec<Vec<u32>>,
     initialised: bool,
-    current: Vec<CommGraph>,
     grid: CellGrid,
     candidates: Vec<(bool, f64, u32)>,
     next: Vec<u32>,
@@ -134,28 +148,20 @@ impl RangeLimitedSpec {
         for &l in outline.leaders {
             is_leader[l] = true;
         }
-        Ok(RangeLimited {
+        let rule = Rule {
             connect: self.connect_range,
             disconnect: self.disconnect_range,
             max_neighbors: self.max_neighbors,
             hear: self.hear,
             is_leader,
-            linked: vec![Vec::new(); n],
-            initialised: false,
-            current: vec![CommGraph::empty("in range", n)],
-            grid: CellGrid::default(),
-            candidates: Vec::new(),
-            next: Vec::new(),
-            anchor: Vec::new(),
-            slack: 0.0,
-            full_updates: 0,
-        })
+        };
+        Ok(RangeLimited { rule, start: vec![CommGraph::empty("in range", n)] })
     }
 }
 
 impl GraphSchedule for RangeLimited {
     fn graphs(&self) -> &[CommGraph] {
-        &self.current
+        &self.start
     }
 
     fn graph_at(&self, _t: f64) -> usize {
@@ -167,37 +173,67 @@ impl GraphSchedule for RangeLimited {
     }
 
     fn possible_edges(&self) -> Option<Vec<(usize, usize)>> {
-        if self.max_neighbors.is_some() {
+        let rule = &self.rule;
+        if rule.max_neighbors.is_some() {
             return None;
         }
-        let n = self.is_leader.len();
-        let hear = self.hear;
+        let n = rule.is_leader.len();
+        let hear = rule.hear;
         Some(
             (0..n)
-                .filter(|&i| !self.is_leader[i])
+                .filter(|&i| !rule.is_leader[i])
                 .flat_map(|i| (0..n).filter(move |&j| hear.allows(j, i)).map(move |j| (j, i)))
                 .collect(),
         )
     }
 
     fn edge_slots(&self, agent: usize) -> usize {
-        if self.is_leader[agent] { 0 } else { self.max_neighbors.unwrap_or(0) }
+        if self.rule.is_leader[agent] { 0 } else { self.rule.max_neighbors.unwrap_or(0) }
+    }
+
+    fn start_run(&self) -> Option<Box<dyn ScheduleRun>> {
+        Some(Box::new(self.fresh_run()))
+    }
+}
+
+impl RangeLimited {
+    /// What a run starts from: nobody hears anybody yet.
+    fn fresh_run(&self) -> RangeLimitedRun {
+        let n = self.rule.is_leader.len();
+        RangeLimitedRun {
+            rule: self.rule.clone(),
+            linked: vec![Vec::new(); n],
+            initialised: false,
+            grid: CellGrid::default(),
+            candidates: Vec::new(),
+            next: Vec::new(),
+            anchor: Vec::new(),
+            slack: 0.0,
+            full_updates: 0,
+        }
+    }
+}
+
+impl ScheduleRun for RangeLimitedRun {
+    fn clone_run(&self) -> Box<dyn ScheduleRun> {
+        Box::new(self.clone())
     }
 
     fn update(&mut self, _t: f64, bodies: &[BodyState]) -> Option<CommGraph> {
-        let n = self.is_leader.len();
+        let rule = &self.rule;
+        let n = rule.is_leader.len();
         if self.initialised && self.unchanged_since_update(&bodies[..n]) {
             return None;
         }
         let mut changed = !self.initialised;
         self.initialised = true;
         self.full_updates += 1;
-        self.grid.fill(&bodies[..n], self.disconnect);
-        let (connect, disconnect) = (self.connect, self.disconnect);
-        let hear = self.hear;
+        self.grid.fill(&bodies[..n], rule.disconnect);
+        let (connect, disconnect) = (rule.connect, rule.disconnect);
+        let hear = rule.hear;
         // pairs in non-adjacent cells are at least a cell (the disconnect range) apart
         let mut slack = disconnect - connect;
-        for i in (0..n).filter(|&i| !self.is_leader[i]) {
+        for i in (0..n).filter(|&i| !rule.is_leader[i]) {
             let p = bodies[i].position;
             self.candidates.clear();
             let linked = &self.linked[i];
@@ -214,7 +250,7 @@ impl GraphSchedule for RangeLimited {
                     slack = slack.min(d - connect); // unheard, d ≥ connect
                 }
             });
-            if let Some(k) = self.max_neighbors
+            if let Some(k) = rule.max_neighbors
                 && self.candidates.len() > k
             {
                 // the agents heard already first, then the nearest; those left out are in
@@ -250,7 +286,7 @@ impl GraphSchedule for RangeLimited {
     }
 }
 
-impl RangeLimited {
+impl RangeLimitedRun {
     /// Whether no pair can have crossed a range since the last full update: 2 max_i |Δp_i − c̄|
     /// < S, with a margin for rounding.
     fn unchanged_since_update(&self, bodies: &[BodyState]) -> bool {
@@ -269,7 +305,7 @@ impl RangeLimited {
 }
 
 /// Agents sorted by the cell of a uniform grid they are in.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct CellGrid {
     cell: f64,
     /// (cell key, agent), sorted.
@@ -339,11 +375,11 @@ mod tests {
     fn edges_follow_the_range_with_hysteresis() {
         let agents = vec!["l".to_string(), "f".to_string()];
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
-        let mut s =
-            RangeLimitedSpec { connect_range: 2.0, disconnect_range: 3.0, max_neighbors: None, hear: Hear::Any }
-                .build(&outline)
-                .unwrap();
+        let s = RangeLimitedSpec { connect_range: 2.0, disconnect_range: 3.0, max_neighbors: None, hear: Hear::Any }
+            .build(&outline)
+            .unwrap();
         assert_eq!(s.possible_edges(), Some(vec![(0, 1)]), "no edge into the leader");
+        let mut s = s.start_run().unwrap();
         let edges = |g: Option<CommGraph>| g.map(|g| g.edges().len());
         assert_eq!(edges(s.update(0.0, &[at(0.0), at(2.5)])), Some(0), "the first update gives the graph");
         assert_eq!(edges(s.update(0.1, &[at(0.0), at(1.9)])), Some(1), "connects under 2 m");
@@ -361,8 +397,8 @@ mod tests {
         let line: Vec<BodyState> = (0..5).map(|k| at(k as f64)).collect();
         let graph = |hear: Hear, max_neighbors: Option<usize>| {
             let spec = RangeLimitedSpec { connect_range: 1.5, disconnect_range: 2.0, max_neighbors, hear };
-            let mut s = spec.build(&outline).unwrap();
-            (s.update(0.0, &line).unwrap().edges().to_vec(), s.possible_edges())
+            let s = spec.build(&outline).unwrap();
+            (s.start_run().unwrap().update(0.0, &line).unwrap().edges().to_vec(), s.possible_edges())
         };
         let (any, _) = graph(Hear::Any, Some(2));
         assert_eq!(
@@ -390,11 +426,11 @@ mod tests {
                 BodyState { position: Vector3::new(h(7919), h(104_729), h(1_299_709) / 4.0), ..Default::default() }
             })
             .collect();
-        let mut s =
+        let s =
             RangeLimitedSpec { connect_range: 3.0, disconnect_range: 3.0, max_neighbors: Some(64), hear: Hear::Any }
                 .build(&outline)
                 .unwrap();
-        let g = s.update(0.0, &bodies).unwrap();
+        let g = s.start_run().unwrap().update(0.0, &bodies).unwrap();
         let mut expected = Vec::new();
         for i in 1..n {
             for j in 0..n {
@@ -412,12 +448,13 @@ mod tests {
     fn at_most_max_neighbors_are_heard_the_nearest_first() {
         let agents: Vec<String> = (0..5).map(|k| format!("a{k}")).collect();
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
-        let mut s =
+        let s =
             RangeLimitedSpec { connect_range: 10.0, disconnect_range: 12.0, max_neighbors: Some(2), hear: Hear::Any }
                 .build(&outline)
                 .unwrap();
         assert_eq!((s.edge_slots(0), s.edge_slots(4)), (0, 2), "none for the leader");
         assert!(s.possible_edges().is_none());
+        let mut s = s.start_run().unwrap();
         // a4 at 0 hears the two nearest of a0..a3 (at 1, 2, 3, 4 m): a0 and a1
         let bodies = [at(1.0), at(2.0), at(3.0), at(4.0), at(0.0)];
         let g = s.update(0.0, &bodies).unwrap();
@@ -438,8 +475,8 @@ mod tests {
         let outline = Outline { agents: &agents, leaders: &[0], duration: 1.0, seed: Default::default() };
         let spec =
             RangeLimitedSpec { connect_range: 2.0, disconnect_range: 2.4, max_neighbors: Some(3), hear: Hear::Any };
-        let mut skipping = spec.schedule(&outline).unwrap();
-        let mut full = spec.schedule(&outline).unwrap();
+        let mut skipping = spec.schedule(&outline).unwrap().fresh_run();
+        let mut full = spec.schedule(&outline).unwrap().fresh_run();
         let start = |k: usize| Vector3::new(1.5 * (k % columns) as f64, -1.5 * (k / columns) as f64, 0.0);
         let position = |k: usize, t: f64| {
             let wobble = 0.05 * (3.0 * t + k as f64).sin();

@@ -48,7 +48,7 @@ use rerun::{RecordingStream, TimeColumn};
 
 use super::Recorder;
 use crate::error::RecordError;
-use crate::network::Network;
+use crate::run::RunView;
 use crate::spec::RecordingSpec;
 
 /// The most samples buffered before they are sent.
@@ -184,7 +184,7 @@ impl Recorder for RerunRecorder {
         self.spec.period
     }
 
-    fn start(&mut self, net: &Network) -> Result<(), RecordError> {
+    fn start(&mut self, net: &RunView<'_>) -> Result<(), RecordError> {
         let rec = self.rec()?.clone();
         rec.log_static(rerun::EntityPath::properties(), &rerun::RecordingInfo::new().with_name(self.name.clone()))
             .map_err(rerun_error)?;
@@ -197,7 +197,7 @@ impl Recorder for RerunRecorder {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, net: &Network, _x: &[f64]) -> Result<(), RecordError> {
+    fn sample(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
         self.times.push(t);
         self.scene.sample(t, net);
         self.plots.sample(t, net);
@@ -208,13 +208,13 @@ impl Recorder for RerunRecorder {
         Ok(())
     }
 
-    fn switched(&mut self, t: f64, net: &Network) -> Result<(), RecordError> {
+    fn switched(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
         // the graph drawn changes exactly at the switching time, whatever the recording period
         let rec = self.rec()?.clone();
         self.scene.log_graph_now(&rec, t, net).map_err(rerun_error)
     }
 
-    fn finish(&mut self, _net: &Network) -> Result<(), RecordError> {
+    fn finish(&mut self, _net: &RunView<'_>) -> Result<(), RecordError> {
         let sent = self.send();
         let Some(rec) = self.rec.take() else { return sent };
         if self.live {

@@ -3,7 +3,7 @@
 use rerun::{Color, RecordingStream, RecordingStreamResult, Scalars, SeriesLines, TimeColumn};
 
 use crate::build::{Access, Part};
-use crate::network::Network;
+use crate::run::RunView;
 use crate::signal::{Bus, Role};
 use crate::spec::{Panel, RecordingSpec};
 use crate::visual::agent_color;
@@ -86,7 +86,7 @@ fn grey() -> Color {
 }
 
 /// The first recorded agent signal of this role, as (name, offset, labels).
-fn agent_signals(net: &Network, role: Role) -> Vec<(String, usize, Vec<String>)> {
+fn agent_signals(net: &RunView<'_>, role: Role) -> Vec<(String, usize, Vec<String>)> {
     net.layouts()
         .agent
         .entries()
@@ -99,7 +99,7 @@ fn agent_signals(net: &Network, role: Role) -> Vec<(String, usize, Vec<String>)>
 }
 
 impl Plots {
-    pub(super) fn new(net: &Network, spec: &RecordingSpec) -> Plots {
+    pub(super) fn new(net: &RunView<'_>, spec: &RecordingSpec) -> Plots {
         let mut p = Plots::default();
         let n = net.agent_count();
         let shown: Vec<usize> = (0..n.min(spec.max_series.max(1))).collect();
@@ -235,7 +235,7 @@ impl Plots {
                 }
                 Panel::Graph => {
                     group.title = "Active graph".into();
-                    let names: Vec<&str> = net.topologies().iter().map(|t| t.name()).collect();
+                    let names: Vec<&str> = net.topologies().map(|t| t.name()).collect();
                     let legend: Vec<String> = names.iter().enumerate().map(|(k, g)| format!("{k} = {g}")).collect();
                     let mut plot = Plot::new("plots/graph", format!("Active graph ({})", legend.join(", ")));
                     plot.series("active graph", white(), Source::Graph);
@@ -301,7 +301,7 @@ impl Plots {
     }
 
     /// Buffers one row of every plot.
-    pub(super) fn sample(&mut self, t: f64, net: &Network) {
+    pub(super) fn sample(&mut self, t: f64, net: &RunView<'_>) {
         let formation = |i: usize| net.formation_error(i, t).map(|e| e.norm()).unwrap_or(f64::NAN);
         for plot in &mut self.plots {
             for source in &plot.sources {

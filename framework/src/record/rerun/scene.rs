@@ -9,7 +9,7 @@ use rerun::{
 };
 
 use crate::build::{Access, Part};
-use crate::network::Network;
+use crate::run::RunView;
 use crate::signal::{Bus, Role};
 use crate::spec::RecordingSpec;
 use crate::visual::{Shape, Tint, agent_color};
@@ -97,7 +97,7 @@ pub(super) struct Scene {
 
 /// The offset of the first recorded edge signal with this role that the receiver's edge parts
 /// write.
-fn edge_signal(net: &Network, receiver: usize, role: Role) -> Option<usize> {
+fn edge_signal(net: &RunView<'_>, receiver: usize, role: Role) -> Option<usize> {
     let entry = net.layouts().edge.entries().iter().find(|e| matches!(e.record, Some((_, r)) if r == role))?;
     net.ports(receiver)
         .iter()
@@ -111,7 +111,7 @@ fn edge_signal(net: &Network, receiver: usize, role: Role) -> Option<usize> {
 }
 
 impl Scene {
-    pub(super) fn new(net: &Network, spec: &RecordingSpec, duration: f64) -> Scene {
+    pub(super) fn new(net: &RunView<'_>, spec: &RecordingSpec, duration: f64) -> Scene {
         let n = net.agent_count();
         let swarm = n > spec.max_agent_entities;
         let mut scene = Scene { swarm, bearing_length: spec.bearing_length, ..Default::default() };
@@ -195,7 +195,12 @@ impl Scene {
     }
 
     /// What does not change: coordinates, reference paths, shapes, colours, sizes.
-    pub(super) fn log_static(&self, rec: &RecordingStream, net: &Network, duration: f64) -> RecordingStreamResult<()> {
+    pub(super) fn log_static(
+        &self,
+        rec: &RecordingStream,
+        net: &RunView<'_>,
+        duration: f64,
+    ) -> RecordingStreamResult<()> {
         rec.log_static("world", &ViewCoordinates::RIGHT_HAND_Z_UP())?;
         let n = net.agent_count();
         let s = self.scale as f32;
@@ -303,7 +308,7 @@ impl Scene {
     }
 
     /// Buffers one sample.
-    pub(super) fn sample(&mut self, t: f64, net: &Network) {
+    pub(super) fn sample(&mut self, t: f64, net: &RunView<'_>) {
         let n = net.agent_count();
         for (i, a) in self.agents.iter_mut().enumerate() {
             let b = net.body(i);
@@ -375,7 +380,7 @@ impl Scene {
     }
 
     /// Logs the graph at a switching time, at once.
-    pub(super) fn log_graph_now(&self, rec: &RecordingStream, t: f64, net: &Network) -> RecordingStreamResult<()> {
+    pub(super) fn log_graph_now(&self, rec: &RecordingStream, t: f64, net: &RunView<'_>) -> RecordingStreamResult<()> {
         let mut fresh = Rows::default();
         push_graph(&mut fresh, net, self.scale);
         rec.set_duration_secs("sim_time", t);
@@ -501,7 +506,7 @@ impl Scene {
 
 /// A length scale for markers: a sixth of the median distance from an agent to its nearest
 /// neighbour at the start (sampled over at most 200 agents, so it stays cheap for large networks).
-fn marker_scale(net: &Network) -> f64 {
+fn marker_scale(net: &RunView<'_>) -> f64 {
     let n = net.agent_count();
     if n < 2 {
         return 0.5;
@@ -524,8 +529,8 @@ fn marker_scale(net: &Network) -> f64 {
 
 /// Appends one row: the arrows of the active graph, sender to receiver, shortened to leave the
 /// bodies clear.
-fn push_graph(rows: &mut Rows, net: &Network, scale: f64) {
-    let topo = &net.topologies()[net.active_graph()];
+fn push_graph(rows: &mut Rows, net: &RunView<'_>, scale: f64) {
+    let topo = net.active_topology();
     let before = rows.a.len();
     let gap = 1.5 * scale;
     for i in 0..net.agent_count() {

@@ -22,11 +22,11 @@
 //!   each agent goes to the thread on which it could start first. The threads then sweep the
 //!   agents side by side, in about the order they lie in memory.
 
-use super::Topology;
+use crate::model::Topology;
 
 /// The work of one thread in the second phase of one evaluation, for one graph.
 #[derive(Clone, Debug, Default)]
-pub(super) struct ThreadWork {
+pub(crate) struct ThreadWork {
     /// The agents this thread evaluates, in the graph's evaluation order.
     pub agents: Vec<u32>,
     /// For agent `agents[k]`, the senders on other threads to wait for are
@@ -38,11 +38,11 @@ pub(super) struct ThreadWork {
 
 /// The split of one graph's evaluation over threads.
 #[derive(Clone, Debug, Default)]
-pub(super) struct ThreadPlan {
+pub(crate) struct ThreadPlan {
     /// One entry per thread.
     pub threads: Vec<ThreadWork>,
     /// For each agent, whether an agent of another thread waits for it (empty on one thread).
-    awaited: Vec<bool>,
+    pub awaited: Vec<bool>,
 }
 
 /// The largest network whose plan gives each thread whole subtrees; larger ones are split by
@@ -51,7 +51,7 @@ pub(super) struct ThreadPlan {
 /// both threads sweeping the agents in order, side by side, shares what the cache holds.
 /// Measured on two cores (`cargo bench --bench engine -- threads`): at 10³ agents subtrees ran
 /// 1.05–1.8x faster than earliest start, at 10⁴ earliest start 1.1x faster than subtrees.
-pub(super) const SUBTREES_UP_TO: usize = 2048;
+pub(crate) const SUBTREES_UP_TO: usize = 2048;
 
 /// The cost of seeing a sender's flag from another thread, in units of one agent's evaluation
 /// (for the earliest-start split).
@@ -95,11 +95,6 @@ impl ThreadPlan {
     #[inline]
     pub fn is_awaited(&self, i: usize) -> bool {
         self.awaited.get(i).copied().unwrap_or(false)
-    }
-
-    /// The number of threads.
-    pub fn thread_count(&self) -> usize {
-        self.threads.len()
     }
 }
 

@@ -31,6 +31,7 @@ pub struct LinkStats {
 }
 
 /// One edge that a link serves.
+#[derive(Clone)]
 struct LinkedEdge {
     sender: u32,
     /// Its model: 0 for the network's link, k for `overrides[k − 1]`.
@@ -38,38 +39,44 @@ struct LinkedEdge {
     key: u64,
     /// The Gilbert–Elliott state.
     bad: bool,
-    /// The number of the packet held (its send time is in `Links::held_time`).
+    /// The number of the packet held (its send time is in `LinkState::held_time`).
     current: u64,
     stats: LinkStats,
 }
 
-/// The links of a network.
-pub(crate) struct Links {
+/// The links of a model: their laws, clock and the ring of packets they need.
+pub(crate) struct LinkModel {
     /// The network's link, then the models of particular edges.
     models: Vec<LinkSpec>,
     /// (receiver, sender) → model, for the edges whose link is their own.
     model_of: std::collections::BTreeMap<(usize, usize), u16>,
     clock: Option<SampleClock>,
     ring: usize,
+    /// For each model edge, its row among the linked edges, or [`NOT_LINKED`].
+    row: Vec<u32>,
+    agents: usize,
+    ms: usize,
+    is: usize,
+}
+
+/// What the links of one run hold: the packets sent, the fate of each on each edge, and the
+/// message each edge holds.
+#[derive(Clone)]
+pub(crate) struct LinkState {
     /// Packets sent so far: the next packet's number.
     sent: u64,
     send_time: Vec<f64>,
     state_ring: Vec<f64>,
     input_ring: Vec<f64>,
-    /// For each network edge, its row among the linked edges, or [`NOT_LINKED`].
-    row: Vec<u32>,
     edges: Vec<LinkedEdge>,
     /// For each linked edge and ring slot: when the packet arrives (infinite: lost).
     arrival: Vec<f64>,
     held_state: Vec<f64>,
     held_input: Vec<f64>,
-    /// One held time per linked edge (a copy of `LinkedEdge::held_time`, read by evaluations).
+    /// One held time per linked edge: when the packet it holds was sent.
     held_time: Vec<f64>,
     /// 1 for each linked edge whose newest packet was lost (read by evaluations).
     lost_flags: Vec<f64>,
-    agents: usize,
-    ms: usize,
-    is: usize,
 }
 
 /// What an evaluation reads of the links: each edge's held message and its time.
@@ -97,23 +104,21 @@ impl<'a> LinkView<'a> {
 /// large network would not fit in memory).
 pub(crate) const MAX_RING_NUMBERS: usize = 1 << 28;
 
-impl Links {
+impl LinkModel {
     /// Links for `edges` (receiver, sender, is a reference's edge) of a network of `agents`
     /// agents whose messages are `ms` numbers (`is` packed input-derived), sending at the
     /// spec's rate or once per step of length `step`; the edges (receiver, sender) of
-    /// `overrides` have links of their own (the rate is the network's). `keys` are the nodes'
-    /// keys.
+    /// `overrides` have links of their own (the rate is the network's).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         spec: &LinkSpec,
         overrides: &[((usize, usize), LinkSpec)],
         edges: &[(usize, usize, bool)],
-        keys: &[u64],
         agents: usize,
         ms: usize,
         is: usize,
         step: f64,
-    ) -> Result<Links, String> {
+    ) -> Result<LinkModel, String> {
         let clock = spec.rate.map(SampleClock::from_rate);
         let period = clock.map_or(step, |c| c.period());
         let mut models = vec![spec.clone()];
@@ -130,74 +135,45 @@ impl Links {
             ));
         }
         let mut row = vec![NOT_LINKED; edges.len()];
+        let mut linked = 0u32;
+        for (e, &(_, _, reference)) in edges.iter().enumerate() {
+            if !reference {
+                row[e] = linked;
+                linked += 1;
+            }
+        }
+        Ok(LinkModel { models, model_of, clock, ring, row, agents, ms, is })
+    }
+
+    /// The state of the links as a run starts, for `edges` (receiver, sender, is a reference's
+    /// edge) and the nodes' keys.
+    pub fn start_state(&self, edges: &[(usize, usize, bool)], keys: &[u64]) -> LinkState {
         let mut linked = Vec::new();
-        for (e, &(receiver, sender, reference)) in edges.iter().enumerate() {
+        for &(receiver, sender, reference) in edges {
             if reference {
                 continue;
             }
-            row[e] = linked.len() as u32;
             linked.push(LinkedEdge {
                 sender: sender as u32,
-                model: model_of.get(&(receiver, sender)).copied().unwrap_or(0),
+                model: self.model_of.get(&(receiver, sender)).copied().unwrap_or(0),
                 key: purpose_key(keys[receiver], keys[sender], "link"),
                 bad: false,
                 current: 0,
                 stats: LinkStats::default(),
             });
         }
-        let n = linked.len();
-        Ok(Links {
-            models,
-            model_of,
-            clock,
-            ring,
+        let (n, ring) = (linked.len(), self.ring);
+        LinkState {
             sent: 0,
             send_time: vec![0.0; ring],
-            state_ring: vec![0.0; ring * agents * ms],
-            input_ring: vec![0.0; ring * agents * is],
-            row,
+            state_ring: vec![0.0; ring * self.agents * self.ms],
+            input_ring: vec![0.0; ring * self.agents * self.is],
             edges: linked,
             arrival: vec![f64::INFINITY; n * ring],
-            held_state: vec![0.0; n * ms],
-            held_input: vec![0.0; n * is],
+            held_state: vec![0.0; n * self.ms],
+            held_input: vec![0.0; n * self.is],
             held_time: vec![0.0; n],
             lost_flags: vec![0.0; n],
-            agents,
-            ms,
-            is,
-        })
-    }
-
-    /// What evaluations read.
-    pub fn view(&self) -> LinkView<'_> {
-        LinkView {
-            row: &self.row,
-            held_state: &self.held_state,
-            held_input: &self.held_input,
-            held_time: &self.held_time,
-            lost: &self.lost_flags,
-            ms: self.ms,
-            is: self.is,
-        }
-    }
-
-    /// At t = 0, after x(0) is computed: every agent sends packet 0, and every edge holds it at
-    /// once (the agents start knowing each other's initial messages).
-    pub fn start(&mut self, state_message: &[f64], input_message: &[f64]) {
-        self.sent = 0;
-        self.send(0.0, state_message, input_message);
-        for r in 0..self.edges.len() {
-            self.hold(r, 0);
-            self.edges[r].stats = LinkStats::default();
-            self.lost_flags[r] = 0.0;
-        }
-    }
-
-    /// Whether the senders send a packet at t (at the end of a first stage at t).
-    pub fn due(&self, t: f64) -> bool {
-        match self.clock {
-            None => true,
-            Some(c) => c.index_at(t) >= self.sent,
         }
     }
 
@@ -211,9 +187,50 @@ impl Links {
         self.clock.map(|c| c.next_after(t))
     }
 
+    /// The row of a model edge among the linked ones.
+    pub fn row(&self, edge: usize) -> Option<usize> {
+        let r = self.row[edge];
+        (r != NOT_LINKED).then_some(r as usize)
+    }
+}
+
+impl LinkState {
+    /// What evaluations read.
+    pub fn view<'a>(&'a self, model: &'a LinkModel) -> LinkView<'a> {
+        LinkView {
+            row: &model.row,
+            held_state: &self.held_state,
+            held_input: &self.held_input,
+            held_time: &self.held_time,
+            lost: &self.lost_flags,
+            ms: model.ms,
+            is: model.is,
+        }
+    }
+
+    /// At t = 0, after x(0) is computed: every agent sends packet 0, and every edge holds it at
+    /// once (the agents start knowing each other's initial messages).
+    pub fn start(&mut self, model: &LinkModel, state_message: &[f64], input_message: &[f64]) {
+        self.sent = 0;
+        self.send(model, 0.0, state_message, input_message);
+        for r in 0..self.edges.len() {
+            self.hold(model, r, 0);
+            self.edges[r].stats = LinkStats::default();
+            self.lost_flags[r] = 0.0;
+        }
+    }
+
+    /// Whether the senders send a packet at t (at the end of a first stage at t).
+    pub fn due(&self, model: &LinkModel, t: f64) -> bool {
+        match model.clock {
+            None => true,
+            Some(c) => c.index_at(t) >= self.sent,
+        }
+    }
+
     /// Every agent sends its current message as the next packet; each edge's fate is drawn.
-    pub fn send(&mut self, t: f64, state_message: &[f64], input_message: &[f64]) {
-        let (m, h) = (self.sent, self.ring);
+    pub fn send(&mut self, model: &LinkModel, t: f64, state_message: &[f64], input_message: &[f64]) {
+        let (m, h) = (self.sent, model.ring);
         let slot = (m % h as u64) as usize;
         // the packet that slot held is gone: count it where it had not arrived
         if m >= h as u64 {
@@ -226,45 +243,45 @@ impl Links {
             }
         }
         self.send_time[slot] = t;
-        let (ms, is) = (self.ms, self.is);
-        for node in 0..self.agents {
+        let (ms, is) = (model.ms, model.is);
+        for node in 0..model.agents {
             let at = node * h + slot;
             self.state_ring[at * ms..(at + 1) * ms].copy_from_slice(&state_message[node * ms..(node + 1) * ms]);
             self.input_ring[at * is..(at + 1) * is].copy_from_slice(&input_message[node * is..(node + 1) * is]);
         }
         for (r, e) in self.edges.iter_mut().enumerate() {
-            let model = &self.models[e.model as usize];
-            let lost = model.lost(e.key, m, &mut e.bad);
+            let law = &model.models[e.model as usize];
+            let lost = law.lost(e.key, m, &mut e.bad);
             self.lost_flags[r] = lost as u8 as f64;
             e.stats.sent += 1;
             e.stats.lost += lost as u64;
-            self.arrival[r * h + slot] = if lost { f64::INFINITY } else { t + model.delay_of(e.key, m) };
+            self.arrival[r * h + slot] = if lost { f64::INFINITY } else { t + law.delay_of(e.key, m) };
         }
         self.sent += 1;
     }
 
     /// At the start of a step at t: each edge takes the newest packet that has arrived.
-    pub fn deliver(&mut self, t: f64) {
-        let h = self.ring as u64;
+    pub fn deliver(&mut self, model: &LinkModel, t: f64) {
+        let h = model.ring as u64;
         let oldest = self.sent.saturating_sub(h);
         for r in 0..self.edges.len() {
             let current = self.edges[r].current;
             let mut newest = None;
             for m in (oldest.max(current + 1)..self.sent).rev() {
-                if self.arrival[r * self.ring + (m % h) as usize] <= t + 1e-9 {
+                if self.arrival[r * model.ring + (m % h) as usize] <= t + 1e-9 {
                     newest = Some(m);
                     break;
                 }
             }
             if let Some(m) = newest {
-                self.hold(r, m);
+                self.hold(model, r, m);
             }
         }
     }
 
     /// Edge row r now holds packet m (which must still be in the ring).
-    fn hold(&mut self, r: usize, m: u64) {
-        let (ms, is, h) = (self.ms, self.is, self.ring);
+    fn hold(&mut self, model: &LinkModel, r: usize, m: u64) {
+        let (ms, is, h) = (model.ms, model.is, model.ring);
         let slot = (m % h as u64) as usize;
         let e = &mut self.edges[r];
         let at = e.sender as usize * h + slot;
@@ -276,36 +293,29 @@ impl Links {
 
     /// Edge `edge` now carries the packets of `sender` (an edge slot of a state-dependent
     /// schedule that takes a new sender): it holds that sender's newest packet.
-    pub fn reassign(&mut self, edge: usize, sender: usize, keys: &[u64], receiver: usize) {
-        let r = self.row[edge];
-        if r == NOT_LINKED || self.sent == 0 {
+    pub fn reassign(&mut self, model: &LinkModel, edge: usize, sender: usize, keys: &[u64], receiver: usize) {
+        let Some(r) = model.row(edge) else { return };
+        if self.sent == 0 {
             return;
         }
-        let r = r as usize;
         let e = &mut self.edges[r];
         e.sender = sender as u32;
-        e.model = self.model_of.get(&(receiver, sender)).copied().unwrap_or(0);
+        e.model = model.model_of.get(&(receiver, sender)).copied().unwrap_or(0);
         e.key = purpose_key(keys[receiver], keys[sender], "link");
         e.bad = false;
-        for a in &mut self.arrival[r * self.ring..(r + 1) * self.ring] {
+        for a in &mut self.arrival[r * model.ring..(r + 1) * model.ring] {
             *a = f64::INFINITY;
         }
-        self.hold(r, self.sent - 1);
+        self.hold(model, r, self.sent - 1);
     }
 
-    /// The row of a network edge among the linked ones.
-    pub fn row(&self, edge: usize) -> Option<usize> {
-        let r = self.row[edge];
-        (r != NOT_LINKED).then_some(r as usize)
+    /// The traffic of a model edge so far.
+    pub fn stats(&self, model: &LinkModel, edge: usize) -> Option<LinkStats> {
+        model.row(edge).map(|r| self.edges[r].stats)
     }
 
-    /// The traffic of a network edge so far.
-    pub fn stats(&self, edge: usize) -> Option<LinkStats> {
-        self.row(edge).map(|r| self.edges[r].stats)
-    }
-
-    /// Whether the newest packet sent on a network edge was lost.
-    pub fn last_lost(&self, edge: usize) -> bool {
-        self.row(edge).is_some_and(|r| self.lost_flags[r] != 0.0)
+    /// Whether the newest packet sent on a model edge was lost.
+    pub fn last_lost(&self, model: &LinkModel, edge: usize) -> bool {
+        model.row(edge).is_some_and(|r| self.lost_flags[r] != 0.0)
     }
 }

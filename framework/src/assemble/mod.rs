@@ -3,13 +3,9 @@
 
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::ops::Range;
-use std::sync::atomic::AtomicU32;
 
 use nalgebra::Vector3;
 
-use super::team::Team;
-use super::{AgentKind, AgentSlot, Buffers, Edge, Network, Topology};
-use crate::body::BodyState;
 use crate::build::{
     Access, BuildContext, FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, MESSAGE_AGE, PACKET_LOST, Part, Port, World,
 };
@@ -17,6 +13,7 @@ use crate::error::{BuildError, SpecError};
 use crate::formation::MAX_OFFSET_ORDER;
 use crate::graph::list;
 use crate::inner_loop::InnerLoopSpec;
+use crate::model::{AgentKind, AgentSlot, Edge, Model, Topology};
 use crate::observer::{AgentObserverSpec, ObserverSpec};
 use crate::plant::Plant;
 use crate::plant::PlantSpec;
@@ -229,9 +226,9 @@ const OBSERVER: usize = 4;
 const PROTOCOL: usize = 5;
 const INNER_LOOP: usize = 6;
 
-impl Network {
-    /// Assembles a network from a parsed spec, or says what is wrong with it and where.
-    pub fn assemble(loaded: &LoadedSpec) -> Result<Network, SpecError> {
+impl Model {
+    /// Assembles a model from a parsed spec, or says what is wrong with it and where.
+    pub fn assemble(loaded: &LoadedSpec) -> Result<Model, SpecError> {
         let spec: &NetworkSpec = &loaded.spec;
         let report = Reporter { loaded };
         let none: [String; 0] = [];
@@ -582,8 +579,6 @@ impl Network {
             topologies.push(topo);
         }
 
-        let nodes = n + references.len();
-        let node_keys: Vec<u64> = agent_names.iter().chain(&reference_names).map(|name| seed.node_key(name)).collect();
         let mut sample_periods: Vec<f64> = Vec::new();
         for kind in &kinds {
             let periods = kind
@@ -599,41 +594,23 @@ impl Network {
         }
         let ms = layouts.message.stride();
         let (input_index, is) = layouts.message.packed_input_derived();
-        let buffers = Buffers {
-            bodies: vec![BodyState::default(); nodes],
-            state_message: vec![0.0; nodes * ms],
-            input_message: vec![0.0; nodes * is],
-            delayed: vec![0.0; nodes * is],
-            snapshot: vec![0.0; nodes * is],
-            input_pairs: input_index
-                .iter()
-                .enumerate()
-                .filter(|(_, k)| **k != NOT_PACKED)
-                .map(|(full, k)| (full as u32, *k))
-                .collect(),
-            input_index,
-            publish_scratch: vec![0.0; ms],
-            agent_bus: vec![0.0; n * layouts.agent.stride()],
-            edge_bus: vec![0.0; edges.len() * layouts.edge.stride()],
-            offsets: vec![0.0; n * (MAX_OFFSET_ORDER + 1) * formation.as_ref().map_or(0, |f| f.dim())],
-            stage_state: vec![0.0; state_dim],
-            stage_derivative: vec![0.0; state_dim],
-            derivative_sum: vec![0.0; state_dim],
-            done: (0..n).map(|_| AtomicU32::new(0)).collect(),
-            epoch: 0,
-        };
+        let input_pairs: Vec<(u32, u32)> = input_index
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| **k != NOT_PACKED)
+            .map(|(full, k)| (full as u32, *k))
+            .collect();
         let links = match link_signals {
             None => None,
             Some(_) => {
-                let ends: Vec<(usize, usize, bool)> =
-                    edges.iter().map(|e| (e.receiver, e.sender, e.reference)).collect();
+                let ends = crate::run::state_edge_ends(&edges);
                 Some(
-                    super::links::Links::new(link, &edge_links, &ends, &node_keys, n, ms, is, spec.time.step)
+                    crate::run::links::LinkModel::new(link, &edge_links, &ends, n, ms, is, spec.time.step)
                         .map_err(|m| report.invalid("topology.link", m, &["topology".into()], "link"))?,
                 )
             }
         };
-        let mut net = Network {
+        Ok(Model {
             agent_names,
             reference_names,
             kinds,
@@ -643,7 +620,6 @@ impl Network {
             edges,
             schedule,
             topologies,
-            active: 0,
             dynamic,
             slots,
             leaders,
@@ -655,16 +631,13 @@ impl Network {
             layouts,
             state_dim,
             plant_x0,
-            node_keys,
+            seed,
             links,
             link_signals,
             clocks: sample_periods.into_iter().map(crate::clock::SampleClock::new).collect(),
-            buffers,
-            threads: Team::single(),
-        };
-        net.active = net.schedule.graph_at(0.0);
-        net.write_formation(0.0);
-        Ok(net)
+            input_index,
+            input_pairs,
+        })
     }
 }
 

@@ -4,21 +4,6 @@ use super::links::{LinkView, NOT_LINKED};
 use super::shared::SharedRead;
 use crate::signal::MessageView;
 
-/// An edge of the current graph into one agent, resolved when the network is assembled.
-#[derive(Clone, Copy, Debug)]
-pub struct ActiveEdge {
-    /// The edge's index in the network (its bus and observer state).
-    pub edge: u32,
-    /// The sending node (an agent, or a reference after the agents).
-    pub sender: u32,
-    /// The weight a_ij.
-    pub weight: f64,
-    /// Whether the sender is evaluated before the receiver in the current order.
-    pub fresh: bool,
-    /// Whether the sender is a reference.
-    pub reference: bool,
-}
-
 /// Every node's message, as one receiver may read it: state-derived signals are current;
 /// input-derived ones are current along a fresh edge (the sender is done) and the previous
 /// step's along any other.

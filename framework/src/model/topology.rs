@@ -2,15 +2,34 @@
 //! in-edges as a flat array.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::Edge;
-use super::mailbox::ActiveEdge;
-use super::thread_plan::ThreadPlan;
 use crate::graph::CommGraph;
 
-/// A graph of the schedule, compiled once when the network is assembled.
+/// An edge of the current graph into one agent, resolved when the graph is compiled.
+#[derive(Clone, Copy, Debug)]
+pub struct ActiveEdge {
+    /// The edge's index in the model (its bus and observer state).
+    pub edge: u32,
+    /// The sending node (an agent, or a reference after the agents).
+    pub sender: u32,
+    /// The weight a_ij.
+    pub weight: f64,
+    /// Whether the sender is evaluated before the receiver in the current order.
+    pub fresh: bool,
+    /// Whether the sender is a reference.
+    pub reference: bool,
+}
+
+/// The number of the next compiled topology: an executor plans each compiled topology once.
+static NEXT_ID: AtomicU64 = AtomicU64::new(0);
+
+/// A graph of the schedule, compiled once when the model is assembled (or, for a
+/// state-dependent schedule, when the run first meets it).
 #[derive(Clone, Debug)]
 pub struct Topology {
+    id: u64,
     name: String,
     order: Vec<u32>,
     in_edges: Vec<ActiveEdge>,
@@ -20,13 +39,12 @@ pub struct Topology {
     has_cycle: bool,
     unreachable: Vec<usize>,
     signature: Vec<(usize, usize, f64)>,
-    plan: ThreadPlan,
 }
 
 impl Topology {
     /// Compiles `graph` over the network's `edges` (sorted by receiver; each agent's edges
     /// are `agent_edges[i]`). `weights[e]` is the weight of edge e when it is a reference edge.
-    pub(super) fn compile(
+    pub(crate) fn compile(
         graph: &CommGraph,
         edges: &[Edge],
         agent_edges: &[Range<usize>],
@@ -81,6 +99,7 @@ impl Topology {
         let unreachable =
             if leaders.is_empty() { graph.unreachable_from_any_root() } else { graph.unreachable_from(leaders) };
         Topology {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             signature: graph.edges(),
             name: graph.name().to_string(),
             order: order.order.iter().map(|&k| k as u32).collect(),
@@ -90,33 +109,12 @@ impl Topology {
             edge_fresh,
             has_cycle: order.has_cycle,
             unreachable,
-            plan: ThreadPlan::default(),
         }
     }
 
-    /// Splits the graph's evaluation over `threads` threads; `cost[i]` is agent i's work.
-    pub(super) fn plan_threads(&mut self, cost: &[f64], threads: usize) {
-        self.plan = if threads > 1 { ThreadPlan::new(self, cost, threads) } else { ThreadPlan::default() };
-    }
-
-    /// The split of the graph's evaluation over the network's threads.
-    pub(super) fn thread_plan(&self) -> &ThreadPlan {
-        &self.plan
-    }
-
-    /// How many agents each of the network's threads evaluates in this graph (one entry on one
-    /// thread).
-    pub fn agents_per_thread(&self) -> Vec<usize> {
-        match self.plan.thread_count() {
-            0 => vec![self.order.len()],
-            _ => self.plan.threads.iter().map(|w| w.agents.len()).collect(),
-        }
-    }
-
-    /// How many of the graph's fresh edges join agents of different threads: the receiver waits
-    /// for its sender, and reads numbers another core wrote.
-    pub fn edges_across_threads(&self) -> usize {
-        self.plan.threads.iter().map(|w| w.waits.len()).sum()
+    /// A number no other topology compiled in this process has (a renamed copy keeps it).
+    pub(crate) fn id(&self) -> u64 {
+        self.id
     }
 
     /// The graph's name.
@@ -124,7 +122,7 @@ impl Topology {
         &self.name
     }
 
-    pub(super) fn rename(&mut self, name: String) {
+    pub(crate) fn rename(&mut self, name: String) {
         self.name = name;
     }
 

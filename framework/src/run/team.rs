@@ -47,7 +47,7 @@ struct Shared {
 }
 
 /// The threads a network evaluates itself on: the caller, and `size - 1` others.
-pub(super) struct Team {
+pub(crate) struct Team {
     /// None for the caller alone.
     shared: Option<Arc<Shared>>,
     members: Vec<JoinHandle<()>>,
@@ -198,7 +198,7 @@ impl Shared {
 }
 
 /// A barrier for the members of one job, spinning (they wait for microseconds at most).
-pub(super) struct SpinBarrier {
+pub(crate) struct SpinBarrier {
     arrived: AtomicUsize,
     threads: usize,
 }
@@ -217,7 +217,7 @@ impl SpinBarrier {
 
 /// Spins (then yields) until `done()`: for waits of microseconds, between members of one job.
 #[inline]
-pub(super) fn wait_until(done: impl Fn() -> bool) {
+pub(crate) fn wait_until(done: impl Fn() -> bool) {
     let mut spins = 0u32;
     while !done() {
         if spins < SPINS {

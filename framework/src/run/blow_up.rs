@@ -7,12 +7,12 @@
 //! stage's state. The first one found is where the non-finite number entered the run; the
 //! state vector after the step is NaN almost everywhere in the agent by then.
 
-use super::Network;
+use super::engine::Engine;
 use crate::build::Access;
 use crate::integrate::OdeSystem;
 use crate::signal::Bus;
 
-impl Network {
+impl Engine<'_> {
     /// Retakes the RK4 step of length h from (t, x0), whose result was not finite, and names
     /// the first non-finite number: `RK4 stage 2 of the step from t = 11.87 s: signal
     /// `desired_attitude` of agent `auv5`, written by its inner_loop`. `None` if the retaken
@@ -56,19 +56,24 @@ impl Network {
 
     /// The first non-finite number on an agent's bus, in agent order, with the part that wrote it.
     fn first_non_finite_signal(&self) -> Option<String> {
-        for i in 0..self.agent_count() {
-            let bus = self.agent_bus(i);
-            for entry in self.layouts.agent.entries() {
+        let model = self.model;
+        let stride = model.layouts.agent.stride();
+        for i in 0..model.agent_count() {
+            let bus = &self.state.agent_bus[i * stride..(i + 1) * stride];
+            for entry in model.layouts.agent.entries() {
                 let Some(v) = bus[entry.offset..entry.offset + entry.dim].iter().find(|v| !v.is_finite()) else {
                     continue;
                 };
-                let writer = self
+                let writer = model
                     .ports(i)
                     .iter()
                     .find(|p| p.bus == Bus::Agent && p.access == Access::Write && p.name == entry.name)
                     .map(|p| format!(", written by its {}", p.part))
                     .unwrap_or_default();
-                return Some(format!("signal `{}` of agent `{}`{writer}, became {v}", entry.name, self.agent_names[i]));
+                return Some(format!(
+                    "signal `{}` of agent `{}`{writer}, became {v}",
+                    entry.name, model.agent_names[i]
+                ));
             }
         }
         None

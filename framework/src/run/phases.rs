@@ -1,0 +1,270 @@
+//! The two phases of F(t, x) for one agent.
+//!
+//! 1. Phase one (any order): the agent's stage state, its body, state-derived message and
+//!    measurements, and its formation offsets when they move; the references' messages.
+//! 2. Phase two (in the graph's order, senders first): the agent observer; the edge sensors and
+//!    observers; the protocol over the current neighbours; the inner loop; the plant's
+//!    derivative, which publishes the input-derived messages; then what the stage finishes
+//!    with (the RK4 update of the agent's block).
+
+use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, stage_state, unpack, write_offsets};
+use super::mailbox::Mailbox;
+use crate::formation::MAX_OFFSET_ORDER;
+use crate::inner_loop::InnerLoopIo;
+use crate::model::AgentSlot;
+use crate::observer::{EdgeIo, InactiveEdgePolicy};
+use crate::protocol::{Neighbors, ProtocolIo};
+use crate::reference::Reference;
+use crate::sensor::MeasureContext;
+
+impl Evaluation<'_> {
+    /// Phase 1 for the references (on one thread, alongside the agents' phase 1).
+    pub fn references_in_place(&self, references: &[Box<dyn Reference>]) {
+        let n = self.parts.agents.len();
+        let ms = self.parts.strides.message;
+        for (r, reference) in references.iter().enumerate() {
+            let node = n + r;
+            let is = self.parts.strides.input;
+            // SAFETY: phase 1; only this thread touches the references' parts.
+            unsafe {
+                let message = self.buffers.state_message.part_mut(node * ms..(node + 1) * ms);
+                message.fill(0.0);
+                self.buffers.bodies.part_mut(node..node + 1)[0] = reference.evaluate(self.stage.t, message);
+                // a reference's signals are never stale: the input-derived ones in both buffers
+                pack(self.parts.input_pairs, message, self.buffers.input_message.part_mut(node * is..(node + 1) * is));
+            }
+        }
+    }
+
+    /// Phase 1 for agent i: its stage state, body, state-derived message and measurements (and
+    /// its formation offsets when they move).
+    ///
+    /// # Safety
+    /// Runs while no other thread touches agent i's parts of the buffers (each agent's phase 1
+    /// runs on one thread, after the previous evaluation's phase 2 ended everywhere).
+    pub unsafe fn phase_one(&self, i: usize) {
+        self.claim(i, 1);
+        let slot = &self.parts.agents[i];
+        let kind = &self.parts.kinds[slot.kind as usize];
+        let block = slot.block();
+        let s = self.parts.strides;
+        if let StageInput::Combined { ch, weight, restart } = self.stage.input {
+            // SAFETY: agent i's blocks; x and k (the previous stage's derivative) are read only.
+            let (x, k, y, sum) = unsafe {
+                (
+                    self.buffers.x.part(block.clone()),
+                    self.buffers.k.part(block.clone()),
+                    self.buffers.y.part_mut(block.clone()),
+                    self.buffers.sum.part_mut(block.clone()),
+                )
+            };
+            stage_state(y, sum, x, k, ch, weight, restart);
+        }
+        // SAFETY: the caller's promise: these are agent i's parts.
+        let (state, body_out, message, bus) = unsafe {
+            (
+                self.state(slot.at(&kind.plant_x)),
+                &mut self.buffers.bodies.part_mut(i..i + 1)[0],
+                self.buffers.state_message.part_mut(i * s.message..(i + 1) * s.message),
+                self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent),
+            )
+        };
+        if self.parts.moving_formation
+            && let Some((f, _, _)) = self.parts.formation
+        {
+            let block = (MAX_OFFSET_ORDER + 1) * f.dim();
+            // SAFETY: agent i's offsets.
+            let p = unsafe { self.buffers.offsets.part_mut(i * block..(i + 1) * block) };
+            for (k, out) in p.chunks_exact_mut(f.dim()).enumerate() {
+                f.offset_derivative(i, self.stage.t, k, out);
+            }
+        }
+        let body = kind.plant.observe(state, message, bus);
+        *body_out = body;
+        let at =
+            MeasureContext { t: self.stage.t, accepted: self.stage.accepted, own: self.parts.node_keys[i], other: 0 };
+        for sensor in &kind.sensors {
+            sensor.measure_in(&at, &body, bus);
+        }
+    }
+
+    /// Phase 2 for agent i, on thread `thread`: observers, protocol, inner loop and the plant's
+    /// derivative, then what `finish` asks for, and the agent's *done* flag.
+    ///
+    /// # Safety
+    /// Runs after phase 1 of every agent, while no other thread touches agent i's parts or
+    /// uses the number `thread`, and once every fresh sender of agent i in `topology` is done
+    /// (its flag holds `epoch`).
+    pub unsafe fn phase_two(&self, i: usize, thread: usize) {
+        self.claim(i, 2);
+        let slot = &self.parts.agents[i];
+        let kind = &self.parts.kinds[slot.kind as usize];
+        let s = self.parts.strides;
+        let t = self.stage.t;
+        let edges = slot.edges.clone();
+        let init = self.stage.finish == Finish::Initialise;
+        // SAFETY: agent i's parts, by the caller's promise; what is read of other nodes (bodies,
+        // state-derived messages, offsets) was written in phase 1, and fresh senders' input-derived
+        // messages are final (see `Mailbox`).
+        let (dx, agent_bus, own_message, edge_bus, bodies, state_message) = unsafe {
+            (
+                self.buffers.k.part_mut(slot.block()),
+                self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent),
+                self.buffers.publish_scratch.part_mut(thread * s.message..(thread + 1) * s.message),
+                self.buffers.edge_bus.part_mut(edges.start * s.edge..edges.end * s.edge),
+                self.buffers.bodies.reader().part(0..self.buffers.bodies.len()),
+                self.buffers.state_message.reader().part(0..self.buffers.state_message.len()),
+            )
+        };
+        // parts publish into a whole message (their handles are offsets in it); its input-derived
+        // numbers are the agent's own, unpacked here and packed back at the end
+        // SAFETY: agent i's packed input-derived message.
+        let packed = unsafe { self.buffers.input_message.part_mut(i * s.input..(i + 1) * s.input) };
+        unpack(self.parts.input_pairs, packed, own_message);
+        let dx_of = |r: &std::ops::Range<usize>| r.start - slot.x..r.end - slot.x;
+        let mailbox = Mailbox::new(
+            state_message,
+            self.buffers.input_message.reader(),
+            self.buffers.delayed,
+            self.parts.input_index,
+            s.message,
+            s.input,
+            i,
+            self.links.as_ref(),
+        );
+        if self.parts.moving_formation {
+            self.write_edge_offsets(slot, edge_bus);
+        }
+
+        // agent observer
+        if let Some(o) = &kind.agent_observer {
+            let r = slot.at(&kind.agent_observer_x);
+            if init {
+                // SAFETY: agent i's own state; nothing else refers to it during the call.
+                o.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
+            }
+            // SAFETY: agent i's state, not written while this slice lives.
+            o.evaluate(t, agent_bus, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+        }
+
+        // edge sensors and observers: every edge of the current graph is measured; an edge with
+        // an observer is measured and observed when it is active or the policy is `Run`, and its
+        // observer is held (zero derivative) otherwise, its outputs those of its held state
+        let body = &bodies[i];
+        let own_key = self.parts.node_keys[i];
+        let links = self.links.as_ref().zip(self.parts.link_signals);
+        for e in edges.clone() {
+            let edge = &self.parts.edges[e];
+            let active = self.parts.topology.edge_active(e);
+            let observer = kind.observer_for(edge);
+            let observe =
+                observer.is_some() && edge.assigned && (active || self.parts.policy == InactiveEdgePolicy::Run);
+            // x(0): every observer of an assigned edge starts from its edge's measurements at
+            // t = 0, also one that the freeze policy holds until its edge first becomes active
+            // (it is restarted then, and keeps what `EdgeObserver::restart` keeps of this start)
+            let start = init && observer.is_some() && edge.assigned;
+            // a held observer shows the estimates of its held state: it is evaluated at every
+            // accepted state (x(0) among them), its derivative discarded
+            let show = self.stage.accepted && observer.is_some() && edge.assigned;
+            let bus = &mut edge_bus[(e - edges.start) * s.edge..(e - edges.start + 1) * s.edge];
+            if let Some((links, (age, lost))) = links {
+                let r = links.row[e];
+                if r != super::links::NOT_LINKED {
+                    bus[age] = t - links.held_time[r as usize];
+                    bus[lost] = links.lost[r as usize];
+                }
+            }
+            if active || observe || start {
+                let sensors = if edge.reference { &kind.reference_sensors } else { &kind.edge_sensors };
+                let at = MeasureContext {
+                    t,
+                    accepted: self.stage.accepted,
+                    own: own_key,
+                    other: self.parts.node_keys[edge.sender],
+                };
+                for sensor in sensors {
+                    sensor.measure_in(&at, body, &bodies[edge.sender], bus);
+                }
+            }
+            let r = edge.observer_x.clone();
+            match observer {
+                Some(o) if observe || show => {
+                    let mut io = EdgeIo {
+                        t,
+                        agent_bus,
+                        edge_bus: bus,
+                        neighbor: mailbox.view_edge(e, edge.sender, self.parts.topology.edge_fresh(e)),
+                    };
+                    if init {
+                        // SAFETY: agent i's own state.
+                        o.init(&io, unsafe { self.buffers.x.part_mut(r.clone()) });
+                    }
+                    // SAFETY: agent i's state.
+                    o.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+                    if !observe {
+                        dx[dx_of(&r)].fill(0.0);
+                    }
+                }
+                _ => dx[dx_of(&r)].fill(0.0),
+            }
+        }
+
+        // protocol
+        if let Some(p) = &kind.protocol {
+            let r = slot.at(&kind.protocol_x);
+            if init {
+                // SAFETY: agent i's own state.
+                p.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
+            }
+            let mut io = ProtocolIo {
+                t,
+                agent_bus,
+                neighbors: Neighbors::new(self.parts.topology.in_edges(i), edge_bus, edges.start, s.edge, mailbox),
+                message: own_message,
+            };
+            // SAFETY: agent i's state.
+            p.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+        }
+
+        // inner loop
+        if let Some(l) = &kind.inner_loop {
+            let r = slot.at(&kind.inner_loop_x);
+            if init {
+                // SAFETY: agent i's own state.
+                l.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
+            }
+            let mut io = InnerLoopIo { t, agent_bus, message: own_message };
+            // SAFETY: agent i's state.
+            l.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+        }
+
+        // plant
+        let r = slot.at(&kind.plant_x);
+        // SAFETY: agent i's state.
+        kind.plant.derivative(t, unsafe { self.state(r.clone()) }, agent_bus, &mut dx[dx_of(&r)], own_message);
+
+        pack(self.parts.input_pairs, own_message, packed);
+
+        if let Finish::Rk4 { h6 } = self.stage.finish {
+            // SAFETY: agent i's block of x and of the derivative sum.
+            let (x, sum) = unsafe { (self.buffers.x.part_mut(slot.block()), self.buffers.sum.part(slot.block())) };
+            rk4_update(x, sum, dx, h6);
+        }
+        self.done(i);
+    }
+
+    /// d_ij^(k) = p_i^(k) − p_j^(k) on agent i's edges (d = p_i from a reference).
+    fn write_edge_offsets(&self, slot: &AgentSlot, edge_bus: &mut [f64]) {
+        let Some((f, offset, derivatives)) = self.parts.formation else { return };
+        let dim = f.dim();
+        let block = (MAX_OFFSET_ORDER + 1) * dim;
+        // SAFETY: offsets are written in phase 1 only.
+        let offsets = unsafe { self.buffers.offsets.reader().part(0..self.buffers.offsets.len()) };
+        let es = self.parts.strides.edge;
+        for e in slot.edges.clone() {
+            let edge = &self.parts.edges[e];
+            let bus = &mut edge_bus[(e - slot.edges.start) * es..(e - slot.edges.start + 1) * es];
+            write_offsets(edge, offsets, block, dim, offset, derivatives, bus);
+        }
+    }
+}
