@@ -17,7 +17,7 @@
 //! author sees what a plant must publish for the paper's laws to receive from it; assembly uses
 //! them to say which known plugins provide a signal that nothing in the network writes
 //! ([`providers`]). A contract is checked against what the part declares when it is built by
-//! `tests/contracts.rs` (for every shipped plugin, in every shipped spec), so it cannot drift.
+//! `tests/suite/contracts.rs` (for every shipped plugin, in every shipped spec), so it cannot drift.
 
 use std::fmt;
 

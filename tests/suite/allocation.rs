@@ -1,0 +1,81 @@
+//! The hot loop allocates nothing per step: a run twice as long makes exactly as many heap
+//! allocations (they all happen when the run is set up), recorders included.
+
+use crate::util;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use cohort::prelude::*;
+
+struct Counting;
+
+thread_local! {
+    /// Allocations by this thread (tests run in parallel threads).
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    ALLOCATIONS.with(|c| c.set(c.get() + 1));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `Simulation::run` over `duration` seconds of the paper scenario.
+fn allocations_during_run(duration: f64, record: bool) -> u64 {
+    let loaded = util::parse(&util::paper_text());
+    let mut time = loaded.spec.time.clone();
+    time.duration = duration;
+    let net = Model::assemble(&loaded).unwrap();
+    let mut sim = Simulation::new(net, time);
+    let dir = std::env::temp_dir().join(format!("cohort-alloc-{}-{duration}-{record}", std::process::id()));
+    let mut csv = CsvRecorder::new(&dir);
+    let mut summary = SummaryRecorder::new("alloc", loaded.spec.report.clone());
+    let before = ALLOCATIONS.with(Cell::get);
+    let stats = if record {
+        sim.run(&mut [&mut csv, &mut summary], |_| {}).unwrap()
+    } else {
+        sim.run(&mut [], |_| {}).unwrap()
+    };
+    let n = ALLOCATIONS.with(Cell::get) - before;
+    // the run did its steps (1 ms each) to the end: a run that stopped or skipped its steps
+    // would allocate as little
+    assert_eq!(stats.t_final, duration, "the run reached {} s", stats.t_final);
+    assert_eq!(stats.steps, (duration / 0.001).round() as u64, "{} steps in {duration} s", stats.steps);
+    if record {
+        // one row per agent and 10 ms sample, t = 0 included, with finite numbers
+        let csv = std::fs::read_to_string(dir.join("agents.csv")).expect("agents.csv");
+        assert_eq!(csv.lines().count(), 1 + 5 * (100 * duration as usize + 1));
+        assert!(!csv.contains("NaN") && !csv.contains("inf"), "every number is finite");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    n
+}
+
+#[test]
+fn steps_allocate_nothing() {
+    // 1 s and 2 s cross the same number of switches (none), so only the steps differ
+    let (short, long) = (allocations_during_run(1.0, false), allocations_during_run(2.0, false));
+    assert_eq!(short, long, "{} allocations per extra second", long as i64 - short as i64);
+}
+
+#[test]
+fn sampling_into_csv_and_the_summary_allocates_nothing() {
+    let (short, long) = (allocations_during_run(1.0, true), allocations_during_run(2.0, true));
+    assert_eq!(short, long, "{} allocations per extra second", long as i64 - short as i64);
+}

@@ -1,0 +1,52 @@
+//! cohort's integration tests: one binary, one module per subject.
+//!
+//! Every file here used to be a test crate of its own, and each of the 33 linked cohort, its
+//! plugins and the Rerun SDK; as modules of one crate they link once (the layout cargo and
+//! rust-analyzer use for their own tests). Run one subject with its module path:
+//!
+//! ```sh
+//! cargo test --release --test suite paper_claims::
+//! ```
+//!
+//! `util` holds what several subjects share (the paper spec, toy plugins, reference
+//! trajectories); `swarm_spec` is the benches' generator of large swarms.
+
+mod util;
+
+#[path = "../../benches/util/swarm_spec.rs"]
+mod swarm_spec;
+
+mod allocation;
+mod bad_specs;
+mod cli;
+mod contracts;
+mod engine;
+mod excitation;
+mod formations;
+mod fuzz_specs;
+mod imperfections;
+mod integrators;
+mod links;
+mod mixed_thrust_axes;
+mod noise;
+mod paper_claims;
+mod paper_spec;
+mod parquet_readback;
+mod parquet_run;
+mod plugin_registry;
+mod protocol_variants;
+mod range_observer;
+mod recording;
+mod reference_trajectories;
+mod reliability;
+mod saturation;
+mod schedules;
+mod slurm;
+mod spec_errors;
+mod spec_reuse;
+mod string_stability;
+mod summary_honesty;
+mod swarm_10k;
+mod sweep;
+mod theorem1;
+mod threads;
