@@ -10,7 +10,7 @@
 
 use crate::error::SpecError;
 use crate::model::Model;
-use crate::spec::{LoadedSpec, Locator, NetworkSpec};
+use crate::spec::{LoadedSpec, Locator, NetworkSpec, Positive};
 
 /// Bytes per number in `agents.csv` and `edges.csv` (measured: 14 to 19 on the paper's run).
 const CSV_BYTES_PER_NUMBER: f64 = 18.0;
@@ -64,7 +64,7 @@ impl RunEstimate {
         }
         let switches_capped = switches >= SWITCH_COUNT_CAP;
         let samples = (t.duration / t.sample_period).floor() + 2.0;
-        let recording_period = spec.recording.period.unwrap_or(t.sample_period);
+        let recording_period = spec.recording.period.map_or(t.sample_period, Positive::get);
         let recording_samples = if recording { (t.duration / recording_period).floor() + 2.0 } else { 0.0 };
         // every sampling time of a sampled part (a sensor's clock, the links' packets) may add a
         // step (an upper bound: a time that falls on the grid adds none)
@@ -146,7 +146,7 @@ impl Limits {
     pub fn check(&self, estimate: &RunEstimate, loaded: &LoadedSpec) -> Result<(), SpecError> {
         let spec = &loaded.spec;
         let t = &spec.time;
-        let recording_period = spec.recording.period.unwrap_or(t.sample_period);
+        let recording_period = spec.recording.period.map_or(t.sample_period, Positive::get);
         let grid = (t.duration / t.step).ceil();
         // the field that makes the run this large
         let culprit = if estimate.samples > self.samples || estimate.csv_bytes > self.output_bytes / 2.0 {

@@ -84,6 +84,18 @@ impl Part {
     pub fn on_reference_edge(&self) -> bool {
         matches!(self, Part::ReferenceSensor(_) | Part::ReferenceObserver)
     }
+
+    /// Whether the part reads the edges of one kind (`from_reference`: the edge from the
+    /// agent's reference; otherwise its edges from other agents): the protocol reads both, an
+    /// edge's observer only its own kind.
+    pub fn sees_edge(&self, from_reference: bool) -> bool {
+        match self {
+            Part::Protocol => true,
+            Part::EdgeObserver => !from_reference,
+            Part::ReferenceObserver => from_reference,
+            _ => false,
+        }
+    }
 }
 
 impl fmt::Display for Part {
@@ -295,7 +307,11 @@ impl<'a> BuildContext<'a> {
             return Err(BuildError::Signal {
                 bus,
                 name: name.to_string(),
-                message: "is written by the engine from the spec's formation".into(),
+                message: if name == MESSAGE_AGE || name == PACKET_LOST {
+                    "is written by the engine on every linked edge (from the spec's `topology.link`)".into()
+                } else {
+                    "is written by the engine from the spec's formation".into()
+                },
             });
         }
         Ok(())

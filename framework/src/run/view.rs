@@ -186,11 +186,11 @@ impl<'a> RunView<'a> {
         for (node, body) in self.state.bodies.iter().enumerate() {
             let name = model.node_name(node);
             let (r, v) = (body.position.norm(), body.velocity.norm());
-            if r > bounds.position {
-                return Some((format!("the distance of `{name}` from the origin (m)"), r, bounds.position));
+            if r > bounds.position.get() {
+                return Some((format!("the distance of `{name}` from the origin (m)"), r, bounds.position.get()));
             }
-            if v > bounds.speed {
-                return Some((format!("the speed of `{name}` (m/s)"), v, bounds.speed));
+            if v > bounds.speed.get() {
+                return Some((format!("the speed of `{name}` (m/s)"), v, bounds.speed.get()));
             }
             if bounds.stop_at_euler_singularity && body.euler[1].abs() >= half_pi {
                 return Some((
@@ -203,11 +203,11 @@ impl<'a> RunView<'a> {
         for entry in model.layouts.agent.entries().iter().filter(|e| e.record.is_some()) {
             for i in 0..model.agent_count() {
                 let v = &self.agent_bus(i)[entry.offset..entry.offset + entry.dim];
-                if let Some(big) = v.iter().find(|v| v.abs() > bounds.signal) {
+                if let Some(big) = v.iter().find(|v| v.abs() > bounds.signal.get()) {
                     return Some((
                         format!("signal `{}` of agent `{}`", entry.name, model.agent_names[i]),
                         *big,
-                        bounds.signal,
+                        bounds.signal.get(),
                     ));
                 }
             }

@@ -4,7 +4,7 @@ use super::RunStats;
 use crate::error::RunError;
 use crate::integrate::{DormandPrince, OdeSystem, StepControl, StepTooSmall, Tolerances};
 use crate::run::engine::Engine;
-use crate::spec::{IntegratorSpec, TimeSpec};
+use crate::spec::{IntegratorSpec, Positive, TimeSpec};
 
 /// The Dormand–Prince stepper of a run (the step it tries next is the run's, in its cursor).
 pub(super) struct Adaptive {
@@ -20,9 +20,12 @@ impl Adaptive {
         match time.integrator {
             IntegratorSpec::Rk4 => None,
             IntegratorSpec::DormandPrince { rtol, atol, min_step, max_step, initial_step } => Some(Adaptive {
-                stepper: DormandPrince::new(dim, Tolerances { rtol, atol }),
-                control: StepControl::new(min_step.unwrap_or(1e-10 * time.duration), max_step.unwrap_or(time.duration)),
-                initial_step,
+                stepper: DormandPrince::new(dim, Tolerances { rtol: rtol.get(), atol: atol.get() }),
+                control: StepControl::new(
+                    min_step.map_or(1e-10 * time.duration, Positive::get),
+                    max_step.map_or(time.duration, Positive::get),
+                ),
+                initial_step: initial_step.map(Positive::get),
             }),
         }
     }

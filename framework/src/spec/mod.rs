@@ -1,11 +1,12 @@
 //! Specs: a whole network written in RON, as the user writes it.
 //!
-//! A [`NetworkSpec`] is what the file says; [`crate::network::Network::assemble`] turns it into
+//! A [`NetworkSpec`] is what the file says; [`crate::model::Model::assemble`] turns it into
 //! a network that can run, or says precisely what is wrong. See `docs/spec-reference.md` and
 //! `specs/paper_section5.ron` for a commented example.
 
 mod load;
 mod locate;
+mod number;
 mod text;
 
 use std::collections::BTreeMap;
@@ -14,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 pub use load::{LoadedSpec, MAX_GROUP_SIZE, Origin, load_spec, parse_spec, parse_spec_with, text_error};
 pub use locate::Locator;
+pub use number::{Finite, InvalidNumber, NonNegative, Positive, PositiveOrInfinite, RelativeTolerance, finite_vector};
 pub use text::{MAX_SPEC_BYTES, TextError, read_spec_text, spec_text_from_bytes};
 
 use crate::formation::FormationSpec;
@@ -87,11 +89,11 @@ pub struct NetworkSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct BoundsSpec {
     /// The largest distance from the origin, m.
-    pub position: f64,
+    pub position: PositiveOrInfinite,
     /// The largest speed, m/s.
-    pub speed: f64,
+    pub speed: PositiveOrInfinite,
     /// The largest magnitude of any recorded signal (inputs, errors, estimates).
-    pub signal: f64,
+    pub signal: PositiveOrInfinite,
     /// Stop when a pitch reaches ±π/2, where roll-pitch-yaw angles are singular (T(η) of the
     /// paper's (4) is not defined there, so the model means nothing past it).
     pub stop_at_euler_singularity: bool,
@@ -99,7 +101,12 @@ pub struct BoundsSpec {
 
 impl Default for BoundsSpec {
     fn default() -> Self {
-        BoundsSpec { position: 1e7, speed: 1e5, signal: 1e12, stop_at_euler_singularity: true }
+        BoundsSpec {
+            position: const { PositiveOrInfinite::of(1e7) },
+            speed: const { PositiveOrInfinite::of(1e5) },
+            signal: const { PositiveOrInfinite::of(1e12) },
+            stop_at_euler_singularity: true,
+        }
     }
 }
 
@@ -109,7 +116,7 @@ impl Default for BoundsSpec {
 pub struct RecordingSpec {
     /// The recording period, s (default: the spec's sample period). Any positive period works;
     /// the integrator lands on every recording time.
-    pub period: Option<f64>,
+    pub period: Option<Positive>,
     /// The trails behind the agents.
     pub trail: TrailSpec,
     /// The time-series panels of the layout, in order.
@@ -120,7 +127,7 @@ pub struct RecordingSpec {
     /// The most agents (or edges) drawn one by one in a plot.
     pub max_series: usize,
     /// The length of the bearing rays drawn from each agent, m.
-    pub bearing_length: f64,
+    pub bearing_length: NonNegative,
 }
 
 impl Default for RecordingSpec {
@@ -131,7 +138,7 @@ impl Default for RecordingSpec {
             panels: vec![Panel::Formation, Panel::Attitude, Panel::Ranges, Panel::Inputs, Panel::Graph],
             max_agent_entities: 50,
             max_series: 12,
-            bearing_length: 2.0,
+            bearing_length: const { NonNegative::of(2.0) },
         }
     }
 }
@@ -141,14 +148,14 @@ impl Default for RecordingSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct TrailSpec {
     /// How far back the trail reaches, s (0: no trail).
-    pub length: f64,
+    pub length: NonNegative,
     /// The time between trail points (and trail updates), s.
     pub period: f64,
 }
 
 impl Default for TrailSpec {
     fn default() -> Self {
-        TrailSpec { length: 10.0, period: 0.1 }
+        TrailSpec { length: const { NonNegative::of(10.0) }, period: 0.1 }
     }
 }
 
@@ -198,20 +205,20 @@ pub enum IntegratorSpec {
     /// run's cost estimate (`--no-limits`).
     DormandPrince {
         /// Relative tolerance (0 ≤ rtol < 1).
-        rtol: f64,
+        rtol: RelativeTolerance,
         /// Absolute tolerance (> 0), in the state's units.
-        atol: f64,
+        atol: Positive,
         /// The shortest step, s (default 1e-10 × duration): a step that would have to be
         /// shorter stops the run with an error.
         #[serde(default)]
-        min_step: Option<f64>,
+        min_step: Option<Positive>,
         /// The longest step, s (default: no limit but the switching and sampling times).
         #[serde(default)]
-        max_step: Option<f64>,
+        max_step: Option<Positive>,
         /// The first step, s (default: 0.01 ‖x(0)‖/‖F(0, x(0))‖ in the scaled norm, within the
         /// limits).
         #[serde(default)]
-        initial_step: Option<f64>,
+        initial_step: Option<Positive>,
     },
 }
 
@@ -235,7 +242,7 @@ impl IntegratorSpec {
 #[serde(deny_unknown_fields)]
 pub struct WorldSpec {
     /// Gravitational acceleration in the inertial frame, m/s².
-    pub gravity: [f64; 3],
+    pub gravity: [Finite; 3],
 }
 
 /// The parts of an agent. In a template every part is optional; an agent takes each part from
@@ -463,7 +470,7 @@ pub struct ReferenceLinkSpec {
     /// a_i0 > 0, the weight of the edge from the reference in the agent's protocol (the
     /// agents' edges take theirs from the graphs: `("uav1", 0.5)` in `receives`).
     #[serde(default = "one")]
-    pub weight: f64,
+    pub weight: Positive,
     /// Sensors on the edge from the reference (for instance an exact relative position).
     #[schemars(schema_with = "crate::registry::plugin_list")]
     #[serde(default)]
@@ -474,8 +481,8 @@ pub struct ReferenceLinkSpec {
     pub observer: Option<Box<dyn ObserverSpec>>,
 }
 
-fn one() -> f64 {
-    1.0
+fn one() -> Positive {
+    const { Positive::of(1.0) }
 }
 
 /// The communication topology.

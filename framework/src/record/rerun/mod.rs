@@ -181,7 +181,7 @@ fn proxy_uri(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordError
 
 impl Recorder for RerunRecorder {
     fn period(&self) -> Option<f64> {
-        self.spec.period
+        self.spec.period.map(crate::spec::Positive::get)
     }
 
     fn start(&mut self, net: &RunView<'_>) -> Result<(), RecordError> {

@@ -114,7 +114,7 @@ impl Scene {
     pub(super) fn new(net: &RunView<'_>, spec: &RecordingSpec, duration: f64) -> Scene {
         let n = net.agent_count();
         let swarm = n > spec.max_agent_entities;
-        let mut scene = Scene { swarm, bearing_length: spec.bearing_length, ..Default::default() };
+        let mut scene = Scene { swarm, bearing_length: spec.bearing_length.get(), ..Default::default() };
         scene.scale = marker_scale(net);
         let mut points: Vec<Vector3<f64>> = (0..n).map(|i| net.body(i).position).collect();
         let mut scratch = Vec::new();
@@ -167,11 +167,12 @@ impl Scene {
             scene.slots = Some((n, Rows::default()));
         }
         let trail = &spec.trail;
-        if trail.length > 0.0 && trail.period > 0.0 && trail.length < 10.0 * duration.max(trail.length) {
+        let length = trail.length.get();
+        if length > 0.0 && trail.period > 0.0 && length < 10.0 * duration.max(length) {
             let stride = if swarm { n.div_ceil(spec.max_series.max(1)) } else { 1 };
             scene.trails = Trails {
                 period: trail.period,
-                capacity: (trail.length / trail.period).ceil() as usize + 1,
+                capacity: (length / trail.period).ceil() as usize + 1,
                 next: 0.0,
                 agents: (0..n).step_by(stride.max(1)).collect(),
                 ..Default::default()
