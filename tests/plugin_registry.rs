@@ -143,7 +143,7 @@ fn every_shipped_spec_checks_and_says_where_its_parts_come_from() {
 #[test]
 fn the_spec_reference_covers_the_whole_spec_language() {
     let committed = std::fs::read_to_string(util::root().join("docs/spec-reference.md")).unwrap();
-    let language = cohort::registry::spec_language();
+    let language = cohort::spec_language::spec_language();
     let names: Vec<&str> = language.iter().map(|t| t.name.as_str()).collect();
     for expected in [
         "NetworkSpec",

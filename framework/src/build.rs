@@ -2,20 +2,21 @@
 //!
 //! Every plugin kind comes in two halves, as in "parse, don't validate": a *spec* (a serde type,
 //! named in RON through typetag) and the *part* it builds (the runtime object the engine calls).
-//! `build` is where a spec is checked, where the part finds the plant it works with, and where
+//! `build` is where a spec is checked, where the part learns what it needs of its plant
+//! ([`BuildContext::capability`]), and where
 //! it declares the signals it reads and writes ([`crate::signal`]).
 //!
 //! Parts of one agent are built from the plant outward (plant, inner loop, protocol, observers,
 //! sensors), so that a part can ask whether a later stage of the pipeline reads an optional
 //! signal before it decides to compute it ([`BuildContext::is_read`]).
 
-use std::any::Any;
 use std::fmt;
 
 use nalgebra::Vector3;
 
+use crate::capability::{Capability, Provider};
 use crate::error::BuildError;
-use crate::plant::Plant;
+use crate::metric::Metric;
 use crate::signal::{Bus, Role, Signal, SignalLayouts, SignalValue, SliceSignal};
 
 /// Constants of the world every part may use.
@@ -169,7 +170,7 @@ pub struct BuildContext<'a> {
     node: &'a str,
     part: Part,
     world: &'a World,
-    plant: Option<&'a dyn Plant>,
+    plant: Option<&'a dyn Provider>,
     layouts: &'a mut SignalLayouts,
     ports: &'a mut Vec<Port>,
     wrapped: Option<&'static str>,
@@ -180,7 +181,7 @@ impl<'a> BuildContext<'a> {
         node: &'a str,
         part: Part,
         world: &'a World,
-        plant: Option<&'a dyn Plant>,
+        plant: Option<&'a dyn Provider>,
         layouts: &'a mut SignalLayouts,
         ports: &'a mut Vec<Port>,
     ) -> Self {
@@ -202,20 +203,15 @@ impl<'a> BuildContext<'a> {
         self.world
     }
 
-    /// The agent's plant (built first, so every other part of an agent sees it).
-    pub fn plant(&self) -> Option<&'a dyn Plant> {
-        self.plant
-    }
-
-    /// The agent's plant as a concrete type, for parts that need its model (for instance an
-    /// attitude controller that needs the vehicle's mass and inertia).
-    pub fn plant_as<T: Plant>(&self) -> Result<&'a T, BuildError> {
-        let plant =
-            self.plant.ok_or_else(|| BuildError::Other(format!("the {} needs the agent's plant", self.part)))?;
-        let any: &dyn Any = plant;
-        any.downcast_ref::<T>().ok_or_else(|| {
-            BuildError::Other(format!("the {} works only with a `{}` plant", self.part, short_type_name::<T>()))
-        })
+    /// Capability `T` of the agent's plant ([`crate::capability`]): what a part needs of the
+    /// plant's model (an attitude controller, a vehicle's mass and inertia). The plant is built
+    /// first, so every other part of an agent may ask; the error names the capability, this part
+    /// and what the plant provides instead.
+    pub fn capability<T: Capability>(&self) -> Result<T, BuildError> {
+        let plant = self.plant.ok_or_else(|| {
+            BuildError::Other(format!("the {} needs its plant to provide `{}`, and has no plant", self.part, T::NAME))
+        })?;
+        plant.capabilities().require::<T>(self.part.to_string())
     }
 
     fn declare(
@@ -499,6 +495,29 @@ impl<'a> BuildContext<'a> {
     /// with it.
     pub fn laid_out(&self, bus: Bus) -> usize {
         self.layouts.bus(bus).stride()
+    }
+
+    /// Declares what the run's summary says of a signal this part writes, for every agent it is
+    /// built for ([`crate::metric`]): a vehicle's largest |roll|, say,
+    /// `ctx.summarize(Bus::Message, "euler", Metric::max_abs("max_abs_roll", 0, "max|phi|"))`.
+    /// Metric keys are unique among an agent's signals.
+    pub fn summarize(&mut self, bus: Bus, name: &str, metric: Metric) -> Result<(), BuildError> {
+        let error = |message: String| BuildError::Signal { bus, name: name.to_string(), message };
+        if bus == Bus::Edge {
+            return Err(error("an edge signal has no per-agent summary metric".into()));
+        }
+        let writes = |p: &Port| p.part == self.part && p.bus == bus && p.access == Access::Write && p.name == name;
+        if !self.ports.iter().any(writes) {
+            return Err(error(format!("the {} summarizes only a signal it writes", self.part)));
+        }
+        let taken =
+            self.ports.iter().filter(|p| p.access == Access::Write && !(p.bus == bus && p.name == name)).any(|p| {
+                self.layouts.bus(p.bus).find(&p.name).is_some_and(|e| e.metrics.iter().any(|m| m.key == metric.key))
+            });
+        if taken {
+            return Err(error(format!("summary metric `{}` is declared on another signal of the agent", metric.key)));
+        }
+        self.layouts.bus_mut(bus).add_metric(name, metric).map_err(error)
     }
 
     /// Records a signal this part writes, with one column label per number.

@@ -25,9 +25,33 @@ pub enum BuildError {
         /// What is wrong.
         message: String,
     },
+    /// The part needs a capability of its plant ([`crate::capability`]) that the plant does not
+    /// provide.
+    #[error(
+        "the {part} needs its plant to provide `{capability}`, which the `{plant}` plant does not (it provides {})",
+        provided_list(provided)
+    )]
+    MissingCapability {
+        /// The part that asked (`inner_loop`, `protocol`, ...).
+        part: String,
+        /// The capability's name ([`crate::capability::Capability::NAME`]).
+        capability: &'static str,
+        /// The plant's name.
+        plant: String,
+        /// The capabilities the plant provides.
+        provided: Vec<&'static str>,
+    },
     /// Anything else, said in words.
     #[error("{0}")]
     Other(String),
+}
+
+/// `none`, or the names quoted and separated by commas.
+fn provided_list(names: &[&str]) -> String {
+    if names.is_empty() {
+        return "none".into();
+    }
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
 }
 
 impl BuildError {

@@ -39,7 +39,14 @@ impl Harness {
 
     /// A context to build one part in.
     pub fn context<'a>(&'a mut self, node: &'a str, part: Part, plant: Option<&'a dyn Plant>) -> BuildContext<'a> {
-        BuildContext::new(node, part, &self.world, plant, &mut self.layouts, &mut self.ports)
+        BuildContext::new(
+            node,
+            part,
+            &self.world,
+            plant.map(|p| p as &dyn crate::capability::Provider),
+            &mut self.layouts,
+            &mut self.ports,
+        )
     }
 
     /// A zeroed buffer of a bus, as long as its layout so far.

@@ -12,7 +12,7 @@
 //! |---|---|
 //! | [`plant`], [`sensor`], [`observer`], [`protocol`], [`inner_loop`], [`reference`](mod@reference) | the part kinds: a spec trait (typetag) and the runtime trait it builds |
 //! | [`schedule`], [`graph`], [`formation`] | the graph as a function of time (petgraph), and the desired offsets |
-//! | [`signal`], [`build`], [`contract`] | how parts declare and exchange signals, and the contracts plugins register |
+//! | [`signal`], [`build`], [`contract`], [`capability`] | how parts declare and exchange signals, the contracts plugins register, and what a plant's model offers the laws around it |
 //! | [`spec`] | the RON spec and its loading |
 //! | [`model`], [`assemble`] | the assembled network (immutable, shared by its runs) and the pipeline that builds it from a spec |
 //! | [`run`] | the state of one run, its evaluation (the evaluation order, threads, switching), and the view recorders get |
@@ -37,6 +37,7 @@ pub mod assemble;
 pub mod body;
 pub mod budget;
 pub mod build;
+pub mod capability;
 pub mod clock;
 pub mod contract;
 pub mod error;
@@ -47,6 +48,7 @@ pub mod inner_loop;
 pub mod integrate;
 pub mod link;
 pub mod math;
+pub mod metric;
 pub mod model;
 pub mod observer;
 pub mod plant;
@@ -59,8 +61,10 @@ pub mod run;
 pub mod schedule;
 pub mod sensor;
 pub mod signal;
+pub mod signal_use;
 pub mod simulate;
 pub mod spec;
+pub mod spec_language;
 pub mod sweep;
 pub mod visual;
 
@@ -68,6 +72,7 @@ pub mod visual;
 pub mod prelude {
     pub use crate::body::BodyState;
     pub use crate::build::{Access, BuildContext, Part, Senders, World};
+    pub use crate::capability::{Capabilities, Capability};
     pub use crate::clock::SampleClock;
     pub use crate::contract::SignalUse;
     pub use crate::error::{
@@ -77,6 +82,7 @@ pub mod prelude {
     pub use crate::graph::{CommGraph, GraphSpec};
     pub use crate::inner_loop::{InnerLoop, InnerLoopIo, InnerLoopSpec};
     pub use crate::integrate::{OdeSystem, Rk4};
+    pub use crate::metric::{Metric, Reduction};
     pub use crate::model::Model;
     pub use crate::observer::{
         AgentObserver, AgentObserverSpec, EdgeIo, EdgeObserver, InactiveEdgePolicy, ObserverSpec,

@@ -6,7 +6,8 @@ use std::fmt::Debug;
 use serde::{Deserialize, Serialize};
 
 use crate::body::BodyState;
-use crate::build::BuildContext;
+use crate::build::{BuildContext, short_type_name};
+use crate::capability::{Capabilities, Provider};
 use crate::error::BuildError;
 
 /// The spec of a plant, as written in RON (`{"SpatialVehicle": (mass: 1.0, ...)}`).
@@ -26,7 +27,10 @@ pub trait PlantSpec: Debug + Send + Sync {
 /// In each evaluation of the network the engine calls, for every agent,
 /// [`observe`](Plant::observe) first (its body, state-derived messages and self-measurements),
 /// and [`derivative`](Plant::derivative) last, once the agent's control has been computed.
-pub trait Plant: Any + Send + Sync {
+///
+/// What the laws built around it may know of its model, the plant declares as capabilities
+/// ([`provide`](Plant::provide), [`crate::capability`]); its type stays its own.
+pub trait Plant: Any + Send + Sync + Provider {
     /// The dimension of x.
     fn state_dim(&self) -> usize;
 
@@ -73,6 +77,20 @@ pub trait Plant: Any + Send + Sync {
     /// after [`observe`](Plant::observe) at the same x, so what that wrote on the agent bus is
     /// there.
     fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]);
+
+    /// Gives the capabilities the plant provides to the parts built after it (a vehicle's mass,
+    /// inertia and thrust axis), which they ask for with
+    /// [`BuildContext::capability`](crate::build::BuildContext::capability). By default none.
+    fn provide(&self, _capabilities: &mut Capabilities) {}
+}
+
+/// Every plant is a [`Provider`] of what [`Plant::provide`] gives, named by its type.
+impl<P: Plant> Provider for P {
+    fn capabilities(&self) -> Capabilities {
+        let mut capabilities = Capabilities::new(short_type_name::<P>());
+        self.provide(&mut capabilities);
+        capabilities
+    }
 }
 
 /// The initial condition of an agent, as a rigid body: plants read what applies to them.

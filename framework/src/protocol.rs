@@ -5,7 +5,7 @@ use std::fmt::Debug;
 
 use crate::build::BuildContext;
 use crate::error::BuildError;
-use crate::model::ActiveEdge;
+use crate::model::topology::ActiveEdge;
 use crate::run::mailbox::Mailbox;
 use crate::signal::MessageView;
 

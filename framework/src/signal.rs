@@ -21,6 +21,8 @@ use std::marker::PhantomData;
 
 use nalgebra::{Matrix3, SVector};
 
+use crate::metric::Metric;
+
 /// The three buses of a network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Bus {
@@ -242,6 +244,8 @@ pub struct SignalEntry {
     pub input_derived: Option<bool>,
     /// Column names and meaning when the signal is recorded.
     pub record: Option<(Vec<String>, Role)>,
+    /// What the run's summary says of it, per agent that writes it ([`crate::metric`]).
+    pub metrics: Vec<Metric>,
 }
 
 /// The layout of one bus, shared by all its buffers.
@@ -337,6 +341,7 @@ impl BusLayout {
             type_name,
             input_derived,
             record: None,
+            metrics: Vec::new(),
         });
         self.stride += dim;
         Ok(self.entries.last().expect("just pushed"))
@@ -356,6 +361,26 @@ impl BusLayout {
             }
             _ => {
                 e.record = Some((labels, role));
+                Ok(())
+            }
+        }
+    }
+}
+
+impl BusLayout {
+    /// Adds a summary metric to a declared signal; a metric of the same key declared again
+    /// must be the same.
+    pub(crate) fn add_metric(&mut self, name: &str, metric: Metric) -> Result<(), String> {
+        let Some(i) = self.index(name) else {
+            return Err("cannot be summarized before it is declared".into());
+        };
+        let e = &mut self.entries[i];
+        metric.check(e.dim)?;
+        match e.metrics.iter().find(|m| m.key == metric.key) {
+            Some(old) if *old != metric => Err(format!("summarized as {old:?} elsewhere, and as {metric:?} here")),
+            Some(_) => Ok(()),
+            None => {
+                e.metrics.push(metric);
                 Ok(())
             }
         }

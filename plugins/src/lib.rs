@@ -31,6 +31,7 @@
 //! A program that loads specs naming these plugins must link this crate, for instance with
 //! `use cohort_plugins as _;`, or typetag never sees their registrations.
 
+pub mod capabilities;
 pub mod chains;
 pub mod formations;
 pub mod inner_loops;

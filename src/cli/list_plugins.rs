@@ -1,7 +1,8 @@
 //! `cohort list-plugins`: every plugin a spec can name, by kind, with its parameters.
 
 use clap::Args;
-use cohort::registry::{Described, Kind, Param, SpecType, plugins, spec_language};
+use cohort::registry::{Described, Kind, Param, plugins};
+use cohort::spec_language::{SpecType, spec_language};
 
 use super::report::Failure;
 

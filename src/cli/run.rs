@@ -7,6 +7,7 @@ use std::sync::atomic::Ordering;
 use clap::Args;
 use cohort::budget::{Limits, RunEstimate};
 use cohort::prelude::*;
+use cohort::record::{RunSummaryFile, Status};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::report::Failure;
@@ -140,27 +141,25 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         s.wall_time_s = stats.wall_time.as_secs_f64();
         s.set_integrator(&stats);
     }
-    let (status, error) = match &result {
-        Ok(_) => ("ok", None),
-        Err(RunError::Interrupted { .. }) => ("interrupted", None),
-        Err(e @ (RunError::NonFinite { .. } | RunError::OutOfBounds { .. })) => ("diverged", Some(e.to_string())),
-        Err(e) => ("failed", Some(e.to_string())),
+    let status = Status::of(&result);
+    let file = RunSummaryFile {
+        spec: args.spec.display().to_string(),
+        spec_file: args.spec.canonicalize().unwrap_or_else(|_| args.spec.clone()).display().to_string(),
+        status,
+        error: match (&result, status) {
+            (Err(e), Status::Diverged | Status::Failed) => Some(e.to_string()),
+            _ => None,
+        },
+        t_reached: stats.t_final,
+        last_sample_t: summary.as_ref().map(|s| s.duration),
+        step: time.step,
+        steps: stats.steps,
+        evaluations: stats.evaluations,
+        estimate: estimate.describe(),
+        summary: summary.as_ref(),
     };
-    let json = serde_json::json!({
-        "spec": args.spec.display().to_string(),
-        "spec_file": args.spec.canonicalize().unwrap_or_else(|_| args.spec.clone()).display().to_string(),
-        "status": status,
-        "error": error,
-        "t_reached": stats.t_final,
-        "last_sample_t": summary.as_ref().map(|s| s.duration),
-        "step": time.step,
-        "steps": stats.steps,
-        "evaluations": stats.evaluations,
-        "estimate": estimate.describe(),
-        "summary": summary,
-    });
     let path = out.join("summary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap_or_default())
+    std::fs::write(&path, file.to_json().unwrap_or_default())
         .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
     if let Err(error) = result {
         if !args.quiet

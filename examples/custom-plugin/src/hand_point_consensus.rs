@@ -39,7 +39,7 @@ use cohort_plugins::signals::{RELATIVE_POSITION, ROTATION, VELOCITY};
 
 use crate::hand_point::inputs_for;
 use crate::signals::{KINEMATIC_VELOCITY, UNICYCLE_INPUT};
-use crate::unicycle::Unicycle;
+use crate::unicycle::HandOffset;
 
 /// Which message carries the velocities ṗ_j of the agents a unicycle receives from (its
 /// reference, if it has one, always sends `velocity`).
@@ -94,7 +94,7 @@ pub struct HandPointConsensus {
 impl ProtocolSpec for HandPointConsensusSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         ensure_positive("alpha", self.alpha)?;
-        let hand_offset = ctx.plant_as::<Unicycle>()?.hand_offset();
+        let HandOffset(hand_offset) = ctx.capability::<HandOffset>()?;
         Ok(Box::new(HandPointConsensus {
             alpha: self.alpha,
             hand_offset,

@@ -22,9 +22,9 @@ pub mod signals;
 pub mod unicycle;
 
 pub use hand_point_consensus::{HandPointConsensus, HandPointConsensusSpec, NeighborVelocity};
-pub use point_mass::{PointMass, PointMassSpec};
+pub use point_mass::{PointMass, PointMassModel, PointMassSpec};
 pub use point_mass_formation::{PointMassFormation, PointMassFormationSpec};
-pub use unicycle::{Unicycle, UnicycleSpec};
+pub use unicycle::{HandOffset, Unicycle, UnicycleSpec};
 
 #[cfg(test)]
 mod tests {

@@ -14,8 +14,10 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use cohort::budget::RunEstimate;
 use cohort::error::{RunError, SpecError};
 use cohort::prelude::*;
+use cohort::record::{RunSummaryFile, Status};
 
 // A binary must name the plugin crates it uses, or their typetag registrations are not linked.
 use cohort_example_unicycle as _;
@@ -75,6 +77,7 @@ fn run(spec: &Path, out: &Path) -> Result<(), Failure> {
     let network = Model::assemble(&loaded)?;
     std::fs::create_dir_all(out).map_err(|e| Failure::Output(format!("cannot create {}: {e}", out.display())))?;
 
+    let estimate = RunEstimate::new(&loaded.spec, &network, false);
     let mut sim = Simulation::new(network, loaded.spec.time.clone());
     let mut csv = CsvRecorder::new(out);
     let mut summary = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
@@ -82,15 +85,22 @@ fn run(spec: &Path, out: &Path) -> Result<(), Failure> {
 
     let mut summary = summary.into_summary().ok_or_else(|| Failure::Output("the run made no summary".into()))?;
     summary.wall_time_s = stats.wall_time.as_secs_f64();
-    let json = serde_json::json!({
-        "spec": spec.display().to_string(),
-        "step": loaded.spec.time.step,
-        "steps": stats.steps,
-        "evaluations": stats.evaluations,
-        "summary": summary,
-    });
+    summary.set_integrator(&stats);
+    let file = RunSummaryFile {
+        spec: spec.display().to_string(),
+        spec_file: spec.canonicalize().unwrap_or_else(|_| spec.to_path_buf()).display().to_string(),
+        status: Status::Ok,
+        error: None,
+        t_reached: stats.t_final,
+        last_sample_t: Some(summary.duration),
+        step: loaded.spec.time.step,
+        steps: stats.steps,
+        evaluations: stats.evaluations,
+        estimate: estimate.describe(),
+        summary: Some(&summary),
+    };
     let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(&json).map_err(|e| Failure::Output(format!("the summary: {e}")))?;
+    let text = file.to_json().map_err(|e| Failure::Output(format!("the summary: {e}")))?;
     std::fs::write(&path, text).map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
 
     print!("{}", summary.table());

@@ -37,6 +37,20 @@ pub struct PointMassSpec {
     pub drag: f64,
 }
 
+/// What a law needs of a point mass's model ([`cohort::capability`]): m and c of
+/// m v̇ = F − m c v.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointMassModel {
+    /// m, kg.
+    pub mass: f64,
+    /// c, 1/s.
+    pub drag: f64,
+}
+
+impl Capability for PointMassModel {
+    const NAME: &'static str = "PointMassModel";
+}
+
 /// The built point mass.
 pub struct PointMass {
     mass: f64,
@@ -98,6 +112,10 @@ const POINT_MASS_SIGNALS: &[SignalUse] = &[
 cohort::register_plugin!(Plant, "PointMass", PointMassSpec, contract: POINT_MASS_SIGNALS);
 
 impl Plant for PointMass {
+    fn provide(&self, capabilities: &mut Capabilities) {
+        capabilities.provide(PointMassModel { mass: self.mass, drag: self.drag });
+    }
+
     fn state_dim(&self) -> usize {
         6
     }

@@ -29,7 +29,7 @@ use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
 use cohort_plugins::signals::{ACCELERATION, RELATIVE_POSITION, VELOCITY};
 
-use crate::point_mass::PointMass;
+use crate::point_mass::PointMassModel;
 use crate::signals::{OWN_VELOCITY, POINT_MASS_FORCE};
 
 /// The second-order formation law (F1) for a `PointMass`: the force that makes each edge's error
@@ -63,12 +63,12 @@ impl ProtocolSpec for PointMassFormationSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         ensure_positive("k_p", self.k_p)?;
         ensure_positive("k_v", self.k_v)?;
-        let plant = ctx.plant_as::<PointMass>()?;
+        let plant = ctx.capability::<PointMassModel>()?;
         Ok(Box::new(PointMassFormation {
             k_p: self.k_p,
             k_v: self.k_v,
-            mass: plant.mass(),
-            drag: plant.drag(),
+            mass: plant.mass,
+            drag: plant.drag,
             own_velocity: ctx.read(OWN_VELOCITY)?,
             relative_position: ctx.read_edge(RELATIVE_POSITION)?,
             offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,

@@ -42,6 +42,15 @@ pub struct UnicycleSpec {
     pub altitude: f64,
 }
 
+/// What a law needs of a unicycle's model ([`cohort::capability`]): the distance ℓ of its hand
+/// point ahead of the axle, m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HandOffset(pub f64);
+
+impl Capability for HandOffset {
+    const NAME: &'static str = "HandOffset";
+}
+
 /// The built unicycle.
 pub struct Unicycle {
     hand_offset: f64,
@@ -91,6 +100,10 @@ fn yaw_rotation(e: &Vector2<f64>) -> Matrix3<f64> {
 }
 
 impl Plant for Unicycle {
+    fn provide(&self, capabilities: &mut Capabilities) {
+        capabilities.provide(HandOffset(self.hand_offset));
+    }
+
     fn state_dim(&self) -> usize {
         3
     }

@@ -20,7 +20,7 @@
 
 mod agent_kind;
 mod edge;
-mod topology;
+pub(crate) mod topology;
 
 use std::ops::Range;
 

@@ -4,7 +4,7 @@
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::Edge;
+use super::edge::Edge;
 use crate::graph::CommGraph;
 
 /// An edge of the current graph into one agent, resolved when the graph is compiled.

@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::summary::range_entry;
+use super::range_signal::range_entry;
 use crate::run::RunView;
 use crate::signal::Role;
 

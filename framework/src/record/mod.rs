@@ -4,18 +4,22 @@ mod csv_sink;
 mod excitation_summary;
 mod link_summary;
 mod parquet_sink;
+mod range_signal;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 mod run_tables;
 mod summary;
+mod summary_file;
 mod table_writer;
 
 pub use excitation_summary::{EdgeExcitation, ExcitationSummary};
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
 pub use run_tables::{CsvRecorder, TableFormat, TableRecorder};
 pub use summary::{
-    AgentSummary, FlagSummary, IntegratorSummary, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError,
+    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, IntegratorSummary, MetricValues, RangeSummary,
+    SettleTime, Summary, SummaryRecorder, SwitchError, UnreachableInterval,
 };
+pub use summary_file::{RunSummaryFile, Status, SweepRunSummaryFile};
 
 use crate::error::RecordError;
 use crate::run::RunView;

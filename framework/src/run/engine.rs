@@ -1,20 +1,11 @@
 //! A run being driven: a model, the state of one run of it, and the executor that evaluates it,
 //! borrowed together for as long as the run loop works on them.
 
-use super::evaluation::{Evaluation, Finish, Stage, StageInput};
+use super::evaluation::{Evaluation, Finish, Source, Stage, StageInput};
 use super::executor::Executor;
 use super::state::RunState;
 use crate::integrate::OdeSystem;
 use crate::model::Model;
-
-/// Where the state of an evaluation comes from.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Source {
-    /// The run's own x.
-    Run,
-    /// The executor's trial state (a stage of another integrator, or a step retaken).
-    Trial,
-}
 
 /// A model, one run of it and its executor, borrowed by the run loop.
 pub(crate) struct Engine<'a> {

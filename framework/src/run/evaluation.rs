@@ -8,7 +8,6 @@
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use super::engine::Source;
 use super::executor::Workspace;
 use super::links::LinkView;
 use super::shared::Shared;
@@ -19,6 +18,15 @@ use crate::formation::Formation;
 use crate::model::{AgentKind, AgentSlot, Edge, Model, Topology};
 use crate::observer::InactiveEdgePolicy;
 use crate::signal::SliceSignal;
+
+/// Where the state of an evaluation comes from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Source {
+    /// The run's own x.
+    Run,
+    /// The executor's trial state (a stage of another integrator, or a step retaken).
+    Trial,
+}
 
 /// The size from which a network evaluated on one thread prefetches the next agent's numbers:
 /// below it (a few hundred kilobytes at about 4 KB per agent) everything stays in cache, and

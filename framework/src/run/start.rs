@@ -1,7 +1,7 @@
 //! The start of a run: x(0) and what the first step needs.
 
-use super::engine::{Engine, Source};
-use super::evaluation::{Finish, Stage, StageInput};
+use super::engine::Engine;
+use super::evaluation::{Finish, Source, Stage, StageInput};
 use super::switching::write_formation;
 
 impl Engine<'_> {

@@ -13,8 +13,8 @@
 //! end of its phase 2 of the last stage. So a step passes over each agent's numbers while they
 //! are in cache, with four vectors (x, y, k and the sum) instead of six.
 
-use super::engine::{Engine, Source};
-use super::evaluation::{Finish, Stage, StageInput};
+use super::engine::Engine;
+use super::evaluation::{Finish, Source, Stage, StageInput};
 
 impl Engine<'_> {
     /// The first stage of a step at the run's (t, x): k1 = F(t, x), after which everything the

@@ -2,8 +2,8 @@
 //! state-dependent schedule (which may compile new graphs, or give edge slots new senders). Under
 //! [`InactiveEdgePolicy::Freeze`] the observers of the edges that become active restart.
 
-use super::engine::{Engine, Source};
-use super::evaluation::{Evaluation, Finish, Stage, StageInput, write_offsets};
+use super::engine::Engine;
+use super::evaluation::{Evaluation, Finish, Source, Stage, StageInput, write_offsets};
 use super::mailbox::Mailbox;
 use super::shared::SharedRead;
 use super::state::RunState;

@@ -17,7 +17,7 @@ use super::vary::PlannedRun;
 use crate::budget::{Limits, RunEstimate};
 use crate::error::{RunError, SpecError};
 use crate::model::Model;
-use crate::record::{Recorder, SummaryRecorder, TableFormat, TableRecorder};
+use crate::record::{Recorder, SummaryRecorder, SweepRunSummaryFile, TableFormat, TableRecorder};
 use crate::simulate::Simulation;
 use crate::spec::LoadedSpec;
 
@@ -298,12 +298,8 @@ impl PreparedSweep {
                 if let (Some(dir), Some(s)) = (keep, s.as_mut()) {
                     s.wall_time_s = stats.wall_time.as_secs_f64();
                     s.set_integrator(&stats);
-                    let json =
-                        serde_json::json!({ "run": run.index, "seed": run.seed.0, "steps": stats.steps, "summary": s });
-                    let _ = std::fs::write(
-                        dir.join("summary.json"),
-                        serde_json::to_string_pretty(&json).unwrap_or_default(),
-                    );
+                    let file = SweepRunSummaryFile { run: run.index, seed: run.seed.0, steps: stats.steps, summary: s };
+                    let _ = std::fs::write(dir.join("summary.json"), file.to_json().unwrap_or_default());
                 }
                 Ok((s, stats.t_final))
             }

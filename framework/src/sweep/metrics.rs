@@ -1,43 +1,23 @@
 //! A run's metrics: the columns of a results row taken from its summary.
 
+use crate::metric::Reduction;
+pub use crate::record::Status;
 use crate::record::Summary;
 
 use super::value::{Cell, ColumnKind};
 
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// It reached its final time.
-    Ok,
-    /// A number became NaN or infinite, or left the spec's `bounds`.
-    Diverged,
-    /// Anything else (a spec that did not assemble, a file that could not be written).
-    Failed,
-    /// Stopped by an interrupt (Ctrl-C) before its final time.
-    Interrupted,
-}
-
-impl Status {
-    /// `ok`, `diverged` or `failed`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Ok => "ok",
-            Status::Diverged => "diverged",
-            Status::Failed => "failed",
-            Status::Interrupted => "interrupted",
-        }
-    }
-}
-
 /// The metric columns of a sweep, fixed from its base network (so that every shard has the
-/// same): settle times per tolerance, range errors, formation errors, peak inputs, the largest
-/// roll and pitch, the peaks of [`Role::Peak`](crate::signal::Role::Peak) signals.
+/// same): settle times per tolerance, range errors, formation errors, peak inputs, the
+/// one-number `MaxAbs` metrics the agents' parts declare ([`crate::metric`]: a vehicle's
+/// `max_abs_roll`, `max_abs_pitch`), the peaks of [`Role::Peak`](crate::signal::Role::Peak)
+/// signals; each the largest over the agents.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MetricColumns {
     tolerances: Vec<f64>,
     range_settle: bool,
     range: bool,
     inputs: Vec<String>,
+    declared: Vec<String>,
     peaks: Vec<String>,
 }
 
@@ -57,6 +37,12 @@ impl MetricColumns {
             range_settle: s.range.is_some() && range_tolerance.is_some(),
             range: s.range.is_some(),
             inputs: s.inputs.clone(),
+            declared: s
+                .metrics
+                .iter()
+                .filter(|m| m.reduction == Reduction::MaxAbs && m.is_scalar())
+                .map(|m| m.key.clone())
+                .collect(),
             peaks,
         }
     }
@@ -79,8 +65,9 @@ impl MetricColumns {
         for i in &self.inputs {
             out.push(f(format!("peak_{i}")));
         }
-        out.push(f("max_abs_roll".into()));
-        out.push(f("max_abs_pitch".into()));
+        for key in &self.declared {
+            out.push(f(key.clone()));
+        }
         for p in &self.peaks {
             out.push(f(format!("peak_{p}")));
         }
@@ -114,8 +101,9 @@ impl MetricColumns {
         for i in &self.inputs {
             out.push(max(&|a| a.peak_inputs.get(i).copied()));
         }
-        out.push(max(&|a| Some(a.max_abs_roll)));
-        out.push(max(&|a| Some(a.max_abs_pitch)));
+        for key in &self.declared {
+            out.push(max(&|a| a.metrics.get(key).map(|v| v[0])));
+        }
         for p in &self.peaks {
             out.push(max(&|a| a.peaks.get(p).copied()));
         }

@@ -108,6 +108,10 @@ fn first3(block: &[f64]) -> Vector3<f64> {
 }
 
 impl Plant for IntegratorChain {
+    fn provide(&self, capabilities: &mut Capabilities) {
+        capabilities.provide(crate::capabilities::ChainShape { order: self.order, dim: self.dim });
+    }
+
     fn state_dim(&self) -> usize {
         self.order * self.dim
     }

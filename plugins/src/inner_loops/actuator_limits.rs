@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 
 use crate::signals;
-use crate::vehicle::SpatialVehicle;
+use crate::vehicle::VehicleParams;
 
 /// A thrust bound.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -102,13 +102,13 @@ impl InnerLoopSpec for ActuatorLimitsSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError> {
         let weight = |field: &str| -> Result<f64, BuildError> {
             let vehicle = ctx
-                .plant_as::<SpatialVehicle>()
+                .capability::<VehicleParams>()
                 .map_err(|e| BuildError::field(field, format!("`Weight(k)` needs the vehicle's mass: {e}")))?;
             let g = ctx.world().gravity.norm();
             if g == 0.0 {
                 return Err(BuildError::field(field, "`Weight(k)` needs a gravity; `world.gravity` is zero"));
             }
-            Ok(vehicle.params().mass * g)
+            Ok(vehicle.mass * g)
         };
         let resolve = |field: &str, bound: Option<Thrust>| -> Result<Option<f64>, BuildError> {
             match bound {
@@ -514,7 +514,7 @@ mod tests {
         let e = spec.build(&mut h.context("q", Part::InnerLoop, None)).err().expect("refused").to_string();
         assert_eq!(
             e,
-            "field `thrust_max` `Weight(k)` needs the vehicle's mass: the inner_loop needs the agent's plant"
+            "field `thrust_max` `Weight(k)` needs the vehicle's mass: the inner_loop needs its plant to provide `VehicleParams`, and has no plant"
         );
         // in newtons it needs no plant
         let mut h = Harness::new([0.0, 0.0, -9.81]);

@@ -25,8 +25,8 @@ use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate
 use super::attitude_tracking::SlidingModeTracking;
 use crate::sign::Sign;
 use crate::signals;
+use crate::vehicle::VehicleParams;
 use crate::vehicle::euler::{EulerTrig, skew};
-use crate::vehicle::{SpatialVehicle, VehicleParams};
 
 /// How the inner loop obtains η̇_d.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -118,7 +118,7 @@ impl InnerLoopSpec for AttitudeCascadeSpec {
                 "cannot go with `desired_rate: Exact`, which differentiates the unbounded resolution: use `desired_rate: DirtyDerivative(time_constant: 0.01)`",
             ));
         }
-        let params = ctx.plant_as::<SpatialVehicle>()?.params().clone();
+        let params = ctx.capability::<VehicleParams>()?;
         let chi = params.thrust_axis.index();
         let dependent = match chi {
             0 => [1, 2],

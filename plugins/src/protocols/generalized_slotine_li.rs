@@ -34,7 +34,7 @@ use cohort::prelude::*;
 use super::consensus_law::ConsensusLaw;
 use super::hurwitz::is_hurwitz;
 use super::sliding_law::SlidingLaw;
-use crate::chains::IntegratorChain;
+use crate::capabilities::ChainShape;
 use crate::references::MAX_ORDER as REFERENCE_ORDER;
 use crate::signals;
 
@@ -82,8 +82,7 @@ pub struct GeneralizedSlotineLi {
 #[typetag::serde(name = "GeneralizedSlotineLi")]
 impl ProtocolSpec for GeneralizedSlotineLiSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
-        let chain = ctx.plant_as::<IntegratorChain>()?;
-        let (m, n) = (chain.order(), chain.dim());
+        let ChainShape { order: m, dim: n } = ctx.capability::<ChainShape>()?;
         self.consensus.validate("consensus")?;
         let linear = self.consensus.is_linear();
         let wanted = if m > 1 {

@@ -78,7 +78,7 @@ use cohort::prelude::*;
 use super::consensus_law::ConsensusLaw;
 use super::sliding_law::SlidingLaw;
 use crate::signals;
-use crate::vehicle::SpatialVehicle;
+use crate::vehicle::VehicleParams;
 use crate::vehicle::euler::EulerTrig;
 
 /// An Euler angle.
@@ -200,14 +200,13 @@ impl ProtocolSpec for SlotineLiFormationSpec {
         let chi = match self.angle {
             Some(a) => a.index(),
             None => ctx
-                .plant_as::<SpatialVehicle>()
+                .capability::<VehicleParams>()
                 .map_err(|_| {
                     BuildError::field(
                         "angle",
-                        "must be given (Roll, Pitch or Yaw) when the plant is not a SpatialVehicle",
+                        "must be given (Roll, Pitch or Yaw) when the plant provides no `VehicleParams` (a SpatialVehicle does)",
                     )
                 })?
-                .params()
                 .thrust_axis
                 .index(),
         };

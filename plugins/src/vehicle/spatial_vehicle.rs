@@ -255,7 +255,7 @@ impl PlantSpec for SpatialVehicleSpec {
         };
         let actuation = ctx.read(signals::ACTUATION)?;
         ctx.record(Bus::Agent, signals::ACTUATION, &["thrust", "tau_phi", "tau_theta", "tau_psi"], Role::Input)?;
-        Ok(Box::new(SpatialVehicle {
+        let vehicle = SpatialVehicle {
             inverse_mass: 1.0 / params.mass,
             inverse_inertia: params.inertia.map(|v| 1.0 / v),
             params,
@@ -268,7 +268,16 @@ impl PlantSpec for SpatialVehicleSpec {
             acceleration: ctx.publish(signals::ACCELERATION)?,
             euler_acceleration: ctx.publish(signals::EULER_ACCELERATION)?,
             attitude: ctx.write(signals::VEHICLE_ATTITUDE)?,
-        }))
+        };
+        // what the summary says of each vehicle: how far it tilted, and how it ended
+        for metric in [
+            Metric::max_abs("max_abs_roll", 0, "max|phi|"),
+            Metric::max_abs("max_abs_pitch", 1, "max|theta|"),
+            Metric::final_value("final_euler", 0..3, &["phi(T)", "theta(T)", "psi(T)"]),
+        ] {
+            ctx.summarize(Bus::Message, signals::EULER, metric.with_unit("angles in rad"))?;
+        }
+        Ok(Box::new(vehicle))
     }
 }
 
@@ -297,6 +306,10 @@ fn put(dx: &mut [f64], at: usize, v: &Vector3<f64>) {
 }
 
 impl Plant for SpatialVehicle {
+    fn provide(&self, capabilities: &mut Capabilities) {
+        capabilities.provide(self.params.clone());
+    }
+
     fn state_dim(&self) -> usize {
         12
     }
