@@ -58,7 +58,7 @@ fn run(case: Case, loaded: &LoadedSpec, out: &Path) -> (Duration, u64) {
             use cohort::record::rerun::{RerunRecorder, RerunSink};
             let mut spec = loaded.spec.recording.clone();
             if case == Case::RerunEveryStep {
-                spec.period = Some(time.step);
+                spec.period = Some(cohort::spec::Positive::new(time.step).expect("the step is positive"));
             }
             let sinks = [RerunSink::File(out.join("recording.rrd"))];
             let mut rec = RerunRecorder::new("bench", time.duration, &spec, &sinks).unwrap();
