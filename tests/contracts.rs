@@ -139,3 +139,59 @@ fn the_paper_laws_say_what_a_plant_must_publish() {
         vehicle.iter().filter(|s| s.bus == Bus::Message && s.from_state).map(|s| s.name).collect();
     assert_eq!(from_state, ["velocity", "euler", "euler_rate"]);
 }
+
+/// A sensor registered with `#[cohort::plugin]` whose contract is wrong: it writes
+/// `angular_rate` (a vector) on the agent bus, its contract says a number on the edge bus.
+#[derive(Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+struct WrongContractSpec {}
+
+#[cohort::plugin("WrongContract", contract = WRONG_CONTRACT_SIGNALS)]
+impl SensorSpec for WrongContractSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
+        Ok(Box::new(Misdeclared(ctx.write(cohort_plugins::signals::ANGULAR_RATE)?)))
+    }
+}
+
+const WRONG_CONTRACT_SIGNALS: &[SignalUse] =
+    &[SignalUse::write::<f64>(Bus::Edge, cohort_plugins::signals::ANGULAR_RATE, "rad/s, body frame")];
+
+#[test]
+fn a_plugin_whose_contract_differs_from_its_build_fails_the_assembly() {
+    use cohort::contract::Difference;
+    // the typed error, from the part's `build`
+    let mut h = cohort::harness::Harness::new([0.0, 0.0, -9.81]);
+    let err = WrongContractSpec {}.build(&mut h.context("uav1", Part::Sensor(1), None)).err().expect("rejected");
+    let BuildError::Contract { plugin, kind, differences } = &err else { panic!("not a contract error: {err}") };
+    assert_eq!((*plugin, *kind), ("WrongContract", Kind::Sensor));
+    assert_eq!(
+        differences,
+        &[
+            Difference::Unlisted {
+                name: "angular_rate".into(),
+                bus: Bus::Agent,
+                access: Access::Write,
+                ty: "vector",
+                dim: 3,
+                from_state: false,
+                differs: vec![
+                    "bus: edge in the contract, agent in build".into(),
+                    "type: f64 in the contract, vector in build".into(),
+                    "dim: 1 in the contract, 3 in build".into(),
+                ],
+            },
+            Difference::Undeclared { name: "angular_rate", verb: "writes edge" },
+        ]
+    );
+    // and the assembly of a spec that uses it says which part of which agent
+    let wrong = util::paper_variant(&[("{\"AngularRate\": ()}", "{\"WrongContract\": ()}")]);
+    let err = Model::assemble(&util::parse(&wrong)).err().expect("the assembly fails").to_string();
+    assert!(
+        err.contains(
+            "sensors[1] (WrongContract) (used by agents `uav1`, `uav2`, `uav3`, `uav4`): `WrongContract` (sensors) does not do what its contract says: \
+             it declares a write of `angular_rate` on the agent bus (vector of 3 numbers), which its contract does not list as such \
+             (it lists `angular_rate` with another bus: edge in the contract, agent in build; another type: f64 in the contract, vector in build; \
+             another dim: 1 in the contract, 3 in build); it does not declare `angular_rate`, which its contract says it always writes edge"
+        ),
+        "{err}"
+    );
+}

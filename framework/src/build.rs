@@ -510,6 +510,30 @@ impl<'a> BuildContext<'a> {
     }
 }
 
+impl crate::contract::ContractScope for BuildContext<'_> {
+    fn mark(&self) -> usize {
+        self.ports.len()
+    }
+
+    /// The part's own declarations since `mark` (not those of a part it wraps, which were checked
+    /// against their own plugin's contract when that part's `build` returned).
+    fn check(
+        &self,
+        mark: usize,
+        kind: crate::registry::Kind,
+        plugin: &'static str,
+        contract: &'static [crate::contract::SignalUse],
+    ) -> Result<(), BuildError> {
+        let own: Vec<&Port> = self.ports[mark.min(self.ports.len())..]
+            .iter()
+            .filter(|p| p.part == self.part && p.wrapped == self.wrapped)
+            .collect();
+        crate::contract::compare(contract, &own)
+            .map(|_| ())
+            .map_err(|differences| BuildError::Contract { plugin, kind, differences })
+    }
+}
+
 /// Edge bus, written by the engine when the spec's links are not ideal: the age t − t_m of the
 /// message the edge holds (packet m, sent at t_m), s.
 pub const MESSAGE_AGE: &str = "message_age";

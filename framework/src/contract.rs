@@ -10,14 +10,20 @@
 //!     SignalUse::write::<Vector3<f64>>(Bus::Message, "kinematic_velocity", "m/s"),
 //!     SignalUse::write::<Vector3<f64>>(Bus::Message, "euler", "rad").from_state(),
 //! ];
-//! cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec, contract: CONTRACT);
+//! #[cohort::plugin("Unicycle", contract = CONTRACT)]
+//! impl PlantSpec for UnicycleSpec { /* fn build … */ }
 //! ```
 //!
 //! `cohort list-plugins` and `docs/spec-reference.md` print every contract, so that a plugin
 //! author sees what a plant must publish for the paper's laws to receive from it; assembly uses
 //! them to say which known plugins provide a signal that nothing in the network writes
-//! ([`providers`]). A contract is checked against what the part declares when it is built by
-//! `tests/contracts.rs` (for every shipped plugin, in every shipped spec), so it cannot drift.
+//! ([`providers`]).
+//!
+//! A contract cannot drift from `build`: every time a part registered with `#[cohort::plugin]`
+//! is built (in a network or a [`crate::harness::Harness`]), what it declared is compared with
+//! its contract ([`compare`], through [`ContractScope`]), and a difference is a
+//! [`BuildError::Contract`](crate::error::BuildError::Contract) that names the plugin, the
+//! signal, and what differs. [`verify`] makes the same comparison over an assembled network.
 
 use std::fmt;
 
@@ -224,16 +230,156 @@ fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
     s.bus == p.bus && s.access == p.access && s.name == p.name && typed && senders && derivation
 }
 
+/// One way in which what a part declared when it was built differs from its plugin's contract.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Difference {
+    /// The part declared a use of a signal that no entry of the contract is.
+    Unlisted {
+        /// The signal.
+        name: String,
+        /// The bus it was declared on.
+        bus: Bus,
+        /// Read, write or rewrite.
+        access: Access,
+        /// The type it was declared with.
+        ty: &'static str,
+        /// Its length.
+        dim: usize,
+        /// A message write: whether published from the plant's state.
+        from_state: bool,
+        /// What differs from each contract entry of the same name, in words
+        /// (`bus: edge in the contract, agent in build`); empty if no entry has the name.
+        differs: Vec<String>,
+    },
+    /// The contract says the plugin always uses a signal, and the part did not declare it.
+    Undeclared {
+        /// The signal.
+        name: &'static str,
+        /// What the contract says the plugin does with it (`writes`, `subscribes`).
+        verb: &'static str,
+    },
+}
+
+impl fmt::Display for Difference {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Difference::Unlisted { name, bus, access, ty, dim, from_state, differs } => {
+                write!(
+                    f,
+                    "declares {} `{name}` on the {bus} bus ({ty} of {dim} numbers{}), which its contract does not list as such",
+                    if *access == Access::Write { "a write of" } else { "a read of" },
+                    if *from_state { ", from its state" } else { "" }
+                )?;
+                if !differs.is_empty() {
+                    write!(f, " (it lists `{name}` with another {})", differs.join("; another "))?;
+                }
+                Ok(())
+            }
+            Difference::Undeclared { name, verb } => {
+                write!(f, "does not declare `{name}`, which its contract says it always {verb}")
+            }
+        }
+    }
+}
+
+/// What differs between a contract entry and a declared use of a signal of the same name.
+fn differences(s: &SignalUse, p: &crate::build::Port) -> Vec<String> {
+    let mut out = Vec::new();
+    if s.bus != p.bus {
+        out.push(format!("bus: {} in the contract, {} in build", s.bus, p.bus));
+    }
+    if s.access != p.access {
+        out.push(format!("access: {:?} in the contract, {:?} in build", s.access, p.access));
+    }
+    match s.dim {
+        Dim::Fixed(d) if s.ty != p.ty || d != p.dim => {
+            if s.ty != p.ty {
+                out.push(format!("type: {} in the contract, {} in build", s.ty, p.ty));
+            }
+            if d != p.dim {
+                out.push(format!("dim: {d} in the contract, {} in build", p.dim));
+            }
+        }
+        Dim::Param(_) if p.ty != "slice" => out.push(format!("type: slice in the contract, {} in build", p.ty)),
+        _ => {}
+    }
+    if p.bus == Bus::Message && p.access == Access::Read && s.from != p.from {
+        out.push(format!("senders: {:?} in the contract, {:?} in build", s.from, p.from));
+    }
+    if p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant && s.from_state != p.from_state {
+        out.push(format!("from_state: {} in the contract, {} in build", s.from_state, p.from_state));
+    }
+    out
+}
+
+/// Compares the uses of signals one part declared when it was built (`ports`: its own, not those
+/// of a part it wraps) with its plugin's contract: each use must be an entry of the contract
+/// (same bus, access, name, type and length, senders, and for a plant's message whether it is
+/// state-derived), and each entry without a `when` must have been declared. Returns the index in
+/// the contract of the entry each use is, or every difference.
+pub fn compare(contract: &[SignalUse], ports: &[&crate::build::Port]) -> Result<Vec<usize>, Vec<Difference>> {
+    let mut found = Vec::new();
+    let mut problems = Vec::new();
+    for p in ports {
+        match contract.iter().position(|s| matches(s, p)) {
+            Some(k) => found.push(k),
+            None => problems.push(Difference::Unlisted {
+                name: p.name.clone(),
+                bus: p.bus,
+                access: p.access,
+                ty: p.ty,
+                dim: p.dim,
+                from_state: p.from_state,
+                differs: contract.iter().filter(|s| s.name == p.name).flat_map(|s| differences(s, p)).collect(),
+            }),
+        }
+    }
+    for s in contract.iter().filter(|s| s.when.is_none()) {
+        if !ports.iter().any(|p| matches(s, p)) {
+            problems.push(Difference::Undeclared { name: s.name, verb: s.verb() });
+        }
+    }
+    if problems.is_empty() { Ok(found) } else { Err(problems) }
+}
+
+/// The check `#[cohort::plugin]` makes after a part's `build` returns: what the part declared
+/// since `mark` against the contract it was registered with ([`compare`]). A
+/// [`crate::build::BuildContext`] checks; the outline schedules and formations are built from
+/// declares no signals, so it has nothing to check.
+pub trait ContractScope {
+    /// Where the part's declarations begin.
+    fn mark(&self) -> usize;
+    /// Compares the declarations since `mark` with the contract of the plugin `plugin` of kind
+    /// `kind`; a [`crate::error::BuildError::Contract`] lists every difference.
+    fn check(
+        &self,
+        mark: usize,
+        kind: Kind,
+        plugin: &'static str,
+        contract: &'static [SignalUse],
+    ) -> Result<(), crate::error::BuildError>;
+}
+
+impl ContractScope for crate::schedule::Outline<'_> {
+    fn mark(&self) -> usize {
+        0
+    }
+    fn check(&self, _: usize, _: Kind, _: &'static str, _: &'static [SignalUse]) -> Result<(), crate::error::BuildError> {
+        Ok(())
+    }
+}
+
 /// A contract entry seen in a network: the plugin's kind, its name, and the entry's index in its
 /// contract.
 pub type Seen = (Kind, &'static str, usize);
 
 /// Checks every part of an assembled network against its plugin's contract (a part built inside
-/// another, [`crate::build::BuildContext::build_wrapped`], against its own plugin's): each signal the part
-/// declared is in the contract (same bus, access, name, type and length, senders, and for a
-/// plant's message whether it is state-derived), and each entry without a `when` was declared.
-/// Returns the entries seen (so that a test can check that every conditional entry is seen in
-/// some network), or every discrepancy, one per line.
+/// another, [`crate::build::BuildContext::build_wrapped`], against its own plugin's), as
+/// [`compare`] does. A plugin registered with `#[cohort::plugin]` has been checked so when it was
+/// built; this also covers those registered with [`crate::register_plugin!`], and says which
+/// entries of which contracts the network exercises. Returns the entries seen (so that a test can
+/// check that every conditional entry is seen in some network), or every discrepancy, one per
+/// line.
 pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::model::Model) -> Result<Vec<Seen>, String> {
     use crate::build::Part;
     let registry = crate::registry::plugins();
@@ -249,27 +395,21 @@ pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::model::Model) -> Re
             problems.push(format!("{node}.{part}: `{plugin}` declares no contract"));
             return;
         };
-        for p in ports {
-            match contract.iter().position(|s| matches(s, p)) {
-                Some(k) => seen.push((kind, described.name, k)),
-                None => problems.push(format!(
-                    "{node}.{part}: `{plugin}` declares {} `{}` on the {} bus ({} of {} numbers{}), which its contract does not list as such",
-                    if p.access == Access::Write { "a write of" } else { "a read of" },
-                    p.name,
-                    p.bus,
-                    p.ty,
-                    p.dim,
-                    if p.from_state { ", from its state" } else { "" }
-                )),
-            }
-        }
-        for s in contract.iter().filter(|s| s.when.is_none()) {
-            if !ports.iter().any(|p| matches(s, p)) {
-                problems.push(format!(
-                    "{node}.{part}: `{plugin}`'s contract says it always {} `{}`, but it did not declare it",
-                    s.verb(),
-                    s.name
-                ));
+        match compare(contract, ports) {
+            Ok(found) => seen.extend(found.into_iter().map(|k| (kind, described.name, k))),
+            Err(differences) => {
+                // the uses that are in the contract are seen all the same
+                seen.extend(
+                    ports.iter().filter_map(|p| contract.iter().position(|s| matches(s, p))).map(|k| (kind, described.name, k)),
+                );
+                for d in differences {
+                    match d {
+                        Difference::Undeclared { name, verb } => problems.push(format!(
+                            "{node}.{part}: `{plugin}`'s contract says it always {verb} `{name}`, but it did not declare it"
+                        )),
+                        Difference::Unlisted { .. } => problems.push(format!("{node}.{part}: `{plugin}` {d}")),
+                    }
+                }
             }
         }
     };

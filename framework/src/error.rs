@@ -25,6 +25,17 @@ pub enum BuildError {
         /// What is wrong.
         message: String,
     },
+    /// What a part declared when it was built is not what its plugin's contract says
+    /// ([`crate::contract::compare`]): the plugin's code and its contract disagree.
+    #[error("`{plugin}` ({kind}) does not do what its contract says: it {}", differences.iter().map(ToString::to_string).collect::<Vec<_>>().join("; it "))]
+    Contract {
+        /// The plugin's registered name.
+        plugin: &'static str,
+        /// Its kind.
+        kind: crate::registry::Kind,
+        /// Every difference, in the order of the declarations, then of the contract.
+        differences: Vec<crate::contract::Difference>,
+    },
     /// Anything else, said in words.
     #[error("{0}")]
     Other(String),

@@ -6,7 +6,7 @@
 //! Dormand–Prince 5(4)).
 //!
 //! The framework knows nothing of any particular vehicle or law: those are plugins (see the
-//! `cohort-plugins` crate for the paper's), registered with typetag and named in the spec.
+//! `cohort-plugins` crate for the paper's), registered with [`plugin`] (`#[cohort::plugin("Name")]`) and named in the spec.
 //!
 //! | module | what it holds |
 //! |---|---|
@@ -31,6 +31,20 @@
 //! sim.run(&mut [&mut csv], |_t| {})?;
 //! # Ok(()) }
 //! ```
+
+// The expansion of `#[cohort::plugin]` names `::cohort`, in this crate's own tests too.
+extern crate self as cohort;
+
+pub use cohort_macros::plugin;
+
+/// What the expansion of [`plugin`] names; not an API.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::contract::ContractScope;
+    pub use inventory;
+    pub use schemars;
+    pub use typetag;
+}
 
 pub mod angle;
 pub mod assemble;

@@ -1,22 +1,25 @@
 //! The registry of plugins: every part a spec can name, with what it is and its parameters,
 //! for `cohort list-plugins` and the generated spec reference.
 //!
-//! typetag makes a plugin nameable in RON; this registry makes it describable. A plugin crate
-//! registers each spec type once, next to its typetag name:
+//! A plugin crate registers each spec type once, on the impl of its spec trait:
 //!
 //! ```ignore
 //! #[derive(Serialize, Deserialize, schemars::JsonSchema)]
 //! /// A unicycle: planar position and heading, driven by speed and turn rate.
 //! struct UnicycleSpec { /* fields with doc comments, units at the end: "…, m" */ }
 //!
-//! #[typetag::serde(name = "Unicycle")]
-//! impl PlantSpec for UnicycleSpec { /* … */ }
-//!
-//! cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec, contract: UNICYCLE_SIGNALS);
+//! #[cohort::plugin("Unicycle", contract = UNICYCLE_SIGNALS)]
+//! impl PlantSpec for UnicycleSpec { /* fn build … */ }
 //! ```
 //!
-//! `UNICYCLE_SIGNALS` is the plugin's signal contract ([`crate::contract`]): what it reads and
-//! writes on each bus. The three-argument form registers a plugin without one.
+//! The attribute makes the name the spec's name in RON (typetag), records a [`PluginInfo`] of the
+//! trait's kind ([`PluginTrait`]), and checks every `build` against the contract
+//! ([`crate::contract`]). `contract = …` may be left out: the plugin's signals are then listed as
+//! not declared, and not checked.
+//!
+//! The older form, `#[typetag::serde(name = "Unicycle")]` on the impl and
+//! [`register_plugin!`](crate::register_plugin) beside it, still registers a plugin (its crate
+//! then depends on typetag itself); its contract is checked only by [`crate::contract::verify`].
 //!
 //! The parameters (name, type, default, description) come from the spec type's JSON schema,
 //! derived by schemars from the serde attributes and the doc comments, so they cannot drift from
@@ -101,6 +104,33 @@ impl fmt::Display for Kind {
     }
 }
 
+/// A spec trait, as its trait object: which kind of plugin implements it. `#[cohort::plugin]`
+/// reads the kind of the plugin it registers from here (`<dyn PlantSpec as PluginTrait>::KIND`),
+/// so that the kind is never written next to the name.
+pub trait PluginTrait {
+    /// The kind of the plugins that implement the trait.
+    const KIND: Kind;
+}
+
+macro_rules! plugin_traits {
+    ($($trait_:path => $kind:ident),* $(,)?) => {
+        $(impl PluginTrait for dyn $trait_ { const KIND: Kind = Kind::$kind; })*
+    };
+}
+
+plugin_traits! {
+    crate::plant::PlantSpec => Plant,
+    crate::sensor::SensorSpec => Sensor,
+    crate::sensor::EdgeSensorSpec => EdgeSensor,
+    crate::observer::AgentObserverSpec => AgentObserver,
+    crate::observer::ObserverSpec => Observer,
+    crate::protocol::ProtocolSpec => Protocol,
+    crate::inner_loop::InnerLoopSpec => InnerLoop,
+    crate::reference::ReferenceSpec => Reference,
+    crate::schedule::ScheduleSpec => Schedule,
+    crate::formation::FormationSpec => Formation,
+}
+
 /// One registered plugin.
 pub struct PluginInfo {
     /// Its kind.
@@ -117,8 +147,8 @@ pub struct PluginInfo {
 
 inventory::collect!(PluginInfo);
 
-/// Registers a plugin's spec type under its kind and RON name (see the module documentation),
-/// with its signal contract (`contract: CONST`, a `&'static [SignalUse]`, see
+/// Registers a plugin's spec type under its kind and RON name, in the older form (see the module
+/// documentation; `#[cohort::plugin]` replaces it), with its signal contract (`contract: CONST`, a `&'static [SignalUse]`, see
 /// [`crate::contract`]); without one, the plugin's signals are listed as not declared.
 #[macro_export]
 macro_rules! register_plugin {

@@ -1,7 +1,7 @@
 //! # cohort-plugins
 //!
 //! The parts of the paper *Range observer-based formation control for heterogeneous spatial
-//! underactuated vehicle networks* as cohort plugins. Each is registered with typetag under the
+//! underactuated vehicle networks* as cohort plugins. Each is registered with `#[cohort::plugin]` under the
 //! name a RON spec uses:
 //!
 //! | kind | name | what | equations |
@@ -29,7 +29,7 @@
 //! | formation | `Rotating`, `Breathing` | time-varying offsets, fed forward with their derivatives | |
 //!
 //! A program that loads specs naming these plugins must link this crate, for instance with
-//! `use cohort_plugins as _;`, or typetag never sees their registrations.
+//! `use cohort_plugins as _;`, or their registrations are not linked.
 
 pub mod chains;
 pub mod formations;

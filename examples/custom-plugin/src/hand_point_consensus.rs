@@ -68,7 +68,7 @@ impl NeighborVelocity {
 /// linearisation (v_i, ω_i) = M(θ_i)⁻¹ u_i. Needs a `Unicycle` plant, the `Attitude` sensor and
 /// a `relative_position` on every edge; writes `unicycle_input`.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "HandPointConsensus", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct HandPointConsensusSpec {
     /// α > 0, the rate at which the error to the neighbours' slot decays, 1/s.
     pub alpha: f64,
@@ -90,7 +90,7 @@ pub struct HandPointConsensus {
     input: Signal<[f64; 2]>,
 }
 
-#[typetag::serde(name = "HandPointConsensus")]
+#[cohort::plugin("HandPointConsensus", contract = HAND_POINT_CONSENSUS_SIGNALS)]
 impl ProtocolSpec for HandPointConsensusSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         ensure_positive("alpha", self.alpha)?;
@@ -123,8 +123,6 @@ const HAND_POINT_CONSENSUS_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<Vector3<f64>>(Bus::Message, VELOCITY, "m/s, inertial").from(Senders::References),
     SignalUse::write::<[f64; 2]>(Bus::Agent, UNICYCLE_INPUT, "m/s (v), rad/s (ω)"),
 ];
-
-cohort::register_plugin!(Protocol, "HandPointConsensus", HandPointConsensusSpec, contract: HAND_POINT_CONSENSUS_SIGNALS);
 
 /// One neighbour's term of (H1), a_ij [ṗ_j + α (R ζ_ij + d_ij)], in the horizontal plane:
 /// `to_neighbor` is R ζ_ij = p_j − p_i (inertial), m; `velocity` is ṗ_j, m/s; `offset` is d_ij, m.

@@ -12,7 +12,7 @@
 //! | protocol | `PointMassFormation` | a second-order formation law with acceleration and offset feedforward | (F1), (F2) of [`point_mass_formation`] |
 //!
 //! A program that loads specs naming these plugins must link this crate (`use
-//! cohort_example_unicycle as _;`), or typetag never sees their registrations.
+//! cohort_example_unicycle as _;`), or its registrations are not linked.
 
 pub mod hand_point;
 pub mod hand_point_consensus;
@@ -28,18 +28,23 @@ pub use unicycle::{Unicycle, UnicycleSpec};
 
 #[cfg(test)]
 mod tests {
-    use cohort::registry::{Kind, plugins};
+    use cohort::prelude::*;
+    use cohort::registry::plugins;
 
     /// `cohort list-plugins` (or any program linking this crate) describes both plugins from
     /// their doc comments: what each is, and every field with its unit.
     #[test]
     fn the_plugins_describe_themselves() {
+        let unicycle: &dyn PlantSpec = &crate::UnicycleSpec { hand_offset: 0.4, altitude: 0.0 };
+        let law: &dyn ProtocolSpec =
+            &crate::HandPointConsensusSpec { alpha: 1.0, neighbor_velocity: crate::NeighborVelocity::Velocity };
         let all = plugins();
-        for (kind, name, fields) in [
-            (Kind::Plant, "Unicycle", &["hand_offset", "altitude"][..]),
-            (Kind::Protocol, "HandPointConsensus", &["alpha", "neighbor_velocity"][..]),
+        for (name, fields) in [
+            (unicycle.typetag_name(), &["hand_offset", "altitude"][..]),
+            (law.typetag_name(), &["alpha", "neighbor_velocity"][..]),
         ] {
-            let p = all.iter().find(|p| p.kind == kind && p.name == name).expect("registered");
+            let p = all.iter().find(|p| p.name == name).expect("registered");
+            assert_eq!(p.krate, "cohort_example_unicycle");
             assert!(p.summary.contains("ω"), "{name}: {}", p.summary);
             let names: Vec<&str> = p.params.iter().map(|q| q.name.as_str()).collect();
             assert_eq!(names, fields);

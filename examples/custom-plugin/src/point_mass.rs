@@ -28,7 +28,7 @@ use crate::signals::{OWN_VELOCITY, POINT_MASS_FORCE};
 /// `acceleration`, `euler_acceleration` from its input; zero angles), so that the paper's
 /// quadrotors can follow it, and writes its own velocity on the agent bus (`own_velocity`).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "PointMass", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PointMassSpec {
     /// m > 0, the mass, kg.
     pub mass: f64,
@@ -62,7 +62,7 @@ impl PointMass {
     }
 }
 
-#[typetag::serde(name = "PointMass")]
+#[cohort::plugin("PointMass", contract = POINT_MASS_SIGNALS)]
 impl PlantSpec for PointMassSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
         ensure_positive("mass", self.mass)?;
@@ -94,8 +94,6 @@ const POINT_MASS_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<Vector3<f64>>(Bus::Message, ACCELERATION, "m/s², inertial"),
     SignalUse::write::<Vector3<f64>>(Bus::Message, EULER_ACCELERATION, "rad/s² (zero)"),
 ];
-
-cohort::register_plugin!(Plant, "PointMass", PointMassSpec, contract: POINT_MASS_SIGNALS);
 
 impl Plant for PointMass {
     fn state_dim(&self) -> usize {

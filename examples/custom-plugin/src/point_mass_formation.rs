@@ -36,7 +36,7 @@ use crate::signals::{OWN_VELOCITY, POINT_MASS_FORCE};
 /// e_ij = p_i − p_j − d_ij obey ë = −k_v ė − k_p e, averaged over the neighbours with their
 /// weights, feeding forward their accelerations and the offsets' derivatives.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "PointMassFormation", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PointMassFormationSpec {
     /// k_p > 0, the position gain, 1/s².
     pub k_p: f64,
@@ -58,7 +58,7 @@ pub struct PointMassFormation {
     force: Signal<Vector3<f64>>,
 }
 
-#[typetag::serde(name = "PointMassFormation")]
+#[cohort::plugin("PointMassFormation", contract = POINT_MASS_FORMATION_SIGNALS)]
 impl ProtocolSpec for PointMassFormationSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         ensure_positive("k_p", self.k_p)?;
@@ -88,8 +88,6 @@ const POINT_MASS_FORMATION_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<Vector3<f64>>(Bus::Message, ACCELERATION, "m/s², inertial"),
     SignalUse::write::<Vector3<f64>>(Bus::Agent, POINT_MASS_FORCE, "N, inertial"),
 ];
-
-cohort::register_plugin!(Protocol, "PointMassFormation", PointMassFormationSpec, contract: POINT_MASS_FORMATION_SIGNALS);
 
 /// One neighbour's term of (F1): ξ̈_j + d̈_ij − k_v ė_ij − k_p e_ij, from the relative position
 /// p_j − p_i, the velocities and the offset derivatives (d, ḋ, d̈).

@@ -32,7 +32,7 @@ use crate::signals::{KINEMATIC_VELOCITY, UNICYCLE_INPUT};
 /// p = (x + l cos θ, y + l sin θ) a distance l ahead of the axle. It publishes the hand point's
 /// velocity ṗ = M(θ)(v, ω) as `kinematic_velocity` and its heading as `euler`.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Unicycle", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct UnicycleSpec {
     /// l > 0: how far ahead of the axle centre, along the heading, the hand point lies (the
     /// unicycle's position for sensors, the formation and the output), m.
@@ -58,7 +58,7 @@ impl Unicycle {
     }
 }
 
-#[typetag::serde(name = "Unicycle")]
+#[cohort::plugin("Unicycle", contract = UNICYCLE_SIGNALS)]
 impl PlantSpec for UnicycleSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
         ensure_positive("hand_offset", self.hand_offset)?;
@@ -82,8 +82,6 @@ const UNICYCLE_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<Vector3<f64>>(Bus::Message, EULER, "rad (0, 0, θ)").from_state(),
     SignalUse::write::<Vector3<f64>>(Bus::Message, KINEMATIC_VELOCITY, "m/s, inertial (ṗ of (U2))"),
 ];
-
-cohort::register_plugin!(Plant, "Unicycle", UnicycleSpec, contract: UNICYCLE_SIGNALS);
 
 /// The rotation about the vertical axis that turns body x onto the heading e.
 fn yaw_rotation(e: &Vector2<f64>) -> Matrix3<f64> {

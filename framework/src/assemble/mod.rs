@@ -71,7 +71,7 @@ impl Reporter<'_> {
         let path = match &err {
             BuildError::Field { field, .. } => field.clone(),
             BuildError::Signal { name, .. } => name.clone(),
-            BuildError::Other(_) => String::new(),
+            BuildError::Contract { .. } | BuildError::Other(_) => String::new(),
         };
         self.invalid(context, err.to_string(), anchors, &path)
     }

@@ -25,7 +25,7 @@ pub const MAX_CHAIN_DIM: usize = 10_000;
 /// or else x(0) from `initial.position` and ẋ(0) from `initial.velocity` (n ≤ 3), higher
 /// derivatives zero.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "IntegratorChain", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct IntegratorChainSpec {
     /// m, the order of the chain, 1 to 6.
     pub order: usize,
@@ -59,7 +59,7 @@ impl IntegratorChain {
     }
 }
 
-#[typetag::serde(name = "IntegratorChain")]
+#[cohort::plugin("IntegratorChain", contract = INTEGRATOR_CHAIN_SIGNALS)]
 impl PlantSpec for IntegratorChainSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
         if !(1..=MAX_CHAIN_ORDER).contains(&self.order) {
@@ -95,8 +95,6 @@ const INTEGRATOR_CHAIN_SIGNALS: &[SignalUse] = &[
     SignalUse::write_slice(Bus::Message, signals::CHAIN_STATE, "order × dim", "x, ẋ, …, x^(m−1)").from_state(),
     SignalUse::write_slice(Bus::Message, signals::CHAIN_TOP, "dim", "x^(m) = u + δ"),
 ];
-
-cohort::register_plugin!(Plant, "IntegratorChain", IntegratorChainSpec, contract: INTEGRATOR_CHAIN_SIGNALS);
 
 /// The first three numbers of a block, as a vector (zero beyond the dimension).
 fn first3(block: &[f64]) -> Vector3<f64> {

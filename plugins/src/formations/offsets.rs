@@ -13,13 +13,13 @@ use cohort::schedule::Outline;
 /// Desired offsets p_i given per agent, relative to the formation's origin (the reference):
 /// d_ij = p_i − p_j.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Offsets", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct OffsetsSpec {
     /// p_i for every agent, m.
     pub offsets: BTreeMap<String, [f64; 3]>,
 }
 
-#[typetag::serde(name = "Offsets")]
+#[cohort::plugin("Offsets", contract = &[])]
 impl FormationSpec for OffsetsSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         let agents = outline.agents;
@@ -44,4 +44,3 @@ impl FormationSpec for OffsetsSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Offsets", OffsetsSpec, contract: &[]);

@@ -13,7 +13,7 @@ use cohort::schedule::Outline;
 
 /// A straight line: p_k = k · spacing · direction (agent 0 at the origin).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Line", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct LineSpec {
     /// The distance between neighbours on the line, m.
     pub spacing: f64,
@@ -21,7 +21,7 @@ pub struct LineSpec {
     pub direction: [f64; 3],
 }
 
-#[typetag::serde(name = "Line")]
+#[cohort::plugin("Line", contract = &[])]
 impl FormationSpec for LineSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         ensure_positive("spacing", self.spacing)?;
@@ -37,14 +37,12 @@ impl FormationSpec for LineSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Line", LineSpec, contract: &[]);
-
 /// A horizontal grid, row by row, optionally in layers one above another: agent k, the
 /// (k mod n_l)-th of layer l = ⌊k / n_l⌋ (n_l = `per_layer`, every agent in one layer when 0),
 /// has p_k = (spacing_x · (k' mod columns), −spacing_y · ⌊k' / columns⌋, −layer_spacing · l)
 /// with k' = k mod n_l.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Grid", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct GridSpec {
     /// Agents per row.
     pub columns: usize,
@@ -58,7 +56,7 @@ pub struct GridSpec {
     pub layer_spacing: f64,
 }
 
-#[typetag::serde(name = "Grid")]
+#[cohort::plugin("Grid", contract = &[])]
 impl FormationSpec for GridSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         if self.columns == 0 {
@@ -81,12 +79,10 @@ impl FormationSpec for GridSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Grid", GridSpec, contract: &[]);
-
 /// A horizontal ring around the origin: p_k = ρ (cos(φ_0 + 2πk/N), sin(φ_0 + 2πk/N), 0), every
 /// agent on the ring (a leader's reference is then the ring's centre).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Ring", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RingSpec {
     /// ρ, the ring's radius, m.
     pub radius: f64,
@@ -95,7 +91,7 @@ pub struct RingSpec {
     pub phase: f64,
 }
 
-#[typetag::serde(name = "Ring")]
+#[cohort::plugin("Ring", contract = &[])]
 impl FormationSpec for RingSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         ensure_positive("radius", self.radius)?;
@@ -111,13 +107,11 @@ impl FormationSpec for RingSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Ring", RingSpec, contract: &[]);
-
 /// The paper's inverted square pyramid, for five agents: a horizontal square of side s with
 /// agent 0 at its upper-left corner and agents 1–3 clockwise (seen from above), and agent 4
 /// under its centre, `depth` lower: p = (0,0,0), (s,0,0), (s,−s,0), (0,−s,0), (s/2,−s/2,−depth).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Pyramid", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PyramidSpec {
     /// s, the side of the square, m.
     pub side: f64,
@@ -125,7 +119,7 @@ pub struct PyramidSpec {
     pub depth: f64,
 }
 
-#[typetag::serde(name = "Pyramid")]
+#[cohort::plugin("Pyramid", contract = &[])]
 impl FormationSpec for PyramidSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         ensure_positive("side", self.side)?;
@@ -141,8 +135,6 @@ impl FormationSpec for PyramidSpec {
         Ok(Box::new(ConstantFormation::new(3, offsets)))
     }
 }
-
-cohort::register_plugin!(Formation, "Pyramid", PyramidSpec, contract: &[]);
 
 #[cfg(test)]
 mod tests {

@@ -13,7 +13,7 @@ use cohort::math::{quarter_turns, sin_cos};
 /// A formation turning about the vertical at a constant rate: p_i(t) = R_z(ω t) p_i⁰, with
 /// d^k/dt^k R_z(ωt) = ω^k R_z(ωt + kπ/2) in the horizontal plane (the height does not move).
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Rotating", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RotatingSpec {
     /// The shape p_i⁰ at t = 0 (another formation).
     #[schemars(schema_with = "cohort::registry::plugin_field")]
@@ -24,7 +24,7 @@ pub struct RotatingSpec {
 
 /// A formation whose size oscillates: p_i(t) = (1 + a sin(ν t)) p_i⁰.
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Breathing", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BreathingSpec {
     /// The shape p_i⁰ (another formation).
     #[schemars(schema_with = "cohort::registry::plugin_field")]
@@ -60,7 +60,7 @@ fn base_of(shape: &dyn FormationSpec, outline: &Outline<'_>) -> Result<Vec<[f64;
         .collect())
 }
 
-#[typetag::serde(name = "Rotating")]
+#[cohort::plugin("Rotating", contract = &[])]
 impl FormationSpec for RotatingSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         ensure_finite("rate", self.rate)?;
@@ -71,9 +71,7 @@ impl FormationSpec for RotatingSpec {
     }
 }
 
-cohort::register_plugin!(Formation, "Rotating", RotatingSpec, contract: &[]);
-
-#[typetag::serde(name = "Breathing")]
+#[cohort::plugin("Breathing", contract = &[])]
 impl FormationSpec for BreathingSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn Formation>, BuildError> {
         if !(self.amplitude.is_finite() && self.amplitude.abs() < 1.0) {
@@ -86,8 +84,6 @@ impl FormationSpec for BreathingSpec {
         }))
     }
 }
-
-cohort::register_plugin!(Formation, "Breathing", BreathingSpec, contract: &[]);
 
 impl Formation for Moving {
     fn dim(&self) -> usize {

@@ -46,7 +46,7 @@ pub enum Thrust {
 /// `rate_time_constant` (RK4 needs a step much smaller than it). Records `actuator_saturated`
 /// and the peaks of `actuator_excess`.
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "ActuatorLimits", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ActuatorLimitsSpec {
     /// The inner loop whose demand is limited (it must write `actuation`), `{"AttitudeCascade": (...)}`.
     #[schemars(schema_with = "cohort::registry::plugin_field")]
@@ -97,7 +97,7 @@ pub struct ActuatorLimits {
     message_len: usize,
 }
 
-#[typetag::serde(name = "ActuatorLimits")]
+#[cohort::plugin("ActuatorLimits", contract = ACTUATOR_LIMITS_SIGNALS)]
 impl InnerLoopSpec for ActuatorLimitsSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError> {
         let weight = |field: &str| -> Result<f64, BuildError> {
@@ -197,8 +197,6 @@ const ACTUATOR_LIMITS_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<[f64; 3]>(Bus::Agent, signals::ACTUATOR_EXCESS, "N (thrust), N m (torque), N (thrust lag)"),
 ];
 
-cohort::register_plugin!(InnerLoop, "ActuatorLimits", ActuatorLimitsSpec, contract: ACTUATOR_LIMITS_SIGNALS);
-
 impl ActuatorLimits {
     /// The demanded thrust within its bounds, and how far beyond them the demand was.
     fn bound_thrust(&self, demand: f64) -> (f64, f64) {
@@ -271,7 +269,7 @@ mod tests {
     use cohort::harness::Harness;
 
     /// A test inner loop: it demands what the test writes in `test_demand`.
-    #[derive(Debug, Serialize, Deserialize)]
+    #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
     struct DemandSpec {}
 
     struct Demand {
@@ -279,7 +277,7 @@ mod tests {
         actuation: Signal<[f64; 4]>,
     }
 
-    #[typetag::serde(name = "TestDemand")]
+    #[cohort::plugin("TestDemand")]
     impl InnerLoopSpec for DemandSpec {
         fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError> {
             Ok(Box::new(Demand { demand: ctx.read("test_demand")?, actuation: ctx.write(signals::ACTUATION)? }))

@@ -43,7 +43,7 @@ pub enum DesiredRate {
 /// Attitude resolution (26)–(34) and sliding-mode attitude tracking (46)–(47): from the
 /// virtual acceleration to the thrust and body torques of a `SpatialVehicle`.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "AttitudeCascade", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeCascadeSpec {
     /// λ_1 > 0 of (46), for the first dependent angle.
     pub lambda_1: f64,
@@ -91,7 +91,7 @@ pub struct AttitudeCascade {
     asin_argument: Signal<f64>,
 }
 
-#[typetag::serde(name = "AttitudeCascade")]
+#[cohort::plugin("AttitudeCascade", contract = ATTITUDE_CASCADE_SIGNALS)]
 impl InnerLoopSpec for AttitudeCascadeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn InnerLoop>, BuildError> {
         for (name, v) in
@@ -200,8 +200,6 @@ const ATTITUDE_CASCADE_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<f64>(Bus::Agent, signals::ATTITUDE_CLIPPED, "0 or 1"),
     SignalUse::write::<f64>(Bus::Agent, signals::ASIN_ARGUMENT, "1 (must stay below 1 in magnitude)"),
 ];
-
-cohort::register_plugin!(InnerLoop, "AttitudeCascade", AttitudeCascadeSpec, contract: ATTITUDE_CASCADE_SIGNALS);
 
 /// Where η̇_d comes from, with the signals that needs.
 enum RateSource {

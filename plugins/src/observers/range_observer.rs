@@ -52,7 +52,7 @@ pub enum InitialRange {
 /// neighbour from its bearing, the agent's rates and velocity and the neighbour's velocity.
 /// Writes `relative_position` (ζ̂ = σ r̂) and `range_estimate`.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "RangeObserver", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RangeObserverSpec {
     /// α > 0, the filters' pole, 1/s.
     pub alpha: f64,
@@ -100,7 +100,7 @@ struct Monitor {
     capacity: Signal<f64>,
 }
 
-#[typetag::serde(name = "RangeObserver")]
+#[cohort::plugin("RangeObserver", contract = RANGE_OBSERVER_SIGNALS)]
 impl ObserverSpec for RangeObserverSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeObserver>, BuildError> {
         ensure_positive("alpha", self.alpha)?;
@@ -182,8 +182,6 @@ const RANGE_OBSERVER_SIGNALS: &[SignalUse] = &[
     )
     .when("with `excitation`"),
 ];
-
-cohort::register_plugin!(Observer, "RangeObserver", RangeObserverSpec, contract: RANGE_OBSERVER_SIGNALS);
 
 #[inline]
 fn v3(z: &[f64], at: usize) -> Vector3<f64> {

@@ -41,7 +41,7 @@ use crate::signals;
 /// The generalized Slotine–Li law (40) for m-th order integrator chains (Theorem 1): consensus
 /// tracking under switching directed graphs with a spanning tree, for any order m.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "GeneralizedSlotineLi", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct GeneralizedSlotineLiSpec {
     /// α_1, …, α_{m−1}: A(α) of (41) must be Hurwitz (for m = 1, one number: Lemma 1's α > 0;
     /// none with a nonlinear `consensus`, which carries its own gain).
@@ -79,7 +79,7 @@ pub struct GeneralizedSlotineLi {
     offsets: SliceSignal,
 }
 
-#[typetag::serde(name = "GeneralizedSlotineLi")]
+#[cohort::plugin("GeneralizedSlotineLi", contract = GENERALIZED_SLOTINE_LI_SIGNALS)]
 impl ProtocolSpec for GeneralizedSlotineLiSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         let chain = ctx.plant_as::<IntegratorChain>()?;
@@ -205,8 +205,6 @@ const GENERALIZED_SLOTINE_LI_SIGNALS: &[SignalUse] = &[
     SignalUse::read_slice(Bus::Message, signals::POSITION_DERIVATIVES, "3 × 7", "m, m/s, …, m/s⁶")
         .from(Senders::References),
 ];
-
-cohort::register_plugin!(Protocol, "GeneralizedSlotineLi", GeneralizedSlotineLiSpec, contract: GENERALIZED_SLOTINE_LI_SIGNALS);
 
 impl GeneralizedSlotineLi {
     /// x_j^(k)[c] of a neighbour: a chain's state or input, or a reference's position derivative

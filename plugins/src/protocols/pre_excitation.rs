@@ -41,7 +41,7 @@ pub enum PhaseEnd {
 
 /// A formation law preceded by a pre-excitation manoeuvre.
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "PreExcitation", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PreExcitationSpec {
     /// The law that takes over (it writes `virtual_acceleration`).
     #[schemars(schema_with = "cohort::registry::plugin_field")]
@@ -78,7 +78,7 @@ pub struct PreExcitation {
     flag: Signal<f64>,
 }
 
-#[typetag::serde(name = "PreExcitation")]
+#[cohort::plugin("PreExcitation", contract = PRE_EXCITATION_SIGNALS)]
 impl ProtocolSpec for PreExcitationSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         ensure_positive("amplitude", self.amplitude)?;
@@ -150,8 +150,6 @@ const PRE_EXCITATION_SIGNALS: &[SignalUse] = &[
     .when("with `until: Excited(...)`"),
     SignalUse::write::<f64>(Bus::Agent, signals::PRE_EXCITATION, "1 during the phase, else 0"),
 ];
-
-cohort::register_plugin!(Protocol, "PreExcitation", PreExcitationSpec, contract: PRE_EXCITATION_SIGNALS);
 
 impl PreExcitation {
     /// Whether the phase still runs at this evaluation.

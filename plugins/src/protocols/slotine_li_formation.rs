@@ -106,7 +106,7 @@ impl Angle {
 /// observers' relative positions and the formation offsets, and (45) for the independently
 /// controlled angle. Writes the virtual acceleration ν of (25) and τ̃ of the independent angle.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "SlotineLiFormation", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct SlotineLiFormationSpec {
     /// α_1 > 0 of (44).
     pub alpha_1: f64,
@@ -191,7 +191,7 @@ struct Rates {
     out: Signal<[f64; 4]>,
 }
 
-#[typetag::serde(name = "SlotineLiFormation")]
+#[cohort::plugin("SlotineLiFormation", contract = SLOTINE_LI_FORMATION_SIGNALS)]
 impl ProtocolSpec for SlotineLiFormationSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         for (name, v) in [("alpha_1", self.alpha_1), ("k_1", self.k_1), ("alpha_2", self.alpha_2), ("k_2", self.k_2)] {
@@ -306,8 +306,6 @@ const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<[f64; 4]>(Bus::Agent, signals::VIRTUAL_ACCELERATION_RATE, "(A, B) of ν̇ = A − B ξ̈")
         .when("with `desired_rate: Exact` in the inner loop"),
 ];
-
-cohort::register_plugin!(Protocol, "SlotineLiFormation", SlotineLiFormationSpec, contract: SLOTINE_LI_FORMATION_SIGNALS);
 
 impl SlotineLiFormation {
     /// ξ̇_i and η̇_i from the on-board measurements.

@@ -11,7 +11,7 @@ use cohort::math::{quarter_turns, sin_cos};
 
 /// A horizontal circle ξ_r = c + ρ (cos(ωt + φ_0), sin(ωt + φ_0), 0), with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Circle", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct CircleSpec {
     /// c, m.
     pub center: [f64; 3],
@@ -67,7 +67,7 @@ impl CirclePath {
     }
 }
 
-#[typetag::serde(name = "Circle")]
+#[cohort::plugin("Circle", contract = super::REFERENCE_SIGNALS)]
 impl ReferenceSpec for CircleSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
         let path = CirclePath::new(self.center, self.radius, self.angular_rate, self.phase)?;
@@ -75,8 +75,6 @@ impl ReferenceSpec for CircleSpec {
         Ok(Box::new(Circle { path, signals: ReferenceSignals::declare(ctx, self.euler)? }))
     }
 }
-
-cohort::register_plugin!(Reference, "Circle", CircleSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for Circle {
     fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {

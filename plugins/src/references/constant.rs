@@ -9,7 +9,7 @@ use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
 /// A reference at rest: a fixed position and attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Constant", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ConstantSpec {
     /// The position, m.
     pub position: [f64; 3],
@@ -24,7 +24,7 @@ pub struct Constant {
     signals: ReferenceSignals,
 }
 
-#[typetag::serde(name = "Constant")]
+#[cohort::plugin("Constant", contract = super::REFERENCE_SIGNALS)]
 impl ReferenceSpec for ConstantSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
         ensure_all_finite("position", &self.position)?;
@@ -35,8 +35,6 @@ impl ReferenceSpec for ConstantSpec {
         }))
     }
 }
-
-cohort::register_plugin!(Reference, "Constant", ConstantSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for Constant {
     fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {

@@ -11,7 +11,7 @@ use cohort::math::{quarter_turns, sin_cos};
 
 /// A horizontal figure eight (lemniscate of Gerono) ξ_r = c + (a sin θ, (b/2) sin 2θ, 0) with θ = ωt + φ_0, with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "FigureEight", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct FigureEightSpec {
     /// c, the crossing point of the eight, m.
     pub center: [f64; 3],
@@ -39,7 +39,7 @@ pub struct FigureEight {
     signals: ReferenceSignals,
 }
 
-#[typetag::serde(name = "FigureEight")]
+#[cohort::plugin("FigureEight", contract = super::REFERENCE_SIGNALS)]
 impl ReferenceSpec for FigureEightSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
         ensure_positive("a", self.a)?;
@@ -58,8 +58,6 @@ impl ReferenceSpec for FigureEightSpec {
         }))
     }
 }
-
-cohort::register_plugin!(Reference, "FigureEight", FigureEightSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for FigureEight {
     /// d^k/dt^k of a sin θ is a ω^k sin(θ + kπ/2), and of (b/2) sin 2θ it is

@@ -10,7 +10,7 @@ use super::circle::CirclePath;
 
 /// A helix ξ_r = c + (ρ cos(ωt + φ_0), ρ sin(ωt + φ_0), v_z t) about a vertical axis, with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Helix", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct HelixSpec {
     /// c, the position at t = 0 of the helix's axis, m.
     pub center: [f64; 3],
@@ -35,7 +35,7 @@ pub struct Helix {
     signals: ReferenceSignals,
 }
 
-#[typetag::serde(name = "Helix")]
+#[cohort::plugin("Helix", contract = super::REFERENCE_SIGNALS)]
 impl ReferenceSpec for HelixSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
         let circle = CirclePath::new(self.center, self.radius, self.angular_rate, self.phase)?;
@@ -48,8 +48,6 @@ impl ReferenceSpec for HelixSpec {
         }))
     }
 }
-
-cohort::register_plugin!(Reference, "Helix", HelixSpec, contract: super::REFERENCE_SIGNALS);
 
 impl Reference for Helix {
     /// The circle's derivatives, with the vertical part c_z + v_z t, whose derivative is v_z and

@@ -13,7 +13,7 @@ use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
 /// Waypoints joined by minimum-jerk segments ξ_r = ξ_k + (ξ_{k+1} − ξ_k)(10s³ − 15s⁴ + 6s⁵) with s = (t − t_k)/(t_{k+1} − t_k), held at the end positions outside the knots' times, with a constant attitude.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Waypoints", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct WaypointsSpec {
     /// The knots (t_k, ξ_k), at least two: times strictly increasing from t_0 = 0, in s, and positions, m.
     pub knots: Vec<(f64, [f64; 3])>,
@@ -29,7 +29,7 @@ pub struct Waypoints {
     signals: ReferenceSignals,
 }
 
-#[typetag::serde(name = "Waypoints")]
+#[cohort::plugin("Waypoints", contract = super::REFERENCE_SIGNALS)]
 impl ReferenceSpec for WaypointsSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Reference>, BuildError> {
         if self.knots.len() < 2 {
@@ -67,8 +67,6 @@ impl ReferenceSpec for WaypointsSpec {
         }))
     }
 }
-
-cohort::register_plugin!(Reference, "Waypoints", WaypointsSpec, contract: super::REFERENCE_SIGNALS);
 
 /// h(s) = 10s³ − 15s⁴ + 6s⁵ and its derivatives in s, order 0 to [`MAX_ORDER`], factored so that
 /// the rest conditions h'(0) = h''(0) = h'(1) = h''(1) = 0 and h(1) = 1 hold exactly.

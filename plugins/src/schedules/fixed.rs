@@ -8,7 +8,7 @@ use cohort::schedule::Outline;
 
 /// One graph for all time.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Fixed", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct FixedSpec {
     /// The graph.
     pub graph: GraphSpec,
@@ -19,14 +19,12 @@ pub struct Fixed {
     graphs: Vec<CommGraph>,
 }
 
-#[typetag::serde(name = "Fixed")]
+#[cohort::plugin("Fixed", contract = &[])]
 impl ScheduleSpec for FixedSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         Ok(Box::new(Fixed { graphs: super::build_graphs(std::slice::from_ref(&self.graph), outline.agents)? }))
     }
 }
-
-cohort::register_plugin!(Schedule, "Fixed", FixedSpec, contract: &[]);
 
 impl GraphSchedule for Fixed {
     fn graphs(&self) -> &[CommGraph] {

@@ -10,7 +10,7 @@ use cohort::schedule::Outline;
 
 /// Cycles through a list of graphs, each for `period` seconds (the paper's Section 5).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Periodic", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PeriodicSpec {
     /// P > 0, the time each graph lasts, s.
     pub period: f64,
@@ -24,7 +24,7 @@ pub struct Periodic {
     graphs: Vec<CommGraph>,
 }
 
-#[typetag::serde(name = "Periodic")]
+#[cohort::plugin("Periodic", contract = &[])]
 impl ScheduleSpec for PeriodicSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         ensure_positive("period", self.period)?;
@@ -45,8 +45,6 @@ impl ScheduleSpec for PeriodicSpec {
         Ok(Box::new(Periodic { period: self.period, graphs: super::build_graphs(&self.graphs, outline.agents)? }))
     }
 }
-
-cohort::register_plugin!(Schedule, "Periodic", PeriodicSpec, contract: &[]);
 
 impl Periodic {
     /// The index of the interval [kP, (k+1)P) holding t (a time within 1e-9 P of a switch

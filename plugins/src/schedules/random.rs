@@ -16,7 +16,7 @@ use super::SwitchingSequence;
 /// another graph drawn uniformly; the same `seed` gives the same schedule. No edge enters a
 /// leader.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "RandomSwitching", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RandomSwitchingSpec {
     /// The seed of the random draws (default: derived from the run's seed, so that each run of
     /// a sweep draws its own schedule).
@@ -39,7 +39,7 @@ pub const MAX_GRAPHS: usize = 10_000;
 /// bytes each, so at most a few gigabytes.
 pub const MAX_GRAPH_NODES: usize = 10_000_000;
 
-#[typetag::serde(name = "RandomSwitching")]
+#[cohort::plugin("RandomSwitching", contract = &[])]
 impl ScheduleSpec for RandomSwitchingSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         let n = outline.agents.len();
@@ -122,8 +122,6 @@ impl ScheduleSpec for RandomSwitchingSpec {
         Ok(Box::new(SwitchingSequence::new(graphs, times, index)))
     }
 }
-
-cohort::register_plugin!(Schedule, "RandomSwitching", RandomSwitchingSpec, contract: &[]);
 
 /// The number of failures before the first success of Bernoulli(p) trials: ⌊ln U / ln(1 − p)⌋.
 fn geometric_gap(rng: &mut ChaCha8Rng, p: f64) -> usize {

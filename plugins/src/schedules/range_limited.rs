@@ -29,7 +29,7 @@ use cohort::schedule::{Outline, ScheduleRun};
 /// without it every ordered pair may become an edge, with an observer each, which limits the
 /// network to 300 agents.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "RangeLimited", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RangeLimitedSpec {
     /// The range under which an edge appears, m.
     pub connect_range: f64,
@@ -109,14 +109,12 @@ pub struct RangeLimitedRun {
     full_updates: usize,
 }
 
-#[typetag::serde(name = "RangeLimited")]
+#[cohort::plugin("RangeLimited", contract = &[])]
 impl ScheduleSpec for RangeLimitedSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         Ok(Box::new(self.schedule(outline)?))
     }
 }
-
-cohort::register_plugin!(Schedule, "RangeLimited", RangeLimitedSpec, contract: &[]);
 
 impl RangeLimitedSpec {
     /// The schedule, checked.

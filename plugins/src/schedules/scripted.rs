@@ -11,7 +11,7 @@ use super::SwitchingSequence;
 /// Switches among named graphs at scripted times: `sequence: [(0.0, "G1"), (3.2, "G2"), …]`,
 /// each graph active from its time until the next.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Scripted", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ScriptedSpec {
     /// The graphs, by their names.
     pub graphs: Vec<GraphSpec>,
@@ -19,7 +19,7 @@ pub struct ScriptedSpec {
     pub sequence: Vec<(f64, String)>,
 }
 
-#[typetag::serde(name = "Scripted")]
+#[cohort::plugin("Scripted", contract = &[])]
 impl ScheduleSpec for ScriptedSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
         let graphs = super::build_graphs(&self.graphs, outline.agents)?;
@@ -48,8 +48,6 @@ impl ScheduleSpec for ScriptedSpec {
         Ok(Box::new(SwitchingSequence::new(graphs, times, index)))
     }
 }
-
-cohort::register_plugin!(Schedule, "Scripted", ScriptedSpec, contract: &[]);
 
 #[cfg(test)]
 mod tests {

@@ -9,7 +9,7 @@ use crate::signals;
 
 /// Measures the agent's body angular velocity (noise-free).
 #[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "AngularRate", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct AngularRateSpec {}
 
 /// The built sensor.
@@ -17,7 +17,7 @@ pub struct AngularRate {
     rate: Signal<Vector3<f64>>,
 }
 
-#[typetag::serde(name = "AngularRate")]
+#[cohort::plugin("AngularRate", contract = ANGULAR_RATE_SIGNALS)]
 impl SensorSpec for AngularRateSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
         Ok(Box::new(AngularRate { rate: ctx.write(signals::ANGULAR_RATE)? }))
@@ -27,8 +27,6 @@ impl SensorSpec for AngularRateSpec {
 /// What an `AngularRate` sensor writes.
 const ANGULAR_RATE_SIGNALS: &[SignalUse] =
     &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame")];
-
-cohort::register_plugin!(Sensor, "AngularRate", AngularRateSpec, contract: ANGULAR_RATE_SIGNALS);
 
 impl Sensor for AngularRate {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

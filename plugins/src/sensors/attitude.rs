@@ -13,7 +13,7 @@ use crate::vehicle::euler::{EulerTrig, TrigOf};
 /// Measures the agent's Euler angles and rotation matrix (noise-free), and writes the sines and
 /// cosines of the angles.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Attitude", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeSpec {}
 
 /// The built sensor.
@@ -26,7 +26,7 @@ pub struct Attitude {
     vehicle: Option<Signal<TrigOf>>,
 }
 
-#[typetag::serde(name = "Attitude")]
+#[cohort::plugin("Attitude", contract = ATTITUDE_SIGNALS)]
 impl SensorSpec for AttitudeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
         let vehicle = if ctx.is_written(Bus::Agent, signals::VEHICLE_ATTITUDE) {
@@ -51,8 +51,6 @@ const ATTITUDE_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<nalgebra::Matrix3<f64>>(Bus::Agent, signals::ROTATION, "R(η), body to inertial"),
     SignalUse::write::<EulerTrig>(Bus::Agent, signals::ATTITUDE_TRIG, "sin, cos of φ, θ, ψ"),
 ];
-
-cohort::register_plugin!(Sensor, "Attitude", AttitudeSpec, contract: ATTITUDE_SIGNALS);
 
 impl Sensor for Attitude {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

@@ -15,7 +15,7 @@ use crate::signals;
 /// Measures the bearing of the neighbour (noise-free). At zero range the bearing is undefined
 /// and the sensor writes zero.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Bearing", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BearingSpec {}
 
 /// The built sensor.
@@ -24,7 +24,7 @@ pub struct Bearing {
     rate: Option<Signal<Vector3<f64>>>,
 }
 
-#[typetag::serde(name = "Bearing")]
+#[cohort::plugin("Bearing", contract = BEARING_SIGNALS)]
 impl EdgeSensorSpec for BearingSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
         let rate = if ctx.is_read(Bus::Edge, signals::BEARING_RATE) {
@@ -44,8 +44,6 @@ const BEARING_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Edge, signals::BEARING_RATE, "1/s, receiver's body frame")
         .when("if a later part reads it"),
 ];
-
-cohort::register_plugin!(EdgeSensor, "Bearing", BearingSpec, contract: BEARING_SIGNALS);
 
 impl EdgeSensor for Bearing {
     fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {

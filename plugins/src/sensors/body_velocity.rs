@@ -9,7 +9,7 @@ use crate::signals;
 
 /// Measures the agent's velocity in its body frame (noise-free).
 #[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "BodyVelocity", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BodyVelocitySpec {}
 
 /// The built sensor.
@@ -17,7 +17,7 @@ pub struct BodyVelocity {
     velocity: Signal<Vector3<f64>>,
 }
 
-#[typetag::serde(name = "BodyVelocity")]
+#[cohort::plugin("BodyVelocity", contract = BODY_VELOCITY_SIGNALS)]
 impl SensorSpec for BodyVelocitySpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
         Ok(Box::new(BodyVelocity { velocity: ctx.write(signals::BODY_VELOCITY)? }))
@@ -27,8 +27,6 @@ impl SensorSpec for BodyVelocitySpec {
 /// What a `BodyVelocity` sensor writes.
 const BODY_VELOCITY_SIGNALS: &[SignalUse] =
     &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame")];
-
-cohort::register_plugin!(Sensor, "BodyVelocity", BodyVelocitySpec, contract: BODY_VELOCITY_SIGNALS);
 
 impl Sensor for BodyVelocity {
     fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {

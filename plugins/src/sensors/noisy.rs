@@ -34,7 +34,7 @@ use crate::vehicle::euler::EulerTrig;
 
 /// The spec of a noisy sensor on board (`sensors`).
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Noisy", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct NoisySpec {
     /// The sensor sampled.
     #[schemars(schema_with = "cohort::registry::plugin_field")]
@@ -49,7 +49,7 @@ pub struct NoisySpec {
 
 /// The spec of a noisy sensor on edges (`edge_sensors`, `reference_sensors`).
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "Noisy", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct NoisyEdgeSpec {
     /// The edge sensor sampled.
     #[schemars(schema_with = "cohort::registry::plugin_field")]
@@ -222,7 +222,7 @@ pub struct Noisy {
     sampler: Sampler,
 }
 
-#[typetag::serde(name = "Noisy")]
+#[cohort::plugin("Noisy", contract = NOISY_SIGNALS)]
 impl SensorSpec for NoisySpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Sensor>, BuildError> {
         let mark = ctx.mark();
@@ -239,7 +239,7 @@ pub struct NoisyEdge {
     sampler: Sampler,
 }
 
-#[typetag::serde(name = "Noisy")]
+#[cohort::plugin("Noisy", contract = NOISY_EDGE_SIGNALS)]
 impl EdgeSensorSpec for NoisyEdgeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
         let mark = ctx.mark();
@@ -269,9 +269,6 @@ const NOISY_EDGE_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
     "`<first output>_sample` (2 numbers: the last sample, its node) with a `rate`; `<signal>_drift` with a drift",
 )
 .when("with a rate")];
-
-cohort::register_plugin!(Sensor, "Noisy", NoisySpec, contract: NOISY_SIGNALS);
-cohort::register_plugin!(EdgeSensor, "Noisy", NoisyEdgeSpec, contract: NOISY_EDGE_SIGNALS);
 
 impl Sensor for Noisy {
     fn measure(&self, t: f64, body: &BodyState, bus: &mut [f64]) {

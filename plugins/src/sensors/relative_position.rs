@@ -12,7 +12,7 @@ use crate::signals;
 
 /// Measures the exact relative position of the other node.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "RelativePosition", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct RelativePositionSpec {}
 
 /// The built sensor.
@@ -21,7 +21,7 @@ pub struct RelativePosition {
     rate: Option<Signal<Vector3<f64>>>,
 }
 
-#[typetag::serde(name = "RelativePosition")]
+#[cohort::plugin("RelativePosition", contract = RELATIVE_POSITION_SIGNALS)]
 impl EdgeSensorSpec for RelativePositionSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
         let rate = if ctx.is_read(Bus::Edge, signals::RELATIVE_POSITION_RATE) {
@@ -43,8 +43,6 @@ const RELATIVE_POSITION_SIGNALS: &[SignalUse] = &[
     )
     .when("if a later part reads it"),
 ];
-
-cohort::register_plugin!(EdgeSensor, "RelativePosition", RelativePositionSpec, contract: RELATIVE_POSITION_SIGNALS);
 
 impl EdgeSensor for RelativePosition {
     fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {

@@ -76,7 +76,7 @@ pub enum VehicleModel {
 /// model (6)–(7). It reads `actuation` (thrust, torques) and publishes its velocities,
 /// accelerations and Euler angles.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename = "SpatialVehicle", deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct SpatialVehicleSpec {
     /// m, kg.
     pub mass: f64,
@@ -225,7 +225,7 @@ impl SpatialVehicle {
     }
 }
 
-#[typetag::serde(name = "SpatialVehicle")]
+#[cohort::plugin("SpatialVehicle", contract = SPATIAL_VEHICLE_SIGNALS)]
 impl PlantSpec for SpatialVehicleSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
         ensure_positive("mass", self.mass)?;
@@ -283,8 +283,6 @@ const SPATIAL_VEHICLE_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER_ACCELERATION, "rad/s²"),
 ];
-
-cohort::register_plugin!(Plant, "SpatialVehicle", SpatialVehicleSpec, contract: SPATIAL_VEHICLE_SIGNALS);
 
 #[inline]
 fn v3(x: &[f64], at: usize) -> Vector3<f64> {
