@@ -528,9 +528,11 @@ impl crate::contract::ContractScope for BuildContext<'_> {
             .iter()
             .filter(|p| p.part == self.part && p.wrapped == self.wrapped)
             .collect();
-        crate::contract::compare(contract, &own)
-            .map(|_| ())
-            .map_err(|differences| BuildError::Contract { plugin, kind, differences })
+        crate::contract::compare(contract, &own).map(|_| ()).map_err(|differences| BuildError::Contract {
+            plugin,
+            kind,
+            differences,
+        })
     }
 }
 

@@ -306,7 +306,11 @@ fn differences(s: &SignalUse, p: &crate::build::Port) -> Vec<String> {
     if p.bus == Bus::Message && p.access == Access::Read && s.from != p.from {
         out.push(format!("senders: {:?} in the contract, {:?} in build", s.from, p.from));
     }
-    if p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant && s.from_state != p.from_state {
+    if p.bus == Bus::Message
+        && p.access == Access::Write
+        && p.part == crate::build::Part::Plant
+        && s.from_state != p.from_state
+    {
         out.push(format!("from_state: {} in the contract, {} in build", s.from_state, p.from_state));
     }
     out
@@ -364,7 +368,13 @@ impl ContractScope for crate::schedule::Outline<'_> {
     fn mark(&self) -> usize {
         0
     }
-    fn check(&self, _: usize, _: Kind, _: &'static str, _: &'static [SignalUse]) -> Result<(), crate::error::BuildError> {
+    fn check(
+        &self,
+        _: usize,
+        _: Kind,
+        _: &'static str,
+        _: &'static [SignalUse],
+    ) -> Result<(), crate::error::BuildError> {
         Ok(())
     }
 }
@@ -400,7 +410,10 @@ pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::model::Model) -> Re
             Err(differences) => {
                 // the uses that are in the contract are seen all the same
                 seen.extend(
-                    ports.iter().filter_map(|p| contract.iter().position(|s| matches(s, p))).map(|k| (kind, described.name, k)),
+                    ports
+                        .iter()
+                        .filter_map(|p| contract.iter().position(|s| matches(s, p)))
+                        .map(|k| (kind, described.name, k)),
                 );
                 for d in differences {
                     match d {

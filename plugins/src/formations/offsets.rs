@@ -43,4 +43,3 @@ impl FormationSpec for OffsetsSpec {
         Ok(Box::new(ConstantFormation::new(3, flat)))
     }
 }
-
