@@ -31,7 +31,7 @@ impl Reporter<'_> {
         let path = match &err {
             BuildError::Field { field, .. } => field.clone(),
             BuildError::Signal { name, .. } => name.clone(),
-            BuildError::MissingCapability { .. } | BuildError::Other(_) => String::new(),
+            BuildError::MissingCapability { .. } | BuildError::Contract { .. } | BuildError::Other(_) => String::new(),
         };
         self.invalid(context, err.to_string(), anchors, &path)
     }
