@@ -10,7 +10,6 @@
 //! Paths are relative to the working directory (run it from the workspace root). The exit code
 //! is 2 when the spec is wrong and 1 when the run or the output fails.
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -29,35 +28,17 @@ const DEFAULT_SPEC: &str = "examples/custom-plugin/spec.ron";
 const OUT: &str = "runs/custom-plugin";
 
 /// Why the program failed.
+#[derive(Debug, thiserror::Error)]
 enum Failure {
     /// The spec could not be read, parsed or assembled.
-    Spec(SpecError),
+    #[error(transparent)]
+    Spec(#[from] SpecError),
     /// The run stopped (what was recorded until then is kept).
-    Run(RunError),
+    #[error(transparent)]
+    Run(#[from] RunError),
     /// An output could not be written.
+    #[error("{0}")]
     Output(String),
-}
-
-impl fmt::Display for Failure {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Failure::Spec(e) => write!(f, "{e}"),
-            Failure::Run(e) => write!(f, "{e}"),
-            Failure::Output(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl From<SpecError> for Failure {
-    fn from(e: SpecError) -> Self {
-        Failure::Spec(e)
-    }
-}
-
-impl From<RunError> for Failure {
-    fn from(e: RunError) -> Self {
-        Failure::Run(e)
-    }
 }
 
 fn main() -> ExitCode {

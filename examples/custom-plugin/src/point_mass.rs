@@ -64,18 +64,6 @@ pub struct PointMass {
     euler_acceleration: Signal<Vector3<f64>>,
 }
 
-impl PointMass {
-    /// m, kg.
-    pub fn mass(&self) -> f64 {
-        self.mass
-    }
-
-    /// c, 1/s.
-    pub fn drag(&self) -> f64 {
-        self.drag
-    }
-}
-
 #[cohort::plugin("PointMass", contract = POINT_MASS_SIGNALS)]
 impl PlantSpec for PointMassSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
@@ -97,8 +85,7 @@ impl PlantSpec for PointMassSpec {
     }
 }
 
-/// What the point mass reads and writes (`cohort list-plugins` prints it; `tests/mixed.rs`
-/// checks it against `build` with `cohort::contract::verify`).
+/// What the point mass reads and writes (checked against `build` each time it is built).
 const POINT_MASS_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<Vector3<f64>>(Bus::Agent, POINT_MASS_FORCE, "N, inertial"),
     SignalUse::write::<Vector3<f64>>(Bus::Agent, OWN_VELOCITY, "m/s, inertial (exact, from its state)"),

@@ -60,13 +60,6 @@ pub struct Unicycle {
     kinematic_velocity: Signal<Vector3<f64>>,
 }
 
-impl Unicycle {
-    /// l, the distance from the axle centre to the hand point, m.
-    pub fn hand_offset(&self) -> f64 {
-        self.hand_offset
-    }
-}
-
 #[cohort::plugin("Unicycle", contract = UNICYCLE_SIGNALS)]
 impl PlantSpec for UnicycleSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Plant>, BuildError> {
@@ -84,8 +77,8 @@ impl PlantSpec for UnicycleSpec {
     }
 }
 
-/// What the unicycle reads and writes: its inputs, its heading from its state, and its velocity
-/// from its inputs (`cohort list-plugins` prints this; `tests/run.rs` checks it against `build`).
+/// What the unicycle reads and writes: its inputs, its heading from its state, its velocity from
+/// its inputs.
 const UNICYCLE_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<[f64; 2]>(Bus::Agent, UNICYCLE_INPUT, "m/s (v), rad/s (ω)"),
     SignalUse::write::<Vector3<f64>>(Bus::Message, EULER, "rad (0, 0, θ)").from_state(),
