@@ -37,13 +37,13 @@ mod tests {
         format!(
             r#"(
     name: "capabilities",
-    time: (step: 0.01, duration: 0.1),
+    time: (step: 0.01, duration: 0.1, sample_period: 0.01),
     world: (gravity: (0.0, 0.0, 0.0)),
     templates: {{
         "a": (plant: {plant}, protocol: {law}),
     }},
     agents: [(name: "a0", template: "a"), (name: "a1", template: "a")],
-    topology: (schedule: {{"Fixed": (graph: (receives: {{"a1": ["a0"]}}))}}),
+    topology: (schedule: {{"Fixed": (graph: (name: "g", receives: {{"a1": ["a0"]}}))}}),
 )"#
         )
     }
@@ -58,7 +58,8 @@ mod tests {
         let error = Model::assemble(&loaded).err().expect("a vehicle is no chain").to_string();
         assert!(
             error.contains(
-                "the protocol needs its plant to provide `ChainShape`, which the `SpatialVehicle` plant does not (it provides `VehicleParams`)"
+                "templates `a`.protocol (GeneralizedSlotineLi) (used by agents `a0`, `a1`): the protocol needs its plant \
+                 to provide `ChainShape`, which the `SpatialVehicle` plant does not (it provides `VehicleParams`)"
             ),
             "{error}"
         );
