@@ -20,8 +20,8 @@
 //!
 //! let mut provided = Capabilities::new("PointMass");
 //! provided.provide(Mass(2.0));
-//! assert_eq!(provided.take::<Mass>(), Some(Mass(2.0)));
 //! assert_eq!(provided.names(), ["Mass"]);
+//! assert_eq!(provided.take::<Mass>(), Some(Mass(2.0)));
 //! ```
 
 use std::any::Any;
