@@ -18,6 +18,7 @@ use crate::capability::{Capability, Provider};
 use crate::error::BuildError;
 use crate::metric::Metric;
 use crate::signal::{Bus, Role, Signal, SignalLayouts, SignalValue, SliceSignal};
+pub use crate::signal_use::{Access, Senders};
 
 /// Constants of the world every part may use.
 #[derive(Clone, Debug)]
@@ -113,41 +114,6 @@ impl fmt::Display for Part {
             Part::Protocol => write!(f, "protocol"),
             Part::InnerLoop => write!(f, "inner_loop"),
             Part::Plant => write!(f, "plant"),
-        }
-    }
-}
-
-/// Whether a port writes or reads its signal.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Access {
-    /// The part writes the signal.
-    Write,
-    /// The part reads the signal.
-    Read,
-    /// The part changes in place a signal that a part it wraps writes, after the wrapped part
-    /// has written it ([`BuildContext::rewrite`]): a limit applied to an inner loop's output. It
-    /// is not a second writer; later parts read the changed value.
-    Rewrite,
-}
-
-/// Which of the nodes an agent receives from a message read applies to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Senders {
-    /// Every node: agents and references.
-    All,
-    /// The other agents only.
-    Agents,
-    /// The agent's reference only.
-    References,
-}
-
-impl Senders {
-    /// Whether a read applies to a sender of this kind.
-    pub fn includes(self, reference: bool) -> bool {
-        match self {
-            Senders::All => true,
-            Senders::Agents => !reference,
-            Senders::References => reference,
         }
     }
 }
@@ -545,29 +511,19 @@ impl<'a> BuildContext<'a> {
     }
 }
 
-impl crate::contract::ContractScope for BuildContext<'_> {
-    fn mark(&self) -> usize {
+impl BuildContext<'_> {
+    /// A mark of the declarations made so far, for [`Self::own_ports_since`].
+    pub(crate) fn port_mark(&self) -> usize {
         self.ports.len()
     }
 
     /// The part's own declarations since `mark` (not those of a part it wraps, which were checked
     /// against their own plugin's contract when that part's `build` returned).
-    fn check(
-        &self,
-        mark: usize,
-        kind: crate::registry::Kind,
-        plugin: &'static str,
-        contract: &'static [crate::contract::SignalUse],
-    ) -> Result<(), BuildError> {
-        let own: Vec<&Port> = self.ports[mark.min(self.ports.len())..]
+    pub(crate) fn own_ports_since(&self, mark: usize) -> Vec<&Port> {
+        self.ports[mark.min(self.ports.len())..]
             .iter()
             .filter(|p| p.part == self.part && p.wrapped == self.wrapped)
-            .collect();
-        crate::contract::compare(contract, &own).map(|_| ()).map_err(|differences| BuildError::Contract {
-            plugin,
-            kind,
-            differences,
-        })
+            .collect()
     }
 }
 

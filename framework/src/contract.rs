@@ -25,12 +25,10 @@
 //! [`BuildError::Contract`](crate::error::BuildError::Contract) that names the plugin, the
 //! signal, and what differs. [`verify`] makes the same comparison over an assembled network.
 
-use std::fmt;
-
-use crate::build::{Access, Senders};
 use crate::registry::Kind;
 use crate::signal::Bus;
-pub use crate::signal_use::{Dim, SignalUse, WRAPPED};
+use crate::signal_use::{Access, Senders};
+pub use crate::signal_use::{Difference, Dim, SignalUse, WRAPPED};
 
 impl SignalUse {
     /// The notes of the line: which senders, state-derived, when.
@@ -108,58 +106,6 @@ fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
     let derivation = !(p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant)
         || s.from_state == p.from_state;
     s.bus == p.bus && s.access == p.access && s.name == p.name && typed && senders && derivation
-}
-
-/// One way in which what a part declared when it was built differs from its plugin's contract.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Difference {
-    /// The part declared a use of a signal that no entry of the contract is.
-    Unlisted {
-        /// The signal.
-        name: String,
-        /// The bus it was declared on.
-        bus: Bus,
-        /// Read, write or rewrite.
-        access: Access,
-        /// The type it was declared with.
-        ty: &'static str,
-        /// Its length.
-        dim: usize,
-        /// A message write: whether published from the plant's state.
-        from_state: bool,
-        /// What differs from each contract entry of the same name, in words
-        /// (`bus: edge in the contract, agent in build`); empty if no entry has the name.
-        differs: Vec<String>,
-    },
-    /// The contract says the plugin always uses a signal, and the part did not declare it.
-    Undeclared {
-        /// The signal.
-        name: &'static str,
-        /// What the contract says the plugin does with it (`writes`, `subscribes`).
-        verb: &'static str,
-    },
-}
-
-impl fmt::Display for Difference {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Difference::Unlisted { name, bus, access, ty, dim, from_state, differs } => {
-                write!(
-                    f,
-                    "declares {} `{name}` on the {bus} bus ({ty} of {dim} numbers{}), which its contract does not list as such",
-                    if *access == Access::Write { "a write of" } else { "a read of" },
-                    if *from_state { ", from its state" } else { "" }
-                )?;
-                if !differs.is_empty() {
-                    write!(f, " (it lists `{name}` with another {})", differs.join("; another "))?;
-                }
-                Ok(())
-            }
-            Difference::Undeclared { name, verb } => {
-                write!(f, "does not declare `{name}`, which its contract says it always {verb}")
-            }
-        }
-    }
 }
 
 /// What differs between a contract entry and a declared use of a signal of the same name.
@@ -334,4 +280,22 @@ pub fn verify(loaded: &crate::spec::LoadedSpec, net: &crate::model::Model) -> Re
         check(name, Part::Reference, spec.typetag_name(), &of_part);
     }
     if problems.is_empty() { Ok(seen) } else { Err(problems.join("\n")) }
+}
+
+impl ContractScope for crate::build::BuildContext<'_> {
+    fn mark(&self) -> usize {
+        self.port_mark()
+    }
+
+    fn check(
+        &self,
+        mark: usize,
+        kind: Kind,
+        plugin: &'static str,
+        contract: &'static [SignalUse],
+    ) -> Result<(), crate::error::BuildError> {
+        compare(contract, &self.own_ports_since(mark))
+            .map(|_| ())
+            .map_err(|differences| crate::error::BuildError::Contract { plugin, kind, differences })
+    }
 }

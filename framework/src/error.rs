@@ -48,9 +48,9 @@ pub enum BuildError {
         /// The plugin's registered name.
         plugin: &'static str,
         /// Its kind.
-        kind: crate::registry::Kind,
+        kind: crate::plugin_kind::Kind,
         /// Every difference, in the order of the declarations, then of the contract.
-        differences: Vec<crate::contract::Difference>,
+        differences: Vec<crate::signal_use::Difference>,
     },
     /// Anything else, said in words.
     #[error("{0}")]

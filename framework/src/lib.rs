@@ -66,6 +66,7 @@ pub mod metric;
 pub mod model;
 pub mod observer;
 pub mod plant;
+pub mod plugin_kind;
 pub mod protocol;
 pub mod random;
 pub mod record;

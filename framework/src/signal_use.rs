@@ -3,7 +3,6 @@
 
 use std::fmt;
 
-use crate::build::{Access, Senders};
 use crate::signal::{Bus, SignalValue};
 
 /// How many numbers a signal has.
@@ -128,3 +127,90 @@ impl SignalUse {
 
 /// The name of a contract entry that stands for a wrapped part's signals ([`SignalUse::wrapped`]).
 pub const WRAPPED: &str = "*";
+
+/// Whether a port writes or reads its signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// The part writes the signal.
+    Write,
+    /// The part reads the signal.
+    Read,
+    /// The part changes in place a signal that a part it wraps writes, after the wrapped part
+    /// has written it ([`BuildContext::rewrite`]): a limit applied to an inner loop's output. It
+    /// is not a second writer; later parts read the changed value.
+    Rewrite,
+}
+
+/// Which of the nodes an agent receives from a message read applies to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Senders {
+    /// Every node: agents and references.
+    All,
+    /// The other agents only.
+    Agents,
+    /// The agent's reference only.
+    References,
+}
+
+impl Senders {
+    /// Whether a read applies to a sender of this kind.
+    pub fn includes(self, reference: bool) -> bool {
+        match self {
+            Senders::All => true,
+            Senders::Agents => !reference,
+            Senders::References => reference,
+        }
+    }
+}
+
+/// One way in which what a part declared when it was built differs from its plugin's contract.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Difference {
+    /// The part declared a use of a signal that no entry of the contract is.
+    Unlisted {
+        /// The signal.
+        name: String,
+        /// The bus it was declared on.
+        bus: Bus,
+        /// Read, write or rewrite.
+        access: Access,
+        /// The type it was declared with.
+        ty: &'static str,
+        /// Its length.
+        dim: usize,
+        /// A message write: whether published from the plant's state.
+        from_state: bool,
+        /// What differs from each contract entry of the same name, in words
+        /// (`bus: edge in the contract, agent in build`); empty if no entry has the name.
+        differs: Vec<String>,
+    },
+    /// The contract says the plugin always uses a signal, and the part did not declare it.
+    Undeclared {
+        /// The signal.
+        name: &'static str,
+        /// What the contract says the plugin does with it (`writes`, `subscribes`).
+        verb: &'static str,
+    },
+}
+
+impl fmt::Display for Difference {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Difference::Unlisted { name, bus, access, ty, dim, from_state, differs } => {
+                write!(
+                    f,
+                    "declares {} `{name}` on the {bus} bus ({ty} of {dim} numbers{}), which its contract does not list as such",
+                    if *access == Access::Write { "a write of" } else { "a read of" },
+                    if *from_state { ", from its state" } else { "" }
+                )?;
+                if !differs.is_empty() {
+                    write!(f, " (it lists `{name}` with another {})", differs.join("; another "))?;
+                }
+                Ok(())
+            }
+            Difference::Undeclared { name, verb } => {
+                write!(f, "does not declare `{name}`, which its contract says it always {verb}")
+            }
+        }
+    }
+}

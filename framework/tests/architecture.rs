@@ -12,14 +12,8 @@ use std::path::{Path, PathBuf};
 use petgraph::algo::tarjan_scc;
 use petgraph::graphmap::DiGraphMap;
 
-/// Circles known and not yet broken, each a sorted set of files. build.rs ↔ contract.rs: the
-/// build-time contract check (`impl ContractScope for BuildContext` in build.rs) names contract.rs,
-/// which names build.rs's ports; the impl belongs in a file of its own. Remove the entry then.
-const KNOWN_CIRCLES: &[&[&str]] = &[&["build.rs", "contract.rs"]];
-
 /// The longest a source file may be, in lines.
 const MAX_LINES: usize = 600;
-
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the framework is a workspace member").to_path_buf()
@@ -198,11 +192,6 @@ fn the_framework_files_import_one_another_without_a_circle() {
     let circles: Vec<String> = tarjan_scc(&graph)
         .into_iter()
         .filter(|c| c.len() > 1)
-        .filter(|c| {
-            let mut names: Vec<&str> = c.to_vec();
-            names.sort();
-            !KNOWN_CIRCLES.contains(&names.as_slice())
-        })
         .map(|mut c| {
             c.sort();
             circle(&c, &graph)
