@@ -17,7 +17,9 @@ use nalgebra::Vector3;
 use crate::capability::{Capability, Provider};
 use crate::error::BuildError;
 use crate::metric::Metric;
-use crate::signal::{Bus, Role, Signal, SignalLayouts, SignalValue, SliceSignal};
+use crate::signal::{
+    AgentBus, Bus, BusBuffer, EdgeBus, MessageBus, Role, Signal, SignalLayouts, SignalValue, SliceSignal,
+};
 pub use crate::signal_use::{Access, Senders};
 
 /// Constants of the world every part may use.
@@ -297,20 +299,20 @@ impl<'a> BuildContext<'a> {
     /// Publishes a signal in the node's message. A plant publishes from its state in
     /// [`Plant::publish_state`] and from its inputs in [`Plant::derivative`]; every other part
     /// publishes while the control is computed.
-    pub fn publish<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn publish<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, MessageBus>, BuildError> {
         let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Write)?;
         Ok(Signal::new(o))
     }
 
     /// Publishes a signal that a plant computes from its state alone, before any control law of
     /// the stage runs ([`Plant::publish_state`]). Only plants and references may.
-    pub fn publish_state<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn publish_state<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, MessageBus>, BuildError> {
         Ok(Signal::new(self.declare_state_message(name, T::DIM, T::TYPE_NAME)?))
     }
 
     /// Like [`publish_state`](BuildContext::publish_state) for a signal whose length is known
     /// only now.
-    pub fn publish_state_slice(&mut self, name: &str, dim: usize) -> Result<SliceSignal, BuildError> {
+    pub fn publish_state_slice(&mut self, name: &str, dim: usize) -> Result<SliceSignal<MessageBus>, BuildError> {
         Ok(SliceSignal::new(self.declare_state_message(name, dim, "slice")?, dim))
     }
 
@@ -344,14 +346,18 @@ impl<'a> BuildContext<'a> {
     }
 
     /// Reads a signal of the messages of the nodes this agent receives from.
-    pub fn subscribe<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn subscribe<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, MessageBus>, BuildError> {
         let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
         Ok(Signal::new(o))
     }
 
     /// Reads a signal of the messages of some of the nodes this agent receives from (other
     /// agents only, or its reference only): a sender of the other kind need not publish it.
-    pub fn subscribe_from<T: SignalValue>(&mut self, name: &str, from: Senders) -> Result<Signal<T>, BuildError> {
+    pub fn subscribe_from<T: SignalValue>(
+        &mut self,
+        name: &str,
+        from: Senders,
+    ) -> Result<Signal<T, MessageBus>, BuildError> {
         let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
         if let Some(p) = self.ports.last_mut() {
             p.from = from;
@@ -360,8 +366,13 @@ impl<'a> BuildContext<'a> {
     }
 
     /// Like [`slice`](BuildContext::slice) for a message read from some senders only.
-    pub fn subscribe_slice_from(&mut self, name: &str, dim: usize, from: Senders) -> Result<SliceSignal, BuildError> {
-        let s = self.slice(Bus::Message, name, dim, Access::Read)?;
+    pub fn subscribe_slice_from(
+        &mut self,
+        name: &str,
+        dim: usize,
+        from: Senders,
+    ) -> Result<SliceSignal<MessageBus>, BuildError> {
+        let s = self.slice::<MessageBus>(name, dim, Access::Read)?;
         if let Some(p) = self.ports.last_mut() {
             p.from = from;
         }
@@ -369,25 +380,25 @@ impl<'a> BuildContext<'a> {
     }
 
     /// Writes a signal on the agent bus.
-    pub fn write<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn write<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, AgentBus>, BuildError> {
         let o = self.declare(Bus::Agent, name, T::DIM, T::TYPE_NAME, Access::Write)?;
         Ok(Signal::new(o))
     }
 
     /// Reads a signal of the agent bus, written by an earlier part of the same agent.
-    pub fn read<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn read<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, AgentBus>, BuildError> {
         let o = self.declare(Bus::Agent, name, T::DIM, T::TYPE_NAME, Access::Read)?;
         Ok(Signal::new(o))
     }
 
     /// Writes a signal on the bus of each edge the part works on.
-    pub fn write_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn write_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, EdgeBus>, BuildError> {
         let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Write)?;
         Ok(Signal::new(o))
     }
 
     /// Reads a signal of the bus of each edge the part works on.
-    pub fn read_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn read_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, EdgeBus>, BuildError> {
         let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
         Ok(Signal::new(o))
     }
@@ -395,7 +406,11 @@ impl<'a> BuildContext<'a> {
     /// Reads a signal of the bus of the part's edges from some senders only (a protocol that
     /// reads what the observers of its edges from other agents write, `Senders::Agents`, needs
     /// nothing on its edge from the reference, which it does not read there).
-    pub fn read_edge_from<T: SignalValue>(&mut self, name: &str, from: Senders) -> Result<Signal<T>, BuildError> {
+    pub fn read_edge_from<T: SignalValue>(
+        &mut self,
+        name: &str,
+        from: Senders,
+    ) -> Result<Signal<T, EdgeBus>, BuildError> {
         let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
         if let Some(p) = self.ports.last_mut() {
             p.from = from;
@@ -403,9 +418,15 @@ impl<'a> BuildContext<'a> {
         Ok(Signal::new(o))
     }
 
-    /// Declares a signal whose length is known only now, on any bus.
-    pub fn slice(&mut self, bus: Bus, name: &str, dim: usize, access: Access) -> Result<SliceSignal, BuildError> {
-        let o = self.declare(bus, name, dim, "slice", access)?;
+    /// Declares a signal whose length is known only now, on bus `B`
+    /// (`ctx.slice::<AgentBus>("z", n, Access::Write)`).
+    pub fn slice<B: BusBuffer + ?Sized>(
+        &mut self,
+        name: &str,
+        dim: usize,
+        access: Access,
+    ) -> Result<SliceSignal<B>, BuildError> {
+        let o = self.declare(B::BUS, name, dim, "slice", access)?;
         Ok(SliceSignal::new(o, dim))
     }
 
@@ -436,7 +457,8 @@ impl<'a> BuildContext<'a> {
     /// to change it in place after the wrapped part has written it in the same evaluation (a
     /// limit on an inner loop's output). The signal keeps one writer, and later parts read the
     /// changed value.
-    pub fn rewrite<T: SignalValue>(&mut self, bus: Bus, name: &str) -> Result<Signal<T>, BuildError> {
+    pub fn rewrite<T: SignalValue, B: BusBuffer + ?Sized>(&mut self, name: &str) -> Result<Signal<T, B>, BuildError> {
+        let bus = B::BUS;
         let written = self.ports.iter().any(|p| {
             p.part == self.part && p.wrapped.is_some() && p.bus == bus && p.access == Access::Write && p.name == name
         });

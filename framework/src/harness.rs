@@ -18,7 +18,7 @@ use crate::plant::Plant;
 use crate::protocol::Neighbors;
 use crate::run::mailbox::Mailbox;
 use crate::run::shared::SharedRead;
-use crate::signal::{Bus, NOT_PACKED, Signal, SignalLayouts, SignalValue};
+use crate::signal::{Bus, BusBuffer, EdgeBus, MessageBus, NOT_PACKED, Signal, SignalLayouts, SignalValue};
 
 /// The layouts and wiring of a one-agent network under construction.
 pub struct Harness {
@@ -54,9 +54,15 @@ impl Harness {
         vec![0.0; self.layouts.bus(bus).stride()]
     }
 
+    /// A zeroed buffer of bus `B`, as long as its layout so far (`harness.bus::<AgentBus>()`).
+    pub fn bus<B: BusBuffer + ?Sized>(&self) -> Box<B> {
+        B::boxed(self.buffer(B::BUS))
+    }
+
     /// A handle to a signal some part declared, to write inputs or read outputs in a test.
-    pub fn signal<T: SignalValue>(&self, bus: Bus, name: &str) -> Option<Signal<T>> {
-        let e = self.layouts.bus(bus).find(name)?;
+    /// (`harness.signal::<f64, EdgeBus>("range_estimate")`).
+    pub fn signal<T: SignalValue, B: BusBuffer + ?Sized>(&self, name: &str) -> Option<Signal<T, B>> {
+        let e = self.layouts.bus(B::BUS).find(name)?;
         (e.dim == T::DIM).then(|| Signal::new(e.offset))
     }
 
@@ -95,10 +101,11 @@ impl Harness {
 ///
 /// ```
 /// # use cohort::harness::Harness;
+/// # use cohort::bus::{EdgeBus, MessageBus};
 /// let h = Harness::new([0.0; 3]);
 /// let mut set = h.neighbors();
-/// // fill buses as long as h.buffer(Bus::Edge) and h.buffer(Bus::Message), then
-/// set.add(1.0, false, &[], &[]);
+/// // fill an h.bus::<EdgeBus>() and an h.bus::<MessageBus>() through the parts' handles, then
+/// set.add(1.0, false, &h.bus::<EdgeBus>(), &h.bus::<MessageBus>());
 /// assert_eq!(set.view().len(), 1);
 /// ```
 pub struct NeighborSet {
@@ -117,7 +124,8 @@ impl NeighborSet {
     ///
     /// # Panics
     /// If a buffer is longer than its bus.
-    pub fn add(&mut self, weight: f64, is_reference: bool, edge_bus: &[f64], message: &[f64]) -> &mut Self {
+    pub fn add(&mut self, weight: f64, is_reference: bool, edge_bus: &EdgeBus, message: &MessageBus) -> &mut Self {
+        let (edge_bus, message) = (edge_bus.numbers(), message.numbers());
         assert!(edge_bus.len() <= self.edge_stride, "the edge bus has {} numbers", self.edge_stride);
         assert!(message.len() <= self.message_stride, "a message has {} numbers", self.message_stride);
         let k = self.edges.len() as u32;

@@ -8,6 +8,7 @@
 use std::fmt::Debug;
 
 use crate::build::BuildContext;
+use crate::bus::{AgentBus, MessageBus};
 use crate::error::BuildError;
 
 /// The spec of an inner loop.
@@ -26,7 +27,7 @@ pub trait InnerLoop: Send + Sync {
 
     /// Writes w(0). It is called at t = 0 after the protocol has computed its first virtual
     /// input, so w(0) may depend on it (a filter started at its input's value).
-    fn init(&self, t: f64, agent_bus: &[f64], w: &mut [f64]);
+    fn init(&self, t: f64, agent_bus: &AgentBus, w: &mut [f64]);
 
     /// Computes the plant's inputs and ẇ.
     fn evaluate(&self, io: &mut InnerLoopIo<'_>, w: &[f64], dw: &mut [f64]);
@@ -37,7 +38,7 @@ pub struct InnerLoopIo<'a> {
     /// Simulated time, s.
     pub t: f64,
     /// The agent bus (virtual input, measurements; the inner loop writes the plant inputs here).
-    pub agent_bus: &'a mut [f64],
+    pub agent_bus: &'a mut AgentBus,
     /// The agent's own message, to publish in.
-    pub message: &'a mut [f64],
+    pub message: &'a mut MessageBus,
 }

@@ -51,6 +51,7 @@ pub mod assemble;
 pub mod body;
 pub mod budget;
 pub mod build;
+pub mod bus;
 pub mod capability;
 pub mod clock;
 pub mod contract;
@@ -87,6 +88,7 @@ pub mod visual;
 pub mod prelude {
     pub use crate::body::BodyState;
     pub use crate::build::{Access, BuildContext, Part, Senders, World};
+    pub use crate::bus::{AgentBus, Bus, BusBuffer, EdgeBus, MessageBus};
     pub use crate::capability::{Capabilities, Capability};
     pub use crate::clock::SampleClock;
     pub use crate::contract::SignalUse;
@@ -109,7 +111,7 @@ pub mod prelude {
     pub use crate::run::{RunState, RunView, Threads};
     pub use crate::schedule::{GraphSchedule, ScheduleSpec};
     pub use crate::sensor::{EdgeSensor, EdgeSensorSpec, MeasureContext, Sensor, SensorSpec};
-    pub use crate::signal::{Bus, MessageView, Role, Signal, SignalValue, SliceSignal};
+    pub use crate::signal::{MessageView, Role, Signal, SignalValue, SliceSignal};
     pub use crate::simulate::{RunStats, Simulation};
     pub use crate::spec::{LoadedSpec, NetworkSpec, load_spec, parse_spec};
 }

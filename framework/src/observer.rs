@@ -5,6 +5,7 @@ use std::fmt::Debug;
 use serde::{Deserialize, Serialize};
 
 use crate::build::BuildContext;
+use crate::bus::{AgentBus, EdgeBus};
 use crate::error::BuildError;
 use crate::signal::MessageView;
 
@@ -20,9 +21,9 @@ pub struct EdgeIo<'a> {
     /// Simulated time, s.
     pub t: f64,
     /// The agent bus of the receiver i (its own measurements).
-    pub agent_bus: &'a [f64],
+    pub agent_bus: &'a AgentBus,
     /// The bus of the edge i←j (its measurements; the observer writes its estimates here).
-    pub edge_bus: &'a mut [f64],
+    pub edge_bus: &'a mut EdgeBus,
     /// The sender's message.
     pub neighbor: MessageView<'a>,
 }
@@ -75,7 +76,7 @@ pub trait AgentObserver: Send + Sync {
     /// The dimension of z.
     fn state_dim(&self) -> usize;
     /// Writes z(0); the agent's measurements at t = 0 are on its bus.
-    fn init(&self, t: f64, agent_bus: &[f64], z: &mut [f64]);
+    fn init(&self, t: f64, agent_bus: &AgentBus, z: &mut [f64]);
     /// Computes ż and writes the estimates on the agent bus.
-    fn evaluate(&self, t: f64, agent_bus: &mut [f64], z: &[f64], dz: &mut [f64]);
+    fn evaluate(&self, t: f64, agent_bus: &mut AgentBus, z: &[f64], dz: &mut [f64]);
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::BodyState;
 use crate::build::{BuildContext, short_type_name};
+use crate::bus::{AgentBus, MessageBus};
 use crate::capability::{Capabilities, Provider};
 use crate::error::BuildError;
 
@@ -47,7 +48,7 @@ pub trait Plant: Any + Send + Sync + Provider {
 
     /// Publishes the message signals that depend on the state only (for instance the velocity):
     /// they are available to every receiver, whatever the evaluation order.
-    fn publish_state(&self, _x: &[f64], _body: &BodyState, _message: &mut [f64]) {}
+    fn publish_state(&self, _x: &[f64], _body: &BodyState, _message: &mut MessageBus) {}
 
     /// How the plant looks in a 3D view (by default a small sphere).
     fn visual(&self) -> crate::visual::Visual {
@@ -57,7 +58,7 @@ pub trait Plant: Any + Send + Sync + Provider {
     /// Writes on the agent bus what the agent knows exactly of its own state (for a plant that
     /// is its own measurement, such as an integrator chain); available to every part, like a
     /// sensor's measurement. By default nothing.
-    fn measure_state(&self, _x: &[f64], _agent_bus: &mut [f64]) {}
+    fn measure_state(&self, _x: &[f64], _agent_bus: &mut AgentBus) {}
 
     /// The first half of an evaluation in one call: the body, the state-derived message and the
     /// agent's exact knowledge of its own state, in that order. By default it calls
@@ -65,7 +66,7 @@ pub trait Plant: Any + Send + Sync + Provider {
     /// [`measure_state`](Plant::measure_state); a plant overrides it to share work among the
     /// three (a vehicle computes the sines and cosines of its attitude once, for instance, and
     /// may keep them on the agent bus for its [`derivative`](Plant::derivative)).
-    fn observe(&self, x: &[f64], message: &mut [f64], agent_bus: &mut [f64]) -> BodyState {
+    fn observe(&self, x: &[f64], message: &mut MessageBus, agent_bus: &mut AgentBus) -> BodyState {
         let body = self.body(x);
         self.publish_state(x, &body, message);
         self.measure_state(x, agent_bus);
@@ -76,7 +77,7 @@ pub trait Plant: Any + Send + Sync + Provider {
     /// that depend on the inputs (for instance the acceleration). In an evaluation it is called
     /// after [`observe`](Plant::observe) at the same x, so what that wrote on the agent bus is
     /// there.
-    fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]);
+    fn derivative(&self, t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus);
 
     /// Gives the capabilities the plant provides to the parts built after it (a vehicle's mass,
     /// inertia and thrust axis), which they ask for with

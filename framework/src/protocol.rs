@@ -4,6 +4,7 @@
 use std::fmt::Debug;
 
 use crate::build::BuildContext;
+use crate::bus::{AgentBus, EdgeBus, MessageBus};
 use crate::error::BuildError;
 use crate::model::topology::ActiveEdge;
 use crate::run::mailbox::Mailbox;
@@ -32,7 +33,7 @@ pub trait Protocol: Send + Sync {
     fn state_dim(&self) -> usize;
 
     /// Writes z(0) from the agent's measurements at t = 0.
-    fn init(&self, t: f64, agent_bus: &[f64], z: &mut [f64]);
+    fn init(&self, t: f64, agent_bus: &AgentBus, z: &mut [f64]);
 
     /// Computes ż and writes the virtual input (and any published signal).
     fn evaluate(&self, io: &mut ProtocolIo<'_>, z: &[f64], dz: &mut [f64]);
@@ -43,11 +44,11 @@ pub struct ProtocolIo<'a> {
     /// Simulated time, s.
     pub t: f64,
     /// The agent bus (measurements, estimates; the protocol writes its outputs here).
-    pub agent_bus: &'a mut [f64],
+    pub agent_bus: &'a mut AgentBus,
     /// The in-neighbours of the agent in the current graph, with its reference if it has one.
     pub neighbors: Neighbors<'a>,
     /// The agent's own message, to publish in.
-    pub message: &'a mut [f64],
+    pub message: &'a mut MessageBus,
 }
 
 /// One in-neighbour j of agent i in the current graph.
@@ -56,7 +57,7 @@ pub struct Neighbor<'a> {
     /// The weight a_ij > 0.
     pub weight: f64,
     /// The bus of the edge i←j.
-    pub edge_bus: &'a [f64],
+    pub edge_bus: &'a EdgeBus,
     /// The message of j.
     pub message: MessageView<'a>,
     /// Whether j is a reference (a virtual leader) rather than an agent.
@@ -107,7 +108,7 @@ impl<'a> Neighbors<'a> {
             let o = (e.edge as usize - first_edge) * edge_stride;
             Neighbor {
                 weight: e.weight,
-                edge_bus: &edge_buses[o..o + edge_stride],
+                edge_bus: EdgeBus::of(&edge_buses[o..o + edge_stride]),
                 message: mailbox.view_edge(e.edge as usize, e.sender as usize, e.fresh),
                 is_reference: e.reference,
             }

@@ -4,6 +4,7 @@ use std::fmt::Debug;
 
 use crate::body::BodyState;
 use crate::build::BuildContext;
+use crate::bus::MessageBus;
 use crate::error::BuildError;
 
 /// The spec of a reference (`{"Circle": (center: (0, 0, 10), radius: 1.0, ...)}`).
@@ -17,5 +18,5 @@ pub trait ReferenceSpec: Debug + Send + Sync {
 /// agent that follows it receives from it like from a neighbour, with weight 1.
 pub trait Reference: Send + Sync {
     /// Writes the message at time t and returns the reference's body (its pose and velocity).
-    fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState;
+    fn evaluate(&self, t: f64, message: &mut MessageBus) -> BodyState;
 }

@@ -4,6 +4,7 @@ use std::fmt::Debug;
 
 use crate::body::BodyState;
 use crate::build::BuildContext;
+use crate::bus::{AgentBus, EdgeBus};
 use crate::error::BuildError;
 
 /// The spec of an on-board sensor (`{"Attitude": ()}`).
@@ -39,11 +40,11 @@ pub struct MeasureContext {
 /// (the engine never clears a bus).
 pub trait Sensor: Send + Sync {
     /// Measures the agent's true body state.
-    fn measure(&self, t: f64, body: &BodyState, agent_bus: &mut [f64]);
+    fn measure(&self, t: f64, body: &BodyState, agent_bus: &mut AgentBus);
 
     /// Measures in a context (the engine calls this; by default it is `measure`).
     #[inline]
-    fn measure_in(&self, at: &MeasureContext, body: &BodyState, agent_bus: &mut [f64]) {
+    fn measure_in(&self, at: &MeasureContext, body: &BodyState, agent_bus: &mut AgentBus) {
         self.measure(at.t, body, agent_bus);
     }
 
@@ -67,11 +68,11 @@ pub trait EdgeSensorSpec: Debug + Send + Sync {
 /// [`measure_in`](EdgeSensor::measure_in) and [`sample_period`](EdgeSensor::sample_period).
 pub trait EdgeSensor: Send + Sync {
     /// Measures node `other` from agent `own`.
-    fn measure(&self, t: f64, own: &BodyState, other: &BodyState, edge_bus: &mut [f64]);
+    fn measure(&self, t: f64, own: &BodyState, other: &BodyState, edge_bus: &mut EdgeBus);
 
     /// Measures in a context (the engine calls this; by default it is `measure`).
     #[inline]
-    fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, edge_bus: &mut [f64]) {
+    fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, edge_bus: &mut EdgeBus) {
         self.measure(at.t, own, other, edge_bus);
     }
 

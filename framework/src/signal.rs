@@ -21,28 +21,8 @@ use std::marker::PhantomData;
 
 use nalgebra::{Matrix3, SVector};
 
+pub use crate::bus::{AgentBus, Bus, BusBuffer, EdgeBus, MessageBus};
 use crate::metric::Metric;
-
-/// The three buses of a network.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Bus {
-    /// What a node makes available to the nodes that receive from it.
-    Message,
-    /// What one agent's parts tell each other.
-    Agent,
-    /// What is known on board the receiver about one directed edge.
-    Edge,
-}
-
-impl fmt::Display for Bus {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Bus::Message => "message",
-            Bus::Agent => "agent",
-            Bus::Edge => "edge",
-        })
-    }
-}
 
 /// A value that travels on a bus as a fixed number of `f64`.
 pub trait SignalValue: Sized + 'static {
@@ -111,29 +91,31 @@ impl<const N: usize> SignalValue for SVector<f64, N> {
     }
 }
 
-/// A handle to one typed signal on one bus: where it lies in that bus's buffer.
+/// A handle to one typed signal on one bus `B` ([`AgentBus`], [`EdgeBus`] or [`MessageBus`]):
+/// where it lies in that bus's buffers. It reads and writes only buffers of its bus
+/// ([`crate::bus`]).
 ///
 /// Handles are made when a network is assembled ([`crate::build::BuildContext`]); using one is a
 /// bounds-checked slice copy.
-pub struct Signal<T> {
+pub struct Signal<T, B: ?Sized> {
     offset: u32,
-    _type: PhantomData<fn() -> T>,
+    _type: PhantomData<fn(&B) -> T>,
 }
 
-impl<T> Clone for Signal<T> {
+impl<T, B: ?Sized> Clone for Signal<T, B> {
     fn clone(&self) -> Self {
         *self
     }
 }
-impl<T> Copy for Signal<T> {}
+impl<T, B: ?Sized> Copy for Signal<T, B> {}
 
-impl<T> fmt::Debug for Signal<T> {
+impl<T, B: ?Sized> fmt::Debug for Signal<T, B> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "Signal@{}", self.offset)
     }
 }
 
-impl<T: SignalValue> Signal<T> {
+impl<T: SignalValue, B: BusBuffer + ?Sized> Signal<T, B> {
     pub(crate) fn new(offset: usize) -> Self {
         Signal { offset: offset as u32, _type: PhantomData }
     }
@@ -143,32 +125,45 @@ impl<T: SignalValue> Signal<T> {
         self.offset as usize
     }
 
-    /// Reads the signal from a bus buffer.
+    /// Reads the signal from a buffer of its bus.
     #[inline]
-    pub fn get(&self, bus: &[f64]) -> T {
+    pub fn get(&self, bus: &B) -> T {
         let o = self.offset as usize;
-        T::read(&bus[o..o + T::DIM])
+        T::read(&bus.numbers()[o..o + T::DIM])
     }
 
-    /// Writes the signal into a bus buffer.
+    /// Writes the signal into a buffer of its bus.
     #[inline]
-    pub fn set(&self, bus: &mut [f64], value: T) {
+    pub fn set(&self, bus: &mut B, value: T) {
         let o = self.offset as usize;
-        value.write(&mut bus[o..o + T::DIM]);
+        value.write(&mut bus.numbers_mut()[o..o + T::DIM]);
     }
 }
 
-/// A handle to a signal whose length is known only when the network is assembled
+/// A handle to a signal on bus `B` whose length is known only when the network is assembled
 /// (for instance an `n`-dimensional consensus variable).
-#[derive(Clone, Copy, Debug)]
-pub struct SliceSignal {
+pub struct SliceSignal<B: ?Sized> {
     offset: u32,
     dim: u32,
+    _bus: PhantomData<fn(&B)>,
 }
 
-impl SliceSignal {
+impl<B: ?Sized> Clone for SliceSignal<B> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<B: ?Sized> Copy for SliceSignal<B> {}
+
+impl<B: ?Sized> fmt::Debug for SliceSignal<B> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "SliceSignal@{}+{}", self.offset, self.dim)
+    }
+}
+
+impl<B: BusBuffer + ?Sized> SliceSignal<B> {
     pub(crate) fn new(offset: usize, dim: usize) -> Self {
-        SliceSignal { offset: offset as u32, dim: dim as u32 }
+        SliceSignal { offset: offset as u32, dim: dim as u32, _bus: PhantomData }
     }
 
     /// The signal's offset in its bus buffer.
@@ -181,18 +176,18 @@ impl SliceSignal {
         self.dim as usize
     }
 
-    /// The signal's numbers in a bus buffer.
+    /// The signal's numbers in a buffer of its bus.
     #[inline]
-    pub fn get<'a>(&self, bus: &'a [f64]) -> &'a [f64] {
+    pub fn get<'a>(&self, bus: &'a B) -> &'a [f64] {
         let o = self.offset as usize;
-        &bus[o..o + self.dim as usize]
+        &bus.numbers()[o..o + self.dim as usize]
     }
 
-    /// The signal's numbers in a bus buffer, to write.
+    /// The signal's numbers in a buffer of its bus, to write.
     #[inline]
-    pub fn get_mut<'a>(&self, bus: &'a mut [f64]) -> &'a mut [f64] {
+    pub fn get_mut<'a>(&self, bus: &'a mut B) -> &'a mut [f64] {
         let o = self.offset as usize;
-        &mut bus[o..o + self.dim as usize]
+        &mut bus.numbers_mut()[o..o + self.dim as usize]
     }
 }
 
@@ -483,14 +478,14 @@ impl<'a> MessageView<'a> {
 
     /// Reads a signal of the sender's message.
     #[inline]
-    pub fn get<T: SignalValue>(&self, signal: Signal<T>) -> T {
+    pub fn get<T: SignalValue>(&self, signal: Signal<T, MessageBus>) -> T {
         let (buffer, at) = self.locate(signal.offset as usize);
         T::read(&buffer[at..at + T::DIM])
     }
 
     /// Reads a run-time-length signal of the sender's message.
     #[inline]
-    pub fn slice(&self, signal: SliceSignal) -> &'a [f64] {
+    pub fn slice(&self, signal: SliceSignal<MessageBus>) -> &'a [f64] {
         let (buffer, at) = self.locate(signal.offset as usize);
         &buffer[at..at + signal.dim as usize]
     }
@@ -519,22 +514,23 @@ mod tests {
     #[test]
     fn signals_round_trip_through_a_buffer() {
         let mut buf = vec![0.0; 13];
-        let v: Signal<Vector3<f64>> = Signal::new(1);
-        let m: Signal<Matrix3<f64>> = Signal::new(4);
+        let v: Signal<Vector3<f64>, AgentBus> = Signal::new(1);
+        let m: Signal<Matrix3<f64>, AgentBus> = Signal::new(4);
+        let buf = AgentBus::of_mut(&mut buf);
         let r = Matrix3::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0);
-        v.set(&mut buf, Vector3::new(1.0, -2.0, 3.5));
-        m.set(&mut buf, r);
-        assert_eq!(v.get(&buf), Vector3::new(1.0, -2.0, 3.5));
-        assert_eq!(m.get(&buf), r);
-        assert_eq!(buf[0], 0.0);
+        v.set(buf, Vector3::new(1.0, -2.0, 3.5));
+        m.set(buf, r);
+        assert_eq!(v.get(buf), Vector3::new(1.0, -2.0, 3.5));
+        assert_eq!(m.get(buf), r);
+        assert_eq!(buf.numbers()[0], 0.0);
     }
 
     #[test]
     fn a_stale_view_reads_input_derived_signals_from_the_delayed_buffer() {
         let current = [1.0, 2.0];
         let delayed = [10.0, 20.0];
-        let state: Signal<f64> = Signal::new(0);
-        let input: Signal<f64> = Signal::new(1);
+        let state: Signal<f64, MessageBus> = Signal::new(0);
+        let input: Signal<f64, MessageBus> = Signal::new(1);
         let mask = [false, true];
         let stale = MessageView::new(&current, &delayed, &mask, false);
         let fresh = MessageView::new(&current, &delayed, &mask, true);

@@ -75,7 +75,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
 #[derive(Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 struct MisdeclaredSpec {}
 
-struct Misdeclared(Signal<nalgebra::Vector3<f64>>);
+struct Misdeclared(Signal<nalgebra::Vector3<f64>, AgentBus>);
 
 #[typetag::serde(name = "Misdeclared")]
 impl SensorSpec for MisdeclaredSpec {
@@ -85,7 +85,7 @@ impl SensorSpec for MisdeclaredSpec {
 }
 
 impl Sensor for Misdeclared {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
         self.0.set(bus, body.angular_velocity);
     }
 }

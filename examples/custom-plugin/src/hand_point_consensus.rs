@@ -82,12 +82,12 @@ pub struct HandPointConsensusSpec {
 pub struct HandPointConsensus {
     alpha: f64,
     hand_offset: f64,
-    rotation: Signal<Matrix3<f64>>,
-    relative_position: Signal<Vector3<f64>>,
-    offset: Signal<Vector3<f64>>,
-    agent_velocity: Signal<Vector3<f64>>,
-    reference_velocity: Signal<Vector3<f64>>,
-    input: Signal<[f64; 2]>,
+    rotation: Signal<Matrix3<f64>, AgentBus>,
+    relative_position: Signal<Vector3<f64>, EdgeBus>,
+    offset: Signal<Vector3<f64>, EdgeBus>,
+    agent_velocity: Signal<Vector3<f64>, MessageBus>,
+    reference_velocity: Signal<Vector3<f64>, MessageBus>,
+    input: Signal<[f64; 2], AgentBus>,
 }
 
 #[cohort::plugin("HandPointConsensus", contract = HAND_POINT_CONSENSUS_SIGNALS)]
@@ -142,7 +142,7 @@ impl Protocol for HandPointConsensus {
         0
     }
 
-    fn init(&self, _t: f64, _agent_bus: &[f64], _z: &mut [f64]) {}
+    fn init(&self, _t: f64, _agent_bus: &AgentBus, _z: &mut [f64]) {}
 
     fn evaluate(&self, io: &mut ProtocolIo<'_>, _z: &[f64], _dz: &mut [f64]) {
         let r = self.rotation.get(io.agent_bus);
@@ -220,14 +220,14 @@ mod tests {
         let theta = 0.3f64;
         let r = Matrix3::new(theta.cos(), -theta.sin(), 0.0, theta.sin(), theta.cos(), 0.0, 0.0, 0.0, 1.0);
         let edge = |to_neighbor: Vector3<f64>, d: Vector3<f64>| {
-            let mut bus = h.buffer(Bus::Edge);
-            h.signal(Bus::Edge, RELATIVE_POSITION).expect("read").set(&mut bus, r.transpose() * to_neighbor);
-            h.signal(Bus::Edge, FORMATION_OFFSET).expect("read").set(&mut bus, d);
+            let mut bus = h.bus::<EdgeBus>();
+            h.signal::<_, EdgeBus>(RELATIVE_POSITION).expect("read").set(&mut bus, r.transpose() * to_neighbor);
+            h.signal::<_, EdgeBus>(FORMATION_OFFSET).expect("read").set(&mut bus, d);
             bus
         };
         let message = |name: &str, v: Vector3<f64>| {
-            let mut m = h.buffer(Bus::Message);
-            h.signal(Bus::Message, name).expect("declared").set(&mut m, v);
+            let mut m = h.bus::<MessageBus>();
+            h.signal::<_, MessageBus>(name).expect("declared").set(&mut m, v);
             m
         };
         let (w_j, w_r) = (Vector3::new(0.3, -0.7, 0.0), Vector3::new(1.0, 0.2, 0.0));
@@ -236,15 +236,15 @@ mod tests {
         set.add(1.0, false, &edge(-d_j + Vector3::<f64>::x(), d_j), &message(KINEMATIC_VELOCITY, w_j));
         set.add(3.0, true, &edge(-d_r, d_r), &message(VELOCITY, w_r));
 
-        let mut agent_bus = h.buffer(Bus::Agent);
-        h.signal(Bus::Agent, ROTATION).expect("read").set(&mut agent_bus, r);
-        let mut own = h.buffer(Bus::Message);
+        let mut agent_bus = h.bus::<AgentBus>();
+        h.signal::<_, AgentBus>(ROTATION).expect("read").set(&mut agent_bus, r);
+        let mut own = h.bus::<MessageBus>();
         let mut io = ProtocolIo { t: 0.0, agent_bus: &mut agent_bus, neighbors: set.view(), message: &mut own };
         law.evaluate(&mut io, &[], &mut []);
 
         let u: Vector2<f64> = ((w_j + 0.5 * Vector3::<f64>::x() + 3.0 * w_r) / 4.0).xy();
         let expected = inputs_for(&Vector2::new(theta.cos(), theta.sin()), 0.4, &u);
-        let written: [f64; 2] = h.signal(Bus::Agent, UNICYCLE_INPUT).expect("written").get(&agent_bus);
+        let written: [f64; 2] = h.signal::<_, AgentBus>(UNICYCLE_INPUT).expect("written").get(&agent_bus);
         assert!((written[0] - expected[0]).abs() < 1e-14 && (written[1] - expected[1]).abs() < 1e-14);
     }
 

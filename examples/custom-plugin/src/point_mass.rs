@@ -55,13 +55,13 @@ impl Capability for PointMassModel {
 pub struct PointMass {
     mass: f64,
     drag: f64,
-    force: Signal<Vector3<f64>>,
-    own_velocity: Signal<Vector3<f64>>,
-    velocity: Signal<Vector3<f64>>,
-    euler: Signal<Vector3<f64>>,
-    euler_rate: Signal<Vector3<f64>>,
-    acceleration: Signal<Vector3<f64>>,
-    euler_acceleration: Signal<Vector3<f64>>,
+    force: Signal<Vector3<f64>, AgentBus>,
+    own_velocity: Signal<Vector3<f64>, AgentBus>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    euler: Signal<Vector3<f64>, MessageBus>,
+    euler_rate: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Signal<Vector3<f64>, MessageBus>,
+    euler_acceleration: Signal<Vector3<f64>, MessageBus>,
 }
 
 #[cohort::plugin("PointMass", contract = POINT_MASS_SIGNALS)]
@@ -128,14 +128,14 @@ impl Plant for PointMass {
         }
     }
 
-    fn publish_state(&self, _x: &[f64], body: &BodyState, message: &mut [f64]) {
+    fn publish_state(&self, _x: &[f64], body: &BodyState, message: &mut MessageBus) {
         self.velocity.set(message, body.velocity);
         self.euler.set(message, Vector3::zeros());
         self.euler_rate.set(message, Vector3::zeros());
     }
 
     /// The law reads the agent's own velocity from here: exact, before any law runs.
-    fn measure_state(&self, x: &[f64], agent_bus: &mut [f64]) {
+    fn measure_state(&self, x: &[f64], agent_bus: &mut AgentBus) {
         self.own_velocity.set(agent_bus, Vector3::new(x[3], x[4], x[5]));
     }
 
@@ -144,7 +144,7 @@ impl Plant for PointMass {
     }
 
     /// (P1), and the acceleration it gives.
-    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
         let v = Vector3::new(x[3], x[4], x[5]);
         let a = self.force.get(agent_bus) / self.mass - self.drag * v;
         dx[..3].copy_from_slice(v.as_slice());

@@ -50,12 +50,12 @@ pub struct PointMassFormation {
     k_v: f64,
     mass: f64,
     drag: f64,
-    own_velocity: Signal<Vector3<f64>>,
-    relative_position: Signal<Vector3<f64>>,
-    offsets: SliceSignal,
-    velocity: Signal<Vector3<f64>>,
-    acceleration: Signal<Vector3<f64>>,
-    force: Signal<Vector3<f64>>,
+    own_velocity: Signal<Vector3<f64>, AgentBus>,
+    relative_position: Signal<Vector3<f64>, EdgeBus>,
+    offsets: SliceSignal<EdgeBus>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Signal<Vector3<f64>, MessageBus>,
+    force: Signal<Vector3<f64>, AgentBus>,
 }
 
 #[cohort::plugin("PointMassFormation", contract = POINT_MASS_FORMATION_SIGNALS)]
@@ -71,7 +71,7 @@ impl ProtocolSpec for PointMassFormationSpec {
             drag: plant.drag,
             own_velocity: ctx.read(OWN_VELOCITY)?,
             relative_position: ctx.read_edge(RELATIVE_POSITION)?,
-            offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,
+            offsets: ctx.slice::<EdgeBus>(FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,
             velocity: ctx.subscribe(VELOCITY)?,
             acceleration: ctx.subscribe(ACCELERATION)?,
             force: ctx.write(POINT_MASS_FORCE)?,
@@ -111,7 +111,7 @@ impl Protocol for PointMassFormation {
         0
     }
 
-    fn init(&self, _t: f64, _agent_bus: &[f64], _z: &mut [f64]) {}
+    fn init(&self, _t: f64, _agent_bus: &AgentBus, _z: &mut [f64]) {}
 
     /// (F1).
     fn evaluate(&self, io: &mut ProtocolIo<'_>, _z: &[f64], _dz: &mut [f64]) {

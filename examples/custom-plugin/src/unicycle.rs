@@ -55,9 +55,9 @@ impl Capability for HandOffset {
 pub struct Unicycle {
     hand_offset: f64,
     altitude: f64,
-    input: Signal<[f64; 2]>,
-    euler: Signal<Vector3<f64>>,
-    kinematic_velocity: Signal<Vector3<f64>>,
+    input: Signal<[f64; 2], AgentBus>,
+    euler: Signal<Vector3<f64>, MessageBus>,
+    kinematic_velocity: Signal<Vector3<f64>, MessageBus>,
 }
 
 #[cohort::plugin("Unicycle", contract = UNICYCLE_SIGNALS)]
@@ -160,7 +160,7 @@ impl Plant for Unicycle {
         }
     }
 
-    fn publish_state(&self, _x: &[f64], body: &BodyState, message: &mut [f64]) {
+    fn publish_state(&self, _x: &[f64], body: &BodyState, message: &mut MessageBus) {
         self.euler.set(message, body.euler);
     }
 
@@ -195,7 +195,7 @@ impl Plant for Unicycle {
     }
 
     /// (U1), and the hand point's velocity (U2) on `kinematic_velocity`.
-    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
         let [v, omega] = self.input.get(agent_bus);
         let e = heading(x[2]);
         dx.copy_from_slice(&[v * e.x, v * e.y, omega]);
@@ -265,10 +265,10 @@ mod tests {
             v in -3.0..3.0f64, omega in -5.0..5.0f64,
         ) {
             let (h, plant) = built(&spec());
-            let input = h.signal::<[f64; 2]>(Bus::Agent, UNICYCLE_INPUT).expect("declared");
-            let published = h.signal::<Vector3<f64>>(Bus::Message, KINEMATIC_VELOCITY).expect("declared");
-            let mut bus = h.buffer(Bus::Agent);
-            let mut message = h.buffer(Bus::Message);
+            let input = h.signal::<[f64; 2], AgentBus>(UNICYCLE_INPUT).expect("declared");
+            let published = h.signal::<Vector3<f64>, MessageBus>(KINEMATIC_VELOCITY).expect("declared");
+            let mut bus = h.bus::<AgentBus>();
+            let mut message = h.bus::<MessageBus>();
             input.set(&mut bus, [v, omega]);
             let state = [x, y, theta];
             let mut dx = [0.0; 3];

@@ -34,7 +34,7 @@ use crate::observer::InactiveEdgePolicy;
 use crate::random::RunSeed;
 use crate::reference::Reference;
 use crate::schedule::GraphSchedule;
-use crate::signal::{SignalLayouts, SliceSignal};
+use crate::signal::{EdgeBus, MessageBus, SignalLayouts, SliceSignal};
 
 pub(crate) use agent_kind::{AgentKind, AgentSlot};
 pub(crate) use edge::Edge;
@@ -65,7 +65,7 @@ pub struct Model {
     pub(crate) policy: InactiveEdgePolicy,
     pub(crate) formation: Option<Box<dyn Formation>>,
     /// Where the engine writes d_ij and its derivatives on the edge bus.
-    pub(crate) formation_signal: Option<(SliceSignal, SliceSignal)>,
+    pub(crate) formation_signal: Option<(SliceSignal<EdgeBus>, SliceSignal<EdgeBus>)>,
     pub(crate) layouts: SignalLayouts,
     pub(crate) state_dim: usize,
     /// The plants' initial states, agent after agent.
@@ -215,7 +215,7 @@ impl Model {
     /// message buffer), to draw the reference's whole path.
     pub fn reference_body(&self, r: usize, t: f64, scratch: &mut Vec<f64>) -> BodyState {
         scratch.resize(self.layouts.message.stride(), 0.0);
-        self.references[r].evaluate(t, scratch)
+        self.references[r].evaluate(t, MessageBus::of_mut(scratch))
     }
 
     /// The formation offset p_i of agent `agent` at time t (zero without a formation).

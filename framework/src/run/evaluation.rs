@@ -17,7 +17,7 @@ use crate::body::BodyState;
 use crate::formation::Formation;
 use crate::model::{AgentKind, AgentSlot, Edge, Model, Topology};
 use crate::observer::InactiveEdgePolicy;
-use crate::signal::SliceSignal;
+use crate::signal::{EdgeBus, SliceSignal};
 
 /// Where the state of an evaluation comes from.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -104,7 +104,7 @@ pub(crate) struct Parts<'a> {
     pub topology: &'a Topology,
     pub policy: InactiveEdgePolicy,
     /// The formation and where d_ij and its derivatives go on the edge bus.
-    pub formation: Option<(&'a dyn Formation, SliceSignal, SliceSignal)>,
+    pub formation: Option<(&'a dyn Formation, SliceSignal<EdgeBus>, SliceSignal<EdgeBus>)>,
     pub moving_formation: bool,
     pub input_index: &'a [u32],
     /// The (whole, packed) offset of every input-derived number of a message.
@@ -381,11 +381,11 @@ pub(crate) fn write_offsets(
     offsets: &[f64],
     block: usize,
     dim: usize,
-    offset: SliceSignal,
-    derivatives: SliceSignal,
+    offset: SliceSignal<EdgeBus>,
+    derivatives: SliceSignal<EdgeBus>,
     bus: &mut [f64],
 ) {
-    let out = &mut derivatives.get_mut(bus)[..block];
+    let out = &mut derivatives.get_mut(EdgeBus::of_mut(bus))[..block];
     let p_i = &offsets[edge.receiver * block..(edge.receiver + 1) * block];
     if edge.reference {
         out.copy_from_slice(p_i);

@@ -9,6 +9,7 @@
 
 use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, stage_state, unpack, write_offsets};
 use super::mailbox::Mailbox;
+use crate::bus::{AgentBus, EdgeBus, MessageBus};
 use crate::formation::MAX_OFFSET_ORDER;
 use crate::inner_loop::InnerLoopIo;
 use crate::model::AgentSlot;
@@ -29,7 +30,8 @@ impl Evaluation<'_> {
             unsafe {
                 let message = self.buffers.state_message.part_mut(node * ms..(node + 1) * ms);
                 message.fill(0.0);
-                self.buffers.bodies.part_mut(node..node + 1)[0] = reference.evaluate(self.stage.t, message);
+                self.buffers.bodies.part_mut(node..node + 1)[0] =
+                    reference.evaluate(self.stage.t, MessageBus::of_mut(message));
                 // a reference's signals are never stale: the input-derived ones in both buffers
                 pack(self.parts.input_pairs, message, self.buffers.input_message.part_mut(node * is..(node + 1) * is));
             }
@@ -65,8 +67,8 @@ impl Evaluation<'_> {
             (
                 self.state(slot.at(&kind.plant_x)),
                 &mut self.buffers.bodies.part_mut(i..i + 1)[0],
-                self.buffers.state_message.part_mut(i * s.message..(i + 1) * s.message),
-                self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent),
+                MessageBus::of_mut(self.buffers.state_message.part_mut(i * s.message..(i + 1) * s.message)),
+                AgentBus::of_mut(self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent)),
             )
         };
         if self.parts.moving_formation
@@ -109,8 +111,8 @@ impl Evaluation<'_> {
         let (dx, agent_bus, own_message, edge_bus, bodies, state_message) = unsafe {
             (
                 self.buffers.k.part_mut(slot.block()),
-                self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent),
-                self.buffers.publish_scratch.part_mut(thread * s.message..(thread + 1) * s.message),
+                AgentBus::of_mut(self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent)),
+                MessageBus::of_mut(self.buffers.publish_scratch.part_mut(thread * s.message..(thread + 1) * s.message)),
                 self.buffers.edge_bus.part_mut(edges.start * s.edge..edges.end * s.edge),
                 self.buffers.bodies.reader().part(0..self.buffers.bodies.len()),
                 self.buffers.state_message.reader().part(0..self.buffers.state_message.len()),
@@ -120,7 +122,7 @@ impl Evaluation<'_> {
         // numbers are the agent's own, unpacked here and packed back at the end
         // SAFETY: agent i's packed input-derived message.
         let packed = unsafe { self.buffers.input_message.part_mut(i * s.input..(i + 1) * s.input) };
-        unpack(self.parts.input_pairs, packed, own_message);
+        unpack(self.parts.input_pairs, packed, own_message.numbers_mut());
         let dx_of = |r: &std::ops::Range<usize>| r.start - slot.x..r.end - slot.x;
         let mailbox = Mailbox::new(
             state_message,
@@ -174,6 +176,7 @@ impl Evaluation<'_> {
                     bus[lost] = links.lost[r as usize];
                 }
             }
+            let bus = EdgeBus::of_mut(bus);
             if active || observe || start {
                 let sensors = if edge.reference { &kind.reference_sensors } else { &kind.edge_sensors };
                 let at = MeasureContext {
@@ -243,7 +246,7 @@ impl Evaluation<'_> {
         // SAFETY: agent i's state.
         kind.plant.derivative(t, unsafe { self.state(r.clone()) }, agent_bus, &mut dx[dx_of(&r)], own_message);
 
-        pack(self.parts.input_pairs, own_message, packed);
+        pack(self.parts.input_pairs, own_message.numbers(), packed);
 
         if let Finish::Rk4 { h6 } = self.stage.finish {
             // SAFETY: agent i's block of x and of the derivative sum.

@@ -7,6 +7,7 @@ use super::evaluation::{Evaluation, Finish, Source, Stage, StageInput, write_off
 use super::mailbox::Mailbox;
 use super::shared::SharedRead;
 use super::state::RunState;
+use crate::bus::{AgentBus, EdgeBus};
 use crate::graph::CommGraph;
 use crate::model::{Model, Topology};
 use crate::observer::{EdgeIo, InactiveEdgePolicy};
@@ -131,7 +132,7 @@ impl Engine<'_> {
             let i = edge.receiver;
             let kind = model.kind(i);
             let Some(observer) = kind.observer_for(edge) else { continue };
-            let bus = &mut state.edge_bus[e * strides.edge..(e + 1) * strides.edge];
+            let bus = EdgeBus::of_mut(&mut state.edge_bus[e * strides.edge..(e + 1) * strides.edge]);
             let at = MeasureContext { t, accepted: true, own: state.node_keys[i], other: state.node_keys[edge.sender] };
             for sensor in kind.sensors_for(edge) {
                 sensor.measure_in(&at, &state.bodies[i], &state.bodies[edge.sender], bus);
@@ -148,7 +149,7 @@ impl Engine<'_> {
             );
             let io = EdgeIo {
                 t,
-                agent_bus: &mut state.agent_bus[i * strides.agent..(i + 1) * strides.agent],
+                agent_bus: AgentBus::of(&state.agent_bus[i * strides.agent..(i + 1) * strides.agent]),
                 edge_bus: bus,
                 neighbor: mailbox.view_edge(e, edge.sender, topology.edge_fresh(e)),
             };

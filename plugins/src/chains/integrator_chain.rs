@@ -40,10 +40,10 @@ pub struct IntegratorChainSpec {
 pub struct IntegratorChain {
     order: usize,
     dim: usize,
-    input: SliceSignal,
-    own_state: SliceSignal,
-    state: SliceSignal,
-    top: SliceSignal,
+    input: SliceSignal<AgentBus>,
+    own_state: SliceSignal<AgentBus>,
+    state: SliceSignal<MessageBus>,
+    top: SliceSignal<MessageBus>,
     disturbance: Option<Disturbance>,
 }
 
@@ -72,7 +72,7 @@ impl PlantSpec for IntegratorChainSpec {
         if let Some(d) = &self.disturbance {
             d.validate(n)?;
         }
-        let input = ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Read)?;
+        let input = ctx.slice::<AgentBus>(signals::CHAIN_INPUT, n, Access::Read)?;
         let labels: Vec<String> = (0..n).map(|k| format!("u{k}")).collect();
         let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
         ctx.record(Bus::Agent, signals::CHAIN_INPUT, &labels, Role::Input)?;
@@ -80,9 +80,9 @@ impl PlantSpec for IntegratorChainSpec {
             order: m,
             dim: n,
             input,
-            own_state: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Write)?,
+            own_state: ctx.slice::<AgentBus>(signals::CHAIN_STATE, m * n, Access::Write)?,
             state: ctx.publish_state_slice(signals::CHAIN_STATE, m * n)?,
-            top: ctx.slice(Bus::Message, signals::CHAIN_TOP, n, Access::Write)?,
+            top: ctx.slice::<MessageBus>(signals::CHAIN_TOP, n, Access::Write)?,
             disturbance: self.disturbance.clone(),
         }))
     }
@@ -148,17 +148,17 @@ impl Plant for IntegratorChain {
         BodyState { position: first3(&x[..n]), rotation: Matrix3::identity(), velocity, ..Default::default() }
     }
 
-    fn publish_state(&self, x: &[f64], _body: &BodyState, message: &mut [f64]) {
+    fn publish_state(&self, x: &[f64], _body: &BodyState, message: &mut MessageBus) {
         self.state.get_mut(message).copy_from_slice(x);
     }
 
-    fn measure_state(&self, x: &[f64], agent_bus: &mut [f64]) {
+    fn measure_state(&self, x: &[f64], agent_bus: &mut AgentBus) {
         self.own_state.get_mut(agent_bus).copy_from_slice(x);
     }
 
     /// d/dt x^(k) = x^(k+1) for k < m − 1, and d/dt x^(m−1) = u + δ(t); the chain publishes
     /// its actual x^(m).
-    fn derivative(&self, t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+    fn derivative(&self, t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
         let n = self.dim;
         let top = (self.order - 1) * n;
         dx[..top].copy_from_slice(&x[n..]);

@@ -90,9 +90,9 @@ pub struct ActuatorLimits {
     thrust_max: f64,
     torque_max: Option<[f64; 3]>,
     rate: Option<RateLimit>,
-    actuation: Signal<[f64; 4]>,
-    saturated: Signal<f64>,
-    excess: Signal<[f64; 3]>,
+    actuation: Signal<[f64; 4], AgentBus>,
+    saturated: Signal<f64, AgentBus>,
+    excess: Signal<[f64; 3], AgentBus>,
     /// The message's length when the inner loop was built, for its call at `init`.
     message_len: usize,
 }
@@ -155,7 +155,7 @@ impl InnerLoopSpec for ActuatorLimitsSpec {
             BuildError::Field { field, message } => BuildError::Field { field: format!("inner.{field}"), message },
             other => other,
         })?;
-        let actuation = ctx.rewrite::<[f64; 4]>(Bus::Agent, signals::ACTUATION).map_err(|_| {
+        let actuation = ctx.rewrite::<[f64; 4], AgentBus>(signals::ACTUATION).map_err(|_| {
             BuildError::field(
                 "inner",
                 format!(
@@ -219,12 +219,12 @@ impl InnerLoop for ActuatorLimits {
 
     /// The wrapped loop's states, then s(0) = the bounded thrust it demands at t = 0 (found by
     /// calling it on copies of the buses).
-    fn init(&self, t: f64, agent_bus: &[f64], w: &mut [f64]) {
+    fn init(&self, t: f64, agent_bus: &AgentBus, w: &mut [f64]) {
         let n = self.inner_dim;
         self.inner.init(t, agent_bus, &mut w[..n]);
         if self.rate.is_some() {
-            let mut bus = agent_bus.to_vec();
-            let mut message = vec![0.0; self.message_len];
+            let mut bus = agent_bus.to_boxed();
+            let mut message = MessageBus::boxed(vec![0.0; self.message_len]);
             let mut dw = vec![0.0; n];
             self.inner.evaluate(&mut InnerLoopIo { t, agent_bus: &mut bus, message: &mut message }, &w[..n], &mut dw);
             w[n] = self.bound_thrust(self.actuation.get(&bus)[0]).0;
@@ -273,8 +273,8 @@ mod tests {
     struct DemandSpec {}
 
     struct Demand {
-        demand: Signal<[f64; 4]>,
-        actuation: Signal<[f64; 4]>,
+        demand: Signal<[f64; 4], AgentBus>,
+        actuation: Signal<[f64; 4], AgentBus>,
     }
 
     #[cohort::plugin("TestDemand")]
@@ -288,7 +288,7 @@ mod tests {
         fn state_dim(&self) -> usize {
             0
         }
-        fn init(&self, _t: f64, _bus: &[f64], _w: &mut [f64]) {}
+        fn init(&self, _t: f64, _bus: &AgentBus, _w: &mut [f64]) {}
         fn evaluate(&self, io: &mut InnerLoopIo<'_>, _w: &[f64], _dw: &mut [f64]) {
             self.actuation.set(io.agent_bus, self.demand.get(io.agent_bus));
         }
@@ -335,23 +335,23 @@ mod tests {
 
         /// (applied actuation, saturated flag, excess, dw) for a demand at state w.
         fn call(&self, demand: [f64; 4], w: &[f64]) -> ([f64; 4], f64, [f64; 3], Vec<f64>) {
-            let mut bus = self.h.buffer(Bus::Agent);
-            let mut message = self.h.buffer(Bus::Message);
-            self.h.signal::<[f64; 4]>(Bus::Agent, "test_demand").unwrap().set(&mut bus, demand);
+            let mut bus = self.h.bus::<AgentBus>();
+            let mut message = self.h.bus::<MessageBus>();
+            self.h.signal::<[f64; 4], AgentBus>("test_demand").unwrap().set(&mut bus, demand);
             let mut dw = vec![0.0; w.len()];
             self.part.evaluate(&mut InnerLoopIo { t: 0.0, agent_bus: &mut bus, message: &mut message }, w, &mut dw);
             (
-                self.h.signal::<[f64; 4]>(Bus::Agent, signals::ACTUATION).unwrap().get(&bus),
-                self.h.signal::<f64>(Bus::Agent, signals::ACTUATOR_SATURATED).unwrap().get(&bus),
-                self.h.signal::<[f64; 3]>(Bus::Agent, signals::ACTUATOR_EXCESS).unwrap().get(&bus),
+                self.h.signal::<[f64; 4], AgentBus>(signals::ACTUATION).unwrap().get(&bus),
+                self.h.signal::<f64, AgentBus>(signals::ACTUATOR_SATURATED).unwrap().get(&bus),
+                self.h.signal::<[f64; 3], AgentBus>(signals::ACTUATOR_EXCESS).unwrap().get(&bus),
                 dw,
             )
         }
 
         /// w(0) for a demand.
         fn init(&self, demand: [f64; 4]) -> Vec<f64> {
-            let mut bus = self.h.buffer(Bus::Agent);
-            self.h.signal::<[f64; 4]>(Bus::Agent, "test_demand").unwrap().set(&mut bus, demand);
+            let mut bus = self.h.bus::<AgentBus>();
+            self.h.signal::<[f64; 4], AgentBus>("test_demand").unwrap().set(&mut bus, demand);
             let mut w = vec![0.0; self.part.state_dim()];
             self.part.init(0.0, &bus, &mut w);
             w

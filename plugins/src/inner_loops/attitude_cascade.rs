@@ -76,19 +76,19 @@ pub struct AttitudeCascade {
     dependent: [usize; 2],
     tracking: [SlidingModeTracking; 2],
     rate: RateSource,
-    rotation: Signal<Matrix3<f64>>,
-    euler: Signal<Vector3<f64>>,
-    trig: Signal<EulerTrig>,
-    angular_rate: Signal<Vector3<f64>>,
-    body_velocity: Signal<Vector3<f64>>,
-    virtual_acceleration: Signal<Vector3<f64>>,
-    independent: Signal<f64>,
-    actuation: Signal<[f64; 4]>,
-    desired: Signal<Vector3<f64>>,
-    desired_rate: Signal<Vector3<f64>>,
-    command: Signal<Vector3<f64>>,
-    clipped: Signal<f64>,
-    asin_argument: Signal<f64>,
+    rotation: Signal<Matrix3<f64>, AgentBus>,
+    euler: Signal<Vector3<f64>, AgentBus>,
+    trig: Signal<EulerTrig, AgentBus>,
+    angular_rate: Signal<Vector3<f64>, AgentBus>,
+    body_velocity: Signal<Vector3<f64>, AgentBus>,
+    virtual_acceleration: Signal<Vector3<f64>, AgentBus>,
+    independent: Signal<f64, AgentBus>,
+    actuation: Signal<[f64; 4], AgentBus>,
+    desired: Signal<Vector3<f64>, AgentBus>,
+    desired_rate: Signal<Vector3<f64>, AgentBus>,
+    command: Signal<Vector3<f64>, AgentBus>,
+    clipped: Signal<f64, AgentBus>,
+    asin_argument: Signal<f64, AgentBus>,
 }
 
 #[cohort::plugin("AttitudeCascade", contract = ATTITUDE_CASCADE_SIGNALS)]
@@ -204,7 +204,7 @@ const ATTITUDE_CASCADE_SIGNALS: &[SignalUse] = &[
 /// Where η̇_d comes from, with the signals that needs.
 enum RateSource {
     Dirty { time_constant: f64 },
-    Exact { virtual_rate: Signal<[f64; 4]>, jerk: Signal<Vector3<f64>> },
+    Exact { virtual_rate: Signal<[f64; 4], AgentBus>, jerk: Signal<Vector3<f64>, MessageBus> },
 }
 
 /// What the cascade computes from the agent bus before any filter state is used.
@@ -220,7 +220,7 @@ struct Resolved {
 }
 
 impl AttitudeCascade {
-    fn resolve(&self, bus: &[f64]) -> Resolved {
+    fn resolve(&self, bus: &AgentBus) -> Resolved {
         let p = &self.params;
         let r = self.rotation.get(bus);
         let eta = self.euler.get(bus);
@@ -260,7 +260,7 @@ impl InnerLoop for AttitudeCascade {
     }
 
     /// q(0) = η_d(0) for the dependent angles.
-    fn init(&self, _t: f64, bus: &[f64], q: &mut [f64]) {
+    fn init(&self, _t: f64, bus: &AgentBus, q: &mut [f64]) {
         if let RateSource::Dirty { .. } = self.rate {
             let s = self.resolve(bus);
             for (k, &idx) in self.dependent.iter().enumerate() {

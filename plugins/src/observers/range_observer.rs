@@ -79,25 +79,25 @@ pub struct RangeObserver {
     gamma: f64,
     sign: Sign,
     initial_range: InitialRange,
-    bearing: Signal<Vector3<f64>>,
-    bearing_rate: Option<Signal<Vector3<f64>>>,
-    rotation: Signal<Matrix3<f64>>,
-    angular_rate: Signal<Vector3<f64>>,
-    body_velocity: Signal<Vector3<f64>>,
-    offset: Signal<Vector3<f64>>,
-    neighbor_velocity: Signal<Vector3<f64>>,
-    relative_position: Signal<Vector3<f64>>,
-    relative_position_rate: Option<Signal<Vector3<f64>>>,
-    range_estimate: Signal<f64>,
+    bearing: Signal<Vector3<f64>, EdgeBus>,
+    bearing_rate: Option<Signal<Vector3<f64>, EdgeBus>>,
+    rotation: Signal<Matrix3<f64>, AgentBus>,
+    angular_rate: Signal<Vector3<f64>, AgentBus>,
+    body_velocity: Signal<Vector3<f64>, AgentBus>,
+    offset: Signal<Vector3<f64>, EdgeBus>,
+    neighbor_velocity: Signal<Vector3<f64>, MessageBus>,
+    relative_position: Signal<Vector3<f64>, EdgeBus>,
+    relative_position_rate: Option<Signal<Vector3<f64>, EdgeBus>>,
+    range_estimate: Signal<f64, EdgeBus>,
     monitor: Option<Monitor>,
 }
 
 /// The monitor and the signals it writes.
 struct Monitor {
     monitor: ExcitationMonitor,
-    integral: Signal<f64>,
-    window: Signal<f64>,
-    capacity: Signal<f64>,
+    integral: Signal<f64, EdgeBus>,
+    window: Signal<f64, EdgeBus>,
+    capacity: Signal<f64, EdgeBus>,
 }
 
 #[cohort::plugin("RangeObserver", contract = RANGE_OBSERVER_SIGNALS)]

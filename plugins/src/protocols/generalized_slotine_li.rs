@@ -71,12 +71,12 @@ pub struct GeneralizedSlotineLi {
     k: Vec<f64>,
     consensus: ConsensusLaw,
     sliding: SlidingLaw,
-    own: SliceSignal,
-    input: SliceSignal,
-    neighbor_state: SliceSignal,
-    neighbor_top: SliceSignal,
-    reference: SliceSignal,
-    offsets: SliceSignal,
+    own: SliceSignal<AgentBus>,
+    input: SliceSignal<AgentBus>,
+    neighbor_state: SliceSignal<MessageBus>,
+    neighbor_top: SliceSignal<MessageBus>,
+    reference: SliceSignal<MessageBus>,
+    offsets: SliceSignal<EdgeBus>,
 }
 
 #[cohort::plugin("GeneralizedSlotineLi", contract = GENERALIZED_SLOTINE_LI_SIGNALS)]
@@ -174,8 +174,8 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
             k: self.k.clone(),
             consensus: self.consensus,
             sliding: self.sliding,
-            own: ctx.slice(Bus::Agent, signals::CHAIN_STATE, m * n, Access::Read)?,
-            input: ctx.slice(Bus::Agent, signals::CHAIN_INPUT, n, Access::Write)?,
+            own: ctx.slice::<AgentBus>(signals::CHAIN_STATE, m * n, Access::Read)?,
+            input: ctx.slice::<AgentBus>(signals::CHAIN_INPUT, n, Access::Write)?,
             neighbor_state: ctx.subscribe_slice_from(signals::CHAIN_STATE, m * n, Senders::Agents)?,
             neighbor_top: ctx.subscribe_slice_from(signals::CHAIN_TOP, n, Senders::Agents)?,
             reference: ctx.subscribe_slice_from(
@@ -183,7 +183,7 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
                 3 * (REFERENCE_ORDER + 1),
                 Senders::References,
             )?,
-            offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, n * (MAX_OFFSET_ORDER + 1), Access::Read)?,
+            offsets: ctx.slice::<EdgeBus>(FORMATION_OFFSET_DERIVATIVES, n * (MAX_OFFSET_ORDER + 1), Access::Read)?,
         }))
     }
 }
@@ -226,7 +226,7 @@ impl Protocol for GeneralizedSlotineLi {
     }
 
     /// z^(k)(0) = x^(k+1)(0): s and its derivatives start at zero.
-    fn init(&self, _t: f64, bus: &[f64], z: &mut [f64]) {
+    fn init(&self, _t: f64, bus: &AgentBus, z: &mut [f64]) {
         let x = self.own.get(bus);
         z.copy_from_slice(&x[self.n..]);
     }

@@ -71,11 +71,11 @@ pub struct PreExcitation {
     direction: Vector3<f64>,
     damping: f64,
     until: PhaseEnd,
-    rotation: Signal<Matrix3<f64>>,
-    body_velocity: Signal<Vector3<f64>>,
-    virtual_acceleration: Signal<Vector3<f64>>,
-    capacity: Option<Signal<f64>>,
-    flag: Signal<f64>,
+    rotation: Signal<Matrix3<f64>, AgentBus>,
+    body_velocity: Signal<Vector3<f64>, AgentBus>,
+    virtual_acceleration: Signal<Vector3<f64>, AgentBus>,
+    capacity: Option<Signal<f64, EdgeBus>>,
+    flag: Signal<f64, AgentBus>,
 }
 
 #[cohort::plugin("PreExcitation", contract = PRE_EXCITATION_SIGNALS)]
@@ -108,7 +108,7 @@ impl ProtocolSpec for PreExcitationSpec {
                 other => other,
             })?;
         let virtual_acceleration =
-            ctx.rewrite::<Vector3<f64>>(Bus::Agent, signals::VIRTUAL_ACCELERATION).map_err(|_| {
+            ctx.rewrite::<Vector3<f64>, AgentBus>(signals::VIRTUAL_ACCELERATION).map_err(|_| {
                 BuildError::field(
                     "protocol",
                     format!(
@@ -169,7 +169,7 @@ impl Protocol for PreExcitation {
         self.inner.state_dim()
     }
 
-    fn init(&self, t: f64, agent_bus: &[f64], z: &mut [f64]) {
+    fn init(&self, t: f64, agent_bus: &AgentBus, z: &mut [f64]) {
         self.inner.init(t, agent_bus, z);
     }
 

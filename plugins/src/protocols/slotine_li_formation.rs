@@ -157,38 +157,38 @@ pub struct SlotineLiFormation {
     chi: usize,
     consensus: ConsensusLaw,
     sliding: SlidingLaw,
-    rotation: Signal<Matrix3<f64>>,
-    body_velocity: Signal<Vector3<f64>>,
-    euler: Signal<Vector3<f64>>,
-    trig: Signal<EulerTrig>,
-    angular_rate: Signal<Vector3<f64>>,
-    relative_position: Signal<Vector3<f64>>,
-    offsets: SliceSignal,
-    velocity: Signal<Vector3<f64>>,
-    acceleration: Signal<Vector3<f64>>,
+    rotation: Signal<Matrix3<f64>, AgentBus>,
+    body_velocity: Signal<Vector3<f64>, AgentBus>,
+    euler: Signal<Vector3<f64>, AgentBus>,
+    trig: Signal<EulerTrig, AgentBus>,
+    angular_rate: Signal<Vector3<f64>, AgentBus>,
+    relative_position: Signal<Vector3<f64>, EdgeBus>,
+    offsets: SliceSignal<EdgeBus>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Signal<Vector3<f64>, MessageBus>,
     /// With `feedforward: Commanded`: the neighbours' ν_j and this agent's own.
     commanded: Option<CommandedSignals>,
-    neighbor_euler: Signal<Vector3<f64>>,
-    neighbor_euler_rate: Signal<Vector3<f64>>,
-    neighbor_euler_acceleration: Signal<Vector3<f64>>,
-    virtual_acceleration: Signal<Vector3<f64>>,
-    angle_acceleration: Signal<f64>,
+    neighbor_euler: Signal<Vector3<f64>, MessageBus>,
+    neighbor_euler_rate: Signal<Vector3<f64>, MessageBus>,
+    neighbor_euler_acceleration: Signal<Vector3<f64>, MessageBus>,
+    virtual_acceleration: Signal<Vector3<f64>, AgentBus>,
+    angle_acceleration: Signal<f64, AgentBus>,
     rates: Option<Rates>,
 }
 
 /// What `feedforward: Commanded` reads and publishes.
 struct CommandedSignals {
     /// ν_j in an agent neighbour's message.
-    neighbor: Signal<Vector3<f64>>,
+    neighbor: Signal<Vector3<f64>, MessageBus>,
     /// ν_i in this agent's message.
-    own: Signal<Vector3<f64>>,
+    own: Signal<Vector3<f64>, MessageBus>,
 }
 
 /// What the exact derivative of ν_i needs.
 struct Rates {
-    jerk: Signal<Vector3<f64>>,
-    relative_position_rate: Signal<Vector3<f64>>,
-    out: Signal<[f64; 4]>,
+    jerk: Signal<Vector3<f64>, MessageBus>,
+    relative_position_rate: Signal<Vector3<f64>, EdgeBus>,
+    out: Signal<[f64; 4], AgentBus>,
 }
 
 #[cohort::plugin("SlotineLiFormation", contract = SLOTINE_LI_FORMATION_SIGNALS)]
@@ -262,7 +262,7 @@ impl ProtocolSpec for SlotineLiFormationSpec {
             trig: ctx.read(signals::ATTITUDE_TRIG)?,
             angular_rate: ctx.read(signals::ANGULAR_RATE)?,
             relative_position: ctx.read_edge(signals::RELATIVE_POSITION)?,
-            offsets: ctx.slice(Bus::Edge, FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,
+            offsets: ctx.slice::<EdgeBus>(FORMATION_OFFSET_DERIVATIVES, 3 * (MAX_OFFSET_ORDER + 1), Access::Read)?,
             velocity: ctx.subscribe(signals::VELOCITY)?,
             acceleration: ctx.subscribe(signals::ACCELERATION)?,
             commanded,
@@ -308,7 +308,7 @@ const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
 
 impl SlotineLiFormation {
     /// ξ̇_i and η̇_i from the on-board measurements.
-    fn own_rates(&self, bus: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    fn own_rates(&self, bus: &AgentBus) -> (Vector3<f64>, Vector3<f64>) {
         let r = self.rotation.get(bus);
         let eta_dot = self.trig.get(bus).euler_rate(&self.angular_rate.get(bus));
         (r * self.body_velocity.get(bus), eta_dot)
@@ -320,7 +320,7 @@ impl Protocol for SlotineLiFormation {
         4
     }
 
-    fn init(&self, _t: f64, bus: &[f64], z: &mut [f64]) {
+    fn init(&self, _t: f64, bus: &AgentBus, z: &mut [f64]) {
         let (xi_dot, eta_dot) = self.own_rates(bus);
         z[..3].copy_from_slice(xi_dot.as_slice());
         z[3] = eta_dot[self.chi];

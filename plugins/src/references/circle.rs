@@ -77,7 +77,7 @@ impl ReferenceSpec for CircleSpec {
 }
 
 impl Reference for Circle {
-    fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
+    fn evaluate(&self, t: f64, message: &mut MessageBus) -> BodyState {
         self.signals.publish(message, &self.path.derivatives(t))
     }
 }

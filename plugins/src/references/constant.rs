@@ -37,7 +37,7 @@ impl ReferenceSpec for ConstantSpec {
 }
 
 impl Reference for Constant {
-    fn evaluate(&self, _t: f64, message: &mut [f64]) -> BodyState {
+    fn evaluate(&self, _t: f64, message: &mut MessageBus) -> BodyState {
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
         d[0] = self.position;
         self.signals.publish(message, &d)

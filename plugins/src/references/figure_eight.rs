@@ -62,7 +62,7 @@ impl ReferenceSpec for FigureEightSpec {
 impl Reference for FigureEight {
     /// d^k/dt^k of a sin θ is a ω^k sin(θ + kπ/2), and of (b/2) sin 2θ it is
     /// (b/2) (2ω)^k sin(2θ + kπ/2).
-    fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
+    fn evaluate(&self, t: f64, message: &mut MessageBus) -> BodyState {
         let (sin, cos) = sin_cos(self.rate * t + self.phase);
         // sin 2θ and cos 2θ from θ's, so that the curve crosses c exactly where sin θ = 0
         let (sin2, cos2) = (2.0 * sin * cos, (cos - sin) * (cos + sin));

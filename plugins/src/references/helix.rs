@@ -52,7 +52,7 @@ impl ReferenceSpec for HelixSpec {
 impl Reference for Helix {
     /// The circle's derivatives, with the vertical part c_z + v_z t, whose derivative is v_z and
     /// has no higher one.
-    fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
+    fn evaluate(&self, t: f64, message: &mut MessageBus) -> BodyState {
         let mut d = self.circle.derivatives(t);
         d[0].z += self.climb_rate * t;
         d[1].z = self.climb_rate;

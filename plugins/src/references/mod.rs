@@ -45,13 +45,13 @@ pub(crate) const REFERENCE_SIGNALS: &[SignalUse] = &[
 pub(crate) struct ReferenceSignals {
     /// The constant attitude, and its rotation (computed once, not at every evaluation).
     attitude: (Vector3<f64>, Matrix3<f64>),
-    derivatives: SliceSignal,
-    velocity: Signal<Vector3<f64>>,
-    acceleration: Signal<Vector3<f64>>,
-    jerk: Signal<Vector3<f64>>,
-    euler: Signal<Vector3<f64>>,
-    euler_rate: Signal<Vector3<f64>>,
-    euler_acceleration: Signal<Vector3<f64>>,
+    derivatives: SliceSignal<MessageBus>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Signal<Vector3<f64>, MessageBus>,
+    jerk: Signal<Vector3<f64>, MessageBus>,
+    euler: Signal<Vector3<f64>, MessageBus>,
+    euler_rate: Signal<Vector3<f64>, MessageBus>,
+    euler_acceleration: Signal<Vector3<f64>, MessageBus>,
 }
 
 impl ReferenceSignals {
@@ -60,7 +60,7 @@ impl ReferenceSignals {
         let euler = Vector3::from(euler);
         Ok(ReferenceSignals {
             attitude: (euler, EulerTrig::new(&euler).rotation()),
-            derivatives: ctx.slice(Bus::Message, signals::POSITION_DERIVATIVES, 3 * (MAX_ORDER + 1), Access::Write)?,
+            derivatives: ctx.slice::<MessageBus>(signals::POSITION_DERIVATIVES, 3 * (MAX_ORDER + 1), Access::Write)?,
             velocity: ctx.publish(signals::VELOCITY)?,
             acceleration: ctx.publish(signals::ACCELERATION)?,
             jerk: ctx.publish(signals::JERK)?,
@@ -72,7 +72,7 @@ impl ReferenceSignals {
 
     /// Publishes ξ_r and its derivatives with a constant attitude, and returns the reference's
     /// body.
-    pub(crate) fn publish(&self, message: &mut [f64], d: &Derivatives) -> BodyState {
+    pub(crate) fn publish(&self, message: &mut MessageBus, d: &Derivatives) -> BodyState {
         let (euler, rotation) = self.attitude;
         let out = self.derivatives.get_mut(message);
         for (k, v) in d.iter().enumerate() {

@@ -11,11 +11,11 @@ use crate::signals;
 /// A built reference with its message buffer.
 pub(crate) struct Probe {
     reference: Box<dyn Reference>,
-    derivatives: Signal<[f64; 3 * (MAX_ORDER + 1)]>,
-    velocity: Signal<Vector3<f64>>,
-    acceleration: Signal<Vector3<f64>>,
-    jerk: Signal<Vector3<f64>>,
-    message: Vec<f64>,
+    derivatives: Signal<[f64; 3 * (MAX_ORDER + 1)], MessageBus>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Signal<Vector3<f64>, MessageBus>,
+    jerk: Signal<Vector3<f64>, MessageBus>,
+    message: Box<MessageBus>,
 }
 
 impl Probe {
@@ -25,25 +25,26 @@ impl Probe {
         let reference = spec.build(&mut h.context("r", Part::Reference, None))?;
         Ok(Probe {
             reference,
-            derivatives: h.signal(Bus::Message, signals::POSITION_DERIVATIVES).unwrap(),
-            velocity: h.signal(Bus::Message, signals::VELOCITY).unwrap(),
-            acceleration: h.signal(Bus::Message, signals::ACCELERATION).unwrap(),
-            jerk: h.signal(Bus::Message, signals::JERK).unwrap(),
-            message: h.buffer(Bus::Message),
+            derivatives: h.signal(signals::POSITION_DERIVATIVES).unwrap(),
+            velocity: h.signal(signals::VELOCITY).unwrap(),
+            acceleration: h.signal(signals::ACCELERATION).unwrap(),
+            jerk: h.signal(signals::JERK).unwrap(),
+            message: h.bus::<MessageBus>(),
         })
     }
 
     /// ξ_r^(0..=MAX_ORDER) at t, checking that the body and the signals published by name
     /// (velocity, acceleration, jerk) agree with `position_derivatives`.
     pub(crate) fn at(&mut self, t: f64) -> Derivatives {
-        let body = self.reference.evaluate(t, &mut self.message);
-        let flat = self.derivatives.get(&self.message);
+        let message = &mut *self.message;
+        let body = self.reference.evaluate(t, message);
+        let flat = self.derivatives.get(message);
         let d: Derivatives = std::array::from_fn(|k| Vector3::new(flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]));
         assert_eq!(body.position, d[0]);
         assert_eq!(body.velocity, d[1]);
-        assert_eq!(self.velocity.get(&self.message), d[1]);
-        assert_eq!(self.acceleration.get(&self.message), d[2]);
-        assert_eq!(self.jerk.get(&self.message), d[3]);
+        assert_eq!(self.velocity.get(message), d[1]);
+        assert_eq!(self.acceleration.get(message), d[2]);
+        assert_eq!(self.jerk.get(message), d[3]);
         d
     }
 }

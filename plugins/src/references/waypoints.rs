@@ -85,7 +85,7 @@ fn minimum_jerk(s: f64) -> [f64; MAX_ORDER + 1] {
 
 impl Reference for Waypoints {
     /// On the segment [t_a, t_b] with T = t_b − t_a, d^k/dt^k ξ_r = (ξ_b − ξ_a) h^(k)(s) / T^k.
-    fn evaluate(&self, t: f64, message: &mut [f64]) -> BodyState {
+    fn evaluate(&self, t: f64, message: &mut MessageBus) -> BodyState {
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
         // the number of knots at or before t: the segment starts at the last of them
         let b = self.times.partition_point(|&tk| tk <= t);

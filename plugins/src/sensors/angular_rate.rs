@@ -14,7 +14,7 @@ pub struct AngularRateSpec {}
 
 /// The built sensor.
 pub struct AngularRate {
-    rate: Signal<Vector3<f64>>,
+    rate: Signal<Vector3<f64>, AgentBus>,
 }
 
 #[cohort::plugin("AngularRate", contract = ANGULAR_RATE_SIGNALS)]
@@ -29,7 +29,7 @@ const ANGULAR_RATE_SIGNALS: &[SignalUse] =
     &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame")];
 
 impl Sensor for AngularRate {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
         self.rate.set(bus, body.angular_velocity);
     }
 }

@@ -18,12 +18,12 @@ pub struct AttitudeSpec {}
 
 /// The built sensor.
 pub struct Attitude {
-    euler: Signal<Vector3<f64>>,
-    rotation: Signal<Matrix3<f64>>,
-    trig: Signal<EulerTrig>,
+    euler: Signal<Vector3<f64>, AgentBus>,
+    rotation: Signal<Matrix3<f64>, AgentBus>,
+    trig: Signal<EulerTrig, AgentBus>,
     /// The vehicle's own trigonometry of its true attitude, when its plant keeps it: a
     /// noise-free sensor measures exactly those angles, so it copies them.
-    vehicle: Option<Signal<TrigOf>>,
+    vehicle: Option<Signal<TrigOf, AgentBus>>,
 }
 
 #[cohort::plugin("Attitude", contract = ATTITUDE_SIGNALS)]
@@ -53,7 +53,7 @@ const ATTITUDE_SIGNALS: &[SignalUse] = &[
 ];
 
 impl Sensor for Attitude {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
         let trig = match self.vehicle {
             Some(kept) => kept.get(bus).trig_of(&body.euler),
             None => EulerTrig::new(&body.euler),

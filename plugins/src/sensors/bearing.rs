@@ -20,8 +20,8 @@ pub struct BearingSpec {}
 
 /// The built sensor.
 pub struct Bearing {
-    bearing: Signal<Vector3<f64>>,
-    rate: Option<Signal<Vector3<f64>>>,
+    bearing: Signal<Vector3<f64>, EdgeBus>,
+    rate: Option<Signal<Vector3<f64>, EdgeBus>>,
 }
 
 #[cohort::plugin("Bearing", contract = BEARING_SIGNALS)]
@@ -46,7 +46,7 @@ const BEARING_SIGNALS: &[SignalUse] = &[
 ];
 
 impl EdgeSensor for Bearing {
-    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
         let zeta = own.rotation.transpose() * (other.position - own.position);
         let r = zeta.norm();
         let sigma = if r > 0.0 { zeta / r } else { Vector3::zeros() };

@@ -14,7 +14,7 @@ pub struct BodyVelocitySpec {}
 
 /// The built sensor.
 pub struct BodyVelocity {
-    velocity: Signal<Vector3<f64>>,
+    velocity: Signal<Vector3<f64>, AgentBus>,
 }
 
 #[cohort::plugin("BodyVelocity", contract = BODY_VELOCITY_SIGNALS)]
@@ -29,7 +29,7 @@ const BODY_VELOCITY_SIGNALS: &[SignalUse] =
     &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame")];
 
 impl Sensor for BodyVelocity {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
         self.velocity.set(bus, body.body_velocity());
     }
 }

@@ -94,13 +94,14 @@ struct Sampler {
 }
 
 impl Sampler {
-    fn build(
+    /// The sampler of the signals a sensor wrote on bus `B` since `mark`.
+    fn build<B: BusBuffer + ?Sized>(
         rate: Option<f64>,
         noise: &[SignalNoise],
         ctx: &mut BuildContext<'_>,
-        bus: Bus,
         mark: usize,
     ) -> Result<Sampler, BuildError> {
+        let bus = B::BUS;
         let written = ctx.written_since(mark, bus);
         let clock = match rate {
             Some(r) if !(r.is_finite() && r > 0.0 && r <= 1e6) => {
@@ -136,7 +137,7 @@ impl Sampler {
             let drift = match noise.drift_dim() {
                 0 => 0..0,
                 d => {
-                    let s = ctx.slice(bus, &format!("{name}_drift"), d, Access::Write)?;
+                    let s = ctx.slice::<B>(&format!("{name}_drift"), d, Access::Write)?;
                     s.offset()..s.offset() + s.dim()
                 }
             };
@@ -144,7 +145,7 @@ impl Sampler {
         }
         let first = names.first().copied().unwrap_or("sensor");
         let book = match clock {
-            Some(_) => ctx.slice(bus, &format!("{first}_sample"), 2, Access::Write)?.offset(),
+            Some(_) => ctx.slice::<B>(&format!("{first}_sample"), 2, Access::Write)?.offset(),
             None => 0,
         };
         let at = |n: &str| written.iter().find(|(w, _, _)| w == n).map(|(_, o, _)| *o);
@@ -160,7 +161,7 @@ impl Sampler {
     }
 
     /// Measures through `inner` when a sample is due, then adds the noise; holds otherwise.
-    fn measure(&self, at: &MeasureContext, bus: &mut [f64], inner: impl FnOnce(&mut [f64])) {
+    fn measure<B: BusBuffer + ?Sized>(&self, at: &MeasureContext, bus: &mut B, inner: impl FnOnce(&mut B)) {
         let Some(clock) = self.clock else {
             inner(bus);
             return;
@@ -168,12 +169,13 @@ impl Sampler {
         let k = clock.index_at(at.t);
         // 53 bits of the node's key: exact in an f64
         let tag = (at.other >> 11) as f64;
-        let (last, last_tag) = (bus[self.book], bus[self.book + 1]);
+        let (last, last_tag) = (bus.numbers()[self.book], bus.numbers()[self.book + 1]);
         let new_node = last == 0.0 || last_tag != tag;
         if !new_node && (!at.accepted || last == (k + 1) as f64) {
             return;
         }
         inner(bus);
+        let bus = bus.numbers_mut();
         let from = if new_node { None } else { Some(last as u64 - 1) };
         bus[self.book] = (k + 1) as f64;
         bus[self.book + 1] = tag;
@@ -228,7 +230,7 @@ impl SensorSpec for NoisySpec {
         let mark = ctx.mark();
         let name = self.sensor.typetag_name();
         let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
-        let sampler = Sampler::build(self.rate, &self.noise, ctx, Bus::Agent, mark)?;
+        let sampler = Sampler::build::<AgentBus>(self.rate, &self.noise, ctx, mark)?;
         Ok(Box::new(Noisy { inner, sampler }))
     }
 }
@@ -245,7 +247,7 @@ impl EdgeSensorSpec for NoisyEdgeSpec {
         let mark = ctx.mark();
         let name = self.sensor.typetag_name();
         let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
-        let sampler = Sampler::build(self.rate, &self.noise, ctx, Bus::Edge, mark)?;
+        let sampler = Sampler::build::<EdgeBus>(self.rate, &self.noise, ctx, mark)?;
         Ok(Box::new(NoisyEdge { inner, sampler }))
     }
 }
@@ -271,12 +273,12 @@ const NOISY_EDGE_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
 .when("with a rate")];
 
 impl Sensor for Noisy {
-    fn measure(&self, t: f64, body: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, t: f64, body: &BodyState, bus: &mut AgentBus) {
         let at = MeasureContext { t, accepted: true, own: 0, other: 0 };
         self.measure_in(&at, body, bus);
     }
 
-    fn measure_in(&self, at: &MeasureContext, body: &BodyState, bus: &mut [f64]) {
+    fn measure_in(&self, at: &MeasureContext, body: &BodyState, bus: &mut AgentBus) {
         self.sampler.measure(at, bus, |bus| self.inner.measure_in(at, body, bus));
     }
 
@@ -286,12 +288,12 @@ impl Sensor for Noisy {
 }
 
 impl EdgeSensor for NoisyEdge {
-    fn measure(&self, t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, t: f64, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
         let at = MeasureContext { t, accepted: true, own: 0, other: 0 };
         self.measure_in(&at, own, other, bus);
     }
 
-    fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+    fn measure_in(&self, at: &MeasureContext, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
         self.sampler.measure(at, bus, |bus| self.inner.measure_in(at, own, other, bus));
     }
 

@@ -17,8 +17,8 @@ pub struct RelativePositionSpec {}
 
 /// The built sensor.
 pub struct RelativePosition {
-    position: Signal<Vector3<f64>>,
-    rate: Option<Signal<Vector3<f64>>>,
+    position: Signal<Vector3<f64>, EdgeBus>,
+    rate: Option<Signal<Vector3<f64>, EdgeBus>>,
 }
 
 #[cohort::plugin("RelativePosition", contract = RELATIVE_POSITION_SIGNALS)]
@@ -45,7 +45,7 @@ const RELATIVE_POSITION_SIGNALS: &[SignalUse] = &[
 ];
 
 impl EdgeSensor for RelativePosition {
-    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
         let rt = own.rotation.transpose();
         let zeta = rt * (other.position - own.position);
         self.position.set(bus, zeta);

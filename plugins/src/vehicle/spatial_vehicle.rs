@@ -182,13 +182,13 @@ pub struct SpatialVehicle {
     params: VehicleParams,
     model: VehicleModel,
     visual_scale: f64,
-    actuation: Signal<[f64; 4]>,
-    velocity: Signal<Vector3<f64>>,
-    euler: Signal<Vector3<f64>>,
-    euler_rate: Signal<Vector3<f64>>,
-    acceleration: Signal<Vector3<f64>>,
-    euler_acceleration: Signal<Vector3<f64>>,
-    attitude: Signal<TrigOf>,
+    actuation: Signal<[f64; 4], AgentBus>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    euler: Signal<Vector3<f64>, MessageBus>,
+    euler_rate: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Signal<Vector3<f64>, MessageBus>,
+    euler_acceleration: Signal<Vector3<f64>, MessageBus>,
+    attitude: Signal<TrigOf, AgentBus>,
     /// 1/m and diag(I)⁻¹, for the equations of motion.
     inverse_mass: f64,
     inverse_inertia: Vector3<f64>,
@@ -214,7 +214,7 @@ impl SpatialVehicle {
         BodyState { position: v3(x, 0), rotation, euler: v3(x, 3), velocity, angular_velocity }
     }
 
-    fn publish_with(&self, x: &[f64], body: &BodyState, trig: &EulerTrig, message: &mut [f64]) {
+    fn publish_with(&self, x: &[f64], body: &BodyState, trig: &EulerTrig, message: &mut MessageBus) {
         self.velocity.set(message, body.velocity);
         self.euler.set(message, body.euler);
         let eta_dot = match self.model {
@@ -373,13 +373,13 @@ impl Plant for SpatialVehicle {
         self.body_with(x, &EulerTrig::new(&v3(x, 3)))
     }
 
-    fn publish_state(&self, x: &[f64], body: &BodyState, message: &mut [f64]) {
+    fn publish_state(&self, x: &[f64], body: &BodyState, message: &mut MessageBus) {
         self.publish_with(x, body, &EulerTrig::new(&body.euler), message);
     }
 
     /// The body and the state-derived message from one computation of the attitude's
     /// trigonometry, kept on the agent bus for [`derivative`](Plant::derivative).
-    fn observe(&self, x: &[f64], message: &mut [f64], agent_bus: &mut [f64]) -> BodyState {
+    fn observe(&self, x: &[f64], message: &mut MessageBus, agent_bus: &mut AgentBus) -> BodyState {
         let attitude = TrigOf::new(v3(x, 3));
         let body = self.body_with(x, &attitude.trig);
         self.publish_with(x, &body, &attitude.trig, message);
@@ -447,7 +447,7 @@ impl Plant for SpatialVehicle {
         }
     }
 
-    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
         let [thrust, tx, ty, tz] = self.actuation.get(agent_bus);
         let tau = Vector3::new(tx, ty, tz);
         let p = &self.params;
@@ -526,13 +526,13 @@ mod tests {
         let trig = EulerTrig::new(&body.euler);
         let eta_dot = trig.rate_matrix() * body.angular_velocity;
         let tau = p.torque_for(&trig, &eta_dot, &body.angular_velocity, &tau_tilde);
-        let mut bus = h.buffer(Bus::Agent);
-        let mut message = h.buffer(Bus::Message);
-        h.signal::<[f64; 4]>(Bus::Agent, signals::ACTUATION).unwrap().set(&mut bus, [thrust, tau.x, tau.y, tau.z]);
+        let mut bus = h.bus::<AgentBus>();
+        let mut message = h.bus::<MessageBus>();
+        h.signal::<[f64; 4], AgentBus>(signals::ACTUATION).unwrap().set(&mut bus, [thrust, tau.x, tau.y, tau.z]);
         let mut dx = vec![0.0; 12];
         plant.derivative(0.0, &x, &bus, &mut dx, &mut message);
-        let accel = h.signal::<Vector3<f64>>(Bus::Message, signals::ACCELERATION).unwrap().get(&message);
-        let eta_ddot = h.signal::<Vector3<f64>>(Bus::Message, signals::EULER_ACCELERATION).unwrap().get(&message);
+        let accel = h.signal::<Vector3<f64>, MessageBus>(signals::ACCELERATION).unwrap().get(&message);
+        let eta_ddot = h.signal::<Vector3<f64>, MessageBus>(signals::EULER_ACCELERATION).unwrap().get(&message);
         (accel, eta_ddot, p, body)
     }
 

@@ -21,9 +21,9 @@ pub struct ToyIntegratorSpec {
 
 pub struct ToyIntegrator {
     x0: f64,
-    u: Signal<f64>,
-    x: Signal<f64>,
-    x_dot: Option<Signal<f64>>,
+    u: Signal<f64, AgentBus>,
+    x: Signal<f64, MessageBus>,
+    x_dot: Option<Signal<f64, MessageBus>>,
 }
 
 #[typetag::serde(name = "ToyIntegrator")]
@@ -51,10 +51,10 @@ impl Plant for ToyIntegrator {
     fn body(&self, x: &[f64]) -> BodyState {
         BodyState { position: Vector3::new(x[0], 0.0, 0.0), rotation: Matrix3::identity(), ..Default::default() }
     }
-    fn publish_state(&self, x: &[f64], _body: &BodyState, message: &mut [f64]) {
+    fn publish_state(&self, x: &[f64], _body: &BodyState, message: &mut MessageBus) {
         self.x.set(message, x[0]);
     }
-    fn derivative(&self, _t: f64, _x: &[f64], bus: &[f64], dx: &mut [f64], message: &mut [f64]) {
+    fn derivative(&self, _t: f64, _x: &[f64], bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
         let u = self.u.get(bus);
         dx[0] = u;
         if let Some(x_dot) = self.x_dot {
@@ -68,7 +68,7 @@ impl Plant for ToyIntegrator {
 pub struct ToyPositionSpec {}
 
 pub struct ToyPosition {
-    x: Signal<f64>,
+    x: Signal<f64, AgentBus>,
 }
 
 #[typetag::serde(name = "ToyPosition")]
@@ -81,7 +81,7 @@ impl SensorSpec for ToyPositionSpec {
 cohort::register_plugin!(Sensor, "ToyPosition", ToyPositionSpec);
 
 impl Sensor for ToyPosition {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut [f64]) {
+    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
         self.x.set(bus, body.position.x);
     }
 }
@@ -107,10 +107,10 @@ pub struct ToyConsensus {
     damping: f64,
     feedforward: f64,
     probe: bool,
-    own: Signal<f64>,
-    x: Signal<f64>,
-    x_dot: Signal<f64>,
-    u: Signal<f64>,
+    own: Signal<f64, AgentBus>,
+    x: Signal<f64, MessageBus>,
+    x_dot: Signal<f64, MessageBus>,
+    u: Signal<f64, AgentBus>,
 }
 
 #[typetag::serde(name = "ToyConsensus")]
@@ -134,7 +134,7 @@ impl Protocol for ToyConsensus {
     fn state_dim(&self) -> usize {
         0
     }
-    fn init(&self, _t: f64, _bus: &[f64], _z: &mut [f64]) {}
+    fn init(&self, _t: f64, _bus: &AgentBus, _z: &mut [f64]) {}
     fn evaluate(&self, io: &mut ProtocolIo<'_>, _z: &[f64], _dz: &mut [f64]) {
         let x = self.own.get(io.agent_bus);
         let total = io.neighbors.total_weight();
@@ -163,8 +163,8 @@ pub struct ToyLowPassSpec {
 
 pub struct ToyLowPass {
     tau: f64,
-    x: Signal<f64>,
-    out: Signal<f64>,
+    x: Signal<f64, AgentBus>,
+    out: Signal<f64, AgentBus>,
 }
 
 #[typetag::serde(name = "ToyLowPass")]
@@ -183,10 +183,10 @@ impl AgentObserver for ToyLowPass {
     fn state_dim(&self) -> usize {
         1
     }
-    fn init(&self, _t: f64, _bus: &[f64], z: &mut [f64]) {
+    fn init(&self, _t: f64, _bus: &AgentBus, z: &mut [f64]) {
         z[0] = 0.0;
     }
-    fn evaluate(&self, _t: f64, bus: &mut [f64], z: &[f64], dz: &mut [f64]) {
+    fn evaluate(&self, _t: f64, bus: &mut AgentBus, z: &[f64], dz: &mut [f64]) {
         dz[0] = (self.x.get(bus) - z[0]) / self.tau;
         self.out.set(bus, z[0]);
     }
@@ -230,7 +230,7 @@ pub struct ScriptedMotion {
     amplitude: Vector3<f64>,
     w: f64,
     spin: f64,
-    velocity: Signal<Vector3<f64>>,
+    velocity: Signal<Vector3<f64>, MessageBus>,
 }
 
 #[typetag::serde(name = "ScriptedMotion")]
@@ -267,10 +267,10 @@ impl Plant for ScriptedMotion {
             angular_velocity: Vector3::new(0.0, 0.0, self.spin),
         }
     }
-    fn publish_state(&self, _x: &[f64], body: &BodyState, message: &mut [f64]) {
+    fn publish_state(&self, _x: &[f64], body: &BodyState, message: &mut MessageBus) {
         self.velocity.set(message, body.velocity);
     }
-    fn derivative(&self, _t: f64, _x: &[f64], _bus: &[f64], dx: &mut [f64], _message: &mut [f64]) {
+    fn derivative(&self, _t: f64, _x: &[f64], _bus: &AgentBus, dx: &mut [f64], _message: &mut MessageBus) {
         dx[0] = 1.0;
     }
 }
