@@ -12,6 +12,28 @@ use crate::build::Access;
 use crate::integrate::OdeSystem;
 use crate::signal::Bus;
 
+/// The index of the first number of `x` that is not finite, if one is not.
+///
+/// Every step checks its whole state, so the common case (all finite) is a branch-free scan:
+/// v − v is 0 for a finite v and NaN for an infinite or NaN one, and four running sums of it
+/// stay 0 exactly when every number is finite (the compiler keeps the four sums in one SIMD
+/// register). Only then is the state searched for the first culprit.
+#[inline]
+pub(crate) fn first_non_finite(x: &[f64]) -> Option<usize> {
+    let mut sums = [0.0f64; 4];
+    let chunks = x.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            sums[k] += c[k] - c[k];
+        }
+    }
+    for (k, v) in rest.iter().enumerate() {
+        sums[k] += v - v;
+    }
+    if sums.iter().all(|s| *s == 0.0) { None } else { x.iter().position(|v| !v.is_finite()) }
+}
+
 impl Engine<'_> {
     /// Retakes the RK4 step of length h from (t, x0), whose result was not finite, and names
     /// the first non-finite number: `RK4 stage 2 of the step from t = 11.87 s: signal
@@ -27,7 +49,7 @@ impl Engine<'_> {
                 for ((xi, x0i), ki) in x.iter_mut().zip(x0).zip(&k) {
                     *xi = x0i + cx * h * ki;
                 }
-                if let Some(j) = x.iter().position(|v| !v.is_finite()) {
+                if let Some(j) = first_non_finite(&x) {
                     return Some(format!(
                         "RK4 stage {} of the step from t = {} s: {} became {}",
                         s + 1,
@@ -41,7 +63,7 @@ impl Engine<'_> {
             if let Some(what) = self.first_non_finite_signal() {
                 return Some(format!("RK4 stage {} of the step from t = {} s: {what}", s + 1, seconds(t)));
             }
-            if let Some(j) = k.iter().position(|v| !v.is_finite()) {
+            if let Some(j) = first_non_finite(&k) {
                 return Some(format!(
                     "RK4 stage {} of the step from t = {} s: the derivative of {} became {}",
                     s + 1,
@@ -83,4 +105,28 @@ impl Engine<'_> {
 /// A time rounded to the nanosecond for people.
 fn seconds(t: f64) -> f64 {
     (t * 1e9).round() / 1e9
+}
+
+#[cfg(test)]
+mod first_non_finite_tests {
+    use super::first_non_finite;
+
+    #[test]
+    fn it_finds_the_first_number_that_is_not_finite() {
+        for n in 0..11 {
+            let x: Vec<f64> = (0..n).map(|k| k as f64 * 1e300).collect();
+            assert_eq!(first_non_finite(&x), None, "n = {n}");
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for at in 0..n {
+                    let mut y = x.clone();
+                    y[at] = bad;
+                    if at + 1 < n {
+                        y[n - 1] = f64::NAN;
+                    }
+                    assert_eq!(first_non_finite(&y), Some(at), "n = {n}, {bad} at {at}");
+                }
+            }
+        }
+        assert_eq!(first_non_finite(&[f64::MAX, -f64::MAX, f64::MIN_POSITIVE, -0.0]), None);
+    }
 }

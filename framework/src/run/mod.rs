@@ -41,7 +41,7 @@
 //! compiles, once, the evaluation order and the in-edges of every agent (a flat array per
 //! graph), so a switch swaps one index.
 
-mod blow_up;
+pub(crate) mod blow_up;
 mod cursor;
 pub(crate) mod engine;
 mod evaluation;

@@ -6,6 +6,7 @@ use super::{RunStats, Simulation};
 use crate::error::RunError;
 use crate::record::Recorder;
 use crate::run::RunView;
+use crate::run::blow_up::first_non_finite;
 use crate::run::engine::Engine;
 
 impl Simulation {
@@ -106,7 +107,7 @@ impl Simulation {
             };
             let landed = landed && (t_next - b).abs() <= eps;
             net.state.cursor.evaluated = false;
-            if let Some(k) = net.state.x().iter().position(|v| !v.is_finite()) {
+            if let Some(k) = first_non_finite(net.state.x()) {
                 let value = net.state.x()[k];
                 let what = match net.locate_blow_up(t, t_next - t, &self.start) {
                     Some(origin) => format!("{} (where it began: {origin})", net.describe_state_index(k)),
