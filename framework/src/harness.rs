@@ -142,16 +142,16 @@ impl NeighborSet {
     /// The neighbours, as a protocol sees them in [`ProtocolIo`](crate::protocol::ProtocolIo).
     pub fn view(&self) -> Neighbors<'_> {
         // The receiver is numbered after every sender; nothing writes the messages meanwhile.
-        let mailbox = Mailbox::new(
-            &self.messages,
-            SharedRead::new(&self.messages),
-            &self.messages,
-            &self.input_index,
-            self.message_stride,
-            self.message_stride,
-            self.edges.len(),
-            None,
-        );
+        let mailbox = Mailbox {
+            state: &self.messages,
+            input: SharedRead::new(&self.messages),
+            delayed: &self.messages,
+            input_index: &self.input_index,
+            stride: self.message_stride,
+            input_stride: self.message_stride,
+            receiver: self.edges.len(),
+            links: None,
+        };
         Neighbors::new(&self.edges, &self.edge_buses, 0, self.edge_stride, mailbox)
     }
 }

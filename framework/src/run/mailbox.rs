@@ -7,40 +7,29 @@ use crate::signal::MessageView;
 /// Every node's message, as one receiver may read it: state-derived signals are current;
 /// input-derived ones are current along a fresh edge (the sender is done) and the previous
 /// step's along any other.
+///
+/// While a view of a fresh sender lives, that sender's part of `input` must not be written: the
+/// engine makes a receiver's mailbox only once its fresh senders are done.
 #[derive(Clone, Copy)]
 pub struct Mailbox<'a> {
-    state: &'a [f64],
-    input: SharedRead<'a, f64>,
-    delayed: &'a [f64],
-    input_index: &'a [u32],
-    stride: usize,
-    input_stride: usize,
-    receiver: usize,
-    links: Option<&'a LinkView<'a>>,
+    /// Every node's message, `stride` numbers each.
+    pub(crate) state: &'a [f64],
+    /// Every node's current input-derived signals, packed by `input_index`
+    /// ([`BusLayout::packed_input_derived`](crate::signal::BusLayout::packed_input_derived)),
+    /// `input_stride` numbers each.
+    pub(crate) input: SharedRead<'a, f64>,
+    /// The same, as published at the first stage of the previous step.
+    pub(crate) delayed: &'a [f64],
+    pub(crate) input_index: &'a [u32],
+    pub(crate) stride: usize,
+    pub(crate) input_stride: usize,
+    /// The node whose mailbox this is.
+    pub(crate) receiver: usize,
+    /// With links, an edge that a link serves delivers the message it holds instead.
+    pub(crate) links: Option<&'a LinkView<'a>>,
 }
 
 impl<'a> Mailbox<'a> {
-    /// `state` holds every node's message, `stride` numbers each; `input` and `delayed` hold
-    /// their input-derived signals packed by `input_index`
-    /// ([`BusLayout::packed_input_derived`](crate::signal::BusLayout::packed_input_derived)),
-    /// `input_stride` numbers each. While a view of a fresh sender lives, that sender's part of
-    /// `input` must not be written: the engine hands out a receiver's mailbox only once its
-    /// fresh senders are done. With `links`, an edge that a link serves delivers the message it
-    /// holds instead.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn new(
-        state: &'a [f64],
-        input: SharedRead<'a, f64>,
-        delayed: &'a [f64],
-        input_index: &'a [u32],
-        stride: usize,
-        input_stride: usize,
-        receiver: usize,
-        links: Option<&'a LinkView<'a>>,
-    ) -> Self {
-        Mailbox { state, input, delayed, input_index, stride, input_stride, receiver, links }
-    }
-
     /// The message of node `sender` as the receiver sees it along network edge `edge`: what
     /// the edge's link holds when a link serves it, and otherwise [`view`](Mailbox::view).
     #[inline(always)]
@@ -62,7 +51,7 @@ impl<'a> Mailbox<'a> {
         let r = sender * self.input_stride..(sender + 1) * self.input_stride;
         let input = if fresh {
             // SAFETY: a fresh sender has finished its evaluation, and no thread writes its
-            // input-derived message until the next evaluation (see `Mailbox::new`).
+            // input-derived message until the next evaluation (see `Mailbox`).
             unsafe { self.input.part(r) }
         } else {
             &self.delayed[r]

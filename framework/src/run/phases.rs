@@ -124,16 +124,16 @@ impl Evaluation<'_> {
         let packed = unsafe { self.buffers.input_message.part_mut(i * s.input..(i + 1) * s.input) };
         unpack(self.parts.input_pairs, packed, own_message.numbers_mut());
         let dx_of = |r: &std::ops::Range<usize>| r.start - slot.x..r.end - slot.x;
-        let mailbox = Mailbox::new(
-            state_message,
-            self.buffers.input_message.reader(),
-            self.buffers.delayed,
-            self.parts.input_index,
-            s.message,
-            s.input,
-            i,
-            self.links.as_ref(),
-        );
+        let mailbox = Mailbox {
+            state: state_message,
+            input: self.buffers.input_message.reader(),
+            delayed: self.buffers.delayed,
+            input_index: self.parts.input_index,
+            stride: s.message,
+            input_stride: s.input,
+            receiver: i,
+            links: self.links.as_ref(),
+        };
         if self.parts.moving_formation {
             self.write_edge_offsets(slot, edge_bus);
         }

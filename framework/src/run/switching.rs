@@ -137,16 +137,16 @@ impl Engine<'_> {
             for sensor in kind.sensors_for(edge) {
                 sensor.measure_in(&at, &state.bodies[i], &state.bodies[edge.sender], bus);
             }
-            let mailbox = Mailbox::new(
-                &state.state_message,
-                SharedRead::new(&state.input_message),
-                &state.delayed,
-                &model.input_index,
-                strides.message,
-                strides.input,
-                i,
-                link_view.as_ref(),
-            );
+            let mailbox = Mailbox {
+                state: &state.state_message,
+                input: SharedRead::new(&state.input_message),
+                delayed: &state.delayed,
+                input_index: &model.input_index,
+                stride: strides.message,
+                input_stride: strides.input,
+                receiver: i,
+                links: link_view.as_ref(),
+            };
             let io = EdgeIo {
                 t,
                 agent_bus: AgentBus::of(&state.agent_bus[i * strides.agent..(i + 1) * strides.agent]),
