@@ -263,6 +263,13 @@ impl<'a> BuildContext<'a> {
                 message: format!("a {part} may not {verb} signals on the {bus} bus"),
             });
         }
+        if matches!(bus, Bus::Edge | Bus::Agent) && part != Part::Engine && name == UPDATE_MARK {
+            return Err(BuildError::Signal {
+                bus,
+                name: name.to_string(),
+                message: "is kept by the engine for the discrete updates of observers".into(),
+            });
+        }
         if bus == Bus::Edge
             && access == Access::Write
             && part != Part::Engine
@@ -555,6 +562,9 @@ pub const MESSAGE_AGE: &str = "message_age";
 /// Edge bus, written by the engine when the spec's links are not ideal: 1 when the newest packet
 /// sent on the edge was lost, else 0.
 pub const PACKET_LOST: &str = "packet_lost";
+/// Agent and edge bus, kept by the engine when some observer takes discrete updates: the samples
+/// taken and the time of the packet held when the observer was last updated.
+pub const UPDATE_MARK: &str = "update_mark";
 /// The edge-bus signal the engine writes on every edge i←j: the desired offset
 /// d_ij = p_i − p_j of the formation (for an edge from a reference, d = p_i).
 pub const FORMATION_OFFSET: &str = "formation_offset";

@@ -102,7 +102,7 @@ pub mod prelude {
     pub use crate::metric::{Metric, Reduction};
     pub use crate::model::Model;
     pub use crate::observer::{
-        AgentObserver, AgentObserverSpec, EdgeIo, EdgeObserver, InactiveEdgePolicy, ObserverSpec,
+        AgentObserver, AgentObserverSpec, EdgeIo, EdgeObserver, InactiveEdgePolicy, ObserverSpec, UpdateEvent,
     };
     pub use crate::plant::{InitialCondition, Plant, PlantSpec};
     pub use crate::protocol::{Neighbor, Neighbors, Protocol, ProtocolIo, ProtocolSpec};

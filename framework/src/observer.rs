@@ -1,4 +1,13 @@
-//! Observers: estimators with continuous state of their own, per directed edge or per agent.
+//! Observers: estimators with state of their own, per directed edge or per agent.
+//!
+//! An observer is a hybrid system, as Drake's discrete-update events make one: between events its
+//! state follows a prediction ż = f(t, z, y, m), integrated with the network; at an accepted state
+//! where something new has come, a new sample of one of the sampled sensors it reads or a new
+//! packet on its edge, it may jump, z⁺ = h(z⁻, y_k) ([`EdgeObserver::update`]). Updates happen at
+//! accepted states only (x(0), and the start of each step, where the run lands on every sample
+//! and every packet), never at an RK4 or Dormand–Prince trial stage, so a run stays
+//! deterministic and the same on any number of threads. An observer that takes no updates (the
+//! default) is a continuous observer, as the paper's are.
 
 use std::fmt::Debug;
 
@@ -47,6 +56,38 @@ pub trait EdgeObserver: Send + Sync {
 
     /// Computes ż and writes the estimates on the edge bus.
     fn evaluate(&self, io: &mut EdgeIo<'_>, z: &[f64], dz: &mut [f64]);
+
+    /// Whether the observer takes discrete updates ([`update`](EdgeObserver::update)). By
+    /// default not, and the engine never calls `update`.
+    fn takes_updates(&self) -> bool {
+        false
+    }
+
+    /// The discrete update z⁺ = h(z⁻, y_k) at an accepted state where `event` says what is new:
+    /// the edge's sensors have just measured (a new sample is on the bus), or the sender's
+    /// message is a new packet. It runs after the sensors and before
+    /// [`evaluate`](EdgeObserver::evaluate) at the same state, which then predicts from z⁺. At
+    /// x(0) there is no update: [`init`](EdgeObserver::init) takes the first sample. A held
+    /// observer ([`InactiveEdgePolicy::Freeze`]) takes none.
+    fn update(&self, _io: &EdgeIo<'_>, _event: UpdateEvent, _z: &mut [f64]) {}
+}
+
+/// What is new at an accepted state for an observer that takes discrete updates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UpdateEvent {
+    /// A sampled sensor the observer reads (on its edge, or the agent's own for an agent
+    /// observer) took a new sample.
+    pub sample: bool,
+    /// A new packet from the sender arrived on the edge (never on an ideal link, whose messages
+    /// are continuous, nor for an agent observer).
+    pub packet: bool,
+}
+
+impl UpdateEvent {
+    /// Whether anything is new.
+    pub fn any(&self) -> bool {
+        self.sample || self.packet
+    }
 }
 
 /// What happens to the observer of an edge that is not in the current graph.
@@ -79,4 +120,14 @@ pub trait AgentObserver: Send + Sync {
     fn init(&self, t: f64, agent_bus: &AgentBus, z: &mut [f64]);
     /// Computes ż and writes the estimates on the agent bus.
     fn evaluate(&self, t: f64, agent_bus: &mut AgentBus, z: &[f64], dz: &mut [f64]);
+
+    /// Whether the observer takes discrete updates, as an edge observer may
+    /// ([`EdgeObserver::takes_updates`]). By default not.
+    fn takes_updates(&self) -> bool {
+        false
+    }
+
+    /// z⁺ = h(z⁻, y_k) at an accepted state where one of the agent's sampled sensors took a new
+    /// sample, after the sensors and before [`evaluate`](AgentObserver::evaluate); none at x(0).
+    fn update(&self, _t: f64, _agent_bus: &AgentBus, _event: UpdateEvent, _z: &mut [f64]) {}
 }

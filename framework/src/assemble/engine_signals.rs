@@ -2,10 +2,11 @@
 //! derivatives, and, with imperfect links, each linked edge's message age and loss flag.
 
 use super::report::Reporter;
-use crate::build::{FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, MESSAGE_AGE, PACKET_LOST};
+use crate::build::{FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, MESSAGE_AGE, PACKET_LOST, UPDATE_MARK};
 use crate::error::SpecError;
 use crate::formation::{Formation, MAX_OFFSET_ORDER};
 use crate::link::LinkSpec;
+use crate::model::{AgentKind, UpdateMarks};
 use crate::signal::{Bus, EdgeBus, Role, SignalLayouts, SliceSignal};
 
 /// `formation_offset` (the offset's dim numbers) and `formation_offset_derivatives` (the offset
@@ -52,4 +53,18 @@ pub(super) fn declare_link_signals(
         Ok::<usize, SpecError>(offset)
     };
     Ok(Some((declare(MESSAGE_AGE)?, declare(PACKET_LOST)?)))
+}
+
+/// [`UPDATE_MARK`] on the agent bus if some agent observer takes discrete updates, and on the
+/// edge bus if some edge observer does.
+pub(super) fn declare_update_marks(kinds: &[AgentKind], layouts: &mut SignalLayouts) -> UpdateMarks {
+    let agent = kinds.iter().any(|k| k.agent_observer.as_ref().is_some_and(|o| o.takes_updates()));
+    let edge = kinds
+        .iter()
+        .any(|k| [&k.edge_observer, &k.reference_observer].into_iter().flatten().any(|o| o.takes_updates()));
+    let mut declare = |bus: Bus| {
+        let layout = if bus == Bus::Agent { &mut layouts.agent } else { &mut layouts.edge };
+        layout.declare(bus, UPDATE_MARK, 2, "array", None).expect("a name no part may declare").offset
+    };
+    UpdateMarks { agent: agent.then(|| declare(Bus::Agent)), edge: edge.then(|| declare(Bus::Edge)) }
 }

@@ -81,6 +81,7 @@ impl Model {
         // every part, built once per kind
         let (references, reference_ports) = kinds::build_references(spec, world, &mut layouts, &report)?;
         let (kinds, agent_kind) = kinds::build_kinds(&resolved, world, &mut layouts, &report)?;
+        let update_marks = engine_signals::declare_update_marks(&kinds, &mut layouts);
         kinds::build_unused_templates(spec, &resolved, world, &report)?;
         {
             let mut ports: Vec<&[crate::build::Port]> =
@@ -148,6 +149,7 @@ impl Model {
             seed: world.seed,
             links,
             link_signals,
+            update_marks,
             input_index: packing.index,
             input_pairs: packing.pairs,
         })

@@ -79,11 +79,22 @@ pub struct Model {
     /// Where the engine writes each linked edge's message age and whether its newest packet was
     /// lost (edge bus), with links.
     pub(crate) link_signals: Option<(usize, usize)>,
+    /// Where the engine keeps, for observers that take discrete updates, what they have seen.
+    pub(crate) update_marks: UpdateMarks,
     /// For each number of a message, its place among the packed input-derived numbers
     /// ([`crate::signal::NOT_PACKED`] for a state-derived one).
     pub(crate) input_index: Vec<u32>,
     /// The (whole, packed) offset of every input-derived number of a message.
     pub(crate) input_pairs: Vec<(u32, u32)>,
+}
+
+/// The offsets of [`crate::build::UPDATE_MARK`] (two numbers: the samples taken and the time of
+/// the packet held at the last update) on the agent bus and on the edge bus, when some agent or
+/// edge observer takes discrete updates.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct UpdateMarks {
+    pub agent: Option<usize>,
+    pub edge: Option<usize>,
 }
 
 impl Model {

@@ -15,7 +15,7 @@ use super::state::RunState;
 use super::thread_plan::{ThreadPlan, ThreadWork};
 use crate::body::BodyState;
 use crate::formation::Formation;
-use crate::model::{AgentKind, AgentSlot, Edge, Model, Topology};
+use crate::model::{AgentKind, AgentSlot, Edge, Model, Topology, UpdateMarks};
 use crate::observer::InactiveEdgePolicy;
 use crate::signal::{EdgeBus, SliceSignal};
 
@@ -114,6 +114,8 @@ pub(crate) struct Parts<'a> {
     pub strides: Strides,
     /// Where the engine writes a linked edge's message age and loss flag on the edge bus.
     pub link_signals: Option<(usize, usize)>,
+    /// Where the engine keeps what observers with discrete updates have seen.
+    pub update_marks: UpdateMarks,
 }
 
 /// The run's buffers an evaluation fills, shared by its threads.
@@ -216,6 +218,7 @@ impl<'a> Evaluation<'a> {
                 node_keys,
                 strides: Strides::of(model),
                 link_signals: model.link_signals,
+                update_marks: model.update_marks,
             },
             buffers: Buffers {
                 x: Shared::new(x),

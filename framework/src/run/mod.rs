@@ -56,6 +56,7 @@ mod step;
 mod switching;
 mod team;
 mod thread_plan;
+mod updates;
 mod view;
 
 pub use executor::{Executor, Threads};

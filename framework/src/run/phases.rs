@@ -9,6 +9,7 @@
 
 use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, stage_state, unpack, write_offsets};
 use super::mailbox::Mailbox;
+use super::updates::{NO_PACKET, PACKET_UNKNOWN, samples_taken, take_event};
 use crate::bus::{AgentBus, EdgeBus, MessageBus};
 use crate::formation::MAX_OFFSET_ORDER;
 use crate::inner_loop::InnerLoopIo;
@@ -145,6 +146,17 @@ impl Evaluation<'_> {
                 // SAFETY: agent i's own state; nothing else refers to it during the call.
                 o.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
             }
+            if let Some(mark) = self.parts.update_marks.agent
+                && self.stage.accepted
+                && o.takes_updates()
+            {
+                let samples = samples_taken(kind.sensors.iter().filter_map(|s| s.sample_period()), t);
+                let event = take_event(&mut agent_bus.numbers_mut()[mark..mark + 2], samples, NO_PACKET);
+                if !init && event.any() {
+                    // SAFETY: agent i's own state, as for `init`.
+                    o.update(t, agent_bus, event, unsafe { self.buffers.x.part_mut(r.clone()) });
+                }
+            }
             // SAFETY: agent i's state, not written while this slice lives.
             o.evaluate(t, agent_bus, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
         }
@@ -169,10 +181,12 @@ impl Evaluation<'_> {
             // accepted state (x(0) among them), its derivative discarded
             let show = self.stage.accepted && observer.is_some() && edge.assigned;
             let bus = &mut edge_bus[(e - edges.start) * s.edge..(e - edges.start + 1) * s.edge];
+            let mut packet_time = NO_PACKET;
             if let Some((links, (age, lost))) = links {
                 let r = links.row[e];
                 if r != super::links::NOT_LINKED {
-                    bus[age] = t - links.held_time[r as usize];
+                    packet_time = links.held_time[r as usize];
+                    bus[age] = t - packet_time;
                     bus[lost] = links.lost[r as usize];
                 }
             }
@@ -201,6 +215,19 @@ impl Evaluation<'_> {
                     if init {
                         // SAFETY: agent i's own state.
                         o.init(&io, unsafe { self.buffers.x.part_mut(r.clone()) });
+                    }
+                    if let Some(mark) = self.parts.update_marks.edge
+                        && self.stage.accepted
+                        && o.takes_updates()
+                    {
+                        let periods = kind.sensors_for(edge).iter().filter_map(|s| s.sample_period());
+                        let mark = &mut io.edge_bus.numbers_mut()[mark..mark + 2];
+                        let packet = if init { PACKET_UNKNOWN } else { packet_time };
+                        let event = take_event(mark, samples_taken(periods, t), packet);
+                        if !init && observe && event.any() {
+                            // SAFETY: agent i's own state.
+                            o.update(&io, event, unsafe { self.buffers.x.part_mut(r.clone()) });
+                        }
                     }
                     // SAFETY: agent i's state.
                     o.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);

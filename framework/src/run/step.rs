@@ -26,6 +26,16 @@ impl Engine<'_> {
         self.end_first_stage(t);
     }
 
+    /// k1 = F(t, x) at the run's accepted state again, where its first stage was evaluated by
+    /// another executor (a snapshot restored): a trial evaluation at (t, x), which samples
+    /// nothing, moves no delay and sends no packet, so the run goes on as if it had not stopped.
+    pub fn recompute_first_stage(&mut self) {
+        let (t, x) = (self.state.t, self.state.x.clone());
+        let mut k1 = vec![0.0; x.len()];
+        self.trial_derivative(t, &x, &mut k1);
+        self.exec.work.stage_derivative.copy_from_slice(&k1);
+    }
+
     /// The rest of the RK4 step from t to t + h, after [`first_stage`](Engine::first_stage) at
     /// (t, x): x becomes x(t + h), and t becomes `t_next` (t + h, exactly as the caller computed
     /// it, so that the run lands on its boundaries).

@@ -150,6 +150,10 @@ impl Simulation {
             return Err(RunError::Setup("the state restored is not that of a run of this model".into()));
         }
         self.state = state;
+        if self.state.cursor.evaluated {
+            // the first stage's k1 is the executor's, not the state's
+            Engine::new(&self.model, &mut self.state, &mut self.exec).recompute_first_stage();
+        }
         Ok(())
     }
 
