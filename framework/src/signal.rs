@@ -428,6 +428,7 @@ pub struct MessageView<'a> {
     input: &'a [f64],
     input_index: InputIndex<'a>,
     fresh: bool,
+    sent: Option<f64>,
 }
 
 /// Where a view finds its input-derived signals.
@@ -449,6 +450,7 @@ impl<'a> MessageView<'a> {
             input: if fresh { current } else { delayed },
             input_index: InputIndex::Mask(input_derived),
             fresh,
+            sent: None,
         }
     }
 
@@ -456,7 +458,22 @@ impl<'a> MessageView<'a> {
     /// input-derived ones from `input`, packed by `index` (the sender's current ones if `fresh`,
     /// else its delayed ones).
     pub(crate) fn packed(state: &'a [f64], input: &'a [f64], index: &'a [u32], fresh: bool) -> Self {
-        MessageView { state, input, input_index: InputIndex::Packed(index), fresh }
+        MessageView { state, input, input_index: InputIndex::Packed(index), fresh, sent: None }
+    }
+
+    /// The same view of a message that a link delivered as a packet sent at `t`.
+    pub(crate) fn sent_at_time(self, t: f64) -> Self {
+        MessageView { sent: Some(t), ..self }
+    }
+
+    /// The time the sender sent the message, when a link delivered it as a packet (its age is
+    /// then t − sent, as `message_age` on the edge bus says), so that an estimator can predict
+    /// the sender's state to the present from what it sent. `None` when the message arrives as
+    /// it is sent (an ideal link; on an edge that closes a cycle its input-derived signals are
+    /// one step old, [`is_fresh`](Self::is_fresh)), and at x(0), which is computed from the
+    /// senders' initial messages before any packet is sent.
+    pub fn sent_at(&self) -> Option<f64> {
+        self.sent
     }
 
     /// Whether input-derived signals are the sender's current ones.

@@ -58,13 +58,14 @@ impl AgentObserver for SampleHold {
 }
 
 /// An edge observer that counts its updates: z = (sample updates, packet updates, the x of
-/// `relative_position` at the last sample update). Writes them as `edge_updates`.
+/// `relative_position` at the last sample update). Writes them as `edge_updates`, with the time
+/// the held message was sent.
 #[derive(Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct UpdateCounterSpec {}
 
 struct UpdateCounter {
     relative: Signal<nalgebra::Vector3<f64>, EdgeBus>,
-    out: Signal<[f64; 3], EdgeBus>,
+    out: Signal<[f64; 4], EdgeBus>,
 }
 
 #[cohort::plugin("UpdateCounter")]
@@ -98,7 +99,12 @@ impl EdgeObserver for UpdateCounter {
     }
     fn evaluate(&self, io: &mut EdgeIo<'_>, z: &[f64], dz: &mut [f64]) {
         dz.fill(0.0);
-        self.out.set(io.edge_bus, [z[0], z[1], z[2]]);
+        // x(0) is computed from the initial messages themselves, before the links start
+        let sent = io.neighbor.sent_at().unwrap_or_else(|| {
+            assert_eq!(io.t, 0.0, "a link delivers every message after x(0)");
+            0.0
+        });
+        self.out.set(io.edge_bus, [z[0], z[1], z[2], sent]);
     }
 }
 
@@ -219,6 +225,7 @@ fn an_edge_observer_updates_at_each_sample_and_each_packet() {
             held.push(sent);
         }
         last = [bus[out], bus[out + 1], bus[out + 2]];
+        assert!((bus[out + 3] - sent).abs() < 1e-12, "the view's sending time at t = {}", view.t());
         // at each 25 Hz sample the observer takes p₁ − p₀ of the bodies there, and holds it
         if k % 40 == 0 {
             at_sample = view.body(1).position.x - view.body(0).position.x;

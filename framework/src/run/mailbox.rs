@@ -38,7 +38,8 @@ impl<'a> Mailbox<'a> {
             let r = links.row[edge];
             if r != NOT_LINKED {
                 let (state, input) = links.held(r as usize);
-                return MessageView::packed(state, input, self.input_index, true);
+                return MessageView::packed(state, input, self.input_index, true)
+                    .sent_at_time(links.held_time[r as usize]);
             }
         }
         self.view(sender, fresh)
