@@ -84,6 +84,8 @@ pub const RELATIVE_POSITION: &str = "relative_position";
 pub const RELATIVE_POSITION_RATE: &str = "relative_position_rate";
 /// Edge bus: the range estimate r̂_ij of (19), m.
 pub const RANGE_ESTIMATE: &str = "range_estimate";
+/// Edge bus: the standard deviation of a filter's range estimate, m.
+pub const RANGE_STD: &str = "range_std";
 /// Edge bus: ∫ΦᵀΦ dt of a range observer's excitation monitor, 1/s.
 pub const EXCITATION: &str = "excitation";
 /// Edge bus: ΦᵀΦ over the monitor's forgetting window, 1/s.

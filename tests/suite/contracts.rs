@@ -36,6 +36,13 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ("constant reference", (circle, r#"{"Constant": (position: (0.0, 0.0, 10.0))}"#)),
         ("waypoints", (circle, r#"{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (20.0, (5.0, 0.0, 10.0))])}"#)),
         ("commanded feedforward", ("k_2: 3.0)}", "k_2: 3.0, feedforward: Commanded)}")),
+        (
+            "pseudo-linear filter",
+            (
+                r#"{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#,
+                r#"{"PseudoLinearKalman": (bearing_std: 0.001, initial_range_std: 2.0)}"#,
+            ),
+        ),
     ];
     for (name, replacement) in variants {
         out.push((name.to_string(), util::parse(&util::paper_variant(&[replacement]))));
@@ -54,7 +61,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
     // every shipped plugin declares a contract, and every entry of every contract (conditional
     // ones included) is declared by some part in some network above
     let shipped: Vec<_> = plugins().into_iter().filter(|p| p.krate == "cohort_plugins").collect();
-    assert_eq!(shipped.len(), 32, "the shipped plugins");
+    assert_eq!(shipped.len(), 33, "the shipped plugins");
     let mut unseen = Vec::new();
     for p in &shipped {
         let contract = p.contract.unwrap_or_else(|| panic!("{} declares no contract", p.name));

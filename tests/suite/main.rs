@@ -22,6 +22,7 @@ mod cli;
 mod contracts;
 mod discrete_updates;
 mod engine;
+mod estimators;
 mod excitation;
 mod formations;
 mod fuzz_specs;

@@ -1,7 +1,9 @@
 //! Observers.
 
 mod excitation_monitor;
+mod pseudo_linear_kalman;
 mod range_observer;
 
 pub use excitation_monitor::{ExcitationMonitor, ExcitationMonitorSpec};
+pub use pseudo_linear_kalman::{PseudoLinearKalman, PseudoLinearKalmanSpec};
 pub use range_observer::{InitialRange, RangeObserver, RangeObserverSpec};
