@@ -1,4 +1,4 @@
-//! The pseudo-linear Kalman filter of bearing-only tracking (Lingren & Gong 1978; Aidala 1979;
+//! The pseudo-linear Kalman filter of bearing-only tracking (Lindgren & Gong 1978; Aidala 1979;
 //! in the form of Nardone, Lindgren & Gong 1984), per edge i←j, with discrete updates at the
 //! camera's frames ([`cohort::observer::EdgeObserver::update`]): the classical baseline against
 //! which the paper's range observer (16)–(20) and the other estimators are compared.
@@ -18,9 +18,9 @@
 //! Its known flaw: T is built from the noisy bearing, so the pseudo-measurement's noise is
 //! correlated with its "matrix" Tᵀ and the estimate is biased toward a shorter range as noise
 //! grows (Aidala & Nardone 1982); the bias vanishes without noise. Range is observable only
-//! while the relative motion turns the bearing: in a rigid formation the gain along g shrinks
-//! with P's component there, and the estimate is carried by the prediction (P1), which is exact
-//! when the velocities are.
+//! while the relative motion turns the bearing: a frame corrects q̂ across its bearing only, so
+//! in a rigid formation nothing more is learnt along g and the estimate is carried by the
+//! prediction (P1), which is exact when the velocities are.
 //!
 //! Writes `relative_position` (Rᵀ q̂, body frame, what the laws read), `range_estimate` (‖q̂‖)
 //! and `range_std` (√(gᵀ P g), m).
