@@ -179,7 +179,7 @@ fn the_framework_files_import_one_another_without_a_circle() {
     let (files, edges) = file_edges(&workspace().join("framework/src"));
     assert!(files.len() > 50, "found only {} files", files.len());
     // the graph is read right: edges that are known to exist are found
-    for known in [("plant.rs", "build.rs"), ("record/summary/accumulator.rs", "record/mod.rs")] {
+    for known in [("plant.rs", "build/mod.rs"), ("record/summary/accumulator.rs", "record/mod.rs")] {
         assert!(edges.iter().any(|(a, b)| (a.as_str(), b.as_str()) == known), "no edge {known:?}");
     }
     let mut graph: DiGraphMap<&str, ()> = DiGraphMap::new();

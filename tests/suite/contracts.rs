@@ -36,17 +36,18 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ("constant reference", (circle, r#"{"Constant": (position: (0.0, 0.0, 10.0))}"#)),
         ("waypoints", (circle, r#"{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (20.0, (5.0, 0.0, 10.0))])}"#)),
         ("commanded feedforward", ("k_2: 3.0)}", "k_2: 3.0, feedforward: Commanded)}")),
-        (
-            "pseudo-linear filter",
-            (
-                r#"{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#,
-                r#"{"PseudoLinearKalman": (bearing_std: 0.001, initial_range_std: 2.0)}"#,
-            ),
-        ),
     ];
     for (name, replacement) in variants {
         out.push((name.to_string(), util::parse(&util::paper_variant(&[replacement]))));
     }
+    let filter = util::paper_variant(&[
+        (r#"edge_sensors: [{"Bearing": ()}]"#, r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0)}]"#),
+        (
+            r#"{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#,
+            r#"{"PseudoLinearKalman": (bearing_std: 0.001, initial_range_std: 2.0)}"#,
+        ),
+    ]);
+    out.push(("pseudo-linear filter".to_string(), util::parse(&filter)));
     out
 }
 

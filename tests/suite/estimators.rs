@@ -35,3 +35,19 @@ fn the_pseudo_linear_filter_forms_the_formation_from_30_hz_bearings() {
     assert!(formation < 1e-2, "formation error {formation:e} m over [12, 20] s");
     assert!(range < 1e-2, "range error {range:e} m at 20 s");
 }
+
+#[test]
+fn the_filter_on_a_continuous_bearing_is_an_error_that_says_where_and_what_to_do() {
+    let text = util::paper_variant(&[(
+        "observer: {\"RangeObserver\": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}",
+        "observer: {\"PseudoLinearKalman\": (bearing_std: 0.001, initial_range_std: 2.0)}",
+    )]);
+    let err = match cohort::prelude::Model::assemble(&util::parse(&text)) {
+        Ok(_) => panic!("a filter on continuous bearings must be rejected"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("templates `quadrotor`.observer (PseudoLinearKalman)"), "{err}");
+    assert!(err.contains("reads `bearing` at its samples"), "{err}");
+    assert!(err.contains("measures it continuously") && err.contains("`Noisy` with a `rate`"), "{err}");
+    assert!(err.contains("line ") && err.contains("column "), "located: {err}");
+}

@@ -160,14 +160,28 @@ impl Wiring<'_> {
             if !present || !p.part.sees_edge(kind_is_reference) || !p.from.includes(kind_is_reference) {
                 continue;
             }
-            let written = self.ports[i].iter().any(|q| {
+            let writer = self.ports[i].iter().find(|q| {
                 q.bus == Bus::Edge
                     && q.access == Access::Write
                     && q.name == p.name
                     && q.part.on_reference_edge() == kind_is_reference
                     && q.part.stage() < p.part.stage()
             });
-            if !written {
+            if let Some(q) = writer
+                && p.needs_samples
+                && q.sample_period.is_none()
+            {
+                return Err(self.error_at(
+                    i,
+                    p.part,
+                    format!(
+                        "reads `{}` at its samples (it updates at each), but the {} measures it continuously: \
+                         give that sensor a sample clock (wrap it in `Noisy` with a `rate`, Hz, as a camera's)",
+                        p.name, q.part
+                    ),
+                ));
+            }
+            if writer.is_none() {
                 let which = if kind_is_reference {
                     "its edge from the reference (add it to `reference.sensors`)"
                 } else {

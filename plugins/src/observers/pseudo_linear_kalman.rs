@@ -96,7 +96,11 @@ impl ObserverSpec for PseudoLinearKalmanSpec {
             initial_range: self.initial_range,
             initial_range_var: self.initial_range_std * self.initial_range_std,
             process_noise: self.process_noise,
-            bearing: ctx.read_edge(signals::BEARING)?,
+            bearing: {
+                let bearing = ctx.read_edge(signals::BEARING)?;
+                ctx.require_sampled(Bus::Edge, signals::BEARING);
+                bearing
+            },
             rotation: ctx.read(signals::ROTATION)?,
             body_velocity: ctx.read(signals::BODY_VELOCITY)?,
             offset: ctx.read_edge(cohort::build::FORMATION_OFFSET)?,

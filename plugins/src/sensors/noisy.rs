@@ -231,6 +231,9 @@ impl SensorSpec for NoisySpec {
         let name = self.sensor.typetag_name();
         let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
         let sampler = Sampler::build::<AgentBus>(self.rate, &self.noise, ctx, mark)?;
+        if let Some(period) = sampler.period() {
+            ctx.mark_sampled(mark, period);
+        }
         Ok(Box::new(Noisy { inner, sampler }))
     }
 }
@@ -248,6 +251,9 @@ impl EdgeSensorSpec for NoisyEdgeSpec {
         let name = self.sensor.typetag_name();
         let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
         let sampler = Sampler::build::<EdgeBus>(self.rate, &self.noise, ctx, mark)?;
+        if let Some(period) = sampler.period() {
+            ctx.mark_sampled(mark, period);
+        }
         Ok(Box::new(NoisyEdge { inner, sampler }))
     }
 }

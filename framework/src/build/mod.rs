@@ -14,6 +14,8 @@ use std::fmt;
 
 use nalgebra::Vector3;
 
+mod sampling;
+
 use crate::capability::{Capability, Provider};
 use crate::error::BuildError;
 use crate::metric::Metric;
@@ -143,6 +145,11 @@ pub struct Port {
     /// For a use declared by a part built inside another ([`BuildContext::build_wrapped`]): the
     /// wrapped plugin's name, whose contract the use belongs to; `None` for the part's own plugin.
     pub wrapped: Option<&'static str>,
+    /// For a write: the period of the samples it is written at, s, when its part samples on a
+    /// clock and holds between ([`BuildContext::mark_sampled`]).
+    pub sample_period: Option<f64>,
+    /// For a read: the part reads it at its samples ([`BuildContext::require_sampled`]).
+    pub needs_samples: bool,
 }
 
 /// The context a part is built in.
@@ -225,6 +232,8 @@ impl<'a> BuildContext<'a> {
             dim,
             from_state: false,
             wrapped: self.wrapped,
+            sample_period: None,
+            needs_samples: false,
         });
         Ok(offset)
     }
@@ -348,6 +357,8 @@ impl<'a> BuildContext<'a> {
             dim,
             from_state: true,
             wrapped: self.wrapped,
+            sample_period: None,
+            needs_samples: false,
         });
         Ok(o)
     }
@@ -497,6 +508,8 @@ impl<'a> BuildContext<'a> {
             dim: T::DIM,
             from_state: false,
             wrapped: self.wrapped,
+            sample_period: None,
+            needs_samples: false,
         });
         Ok(Signal::new(offset))
     }
