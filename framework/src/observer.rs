@@ -4,8 +4,9 @@
 //! state follows a prediction ż = f(t, z, y, m), integrated with the network; at an accepted state
 //! where something new has come, a new sample of one of the sampled sensors it reads or a new
 //! packet on its edge, it may jump, z⁺ = h(z⁻, y_k) ([`EdgeObserver::update`]). Updates happen at
-//! accepted states only (x(0), and the start of each step, where the run lands on every sample
-//! and every packet), never at an RK4 or Dormand–Prince trial stage, so a run stays
+//! accepted states only (the start of each step, where the run lands on every sample and every
+//! packet; at x(0) `init` takes the first sample instead), never at an RK4 or Dormand–Prince
+//! trial stage, so a run stays
 //! deterministic and the same on any number of threads. An observer that takes no updates (the
 //! default) is a continuous observer, as the paper's are.
 
