@@ -6,8 +6,8 @@ use crate::build::{FORMATION_OFFSET, FORMATION_OFFSET_DERIVATIVES, MESSAGE_AGE, 
 use crate::error::SpecError;
 use crate::formation::{Formation, MAX_OFFSET_ORDER};
 use crate::link::LinkSpec;
-use crate::model::{AgentKind, UpdateMarks};
-use crate::signal::{Bus, EdgeBus, Role, SignalLayouts, SliceSignal};
+use crate::model::{AgentKind, FormationSignals, UpdateMarks};
+use crate::signal::{Bus, Role, SignalLayouts, SliceSignal};
 
 /// `formation_offset` (the offset's dim numbers) and `formation_offset_derivatives` (the offset
 /// and its derivatives up to [`MAX_OFFSET_ORDER`]), if the spec has a formation.
@@ -15,7 +15,7 @@ pub(super) fn declare_formation(
     formation: Option<&dyn Formation>,
     layouts: &mut SignalLayouts,
     report: &Reporter<'_>,
-) -> Result<Option<(SliceSignal<EdgeBus>, SliceSignal<EdgeBus>)>, SpecError> {
+) -> Result<Option<FormationSignals>, SpecError> {
     let Some(f) = formation else { return Ok(None) };
     let mut declare = |name: &str, dim: usize| {
         layouts

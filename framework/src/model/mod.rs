@@ -65,7 +65,7 @@ pub struct Model {
     pub(crate) policy: InactiveEdgePolicy,
     pub(crate) formation: Option<Box<dyn Formation>>,
     /// Where the engine writes d_ij and its derivatives on the edge bus.
-    pub(crate) formation_signal: Option<(SliceSignal<EdgeBus>, SliceSignal<EdgeBus>)>,
+    pub(crate) formation_signal: Option<FormationSignals>,
     pub(crate) layouts: SignalLayouts,
     pub(crate) state_dim: usize,
     /// The plants' initial states, agent after agent.
@@ -87,6 +87,10 @@ pub struct Model {
     /// The (whole, packed) offset of every input-derived number of a message.
     pub(crate) input_pairs: Vec<(u32, u32)>,
 }
+
+/// Where the engine writes d_ij (`formation_offset`) and d_ij with its derivatives
+/// (`formation_offset_derivatives`) on the edge bus.
+pub(crate) type FormationSignals = (SliceSignal<EdgeBus>, SliceSignal<EdgeBus>);
 
 /// The offsets of [`crate::build::UPDATE_MARK`] (two numbers: the samples taken and the time of
 /// the packet held at the last update) on the agent bus and on the edge bus, when some agent or

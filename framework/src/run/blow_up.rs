@@ -19,6 +19,7 @@ use crate::signal::Bus;
 /// stay 0 exactly when every number is finite (the compiler keeps the four sums in one SIMD
 /// register). Only then is the state searched for the first culprit.
 #[inline]
+#[allow(clippy::eq_op)] // v − v is the point: 0 for a finite v, NaN otherwise
 pub(crate) fn first_non_finite(x: &[f64]) -> Option<usize> {
     let mut sums = [0.0f64; 4];
     let chunks = x.chunks_exact(4);
