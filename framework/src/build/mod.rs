@@ -316,8 +316,7 @@ impl<'a> BuildContext<'a> {
     /// [`Plant::publish_state`] and from its inputs in [`Plant::derivative`]; every other part
     /// publishes while the control is computed.
     pub fn publish<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, MessageBus>, BuildError> {
-        let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Write)?;
-        Ok(Signal::new(o))
+        self.handle(name, Access::Write)
     }
 
     /// Publishes a signal that a plant computes from its state alone, before any control law of
@@ -363,10 +362,25 @@ impl<'a> BuildContext<'a> {
         Ok(o)
     }
 
+    /// A handle to a signal of type T on bus B, declared with `access`.
+    fn handle<T: SignalValue, B: BusBuffer + ?Sized>(
+        &mut self,
+        name: &str,
+        access: Access,
+    ) -> Result<Signal<T, B>, BuildError> {
+        Ok(Signal::new(self.declare(B::BUS, name, T::DIM, T::TYPE_NAME, access)?))
+    }
+
+    /// Restricts the read just declared to some senders ([`Port::from`]).
+    fn from_senders(&mut self, from: Senders) {
+        if let Some(p) = self.ports.last_mut() {
+            p.from = from;
+        }
+    }
+
     /// Reads a signal of the messages of the nodes this agent receives from.
     pub fn subscribe<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, MessageBus>, BuildError> {
-        let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
-        Ok(Signal::new(o))
+        self.handle(name, Access::Read)
     }
 
     /// Reads a signal of the messages of some of the nodes this agent receives from (other
@@ -376,11 +390,9 @@ impl<'a> BuildContext<'a> {
         name: &str,
         from: Senders,
     ) -> Result<Signal<T, MessageBus>, BuildError> {
-        let o = self.declare(Bus::Message, name, T::DIM, T::TYPE_NAME, Access::Read)?;
-        if let Some(p) = self.ports.last_mut() {
-            p.from = from;
-        }
-        Ok(Signal::new(o))
+        let signal = self.handle(name, Access::Read)?;
+        self.from_senders(from);
+        Ok(signal)
     }
 
     /// Like [`slice`](BuildContext::slice) for a message read from some senders only.
@@ -391,34 +403,28 @@ impl<'a> BuildContext<'a> {
         from: Senders,
     ) -> Result<SliceSignal<MessageBus>, BuildError> {
         let s = self.slice::<MessageBus>(name, dim, Access::Read)?;
-        if let Some(p) = self.ports.last_mut() {
-            p.from = from;
-        }
+        self.from_senders(from);
         Ok(s)
     }
 
     /// Writes a signal on the agent bus.
     pub fn write<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, AgentBus>, BuildError> {
-        let o = self.declare(Bus::Agent, name, T::DIM, T::TYPE_NAME, Access::Write)?;
-        Ok(Signal::new(o))
+        self.handle(name, Access::Write)
     }
 
     /// Reads a signal of the agent bus, written by an earlier part of the same agent.
     pub fn read<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, AgentBus>, BuildError> {
-        let o = self.declare(Bus::Agent, name, T::DIM, T::TYPE_NAME, Access::Read)?;
-        Ok(Signal::new(o))
+        self.handle(name, Access::Read)
     }
 
     /// Writes a signal on the bus of each edge the part works on.
     pub fn write_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, EdgeBus>, BuildError> {
-        let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Write)?;
-        Ok(Signal::new(o))
+        self.handle(name, Access::Write)
     }
 
     /// Reads a signal of the bus of each edge the part works on.
     pub fn read_edge<T: SignalValue>(&mut self, name: &str) -> Result<Signal<T, EdgeBus>, BuildError> {
-        let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
-        Ok(Signal::new(o))
+        self.handle(name, Access::Read)
     }
 
     /// Reads a signal of the bus of the part's edges from some senders only (a protocol that
@@ -429,11 +435,9 @@ impl<'a> BuildContext<'a> {
         name: &str,
         from: Senders,
     ) -> Result<Signal<T, EdgeBus>, BuildError> {
-        let o = self.declare(Bus::Edge, name, T::DIM, T::TYPE_NAME, Access::Read)?;
-        if let Some(p) = self.ports.last_mut() {
-            p.from = from;
-        }
-        Ok(Signal::new(o))
+        let signal = self.handle(name, Access::Read)?;
+        self.from_senders(from);
+        Ok(signal)
     }
 
     /// Declares a signal whose length is known only now, on bus `B`
