@@ -2,8 +2,10 @@
 
 mod excitation_monitor;
 mod pseudo_linear_kalman;
+mod range_estimate;
 mod range_observer;
 
 pub use excitation_monitor::{ExcitationMonitor, ExcitationMonitorSpec};
 pub use pseudo_linear_kalman::{PseudoLinearKalman, PseudoLinearKalmanSpec};
-pub use range_observer::{InitialRange, RangeObserver, RangeObserverSpec};
+pub use range_estimate::{InitialRange, RangeOutputs};
+pub use range_observer::{RangeObserver, RangeObserverSpec};

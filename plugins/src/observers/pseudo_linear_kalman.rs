@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::range_observer::InitialRange;
+use super::range_estimate::{InitialRange, RangeOutputs};
 use crate::signals;
 
 /// The pseudo-linear Kalman filter of an edge: relative position and its covariance from
@@ -41,7 +41,7 @@ pub struct PseudoLinearKalmanSpec {
     /// σ_b > 0, the standard deviation of a bearing's error, rad.
     pub bearing_std: f64,
     /// r̂(0), along the first bearing.
-    #[serde(default = "desired")]
+    #[serde(default)]
     pub initial_range: InitialRange,
     /// The standard deviation of r̂(0) along the bearing, m (> 0); across it the first bearing's
     /// error, r̂(0) σ_b.
@@ -49,10 +49,6 @@ pub struct PseudoLinearKalmanSpec {
     /// q_c ≥ 0, the intensity of the relative position's process noise, m²/s.
     #[serde(default)]
     pub process_noise: f64,
-}
-
-fn desired() -> InitialRange {
-    InitialRange::Desired
 }
 
 /// The built filter.
@@ -66,8 +62,7 @@ pub struct PseudoLinearKalman {
     body_velocity: Signal<Vector3<f64>, AgentBus>,
     offset: Signal<Vector3<f64>, EdgeBus>,
     neighbor_velocity: Signal<Vector3<f64>, MessageBus>,
-    relative_position: Signal<Vector3<f64>, EdgeBus>,
-    range_estimate: Signal<f64, EdgeBus>,
+    outputs: RangeOutputs,
     range_std: Signal<f64, EdgeBus>,
 }
 
@@ -77,20 +72,10 @@ impl ObserverSpec for PseudoLinearKalmanSpec {
         ensure_positive("bearing_std", self.bearing_std)?;
         ensure_positive("initial_range_std", self.initial_range_std)?;
         ensure_non_negative("process_noise", self.process_noise)?;
-        if let InitialRange::Value(r) = self.initial_range {
-            ensure_positive("initial_range", r)?;
-        }
-        let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
-        ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Range)?;
+        self.initial_range.validate("initial_range")?;
+        let outputs = RangeOutputs::declare(ctx)?;
         let range_std = ctx.write_edge(signals::RANGE_STD)?;
         ctx.record(Bus::Edge, signals::RANGE_STD, &["range_std"], Role::Trace)?;
-        let relative_position = ctx.write_edge(signals::RELATIVE_POSITION)?;
-        ctx.record(
-            Bus::Edge,
-            signals::RELATIVE_POSITION,
-            &["zeta_hat_x", "zeta_hat_y", "zeta_hat_z"],
-            Role::RelativePosition,
-        )?;
         Ok(Box::new(PseudoLinearKalman {
             bearing_var: self.bearing_std * self.bearing_std,
             initial_range: self.initial_range,
@@ -105,8 +90,7 @@ impl ObserverSpec for PseudoLinearKalmanSpec {
             body_velocity: ctx.read(signals::BODY_VELOCITY)?,
             offset: ctx.read_edge(cohort::build::FORMATION_OFFSET)?,
             neighbor_velocity: ctx.subscribe(signals::VELOCITY)?,
-            relative_position,
-            range_estimate,
+            outputs,
             range_std,
         }))
     }
@@ -172,10 +156,7 @@ impl EdgeObserver for PseudoLinearKalman {
 
     /// q̂(0) = r̂(0) g(0); P(0) = σ_r² g gᵀ + (r̂(0) σ_b)² (I − g gᵀ).
     fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
-        let r0 = match self.initial_range {
-            InitialRange::Desired => self.offset.get(io.edge_bus).norm(),
-            InitialRange::Value(r) => r,
-        };
+        let r0 = self.initial_range.at(&self.offset.get(io.edge_bus));
         let g = self.inertial_bearing(io);
         let along = g * g.transpose();
         let p = along * self.initial_range_var + (Matrix3::identity() - along) * (r0 * r0 * self.bearing_var);
@@ -205,8 +186,7 @@ impl EdgeObserver for PseudoLinearKalman {
         dz[3..].copy_from_slice(&[qc, 0.0, 0.0, qc, 0.0, qc]);
         let range = q.norm();
         let g = if range > 0.0 { q / range } else { Vector3::zeros() };
-        self.relative_position.set(io.edge_bus, r.transpose() * q);
-        self.range_estimate.set(io.edge_bus, range);
+        self.outputs.write(io.edge_bus, r.transpose() * q, range);
         self.range_std.set(io.edge_bus, (g.transpose() * covariance(z) * g)[0].max(0.0).sqrt());
     }
 }
@@ -218,19 +198,23 @@ mod tests {
     #[test]
     fn a_frame_removes_the_error_across_the_bearing_and_keeps_p_symmetric_and_positive() {
         // the truth at (3, 4, 0); the estimate 1 m off across the bearing and 0.5 m along it,
-        // with a covariance wide across it: one exact frame moves it onto the bearing's line
+        // P = 4 I. With P isotropic, K = 4 T / (4 + n), n = ‖q̂‖² σ_b², so (U3) leaves the error
+        // across the bearing n / (4 + n) of what it was and the error along it as it was, and
+        // (U4) leaves gᵀ P g = 4 and makes the variance across 4 n / (4 + n)
         let truth = Vector3::new(3.0, 4.0, 0.0);
         let g = truth.normalize();
         let q = truth + Vector3::new(-0.8, 0.6, 0.0) + g * 0.5;
         let p = Matrix3::identity() * 4.0;
-        let (q_plus, p_plus) = correct(&g, &q, &p, 1e-6);
+        let bearing_var = 1e-6;
+        let n = q.norm_squared() * bearing_var;
+        let (q_plus, p_plus) = correct(&g, &q, &p, bearing_var);
         let across = (Matrix3::identity() - g * g.transpose()) * (q_plus - truth);
-        assert!(across.norm() < 1e-4, "{across}");
-        // along the bearing nothing is learnt from one frame
-        assert!((g.dot(&(q_plus - truth)) - 0.5).abs() < 1e-3);
+        assert!((across.norm() - n / (4.0 + n)).abs() < 1e-12, "{across}");
+        assert!((g.dot(&(q_plus - truth)) - 0.5).abs() < 1e-12);
         assert!((p_plus - p_plus.transpose()).norm() < 1e-15);
-        assert!(p_plus.symmetric_eigen().eigenvalues.iter().all(|&e| e > 0.0));
-        assert!(((g.transpose() * p_plus * g)[0] - 4.0).abs() < 1e-3, "the range's variance stays");
+        assert!(((g.transpose() * p_plus * g)[0] - 4.0).abs() < 1e-12, "the range's variance stays");
+        let t1 = g.cross(&Vector3::z());
+        assert!(((t1.transpose() * p_plus * t1)[0] - 4.0 * n / (4.0 + n)).abs() < 1e-12);
         let plane = normal_plane(&g);
         assert!((plane.transpose() * plane - Matrix2::identity()).norm() < 1e-15);
         assert!((plane.transpose() * g).norm() < 1e-15);

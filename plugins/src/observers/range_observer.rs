@@ -36,17 +36,9 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 
 use super::excitation_monitor::{ExcitationMonitor, ExcitationMonitorSpec, MONITOR_STATES};
+use super::range_estimate::{InitialRange, RangeOutputs};
 use crate::sign::Sign;
 use crate::signals;
-
-/// How r̂(0) is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-pub enum InitialRange {
-    /// |d_ij|, the desired range of the formation.
-    Desired,
-    /// A given value, m.
-    Value(f64),
-}
 
 /// The finite-time sliding-mode range observer (16)–(20) of an edge: the range to the
 /// neighbour from its bearing, the agent's rates and velocity and the neighbour's velocity.
@@ -61,16 +53,12 @@ pub struct RangeObserverSpec {
     /// sign(·) in (19), or its approximation.
     pub sign: Sign,
     /// r̂(0).
-    #[serde(default = "desired")]
+    #[serde(default)]
     pub initial_range: InitialRange,
     /// An excitation monitor (Remark 1): ∫ΦᵀΦ, its window and γ × the time excited on the edge
     /// bus, in `edges.csv` and the summary. None by default.
     #[serde(default)]
     pub excitation: Option<ExcitationMonitorSpec>,
-}
-
-fn desired() -> InitialRange {
-    InitialRange::Desired
 }
 
 /// The built observer.
@@ -86,9 +74,8 @@ pub struct RangeObserver {
     body_velocity: Signal<Vector3<f64>, AgentBus>,
     offset: Signal<Vector3<f64>, EdgeBus>,
     neighbor_velocity: Signal<Vector3<f64>, MessageBus>,
-    relative_position: Signal<Vector3<f64>, EdgeBus>,
+    outputs: RangeOutputs,
     relative_position_rate: Option<Signal<Vector3<f64>, EdgeBus>>,
-    range_estimate: Signal<f64, EdgeBus>,
     monitor: Option<Monitor>,
 }
 
@@ -106,9 +93,7 @@ impl ObserverSpec for RangeObserverSpec {
         ensure_positive("alpha", self.alpha)?;
         ensure_positive("gamma", self.gamma)?;
         self.sign.validate("sign")?;
-        if let InitialRange::Value(r) = self.initial_range {
-            ensure_positive("initial_range", r)?;
-        }
+        self.initial_range.validate("initial_range")?;
         let wants_rate = ctx.is_read(Bus::Edge, signals::RELATIVE_POSITION_RATE);
         let relative_position_rate =
             if wants_rate { Some(ctx.write_edge(signals::RELATIVE_POSITION_RATE)?) } else { None };
@@ -126,15 +111,7 @@ impl ObserverSpec for RangeObserverSpec {
                 Some(Monitor { monitor, integral, window, capacity })
             }
         };
-        let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
-        ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Range)?;
-        let relative_position = ctx.write_edge(signals::RELATIVE_POSITION)?;
-        ctx.record(
-            Bus::Edge,
-            signals::RELATIVE_POSITION,
-            &["zeta_hat_x", "zeta_hat_y", "zeta_hat_z"],
-            Role::RelativePosition,
-        )?;
+        let outputs = RangeOutputs::declare(ctx)?;
         Ok(Box::new(RangeObserver {
             alpha: self.alpha,
             gamma: self.gamma,
@@ -147,9 +124,8 @@ impl ObserverSpec for RangeObserverSpec {
             body_velocity: ctx.read(signals::BODY_VELOCITY)?,
             offset: ctx.read_edge(cohort::build::FORMATION_OFFSET)?,
             neighbor_velocity: ctx.subscribe(signals::VELOCITY)?,
-            relative_position,
+            outputs,
             relative_position_rate,
-            range_estimate,
             monitor,
         }))
     }
@@ -212,10 +188,7 @@ impl EdgeObserver for RangeObserver {
     }
 
     fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
-        z[0] = match self.initial_range {
-            InitialRange::Desired => self.offset.get(io.edge_bus).norm(),
-            InitialRange::Value(r) => r,
-        };
+        z[0] = self.initial_range.at(&self.offset.get(io.edge_bus));
         self.start_filters(io, z);
         self.start_monitor(z);
     }
@@ -254,8 +227,7 @@ impl EdgeObserver for RangeObserver {
             m.window.set(io.edge_bus, z[14]);
             m.capacity.set(io.edge_bus, self.gamma * z[15]);
         }
-        self.relative_position.set(io.edge_bus, sigma * r_hat);
-        self.range_estimate.set(io.edge_bus, r_hat);
+        self.outputs.write(io.edge_bus, sigma * r_hat, r_hat);
         if let (Some(rate), Some(bearing_rate)) = (self.relative_position_rate, self.bearing_rate) {
             let sigma_dot = bearing_rate.get(io.edge_bus);
             rate.set(io.edge_bus, sigma_dot * r_hat + sigma * r_hat_dot);

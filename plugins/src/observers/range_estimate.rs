@@ -1,0 +1,67 @@
+//! What every range estimator of an edge i←j shares: how it chooses r̂(0), and what it writes
+//! for the laws, ζ̂ (`relative_position`, the receiver's body frame) and r̂ (`range_estimate`),
+//! recorded for the summary, the CSV files and the 3D view.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use cohort::prelude::*;
+
+use crate::signals;
+
+/// How r̂(0) is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub enum InitialRange {
+    /// |d_ij|, the desired range of the formation.
+    #[default]
+    Desired,
+    /// A given value, m.
+    Value(f64),
+}
+
+impl InitialRange {
+    /// Checks a given value (field `field`): it must be positive.
+    pub fn validate(&self, field: &str) -> Result<(), BuildError> {
+        match *self {
+            InitialRange::Value(r) => ensure_positive(field, r).map(|_| ()),
+            InitialRange::Desired => Ok(()),
+        }
+    }
+
+    /// r̂(0) on an edge whose formation offset is d_ij.
+    pub fn at(&self, offset: &Vector3<f64>) -> f64 {
+        match *self {
+            InitialRange::Desired => offset.norm(),
+            InitialRange::Value(r) => r,
+        }
+    }
+}
+
+/// The handles of ζ̂ and r̂ on the edge bus.
+pub struct RangeOutputs {
+    relative_position: Signal<Vector3<f64>, EdgeBus>,
+    range_estimate: Signal<f64, EdgeBus>,
+}
+
+impl RangeOutputs {
+    /// Declares and records `range_estimate` and `relative_position`.
+    pub fn declare(ctx: &mut BuildContext<'_>) -> Result<Self, BuildError> {
+        let range_estimate = ctx.write_edge(signals::RANGE_ESTIMATE)?;
+        ctx.record(Bus::Edge, signals::RANGE_ESTIMATE, &["range_estimate"], Role::Range)?;
+        let relative_position = ctx.write_edge(signals::RELATIVE_POSITION)?;
+        ctx.record(
+            Bus::Edge,
+            signals::RELATIVE_POSITION,
+            &["zeta_hat_x", "zeta_hat_y", "zeta_hat_z"],
+            Role::RelativePosition,
+        )?;
+        Ok(RangeOutputs { relative_position, range_estimate })
+    }
+
+    /// Writes ζ̂ (body frame) and r̂.
+    #[inline]
+    pub fn write(&self, bus: &mut EdgeBus, relative_position: Vector3<f64>, range: f64) {
+        self.relative_position.set(bus, relative_position);
+        self.range_estimate.set(bus, range);
+    }
+}
