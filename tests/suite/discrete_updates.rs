@@ -235,6 +235,7 @@ fn an_edge_observer_updates_at_each_sample_and_each_packet() {
     }
     // 25 samples after x(0)'s, and one packet update per packet the edge came to hold after x(0)'s
     assert_eq!(last[0], 25.0);
-    assert_eq!(last[1], (held.len() - 1) as f64, "packets held: {held:?}");
-    assert!((18..=21).contains(&(held.len() - 1)), "{} packets", held.len() - 1);
+    // packets k = 1, 2, … are sent at k/20 s and arrive 20 ms later: k = 1..=19 arrive by 1 s
+    assert_eq!(held.len() - 1, 19, "packets held: {held:?}");
+    assert_eq!(last[1], 19.0, "one packet update per new packet");
 }
