@@ -3,10 +3,9 @@
 //! ```
 //! # use cohort::harness::Harness;
 //! # use cohort::build::Part;
-//! # use cohort::signal::Bus;
 //! let mut h = Harness::new([0.0, 0.0, -9.81]);
 //! let ctx = h.context("agent", Part::Sensor(0), None);
-//! // spec.build(&mut ctx) ... then h.buffer(Bus::Agent) to call the part
+//! // spec.build(&mut ctx) ... then h.bus::<AgentBus>() to call the part
 //! # drop(ctx);
 //! ```
 
@@ -49,17 +48,12 @@ impl Harness {
         )
     }
 
-    /// A zeroed buffer of a bus, as long as its layout so far.
-    pub fn buffer(&self, bus: Bus) -> Vec<f64> {
-        vec![0.0; self.layouts.bus(bus).stride()]
-    }
-
     /// A zeroed buffer of bus `B`, as long as its layout so far (`harness.bus::<AgentBus>()`).
     pub fn bus<B: BusBuffer + ?Sized>(&self) -> Box<B> {
-        B::boxed(self.buffer(B::BUS))
+        B::boxed(vec![0.0; self.layouts.bus(B::BUS).stride()])
     }
 
-    /// A handle to a signal some part declared, to write inputs or read outputs in a test.
+    /// A handle to a signal some part declared, to write inputs or read outputs in a test
     /// (`harness.signal::<f64, EdgeBus>("range_estimate")`).
     pub fn signal<T: SignalValue, B: BusBuffer + ?Sized>(&self, name: &str) -> Option<Signal<T, B>> {
         let e = self.layouts.bus(B::BUS).find(name)?;
