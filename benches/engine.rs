@@ -6,6 +6,10 @@
 //!
 //! `cargo bench --bench engine -- integrators [--runs K]` (only when named): work against
 //! accuracy of RK4 and Dormand–Prince on the paper run (`docs/performance.md`).
+//!
+//! `cargo bench --bench engine -- estimators [--runs K] [--duration S]` (only when named): the
+//! paper run with a 30 Hz camera under each range estimator, side by side, and what each costs
+//! per edge and step beyond the paper's observer (`docs/estimators.md`).
 
 #[path = "util/swarm_spec.rs"]
 mod swarm_spec;
@@ -250,10 +254,11 @@ fn main() {
     // `--on K`: the `swarm` case on K threads
     let on = args.iter().position(|a| a == "--on").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
     let sizes = |all: &[usize]| agents.map_or_else(|| all.to_vec(), |n| vec![n]);
-    let cases = ["paper", "swarm", "threads", "swarm_10k", "assembly", "integrators"];
+    let cases = ["paper", "swarm", "threads", "swarm_10k", "assembly", "integrators", "estimators"];
     let want = |name: &str| !args.iter().any(|a| cases.contains(&a.as_str())) || args.iter().any(|a| a == name);
-    // `integrators` runs only when named
-    let want = |name: &str| want(name) && (name != "integrators" || args.iter().any(|a| a == name));
+    // `integrators` and `estimators` run only when named
+    let named = ["integrators", "estimators"];
+    let want = |name: &str| want(name) && (!named.contains(&name) || args.iter().any(|a| a == name));
     if want("paper") {
         paper(runs, duration);
     }
@@ -271,6 +276,55 @@ fn main() {
     }
     if want("integrators") {
         integrators(runs.min(3));
+    }
+    if want("estimators") {
+        estimators(runs, duration.unwrap_or(2.0));
+    }
+}
+
+/// The paper run with bearings from a 30 Hz camera of 0.5° noise under each estimator, run
+/// round-robin; each line gives the median run time and the cost per edge and step beyond the
+/// paper's observer's.
+fn estimators(runs: usize, duration: f64) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper_section5.ron");
+    let paper = std::fs::read_to_string(&path).expect("the paper spec");
+    let observer =
+        r#"observer: {"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#;
+    let camera = r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0, noise: [(signal: "bearing", model: Direction(std_deg: 0.5))])}]"#;
+    let cases = [
+        ("RangeObserver (16)-(20)", observer),
+        (
+            "PseudoLinearKalman",
+            r#"observer: {"PseudoLinearKalman": (bearing_std: 0.008727, initial_range_std: 3.0, process_noise: 0.01)}"#,
+        ),
+        (
+            "SphericalKalman",
+            r#"observer: {"SphericalKalman": (bearing_std: 0.008727, initial_range_std: 3.0, velocity_noise: 1e-5)}"#,
+        ),
+    ];
+    let specs: Vec<LoadedSpec> = cases
+        .iter()
+        .map(|(_, o)| {
+            let text = paper.replace(r#"edge_sensors: [{"Bearing": ()}]"#, camera).replace(observer, o);
+            let mut loaded = parse_spec(text, &path).expect("the variant parses");
+            loaded.spec.time.duration = duration;
+            loaded
+        })
+        .collect();
+    let mut times = vec![Vec::new(); specs.len()];
+    let mut edge_steps = 0.0;
+    for _ in 0..runs {
+        for (k, loaded) in specs.iter().enumerate() {
+            let (t, stats) = simulate(loaded);
+            times[k].push(t);
+            edge_steps = 13.0 * stats.steps as f64;
+        }
+    }
+    let medians: Vec<Duration> = times.into_iter().map(median).collect();
+    println!("the paper run, {duration} s, 30 Hz camera with 0.5°, 13 observed edges (median of {runs}, round-robin):");
+    for ((name, _), m) in cases.iter().zip(&medians) {
+        let extra = (m.as_secs_f64() - medians[0].as_secs_f64()) * 1e9 / edge_steps;
+        println!("  {name:<24} {:>8.1} ms   {extra:>+8.1} ns per edge and step beyond the paper's observer", ms(*m));
     }
 }
 

@@ -221,6 +221,13 @@ pub enum Role {
     /// the summary reports when it first exceeded the edge's initial range error, and warns of
     /// the edges where it never did.
     Excitation,
+    /// Edge bus: the standard deviation σ_r (m) of the [`Role::Range`] estimate, drawn as the
+    /// band r̂ ± 2σ_r next to it in the range plots.
+    RangeStd,
+    /// Edge bus: the covariance (m², 3×3, the receiver's body frame) of the
+    /// [`Role::RelativePosition`] estimate, drawn as its 2σ ellipsoid where the estimate puts the
+    /// sender.
+    PositionCovariance,
 }
 
 /// One signal of a bus layout.

@@ -86,6 +86,8 @@ pub const RELATIVE_POSITION_RATE: &str = "relative_position_rate";
 pub const RANGE_ESTIMATE: &str = "range_estimate";
 /// Edge bus: the standard deviation of a filter's range estimate, m.
 pub const RANGE_STD: &str = "range_std";
+/// Edge bus: the covariance of a filter's `relative_position`, m², the receiver's body frame.
+pub const RELATIVE_POSITION_COVARIANCE: &str = "relative_position_covariance";
 /// Edge bus: ∫ΦᵀΦ dt of a range observer's excitation monitor, 1/s.
 pub const EXCITATION: &str = "excitation";
 /// Edge bus: ΦᵀΦ over the monitor's forgetting window, 1/s.

@@ -12,7 +12,8 @@ use cohort::registry::{Kind, plugins};
 
 /// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
 /// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, the
-/// pre-excitation study's law in `PreExcitation`, each checked against its own contract), and variants
+/// pre-excitation study's law in `PreExcitation`, each checked against its own contract; the
+/// real world's `SphericalKalman`), and variants
 /// of the paper's that use the exact desired-attitude rate (jerk, rates), the other references and
 /// the commanded feedforward of `SlotineLiFormation`.
 fn networks() -> Vec<(String, LoadedSpec)> {
@@ -24,6 +25,7 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         "quadrotor_ring",
         "studies/thrust_limit",
         "paper_section5_real",
+        "paper_section5_real_kalman",
         "studies/pre_excitation",
     ] {
         let path = util::root().join("specs").join(format!("{name}.ron"));
@@ -62,7 +64,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
     // every shipped plugin declares a contract, and every entry of every contract (conditional
     // ones included) is declared by some part in some network above
     let shipped: Vec<_> = plugins().into_iter().filter(|p| p.krate == "cohort_plugins").collect();
-    assert_eq!(shipped.len(), 33, "the shipped plugins");
+    assert_eq!(shipped.len(), 34, "the shipped plugins");
     let mut unseen = Vec::new();
     for p in &shipped {
         let contract = p.contract.unwrap_or_else(|| panic!("{} declares no contract", p.name));

@@ -75,7 +75,7 @@ impl ObserverSpec for PseudoLinearKalmanSpec {
         self.initial_range.validate("initial_range")?;
         let outputs = RangeOutputs::declare(ctx)?;
         let range_std = ctx.write_edge(signals::RANGE_STD)?;
-        ctx.record(Bus::Edge, signals::RANGE_STD, &["range_std"], Role::Trace)?;
+        ctx.record(Bus::Edge, signals::RANGE_STD, &["range_std"], Role::RangeStd)?;
         Ok(Box::new(PseudoLinearKalman {
             bearing_var: self.bearing_std * self.bearing_std,
             initial_range: self.initial_range,

@@ -40,6 +40,7 @@
 mod blueprint;
 mod plots;
 mod scene;
+mod uncertainty;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

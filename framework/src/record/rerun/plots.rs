@@ -14,11 +14,30 @@ enum Source {
     FormationError(usize),
     FormationMax,
     FormationMean,
-    Euler { agent: usize, k: usize },
-    AgentBus { agent: usize, offset: usize },
+    Euler {
+        agent: usize,
+        k: usize,
+    },
+    AgentBus {
+        agent: usize,
+        offset: usize,
+    },
     Range(usize),
-    EdgeBus { edge: usize, offset: usize },
-    RangeError { edge: usize, offset: usize },
+    EdgeBus {
+        edge: usize,
+        offset: usize,
+    },
+    RangeError {
+        edge: usize,
+        offset: usize,
+    },
+    /// r̂ + k σ_r, a side of an estimate's band.
+    RangeBand {
+        edge: usize,
+        estimate: usize,
+        std: usize,
+        k: f64,
+    },
     RangeErrorMax(usize),
     Graph,
     Nothing,
@@ -168,6 +187,14 @@ impl Plots {
                                 })
                         })
                         .collect();
+                    // a filter's σ_r: the band r̂ ± 2σ_r beside its estimate
+                    let std = net
+                        .layouts()
+                        .edge
+                        .entries()
+                        .iter()
+                        .find(|e| matches!(e.record, Some((_, Role::RangeStd))))
+                        .map(|e| e.offset);
                     let mut receivers: Vec<usize> = observed.iter().map(|&e| net.edge_info(e).receiver).collect();
                     receivers.dedup();
                     for &r in receivers.iter().take(spec.max_series.max(1)) {
@@ -182,6 +209,16 @@ impl Plots {
                                 Source::EdgeBus { edge: e, offset: estimate.offset },
                             );
                             plot.series(format!("r from {from}"), agent_rgb(s, true), Source::Range(e));
+                            if let Some(std) = std {
+                                for k in [2.0, -2.0] {
+                                    let side = if k > 0.0 { "+" } else { "−" };
+                                    plot.series(
+                                        format!("r̂ {side} 2σ from {from}"),
+                                        agent_rgb(s, true),
+                                        Source::RangeBand { edge: e, estimate: estimate.offset, std, k },
+                                    );
+                                }
+                            }
                         }
                         group.plots.push(p.push(plot));
                     }
@@ -324,6 +361,10 @@ impl Plots {
                     Source::Range(e) => net.edge_range(e),
                     Source::EdgeBus { edge, offset } => net.edge_bus(edge)[offset],
                     Source::RangeError { edge, offset } => net.edge_bus(edge)[offset] - net.edge_range(edge),
+                    Source::RangeBand { edge, estimate, std, k } => {
+                        let bus = net.edge_bus(edge);
+                        bus[estimate] + k * bus[std]
+                    }
                     Source::RangeErrorMax(offset) => (0..net.edge_count())
                         .filter(|&e| {
                             let i = net.edge_info(e);

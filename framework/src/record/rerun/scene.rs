@@ -14,6 +14,8 @@ use crate::signal::{Bus, Role};
 use crate::spec::RecordingSpec;
 use crate::visual::{Shape, Tint, agent_color};
 
+use super::uncertainty::Ellipsoids;
+
 fn f3(v: &Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
@@ -63,6 +65,7 @@ struct ObservedEdge {
     receiver: usize,
     direction: Option<usize>,
     estimate: Option<usize>,
+    covariance: Option<usize>,
 }
 
 /// Trails: a ring of past positions per drawn agent.
@@ -88,6 +91,7 @@ pub(super) struct Scene {
     graph: Rows,
     bearings: Rows,
     estimates: Rows,
+    uncertainty: Option<Ellipsoids>,
     observed: Vec<ObservedEdge>,
     bearing_length: f64,
     trails: Trails,
@@ -159,8 +163,12 @@ impl Scene {
                         receiver: info.receiver,
                         direction: edge_signal(net, info.receiver, Role::Direction),
                         estimate: edge_signal(net, info.receiver, Role::RelativePosition),
+                        covariance: edge_signal(net, info.receiver, Role::PositionCovariance),
                     });
                 }
+            }
+            if scene.observed.iter().any(|o| o.estimate.is_some() && o.covariance.is_some()) {
+                scene.uncertainty = Some(Ellipsoids::default());
             }
         }
         if !net.reference_names().is_empty() {
@@ -299,6 +307,9 @@ impl Scene {
         rec.log_static("world/bearings", &Arrows3D::update_fields().with_radii([0.012f32]))?;
         rec.log_static("world/estimates", &Points3D::update_fields().with_radii([0.12f32]))?;
         rec.log_static("world/estimate_errors", &LineStrips3D::update_fields().with_radii([0.01f32]))?;
+        if self.uncertainty.is_some() {
+            Ellipsoids::log_static(rec)?;
+        }
         rec.log_static(
             "world/trails",
             &LineStrips3D::update_fields()
@@ -359,13 +370,21 @@ impl Scene {
             }
             if let Some(o) = oe.estimate {
                 let zeta = Vector3::new(bus[o], bus[o + 1], bus[o + 2]);
-                self.estimates.a.push(f3(&(body.position + body.rotation * zeta)));
+                let at = body.position + body.rotation * zeta;
+                if let (Some(ellipsoids), Some(k)) = (&mut self.uncertainty, oe.covariance) {
+                    let sigma = nalgebra::Matrix3::from_column_slice(&bus[k..k + 9]);
+                    ellipsoids.push(&at, &sigma, &body.rotation, c);
+                }
+                self.estimates.a.push(f3(&at));
                 self.estimates.b.push(f3(&net.body(net.edge_info(oe.edge).sender).position));
                 self.estimates.colors.push(c);
             }
         }
         self.bearings.lengths.push(self.bearings.a.len() - before.0);
         self.estimates.lengths.push(self.estimates.a.len() - before.1);
+        if let Some(ellipsoids) = &mut self.uncertainty {
+            ellipsoids.end_row();
+        }
         let tr = &mut self.trails;
         if !tr.agents.is_empty() && t >= tr.next - 1e-9 * tr.period.max(1e-12) {
             tr.next = t + tr.period;
@@ -483,6 +502,9 @@ impl Scene {
                     .columns(e.lengths.iter().copied())?,
             )?;
             e.clear();
+            if let Some(ellipsoids) = &mut self.uncertainty {
+                ellipsoids.send(rec, time())?;
+            }
         }
         Ok(())
     }
