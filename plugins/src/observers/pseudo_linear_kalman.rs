@@ -25,12 +25,12 @@
 //! Writes `relative_position` (Rᵀ q̂, body frame, what the laws read), `range_estimate` (‖q̂‖)
 //! and `range_std` (√(gᵀ P g), m).
 
-use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::range_estimate::{InitialRange, RangeOutputs};
+use super::range_estimate::{InitialRange, RangeOutputs, tangent_plane};
 use crate::signals;
 
 /// The pseudo-linear Kalman filter of an edge: relative position and its covariance from
@@ -120,14 +120,6 @@ fn store(q: &Vector3<f64>, p: &Matrix3<f64>, z: &mut [f64]) {
     z[3..].copy_from_slice(&[p[(0, 0)], p[(0, 1)], p[(0, 2)], p[(1, 1)], p[(1, 2)], p[(2, 2)]]);
 }
 
-/// An orthonormal basis [t₁ t₂] of the plane normal to the unit vector g.
-fn normal_plane(g: &Vector3<f64>) -> Matrix3x2<f64> {
-    let helper = if g.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-    let t1 = g.cross(&helper).normalize();
-    let t2 = g.cross(&t1);
-    Matrix3x2::from_columns(&[t1, t2])
-}
-
 impl PseudoLinearKalman {
     /// g = R σ, the measured bearing in the inertial frame.
     fn inertial_bearing(&self, io: &EdgeIo<'_>) -> Vector3<f64> {
@@ -138,7 +130,7 @@ impl PseudoLinearKalman {
 /// (U1)–(U4): the estimate and covariance after a frame whose inertial bearing is g, for a
 /// bearing error of variance `bearing_var`.
 fn correct(g: &Vector3<f64>, q: &Vector3<f64>, p: &Matrix3<f64>, bearing_var: f64) -> (Vector3<f64>, Matrix3<f64>) {
-    let t = normal_plane(g);
+    let t = tangent_plane(g);
     let noise = q.norm_squared() * bearing_var;
     let s = t.transpose() * p * t + Matrix2::identity() * noise;
     let Some(s_inv) = s.try_inverse() else { return (*q, *p) };
@@ -215,7 +207,7 @@ mod tests {
         assert!(((g.transpose() * p_plus * g)[0] - 4.0).abs() < 1e-12, "the range's variance stays");
         let t1 = g.cross(&Vector3::z());
         assert!(((t1.transpose() * p_plus * t1)[0] - 4.0 * n / (4.0 + n)).abs() < 1e-12);
-        let plane = normal_plane(&g);
+        let plane = tangent_plane(&g);
         assert!((plane.transpose() * plane - Matrix2::identity()).norm() < 1e-15);
         assert!((plane.transpose() * g).norm() < 1e-15);
     }

@@ -2,7 +2,7 @@
 //! for the laws, ζ̂ (`relative_position`, the receiver's body frame) and r̂ (`range_estimate`),
 //! recorded for the summary, the CSV files and the 3D view.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3x2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
@@ -64,4 +64,13 @@ impl RangeOutputs {
         self.relative_position.set(bus, relative_position);
         self.range_estimate.set(bus, range);
     }
+}
+
+/// An orthonormal basis [t₁ t₂] of the plane normal to the unit vector g (where a bearing's
+/// error lives), continuous in g except where |g_x| crosses 0.9.
+pub fn tangent_plane(g: &Vector3<f64>) -> Matrix3x2<f64> {
+    let helper = if g.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let t1 = g.cross(&helper).normalize();
+    let t2 = g.cross(&t1);
+    Matrix3x2::from_columns(&[t1, t2])
 }

@@ -47,12 +47,12 @@
 //! `range_std` (σ_c/|c′|, m) and `relative_position_covariance` (Rᵀ J P Jᵀ R, body frame, m²,
 //! with J = [I/ρ  −ρ′ g/ρ²] the Jacobian of q = g/ρ(c)).
 
-use nalgebra::{Matrix2, Matrix3, Matrix3x2, Matrix3x4, Matrix4, Matrix4x2, Matrix4x3, Vector3, Vector4};
+use nalgebra::{Matrix2, Matrix3, Matrix3x4, Matrix4, Matrix4x2, Matrix4x3, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::range_estimate::{InitialRange, RangeOutputs};
+use super::range_estimate::{InitialRange, RangeOutputs, tangent_plane};
 use crate::signals;
 
 /// The modified-spherical-coordinates Kalman filter of an edge: bearing and inverse range with
@@ -277,14 +277,6 @@ fn store_symmetric(p: &Matrix4<f64>, out: &mut [f64]) {
             k += 1;
         }
     }
-}
-
-/// An orthonormal basis [t₁ t₂] of the plane tangent to the unit vector g.
-fn tangent_plane(g: &Vector3<f64>) -> Matrix3x2<f64> {
-    let helper = if g.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-    let t1 = g.cross(&helper).normalize();
-    let t2 = g.cross(&t1);
-    Matrix3x2::from_columns(&[t1, t2])
 }
 
 /// Π = diag(I − g gᵀ, 1): carries a covariance to the tangent plane of g.
