@@ -205,8 +205,8 @@ const SPHERICAL_KALMAN_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<Vector3<f64>>(Bus::Edge, cohort::build::FORMATION_OFFSET, "m, inertial (the engine writes it)"),
     SignalUse::read::<Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
     SignalUse::read::<Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
-    SignalUse::write::<f64>(Bus::Edge, signals::RANGE_ESTIMATE, "m, 1/ρ"),
-    SignalUse::write::<f64>(Bus::Edge, signals::RANGE_STD, "m, σ_ρ/ρ²"),
+    SignalUse::write::<f64>(Bus::Edge, signals::RANGE_ESTIMATE, "m, 1/ρ(c)"),
+    SignalUse::write::<f64>(Bus::Edge, signals::RANGE_STD, "m, σ_c/|dc/dr|"),
     SignalUse::write::<Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, body frame (Rᵀ g/ρ)"),
     SignalUse::write::<Matrix3<f64>>(Bus::Edge, signals::RELATIVE_POSITION_COVARIANCE, "m², body frame"),
 ];
