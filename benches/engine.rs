@@ -311,17 +311,21 @@ fn estimators(runs: usize, duration: f64) {
             loaded
         })
         .collect();
+    let model = Model::assemble(&specs[0]).expect("the variant assembles");
+    let observed = model.edges().iter().filter(|e| e.has_observer && !e.from_reference).count();
     let mut times = vec![Vec::new(); specs.len()];
     let mut edge_steps = 0.0;
     for _ in 0..runs {
         for (k, loaded) in specs.iter().enumerate() {
             let (t, stats) = simulate(loaded);
             times[k].push(t);
-            edge_steps = 13.0 * stats.steps as f64;
+            edge_steps = (observed as u64 * stats.steps) as f64;
         }
     }
     let medians: Vec<Duration> = times.into_iter().map(median).collect();
-    println!("the paper run, {duration} s, 30 Hz camera with 0.5°, 13 observed edges (median of {runs}, round-robin):");
+    println!(
+        "the paper run, {duration} s, 30 Hz camera with 0.5°, {observed} observed edges (median of {runs}, round-robin):"
+    );
     for ((name, _), m) in cases.iter().zip(&medians) {
         let extra = (m.as_secs_f64() - medians[0].as_secs_f64()) * 1e9 / edge_steps;
         println!("  {name:<24} {:>8.1} ms   {extra:>+8.1} ns per edge and step beyond the paper's observer", ms(*m));

@@ -115,6 +115,14 @@ impl RangeCoordinate {
         .max(MIN_INVERSE_RANGE)
     }
 
+    /// c, or the c of the smallest inverse range if c is beyond it.
+    fn clamp(self, c: f64) -> f64 {
+        match self {
+            RangeCoordinate::InverseRange => c.max(MIN_INVERSE_RANGE),
+            RangeCoordinate::LogRange => c.min(-MIN_INVERSE_RANGE.ln()),
+        }
+    }
+
     /// dc/dr at ρ: −ρ² or ρ. Then ċ = (dc/dr) gᵀu, and σ_r = σ_c / |dc/dr|.
     fn per_range(self, rho: f64) -> f64 {
         match self {
@@ -319,7 +327,7 @@ fn correct(e: &Estimate, measured: &Vector3<f64>, bearing_var: f64) -> Estimate 
     let k: Matrix4x2<f64> = e.p * h.transpose() * s_inv;
     let dx: Vector4<f64> = k * y;
     let g = (e.g + dx.fixed_rows::<3>(0)).normalize();
-    let c = e.coordinate.of_range(1.0 / e.coordinate.inverse_range(e.c + dx[3]));
+    let c = e.coordinate.clamp(e.c + dx[3]);
     let a = Matrix4::identity() - k * h;
     let p = a * e.p * a.transpose() + k * k.transpose() * bearing_var;
     let pi = tangent_projection(&g);
