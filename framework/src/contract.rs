@@ -105,7 +105,7 @@ fn matches(s: &SignalUse, p: &crate::build::Port) -> bool {
     let senders = !(p.bus == Bus::Message && p.access == Access::Read) || s.from == p.from;
     let derivation = !(p.bus == Bus::Message && p.access == Access::Write && p.part == crate::build::Part::Plant)
         || s.from_state == p.from_state;
-    s.bus == p.bus && s.access == p.access && s.name == p.name && typed && senders && derivation
+    s.bus == p.bus && s.access == p.access && s.name == p.contract_name() && typed && senders && derivation
 }
 
 /// What differs between a contract entry and a declared use of a signal of the same name.
@@ -154,13 +154,17 @@ pub fn compare(contract: &[SignalUse], ports: &[&crate::build::Port]) -> Result<
         match contract.iter().position(|s| matches(s, p)) {
             Some(k) => found.push(k),
             None => problems.push(Difference::Unlisted {
-                name: p.name.clone(),
+                name: p.contract_name().to_string(),
                 bus: p.bus,
                 access: p.access,
                 ty: p.ty,
                 dim: p.dim,
                 from_state: p.from_state,
-                differs: contract.iter().filter(|s| s.name == p.name).flat_map(|s| differences(s, p)).collect(),
+                differs: contract
+                    .iter()
+                    .filter(|s| s.name == p.contract_name())
+                    .flat_map(|s| differences(s, p))
+                    .collect(),
             }),
         }
     }

@@ -87,7 +87,7 @@ pub mod visual;
 /// The names a plugin or a driver usually needs.
 pub mod prelude {
     pub use crate::body::BodyState;
-    pub use crate::build::{Access, BuildContext, Part, Senders, World};
+    pub use crate::build::{Access, BuildContext, Part, Senders, ServedRead, World};
     pub use crate::bus::{AgentBus, Bus, BusBuffer, EdgeBus, MessageBus};
     pub use crate::capability::{Capabilities, Capability};
     pub use crate::clock::SampleClock;

@@ -77,6 +77,10 @@ pub const ACTUATOR_EXCESS: &str = "actuator_excess";
 pub const BEARING: &str = "bearing";
 /// Edge bus: σ̇_ij of (15), in i's body frame, 1/s.
 pub const BEARING_RATE: &str = "bearing_rate";
+/// Edge bus: a bearing predictor's σ̂_ij between frames, a unit vector in i's body frame.
+pub const PREDICTED_BEARING: &str = "predicted_bearing";
+/// Edge bus: dσ̂_ij/dt of a bearing predictor, in i's body frame, 1/s.
+pub const PREDICTED_BEARING_RATE: &str = "predicted_bearing_rate";
 /// Edge bus: the relative position ζ_ij = R(η_i)ᵀ(ξ_j − ξ_i) of (11), or its estimate ζ̂_ij of
 /// (20), in i's body frame, m.
 pub const RELATIVE_POSITION: &str = "relative_position";

@@ -13,7 +13,7 @@ use cohort::registry::{Kind, plugins};
 /// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
 /// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, the
 /// pre-excitation study's law in `PreExcitation`, each checked against its own contract; the
-/// real world's `SphericalKalman`), and variants
+/// real world's `SphericalKalman`; `BearingPredictor`'s `RangeObserver`), and variants
 /// of the paper's that use the exact desired-attitude rate (jerk, rates), the other references and
 /// the commanded feedforward of `SlotineLiFormation`.
 fn networks() -> Vec<(String, LoadedSpec)> {
@@ -50,6 +50,18 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ),
     ]);
     out.push(("pseudo-linear filter".to_string(), util::parse(&filter)));
+    // the paper's observer behind the bearing predictor, with the exact desired-attitude rate
+    // (which reads the observer's `relative_position_rate`, so the observer asks for
+    // `bearing_rate` and the predictor serves its own)
+    let predicted = util::paper_variant(&[
+        (r#"edge_sensors: [{"Bearing": ()}]"#, r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0)}]"#),
+        (
+            r#"{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#,
+            r#"{"BearingPredictor": (observer: {"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)})}"#,
+        ),
+        ("DirtyDerivative(time_constant: 0.01)", "Exact"),
+    ]);
+    out.push(("bearing predictor, exact rate".to_string(), util::parse(&predicted)));
     out
 }
 
@@ -64,7 +76,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
     // every shipped plugin declares a contract, and every entry of every contract (conditional
     // ones included) is declared by some part in some network above
     let shipped: Vec<_> = plugins().into_iter().filter(|p| p.krate == "cohort_plugins").collect();
-    assert_eq!(shipped.len(), 34, "the shipped plugins");
+    assert_eq!(shipped.len(), 35, "the shipped plugins");
     let mut unseen = Vec::new();
     for p in &shipped {
         let contract = p.contract.unwrap_or_else(|| panic!("{} declares no contract", p.name));

@@ -18,6 +18,7 @@ mod swarm_spec;
 
 mod allocation;
 mod bad_specs;
+mod bearing_predictor;
 mod cli;
 mod contracts;
 mod discrete_updates;

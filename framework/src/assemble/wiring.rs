@@ -46,7 +46,9 @@ impl Wiring<'_> {
             let has_agent_edges = range.clone().any(|e| !self.edges[e].reference);
             let has_reference = range.clone().any(|e| self.edges[e].reference);
             let own_checked = !agents_checked.insert((self.kind(i), has_agent_edges, has_reference));
-            for p in self.ports[i].iter().filter(|p| p.access == Access::Read) {
+            // a read that a wrapping part serves is written by that part, just before, in the
+            // same evaluation (`BuildContext::build_wrapped_reading`)
+            for p in self.ports[i].iter().filter(|p| p.access == Access::Read && p.asked.is_none()) {
                 match p.bus {
                     Bus::Agent | Bus::Edge if own_checked => {}
                     Bus::Agent => self.check_agent_read(i, p)?,

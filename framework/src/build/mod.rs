@@ -15,6 +15,9 @@ use std::fmt;
 use nalgebra::Vector3;
 
 mod sampling;
+mod wrapping;
+
+pub use wrapping::ServedRead;
 
 use crate::capability::{Capability, Provider};
 use crate::error::BuildError;
@@ -150,6 +153,16 @@ pub struct Port {
     pub sample_period: Option<f64>,
     /// For a read: the part reads it at its samples ([`BuildContext::require_sampled`]).
     pub needs_samples: bool,
+    /// For a read that the wrapping part serves ([`BuildContext::build_wrapped_reading`]): the
+    /// name the wrapped part asked for; `name` is the wrapping part's signal it reads instead.
+    pub asked: Option<&'static str>,
+}
+
+impl Port {
+    /// The name the part's contract knows the signal by: the one it asked for, for a served read.
+    pub fn contract_name(&self) -> &str {
+        self.asked.unwrap_or(&self.name)
+    }
 }
 
 /// The context a part is built in.
@@ -161,6 +174,7 @@ pub struct BuildContext<'a> {
     layouts: &'a mut SignalLayouts,
     ports: &'a mut Vec<Port>,
     wrapped: Option<&'static str>,
+    served: Vec<ServedRead>,
 }
 
 impl<'a> BuildContext<'a> {
@@ -172,7 +186,7 @@ impl<'a> BuildContext<'a> {
         layouts: &'a mut SignalLayouts,
         ports: &'a mut Vec<Port>,
     ) -> Self {
-        BuildContext { node, part, world, plant, layouts, ports, wrapped: None }
+        BuildContext { node, part, world, plant, layouts, ports, wrapped: None, served: Vec::new() }
     }
 
     /// The name of the node (agent or reference) being built.
@@ -216,6 +230,12 @@ impl<'a> BuildContext<'a> {
             _ => None,
         };
         self.check_access(bus, name, access)?;
+        // a read that the wrapping part serves resolves to the wrapper's signal
+        let served = if access == Access::Read { self.served_for(bus, name) } else { None };
+        let (name, asked) = match served {
+            Some((served, asked)) => (served, Some(asked)),
+            None => (name, None),
+        };
         let entry = self
             .layouts
             .bus_mut(bus)
@@ -234,6 +254,7 @@ impl<'a> BuildContext<'a> {
             wrapped: self.wrapped,
             sample_period: None,
             needs_samples: false,
+            asked,
         });
         Ok(offset)
     }
@@ -297,21 +318,6 @@ impl<'a> BuildContext<'a> {
         Ok(())
     }
 
-    /// How many signals the part has declared so far: a wrapper builds the part it wraps and
-    /// then asks what that part declared after this mark ([`written_since`](Self::written_since)).
-    pub fn mark(&self) -> usize {
-        self.ports.len()
-    }
-
-    /// The signals written on `bus` since `mark`, as (name, offset, length).
-    pub fn written_since(&self, mark: usize, bus: Bus) -> Vec<(String, usize, usize)> {
-        self.ports[mark.min(self.ports.len())..]
-            .iter()
-            .filter(|p| p.bus == bus && p.access == Access::Write)
-            .filter_map(|p| self.layouts.bus(bus).find(&p.name).map(|e| (p.name.clone(), e.offset, e.dim)))
-            .collect()
-    }
-
     /// Publishes a signal in the node's message. A plant publishes from its state in
     /// [`Plant::publish_state`] and from its inputs in [`Plant::derivative`]; every other part
     /// publishes while the control is computed.
@@ -358,6 +364,7 @@ impl<'a> BuildContext<'a> {
             wrapped: self.wrapped,
             sample_period: None,
             needs_samples: false,
+            asked: None,
         });
         Ok(o)
     }
@@ -462,60 +469,6 @@ impl<'a> BuildContext<'a> {
     /// built first): an input worth reading only if some part provides it.
     pub fn is_written(&self, bus: Bus, name: &str) -> bool {
         self.ports.iter().any(|p| p.bus == bus && p.access == Access::Write && p.name == name)
-    }
-
-    /// Builds a part that this part wraps (an inner loop inside a limiter of its outputs) in this
-    /// context: what `build` declares is this part's wiring, remembered as the wrapped plugin's
-    /// (`plugin`, its registered name, `spec.typetag_name()`), so that each plugin's signals are
-    /// checked against its own contract ([`crate::contract::verify`]).
-    pub fn build_wrapped<R>(&mut self, plugin: &'static str, build: impl FnOnce(&mut Self) -> R) -> R {
-        let outer = self.wrapped.replace(plugin);
-        let built = build(self);
-        self.wrapped = outer;
-        built
-    }
-
-    /// Takes over a signal that a part this one wraps writes ([`build_wrapped`](Self::build_wrapped)),
-    /// to change it in place after the wrapped part has written it in the same evaluation (a
-    /// limit on an inner loop's output). The signal keeps one writer, and later parts read the
-    /// changed value.
-    pub fn rewrite<T: SignalValue, B: BusBuffer + ?Sized>(&mut self, name: &str) -> Result<Signal<T, B>, BuildError> {
-        let bus = B::BUS;
-        let written = self.ports.iter().any(|p| {
-            p.part == self.part && p.wrapped.is_some() && p.bus == bus && p.access == Access::Write && p.name == name
-        });
-        let error = |message: String| BuildError::Signal { bus, name: name.to_string(), message };
-        if !written {
-            return Err(error(format!(
-                "the {} rewrites only a signal that a part it wraps writes, and none does",
-                self.part
-            )));
-        }
-        let entry = self.layouts.bus(bus).find(name).ok_or_else(|| error("is not laid out".into()))?;
-        if entry.dim != T::DIM || (entry.type_name != T::TYPE_NAME && entry.type_name != "slice") {
-            return Err(error(format!(
-                "rewritten as {} of {} numbers here, but written as {} of {} numbers",
-                T::TYPE_NAME,
-                T::DIM,
-                entry.type_name,
-                entry.dim
-            )));
-        }
-        let offset = entry.offset;
-        self.ports.push(Port {
-            part: self.part,
-            bus,
-            name: name.to_string(),
-            access: Access::Rewrite,
-            from: Senders::All,
-            ty: T::TYPE_NAME,
-            dim: T::DIM,
-            from_state: false,
-            wrapped: self.wrapped,
-            sample_period: None,
-            needs_samples: false,
-        });
-        Ok(Signal::new(offset))
     }
 
     /// How many numbers of a bus are laid out so far: every signal declared until now lies

@@ -20,10 +20,11 @@ impl BuildContext<'_> {
 
     /// Says that the part reads `name` on `bus` at its samples (an estimator that updates at each
     /// frame): assembly then fails, naming the part, where the signal's writer measures
-    /// continuously.
+    /// continuously. A read served by a wrapping part is marked as well, for the wrapper to
+    /// judge ([`served_reads_since`](Self::served_reads_since)).
     pub fn require_sampled(&mut self, bus: Bus, name: &str) {
         let part = self.part;
-        for port in self.ports.iter_mut().filter(|p| p.part == part && p.bus == bus && p.name == name) {
+        for port in self.ports.iter_mut().filter(|p| p.part == part && p.bus == bus && p.contract_name() == name) {
             if port.access == Access::Read {
                 port.needs_samples = true;
             }

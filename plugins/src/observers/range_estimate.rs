@@ -1,6 +1,7 @@
 //! What every range estimator of an edge i←j shares: how it chooses r̂(0), and what it writes
 //! for the laws, ζ̂ (`relative_position`, the receiver's body frame) and r̂ (`range_estimate`),
-//! recorded for the summary, the CSV files and the 3D view.
+//! recorded for the summary, the CSV files and the 3D view; and the neighbour's velocity
+//! predicted to the present from its message.
 
 use nalgebra::{Matrix3x2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -73,4 +74,32 @@ pub fn tangent_plane(g: &Vector3<f64>) -> Matrix3x2<f64> {
     let t1 = g.cross(&helper).normalize();
     let t2 = g.cross(&t1);
     Matrix3x2::from_columns(&[t1, t2])
+}
+
+/// The neighbour's inertial velocity ξ̇_j from its message, predicted to the present from the
+/// message's age a = t − t_sent ([`MessageView::sent_at`]) with the acceleration it carries:
+/// ξ̇_j(t) ≈ v_j + a v̇_j (on an ideal link a = 0).
+pub struct NeighborVelocity {
+    velocity: Signal<Vector3<f64>, MessageBus>,
+    acceleration: Option<Signal<Vector3<f64>, MessageBus>>,
+}
+
+impl NeighborVelocity {
+    /// Subscribes to `velocity`, and to `acceleration` if `predict` (the spec's
+    /// `predict_messages`).
+    pub fn subscribe(ctx: &mut BuildContext<'_>, predict: bool) -> Result<Self, BuildError> {
+        let velocity = ctx.subscribe(signals::VELOCITY)?;
+        let acceleration = if predict { Some(ctx.subscribe(signals::ACCELERATION)?) } else { None };
+        Ok(NeighborVelocity { velocity, acceleration })
+    }
+
+    /// ξ̇_j at t, inertial frame, m/s.
+    #[inline]
+    pub fn at(&self, t: f64, neighbor: &MessageView<'_>) -> Vector3<f64> {
+        let v = neighbor.get(self.velocity);
+        match (self.acceleration, neighbor.sent_at()) {
+            (Some(a), Some(sent)) => v + neighbor.get(a) * (t - sent).max(0.0),
+            _ => v,
+        }
+    }
 }

@@ -52,7 +52,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
-use super::range_estimate::{InitialRange, RangeOutputs, tangent_plane};
+use super::range_estimate::{InitialRange, NeighborVelocity, RangeOutputs, tangent_plane};
 use crate::signals;
 
 /// The modified-spherical-coordinates Kalman filter of an edge: bearing and inverse range with
@@ -155,13 +155,11 @@ pub struct SphericalKalman {
     initial_range_std: f64,
     velocity_noise: f64,
     coordinate: RangeCoordinate,
-    predict_messages: bool,
     bearing: Signal<Vector3<f64>, EdgeBus>,
     rotation: Signal<Matrix3<f64>, AgentBus>,
     body_velocity: Signal<Vector3<f64>, AgentBus>,
     offset: Signal<Vector3<f64>, EdgeBus>,
-    neighbor_velocity: Signal<Vector3<f64>, MessageBus>,
-    neighbor_acceleration: Signal<Vector3<f64>, MessageBus>,
+    neighbor_velocity: NeighborVelocity,
     outputs: RangeOutputs,
     range_std: Signal<f64, EdgeBus>,
     covariance: Signal<Matrix3<f64>, EdgeBus>,
@@ -187,13 +185,11 @@ impl ObserverSpec for SphericalKalmanSpec {
             initial_range_std: self.initial_range_std,
             velocity_noise: self.velocity_noise,
             coordinate: self.range_coordinate,
-            predict_messages: self.predict_messages,
             bearing,
             rotation: ctx.read(signals::ROTATION)?,
             body_velocity: ctx.read(signals::BODY_VELOCITY)?,
             offset: ctx.read_edge(cohort::build::FORMATION_OFFSET)?,
-            neighbor_velocity: ctx.subscribe(signals::VELOCITY)?,
-            neighbor_acceleration: ctx.subscribe(signals::ACCELERATION)?,
+            neighbor_velocity: NeighborVelocity::subscribe(ctx, self.predict_messages)?,
             outputs,
             range_std,
             covariance,
@@ -212,7 +208,8 @@ const SPHERICAL_KALMAN_SIGNALS: &[SignalUse] = &[
     SignalUse::read::<Vector3<f64>>(Bus::Edge, signals::BEARING, "unit vector, body frame, sampled"),
     SignalUse::read::<Vector3<f64>>(Bus::Edge, cohort::build::FORMATION_OFFSET, "m, inertial (the engine writes it)"),
     SignalUse::read::<Vector3<f64>>(Bus::Message, signals::VELOCITY, "m/s, inertial"),
-    SignalUse::read::<Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial"),
+    SignalUse::read::<Vector3<f64>>(Bus::Message, signals::ACCELERATION, "m/s², inertial")
+        .when("with `predict_messages` (the default)"),
     SignalUse::write::<f64>(Bus::Edge, signals::RANGE_ESTIMATE, "m, 1/ρ(c)"),
     SignalUse::write::<f64>(Bus::Edge, signals::RANGE_STD, "m, σ_c/|dc/dr|"),
     SignalUse::write::<Vector3<f64>>(Bus::Edge, signals::RELATIVE_POSITION, "m, body frame (Rᵀ g/ρ)"),
@@ -342,11 +339,8 @@ impl SphericalKalman {
 
     /// u = v_j − v_i, the neighbour's velocity predicted to the present from its message.
     fn relative_velocity(&self, io: &EdgeIo<'_>) -> Vector3<f64> {
-        let mut v_j = io.neighbor.get(self.neighbor_velocity);
-        if let (true, Some(sent)) = (self.predict_messages, io.neighbor.sent_at()) {
-            v_j += io.neighbor.get(self.neighbor_acceleration) * (io.t - sent).max(0.0);
-        }
-        v_j - self.rotation.get(io.agent_bus) * self.body_velocity.get(io.agent_bus)
+        self.neighbor_velocity.at(io.t, &io.neighbor)
+            - self.rotation.get(io.agent_bus) * self.body_velocity.get(io.agent_bus)
     }
 }
 
