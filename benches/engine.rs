@@ -291,21 +291,34 @@ fn estimators(runs: usize, duration: f64) {
     let observer =
         r#"observer: {"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#;
     let camera = r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0, noise: [(signal: "bearing", model: Direction(std_deg: 0.5))])}]"#;
+    let late_camera = r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0, latency_frames: 2, noise: [(signal: "bearing", model: Direction(std_deg: 0.5))])}]"#;
     let cases = [
-        ("RangeObserver (16)-(20)", observer),
+        ("RangeObserver (16)-(20)", camera, observer),
+        (
+            "BearingPredictor + (16)-(20)",
+            camera,
+            r#"observer: {"BearingPredictor": (observer: {"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)})}"#,
+        ),
         (
             "PseudoLinearKalman",
+            camera,
             r#"observer: {"PseudoLinearKalman": (bearing_std: 0.008727, initial_range_std: 3.0, process_noise: 0.01)}"#,
         ),
         (
             "SphericalKalman",
+            camera,
             r#"observer: {"SphericalKalman": (bearing_std: 0.008727, initial_range_std: 3.0, velocity_noise: 1e-5)}"#,
+        ),
+        (
+            "SphericalKalman, 2 late",
+            late_camera,
+            r#"observer: {"SphericalKalman": (bearing_std: 0.008727, initial_range_std: 3.0, velocity_noise: 1e-5, frame_buffer: 2)}"#,
         ),
     ];
     let specs: Vec<LoadedSpec> = cases
         .iter()
-        .map(|(_, o)| {
-            let text = paper.replace(r#"edge_sensors: [{"Bearing": ()}]"#, camera).replace(observer, o);
+        .map(|(_, c, o)| {
+            let text = paper.replace(r#"edge_sensors: [{"Bearing": ()}]"#, c).replace(observer, o);
             let mut loaded = parse_spec(text, &path).expect("the variant parses");
             loaded.spec.time.duration = duration;
             loaded
@@ -326,9 +339,9 @@ fn estimators(runs: usize, duration: f64) {
     println!(
         "the paper run, {duration} s, 30 Hz camera with 0.5°, {observed} observed edges (median of {runs}, round-robin):"
     );
-    for ((name, _), m) in cases.iter().zip(&medians) {
+    for ((name, _, _), m) in cases.iter().zip(&medians) {
         let extra = (m.as_secs_f64() - medians[0].as_secs_f64()) * 1e9 / edge_steps;
-        println!("  {name:<24} {:>8.1} ms   {extra:>+8.1} ns per edge and step beyond the paper's observer", ms(*m));
+        println!("  {name:<30} {:>8.1} ms   {extra:>+8.1} ns per edge and step beyond the paper's observer", ms(*m));
     }
 }
 

@@ -3,7 +3,8 @@
     cohort sweep specs/sweeps/estimators.ron
     python3 docs/scripts/estimators_heatmaps.py runs/estimators docs/images/estimators_heatmaps.png
 
-One panel per estimator and delay: the median over the cell's runs of the largest formation
+One panel per estimator (the paper's observer, the paper's observer fed by the bearing
+predictor, the filter) and delay: the median over the cell's runs of the largest formation
 error at 20 s, bearing noise down and bearing rate across, on one logarithmic colour scale;
 a cell where every run diverged is grey and says so.
 """
@@ -24,8 +25,13 @@ NOISE = "templates.*.edge_sensors[0].Noisy.noise[0].model.Direction.std_deg"
 RATE = "templates.*.edge_sensors[0].Noisy.rate"
 
 
+ESTIMATORS = ["paper's observer (16)-(20)", "paper's observer, predicted bearing", "SphericalKalman"]
+
+
 def estimator(text):
-    return "paper's observer (16)-(20)" if "RangeObserver" in text else "SphericalKalman"
+    if "BearingPredictor" in text:
+        return ESTIMATORS[1]
+    return ESTIMATORS[0] if "RangeObserver" in text else ESTIMATORS[2]
 
 
 def median(values):
@@ -40,7 +46,7 @@ def main(folder, out):
         key = (estimator(row[OBSERVER]), float(row[DELAY]), float(row[NOISE]), float(row[RATE]))
         ok = row["status"] == "ok" and row["formation_final_error"] not in ("", "NaN")
         cells[key].append(float(row["formation_final_error"]) if ok else None)
-    estimators = sorted({k[0] for k in cells}, reverse=True)
+    estimators = [e for e in ESTIMATORS if any(k[0] == e for k in cells)]
     delays = sorted({k[1] for k in cells})
     noises = sorted({k[2] for k in cells})
     rates = sorted({k[3] for k in cells})

@@ -77,6 +77,9 @@ pub const ACTUATOR_EXCESS: &str = "actuator_excess";
 pub const BEARING: &str = "bearing";
 /// Edge bus: σ̇_ij of (15), in i's body frame, 1/s.
 pub const BEARING_RATE: &str = "bearing_rate";
+/// Edge bus: when the bearing on the bus was taken, s (a sampled camera's, `Noisy`'s
+/// `<signal>_taken`).
+pub const BEARING_TAKEN: &str = "bearing_taken";
 /// Edge bus: a bearing predictor's σ̂_ij between frames, a unit vector in i's body frame.
 pub const PREDICTED_BEARING: &str = "predicted_bearing";
 /// Edge bus: dσ̂_ij/dt of a bearing predictor, in i's body frame, 1/s.

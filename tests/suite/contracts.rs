@@ -13,7 +13,7 @@ use cohort::registry::{Kind, plugins};
 /// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
 /// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, the
 /// pre-excitation study's law in `PreExcitation`, each checked against its own contract; the
-/// real world's `SphericalKalman`; `BearingPredictor`'s `RangeObserver`), and variants
+/// real world's `SphericalKalman`, and one fusing late frames; `BearingPredictor`'s `RangeObserver`), and variants
 /// of the paper's that use the exact desired-attitude rate (jerk, rates), the other references and
 /// the commanded feedforward of `SlotineLiFormation`.
 fn networks() -> Vec<(String, LoadedSpec)> {
@@ -62,6 +62,18 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ("DirtyDerivative(time_constant: 0.01)", "Exact"),
     ]);
     out.push(("bearing predictor, exact rate".to_string(), util::parse(&predicted)));
+    // the filter fusing late frames at the time they were taken (it reads `bearing_taken`)
+    let late = util::paper_variant(&[
+        (
+            r#"edge_sensors: [{"Bearing": ()}]"#,
+            r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0, latency_frames: 1)}]"#,
+        ),
+        (
+            r#"{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}"#,
+            r#"{"SphericalKalman": (bearing_std: 0.001, initial_range_std: 3.0, velocity_noise: 1e-8, frame_buffer: 1)}"#,
+        ),
+    ]);
+    out.push(("late frames".to_string(), util::parse(&late)));
     out
 }
 

@@ -174,19 +174,14 @@ impl Recorder for Nees {
     }
 }
 
-#[test]
-fn the_filter_is_consistent_its_nees_over_20_seeds_lies_in_the_95_percent_chi_square_interval() {
-    // The paper's scenario with a 30 Hz camera of 0.5 deg noise, where the filter's model holds
-    // (exact velocities). Consistent, each edge's NEES is chi-square with 3 degrees of freedom;
-    // its mean over N = 20 independent runs lies in [chi2_0.025(3N), chi2_0.975(3N)] / N =
-    // [40.48, 83.30] / 20 = [2.02, 4.17] with probability 0.95. Averaging over the edges of a
-    // run first keeps the mean 3 and shrinks the spread (the interval for fully correlated edges
-    // is the widest), so the test is a 95 % one or stricter at each time. Measured: 3.58, 3.24,
-    // 2.94, 3.18 (in ln r; in 1/r one run of the 20 flips a quadrotor at 0.55 s).
-    let camera = "edge_sensors: [{\"Noisy\": (sensor: {\"Bearing\": ()}, rate: 30.0, \
-                  noise: [(signal: \"bearing\", model: Direction(std_deg: 0.5))])}]";
-    let filter =
-        "observer: {\"SphericalKalman\": (bearing_std: 0.008727, initial_range_std: 3.0, velocity_noise: 1e-8)}";
+/// The mean over 20 seeds of each run's mean NEES at 1, 2, 5 and 10 s of the paper's scenario
+/// with `camera` and every observer `filter`, asserted in the 95 % interval for 20 runs.
+fn assert_consistent_over_20_seeds(camera: &str, filter: &str) {
+    // Consistent, each edge's NEES is chi-square with 3 degrees of freedom; its mean over
+    // N = 20 independent runs lies in [chi2_0.025(3N), chi2_0.975(3N)] / N = [40.48, 83.30] / 20
+    // = [2.02, 4.17] with probability 0.95. Averaging over the edges of a run first keeps the
+    // mean 3 and shrinks the spread (the interval for fully correlated edges is the widest), so
+    // the test is a 95 % one or stricter at each time.
     let base = util::paper_variant(&[("edge_sensors: [{\"Bearing\": ()}]", camera), (PAPER_OBSERVER, filter)]);
     let times = [1.0, 2.0, 5.0, 10.0];
     let (low, high) = (40.482 / 20.0, 83.298 / 20.0);
@@ -209,6 +204,33 @@ fn the_filter_is_consistent_its_nees_over_20_seeds_lies_in_the_95_percent_chi_sq
         println!("t = {t} s: mean NEES {anees:.3} (95 % interval [{low:.3}, {high:.3}])");
         assert!(anees >= low && anees <= high, "at t = {t} s the mean NEES is {anees}, outside [{low}, {high}]");
     }
+}
+
+#[test]
+fn the_filter_is_consistent_its_nees_over_20_seeds_lies_in_the_95_percent_chi_square_interval() {
+    // The paper's scenario with a 30 Hz camera of 0.5 deg noise, where the filter's model holds
+    // (exact velocities). Measured: 3.58, 3.24, 2.94, 3.18 (in ln r; in 1/r one run of the 20
+    // flips a quadrotor at 0.55 s).
+    assert_consistent_over_20_seeds(
+        "edge_sensors: [{\"Noisy\": (sensor: {\"Bearing\": ()}, rate: 30.0, \
+         noise: [(signal: \"bearing\", model: Direction(std_deg: 0.5))])}]",
+        "observer: {\"SphericalKalman\": (bearing_std: 0.008727, initial_range_std: 3.0, velocity_noise: 1e-8)}",
+    );
+}
+
+#[test]
+fn with_frames_a_frame_late_the_filter_stays_consistent() {
+    // The same camera delivering each frame 33 ms late, fused at the time it was taken
+    // ((D1)-(D4), `frame_buffer: 1`). Measured: 3.90, 3.57, 3.12, 3.36, a little above the
+    // on-time filter (the velocity noise of (D4) is taken as independent of the error it is
+    // part of). Two frames late, 2 of the same 20 seeds flip the AUV before 1 s in this
+    // scenario without thrust limits (docs/estimators.md).
+    assert_consistent_over_20_seeds(
+        "edge_sensors: [{\"Noisy\": (sensor: {\"Bearing\": ()}, rate: 30.0, latency_frames: 1, \
+         noise: [(signal: \"bearing\", model: Direction(std_deg: 0.5))])}]",
+        "observer: {\"SphericalKalman\": (bearing_std: 0.008727, initial_range_std: 3.0, velocity_noise: 1e-8, \
+         frame_buffer: 1)}",
+    );
 }
 
 #[test]

@@ -29,6 +29,7 @@ mod formations;
 mod fuzz_specs;
 mod imperfections;
 mod integrators;
+mod late_frames;
 mod links;
 mod mixed_thrust_axes;
 mod noise;

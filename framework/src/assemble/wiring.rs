@@ -183,6 +183,20 @@ impl Wiring<'_> {
                     ),
                 ));
             }
+            if let Some(q) = writer
+                && let Some(buffered) = p.frames_buffered
+                && q.frames_late > buffered
+            {
+                return Err(self.error_at(
+                    i,
+                    p.part,
+                    format!(
+                        "fuses `{}` at most {buffered} frame(s) late, but the {} delivers each frame {} frame(s) after it \
+                         was taken: buffer at least {} frames (`frame_buffer`)",
+                        p.name, q.part, q.frames_late, q.frames_late
+                    ),
+                ));
+            }
             if writer.is_none() {
                 let which = if kind_is_reference {
                     "its edge from the reference (add it to `reference.sensors`)"

@@ -153,6 +153,13 @@ pub struct Port {
     pub sample_period: Option<f64>,
     /// For a read: the part reads it at its samples ([`BuildContext::require_sampled`]).
     pub needs_samples: bool,
+    /// For a write: how many samples after it was taken a sample is delivered (a camera's
+    /// pipeline, [`BuildContext::mark_late`]); 0 for a sample delivered when taken.
+    pub frames_late: u32,
+    /// For a read at samples: how many samples late the part can fuse a sample at the time it
+    /// was taken ([`BuildContext::buffer_frames`]); `None` for a part that takes each sample as
+    /// of now.
+    pub frames_buffered: Option<u32>,
     /// For a read that the wrapping part serves ([`BuildContext::build_wrapped_reading`]): the
     /// name the wrapped part asked for; `name` is the wrapping part's signal it reads instead.
     pub asked: Option<&'static str>,
@@ -254,6 +261,8 @@ impl<'a> BuildContext<'a> {
             wrapped: self.wrapped,
             sample_period: None,
             needs_samples: false,
+            frames_late: 0,
+            frames_buffered: None,
             asked,
         });
         Ok(offset)
@@ -364,6 +373,8 @@ impl<'a> BuildContext<'a> {
             wrapped: self.wrapped,
             sample_period: None,
             needs_samples: false,
+            frames_late: 0,
+            frames_buffered: None,
             asked: None,
         });
         Ok(o)

@@ -1,7 +1,10 @@
 //! Which signals are sampled: a sensor that samples on a clock (and holds its outputs between
 //! samples) says so when it is built, and a part that reads a signal at its samples (an
 //! estimator that updates at each frame) says that; assembly checks the two agree
-//! (`assemble/wiring.rs`), since parts are built readers first.
+//! (`assemble/wiring.rs`), since parts are built readers first. A sensor whose samples arrive
+//! late (a camera's pipeline delivers frame k at sample k + n) says how late, and an estimator
+//! that fuses late samples at the time they were taken says how late it can take them: assembly
+//! checks that too.
 
 use super::{Access, BuildContext};
 use crate::signal::Bus;
@@ -27,6 +30,31 @@ impl BuildContext<'_> {
         for port in self.ports.iter_mut().filter(|p| p.part == part && p.bus == bus && p.contract_name() == name) {
             if port.access == Access::Read {
                 port.needs_samples = true;
+            }
+        }
+    }
+
+    /// Says that the signals the part wrote since `mark` are delivered `frames` samples after
+    /// they were taken (sample k at sample k + `frames`).
+    pub fn mark_late(&mut self, mark: usize, frames: u32) {
+        let from = mark.min(self.ports.len());
+        for port in &mut self.ports[from..] {
+            if port.access == Access::Write {
+                port.frames_late = frames;
+            }
+        }
+    }
+
+    /// Says that the part, which reads `name` on `bus` at its samples
+    /// ([`require_sampled`](Self::require_sampled)), fuses a sample delivered up to `frames`
+    /// samples late at the time it was taken: assembly then fails, naming the part, where the
+    /// signal's writer delivers later than that. A part that never says so takes every sample
+    /// as of its delivery, however late.
+    pub fn buffer_frames(&mut self, bus: Bus, name: &str, frames: u32) {
+        let part = self.part;
+        for port in self.ports.iter_mut().filter(|p| p.part == part && p.bus == bus && p.contract_name() == name) {
+            if port.access == Access::Read {
+                port.frames_buffered = Some(frames);
             }
         }
     }

@@ -96,6 +96,8 @@ impl BuildContext<'_> {
             wrapped: self.wrapped,
             sample_period: None,
             needs_samples: false,
+            frames_late: 0,
+            frames_buffered: None,
             asked: None,
         });
         Ok(Signal::new(offset))

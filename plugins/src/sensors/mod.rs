@@ -6,6 +6,7 @@ mod angular_rate;
 mod attitude;
 mod bearing;
 mod body_velocity;
+mod frame_pipeline;
 mod noise;
 mod noisy;
 mod relative_position;

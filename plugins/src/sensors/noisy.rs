@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use cohort::prelude::*;
 use cohort::random::purpose_key;
 
+use super::frame_pipeline::FramePipeline;
 use super::noise::{Noise, NoiseModel};
 use crate::signals;
 use crate::vehicle::euler::EulerTrig;
@@ -45,6 +46,11 @@ pub struct NoisySpec {
     /// The noise added to each output signal named.
     #[serde(default)]
     pub noise: Vec<SignalNoise>,
+    /// n: each sample is delivered n samples after it was taken (a camera's pipeline), and
+    /// `<signal>_taken` says when it was taken; 0 (the default) delivers it at once. Needs a
+    /// `rate`.
+    #[serde(default)]
+    pub latency_frames: u32,
 }
 
 /// The spec of a noisy sensor on edges (`edge_sensors`, `reference_sensors`).
@@ -60,6 +66,11 @@ pub struct NoisyEdgeSpec {
     /// The noise added to each output signal named.
     #[serde(default)]
     pub noise: Vec<SignalNoise>,
+    /// n: each sample is delivered n samples after it was taken (a camera's pipeline), and
+    /// `<signal>_taken` says when it was taken; 0 (the default) delivers it at once. Needs a
+    /// `rate`.
+    #[serde(default)]
+    pub latency_frames: u32,
 }
 
 /// The noise of one output signal.
@@ -91,6 +102,10 @@ struct Sampler {
     book: usize,
     /// For noisy Euler angles: (euler, rotation, trig) offsets to recompute the last two.
     attitude: Option<(usize, Option<usize>, Option<usize>)>,
+    /// With a rate: where `<signal>_taken` of every output lies.
+    taken: Vec<usize>,
+    /// With `latency_frames` > 0: the frames in flight.
+    pipeline: Option<FramePipeline>,
 }
 
 impl Sampler {
@@ -98,6 +113,7 @@ impl Sampler {
     fn build<B: BusBuffer + ?Sized>(
         rate: Option<f64>,
         noise: &[SignalNoise],
+        latency_frames: u32,
         ctx: &mut BuildContext<'_>,
         mark: usize,
     ) -> Result<Sampler, BuildError> {
@@ -153,7 +169,29 @@ impl Sampler {
             .iter()
             .find(|p| p.name == signals::ATTITUDE_EULER && bus == Bus::Agent)
             .map(|p| (p.offset, at(signals::ROTATION), at(signals::ATTITUDE_TRIG)));
-        Ok(Sampler { clock, outputs, book, attitude })
+        if latency_frames > 0 && clock.is_none() {
+            return Err(BuildError::field(
+                "latency_frames",
+                format!("is {latency_frames}, but a sensor measured continuously has no frames: give it a `rate` (Hz)"),
+            ));
+        }
+        let mut taken = Vec::new();
+        if clock.is_some() {
+            for (name, _, _) in &written {
+                taken.push(ctx.slice::<B>(&format!("{name}_taken"), 1, Access::Write)?.offset());
+            }
+        }
+        let pipeline = match latency_frames {
+            0 => None,
+            n => {
+                let width = written.iter().map(|(_, _, d)| d).sum();
+                let len = FramePipeline::slots_len(n as usize, width);
+                let slots = ctx.slice::<B>(&format!("{first}_pipeline"), len, Access::Write)?.offset();
+                let places = written.iter().map(|(_, o, d)| *o..*o + *d).collect();
+                Some(FramePipeline::new(n as usize, places, slots))
+            }
+        };
+        Ok(Sampler { clock, outputs, book, attitude, taken, pipeline })
     }
 
     fn period(&self) -> Option<f64> {
@@ -201,6 +239,15 @@ impl Sampler {
                 r.write(&mut bus[o..o + 9]);
             }
         }
+        // a new sender, or a sample missed, starts the pipeline again
+        let restart = from.is_none_or(|from| from + 1 < k);
+        let taken = match &self.pipeline {
+            Some(p) => p.deliver(bus, k, at.t, restart),
+            None => at.t,
+        };
+        for &o in &self.taken {
+            bus[o] = taken;
+        }
     }
 }
 
@@ -230,9 +277,10 @@ impl SensorSpec for NoisySpec {
         let mark = ctx.mark();
         let name = self.sensor.typetag_name();
         let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
-        let sampler = Sampler::build::<AgentBus>(self.rate, &self.noise, ctx, mark)?;
+        let sampler = Sampler::build::<AgentBus>(self.rate, &self.noise, self.latency_frames, ctx, mark)?;
         if let Some(period) = sampler.period() {
             ctx.mark_sampled(mark, period);
+            ctx.mark_late(mark, self.latency_frames);
         }
         Ok(Box::new(Noisy { inner, sampler }))
     }
@@ -250,9 +298,10 @@ impl EdgeSensorSpec for NoisyEdgeSpec {
         let mark = ctx.mark();
         let name = self.sensor.typetag_name();
         let inner = ctx.build_wrapped(name, |ctx| self.sensor.build(ctx)).map_err(|e| in_sensor(name, e))?;
-        let sampler = Sampler::build::<EdgeBus>(self.rate, &self.noise, ctx, mark)?;
+        let sampler = Sampler::build::<EdgeBus>(self.rate, &self.noise, self.latency_frames, ctx, mark)?;
         if let Some(period) = sampler.period() {
             ctx.mark_sampled(mark, period);
+            ctx.mark_late(mark, self.latency_frames);
         }
         Ok(Box::new(NoisyEdge { inner, sampler }))
     }
@@ -267,14 +316,16 @@ fn in_sensor(name: &str, e: BuildError) -> BuildError {
 const NOISY_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
     Bus::Agent,
     Access::Write,
-    "`<first output>_sample` (2 numbers: the last sample, its node) with a `rate`; `<signal>_drift` with a drift",
+    "`<first output>_sample` (2 numbers: the last sample, its node) and `<signal>_taken` (s) with a `rate`; \
+     `<signal>_drift` with a drift; `<first output>_pipeline` with `latency_frames`",
 )
 .when("with a rate")];
 
 const NOISY_EDGE_SIGNALS: &[SignalUse] = &[SignalUse::wrapped(
     Bus::Edge,
     Access::Write,
-    "`<first output>_sample` (2 numbers: the last sample, its node) with a `rate`; `<signal>_drift` with a drift",
+    "`<first output>_sample` (2 numbers: the last sample, its node) and `<signal>_taken` (s) with a `rate`; \
+     `<signal>_drift` with a drift; `<first output>_pipeline` with `latency_frames`",
 )
 .when("with a rate")];
 
