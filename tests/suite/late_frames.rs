@@ -151,3 +151,39 @@ fn latency_on_a_sensor_without_a_rate_is_an_error_that_says_where() {
     assert!(err.contains("field `latency_frames` is 1") && err.contains("give it a `rate`"), "{err}");
     assert!(err.contains("line ") && err.contains("column "), "located: {err}");
 }
+
+/// A second edge sensor, for the test below: the distance to the neighbour.
+#[derive(Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+struct ToyRangeSpec {}
+
+struct ToyRange(Signal<f64, EdgeBus>);
+
+#[typetag::serde(name = "ToyRange")]
+impl EdgeSensorSpec for ToyRangeSpec {
+    fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
+        Ok(Box::new(ToyRange(ctx.write_edge("toy_range")?)))
+    }
+}
+
+impl EdgeSensor for ToyRange {
+    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
+        self.0.set(bus, (other.position - own.position).norm());
+    }
+}
+
+#[test]
+fn a_buffer_on_an_edge_with_two_sampled_sensors_is_an_error_that_names_them() {
+    // the buffer keeps the edge's sample times: a second clock on the edge would fill it
+    let text = late_camera(1, &filter(1)).replace(
+        "rate: 30.0, latency_frames: 1)}]",
+        "rate: 30.0, latency_frames: 1)}, {\"Noisy\": (sensor: {\"ToyRange\": ()}, rate: 100.0)}]",
+    );
+    assert!(text.contains("ToyRange"), "the second sensor is in the spec");
+    let err = match Model::assemble(&util::parse(&text)) {
+        Ok(_) => panic!("two clocks on a buffered edge must be rejected"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("(SphericalKalman)") && err.contains("has 2 sampled sensors"), "{err}");
+    assert!(err.contains("edge_sensors[0]") && err.contains("edge_sensors[1]"), "{err}");
+    assert!(err.contains("line ") && err.contains("column "), "located: {err}");
+}

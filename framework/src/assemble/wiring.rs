@@ -169,33 +169,8 @@ impl Wiring<'_> {
                     && q.part.on_reference_edge() == kind_is_reference
                     && q.part.stage() < p.part.stage()
             });
-            if let Some(q) = writer
-                && p.needs_samples
-                && q.sample_period.is_none()
-            {
-                return Err(self.error_at(
-                    i,
-                    p.part,
-                    format!(
-                        "reads `{}` at its samples (it updates at each), but the {} measures it continuously: \
-                         give that sensor a sample clock (wrap it in `Noisy` with a `rate`, Hz, as a camera's)",
-                        p.name, q.part
-                    ),
-                ));
-            }
-            if let Some(q) = writer
-                && let Some(buffered) = p.frames_buffered
-                && q.frames_late > buffered
-            {
-                return Err(self.error_at(
-                    i,
-                    p.part,
-                    format!(
-                        "fuses `{}` at most {buffered} frame(s) late, but the {} delivers each frame {} frame(s) after it \
-                         was taken: buffer at least {} frames (`frame_buffer`)",
-                        p.name, q.part, q.frames_late, q.frames_late
-                    ),
-                ));
+            if let Some(q) = writer {
+                self.check_sampled_read(i, p, q, kind_is_reference)?;
             }
             if writer.is_none() {
                 let which = if kind_is_reference {
@@ -213,6 +188,59 @@ impl Wiring<'_> {
                     ),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// A read at samples (`BuildContext::require_sampled`) is written by a sampled sensor, and
+    /// one that fuses late samples (`BuildContext::buffer_frames`) is written no later than it
+    /// buffers, by the only sampled sensor of its edges (its buffer holds their sample times).
+    fn check_sampled_read(&self, i: usize, p: &Port, q: &Port, kind_is_reference: bool) -> Result<(), SpecError> {
+        if p.needs_samples && q.sample_period.is_none() {
+            return Err(self.error_at(
+                i,
+                p.part,
+                format!(
+                    "reads `{}` at its samples (it updates at each), but the {} measures it continuously: \
+                     give that sensor a sample clock (wrap it in `Noisy` with a `rate`, Hz, as a camera's)",
+                    p.name, q.part
+                ),
+            ));
+        }
+        let Some(buffered) = p.frames_buffered else {
+            return Ok(());
+        };
+        if q.frames_late > buffered {
+            return Err(self.error_at(
+                i,
+                p.part,
+                format!(
+                    "fuses `{}` at most {buffered} frame(s) late, but the {} delivers each frame {} frame(s) after it \
+                     was taken: buffer at least {} frames (`frame_buffer`)",
+                    p.name, q.part, q.frames_late, q.frames_late
+                ),
+            ));
+        }
+        let sampled: BTreeSet<Part> = self.ports[i]
+            .iter()
+            .filter(|s| {
+                s.bus == Bus::Edge && s.sample_period.is_some() && s.part.on_reference_edge() == kind_is_reference
+            })
+            .filter(|s| matches!(s.part, Part::EdgeSensor(_) | Part::ReferenceSensor(_)))
+            .map(|s| s.part)
+            .collect();
+        if buffered > 0 && sampled.len() > 1 {
+            return Err(self.error_at(
+                i,
+                p.part,
+                format!(
+                    "buffers the sample times of its edge to fuse late frames of `{}`, but the edge has {} sampled \
+                     sensors ({}), whose samples would share the buffer: sample only the camera",
+                    p.name,
+                    sampled.len(),
+                    sampled.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+                ),
+            ));
         }
         Ok(())
     }

@@ -21,6 +21,10 @@
 //! see one consistent noisy attitude. A model whose parameters are all zero changes nothing
 //! (the wrapped sensor's values are left bit for bit); without a `rate`, the sensor is measured
 //! at every evaluation, as if unwrapped, and then only zero noise is allowed.
+//!
+//! With a rate, every output has beside it the time its sample was taken (`<signal>_taken`);
+//! `latency_frames: n` delivers sample k at sample k + n, a camera's pipeline
+//! (`frame_pipeline.rs`).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
