@@ -158,7 +158,7 @@ struct ToyRangeSpec {}
 
 struct ToyRange(Signal<f64, EdgeBus>);
 
-#[typetag::serde(name = "ToyRange")]
+#[cohort::plugin("ToyRange")]
 impl EdgeSensorSpec for ToyRangeSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeSensor>, BuildError> {
         Ok(Box::new(ToyRange(ctx.write_edge("toy_range")?)))

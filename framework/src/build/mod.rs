@@ -249,13 +249,19 @@ impl<'a> BuildContext<'a> {
             .declare(bus, name, dim, type_name, input_derived)
             .map_err(|message| BuildError::Signal { bus, name: name.to_string(), message })?;
         let offset = entry.offset;
-        self.ports.push(Port {
+        self.ports.push(Port { asked, ..self.port(bus, name, access, type_name, dim) });
+        Ok(offset)
+    }
+
+    /// A use of `name` by this part, with nothing more said of it yet.
+    fn port(&self, bus: Bus, name: &str, access: Access, ty: &'static str, dim: usize) -> Port {
+        Port {
             part: self.part,
             bus,
             name: name.to_string(),
             access,
             from: Senders::All,
-            ty: type_name,
+            ty,
             dim,
             from_state: false,
             wrapped: self.wrapped,
@@ -263,9 +269,8 @@ impl<'a> BuildContext<'a> {
             needs_samples: false,
             frames_late: 0,
             frames_buffered: None,
-            asked,
-        });
-        Ok(offset)
+            asked: None,
+        }
     }
 
     fn check_access(&self, bus: Bus, name: &str, access: Access) -> Result<(), BuildError> {
@@ -361,22 +366,7 @@ impl<'a> BuildContext<'a> {
             .declare(Bus::Message, name, dim, type_name, (self.part == Part::Plant).then_some(false))
             .map_err(|message| BuildError::Signal { bus: Bus::Message, name: name.to_string(), message })?;
         let o = entry.offset;
-        self.ports.push(Port {
-            part: self.part,
-            bus: Bus::Message,
-            name: name.into(),
-            access: Access::Write,
-            from: Senders::All,
-            ty: type_name,
-            dim,
-            from_state: true,
-            wrapped: self.wrapped,
-            sample_period: None,
-            needs_samples: false,
-            frames_late: 0,
-            frames_buffered: None,
-            asked: None,
-        });
+        self.ports.push(Port { from_state: true, ..self.port(Bus::Message, name, Access::Write, type_name, dim) });
         Ok(o)
     }
 

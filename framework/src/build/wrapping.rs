@@ -16,7 +16,6 @@
 use super::{Access, BuildContext, Port};
 use crate::error::BuildError;
 use crate::signal::{Bus, BusBuffer, Signal, SignalValue};
-use crate::signal_use::Senders;
 
 /// A read of a wrapped part served by a signal of the wrapping part
 /// ([`BuildContext::build_wrapped_reading`]).
@@ -62,45 +61,40 @@ impl BuildContext<'_> {
     /// limit on an inner loop's output). The signal keeps one writer, and later parts read the
     /// changed value.
     pub fn rewrite<T: SignalValue, B: BusBuffer + ?Sized>(&mut self, name: &str) -> Result<Signal<T, B>, BuildError> {
-        let bus = B::BUS;
+        let none = format!("the {} rewrites only a signal that a part it wraps writes, and none does", self.part);
+        let offset = self.wrapped_write::<T>(B::BUS, name, "rewritten", none)?;
+        let port = self.port(B::BUS, name, Access::Rewrite, T::TYPE_NAME, T::DIM);
+        self.ports.push(port);
+        Ok(Signal::new(offset))
+    }
+
+    /// The offset of `name` on `bus`, which a part this one wraps must write, as a `T` (`verb`:
+    /// how this part uses it, for the error; `none`: the error if no wrapped part writes it).
+    fn wrapped_write<T: SignalValue>(
+        &self,
+        bus: Bus,
+        name: &str,
+        verb: &str,
+        none: String,
+    ) -> Result<usize, BuildError> {
+        let error = |message: String| BuildError::Signal { bus, name: name.to_string(), message };
         let written = self.ports.iter().any(|p| {
             p.part == self.part && p.wrapped.is_some() && p.bus == bus && p.access == Access::Write && p.name == name
         });
-        let error = |message: String| BuildError::Signal { bus, name: name.to_string(), message };
         if !written {
-            return Err(error(format!(
-                "the {} rewrites only a signal that a part it wraps writes, and none does",
-                self.part
-            )));
+            return Err(error(none));
         }
         let entry = self.layouts.bus(bus).find(name).ok_or_else(|| error("is not laid out".into()))?;
         if entry.dim != T::DIM || (entry.type_name != T::TYPE_NAME && entry.type_name != "slice") {
             return Err(error(format!(
-                "rewritten as {} of {} numbers here, but written as {} of {} numbers",
+                "{verb} as {} of {} numbers here, but written as {} of {} numbers",
                 T::TYPE_NAME,
                 T::DIM,
                 entry.type_name,
                 entry.dim
             )));
         }
-        let offset = entry.offset;
-        self.ports.push(Port {
-            part: self.part,
-            bus,
-            name: name.to_string(),
-            access: Access::Rewrite,
-            from: Senders::All,
-            ty: T::TYPE_NAME,
-            dim: T::DIM,
-            from_state: false,
-            wrapped: self.wrapped,
-            sample_period: None,
-            needs_samples: false,
-            frames_late: 0,
-            frames_buffered: None,
-            asked: None,
-        });
-        Ok(Signal::new(offset))
+        Ok(entry.offset)
     }
 
     /// Builds a part that this part wraps, as [`build_wrapped`](Self::build_wrapped) does, with
@@ -146,24 +140,7 @@ impl BuildContext<'_> {
         &self,
         name: &str,
     ) -> Result<Signal<T, B>, BuildError> {
-        let bus = B::BUS;
-        let error = |message: String| BuildError::Signal { bus, name: name.to_string(), message };
-        let written = self.ports.iter().any(|p| {
-            p.part == self.part && p.wrapped.is_some() && p.bus == bus && p.access == Access::Write && p.name == name
-        });
-        if !written {
-            return Err(error(format!("the {} reads it from the part it wraps, which does not write it", self.part)));
-        }
-        let entry = self.layouts.bus(bus).find(name).ok_or_else(|| error("is not laid out".into()))?;
-        if entry.dim != T::DIM || (entry.type_name != T::TYPE_NAME && entry.type_name != "slice") {
-            return Err(error(format!(
-                "read as {} of {} numbers here, but written as {} of {} numbers",
-                T::TYPE_NAME,
-                T::DIM,
-                entry.type_name,
-                entry.dim
-            )));
-        }
-        Ok(Signal::new(entry.offset))
+        let none = format!("the {} reads it from the part it wraps, which does not write it", self.part);
+        Ok(Signal::new(self.wrapped_write::<T>(B::BUS, name, "read", none)?))
     }
 }
