@@ -50,6 +50,10 @@
 //! Writes `relative_position` (Rᵀ g/ρ, body frame, what the laws read), `range_estimate` (1/ρ),
 //! `range_std` (σ_c/|c′|, m) and `relative_position_covariance` (Rᵀ J P Jᵀ R, body frame, m²,
 //! with J = [I/ρ  −ρ′ g/ρ²] the Jacobian of q = g/ρ(c)).
+//!
+//! Files: the estimate and (S1)–(S3), (U1)–(U5) in `estimate.rs`; the range's coordinate in
+//! `range_coordinate.rs`; frames that arrive late, fused at the time they were taken from a
+//! buffer of the past ((D1)–(D4), `frame_buffer`), in `frame_buffer.rs`.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
