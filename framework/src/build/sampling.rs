@@ -6,7 +6,7 @@
 //! that fuses late samples at the time they were taken says how late it can take them: assembly
 //! checks that too.
 
-use super::{Access, BuildContext};
+use super::{Access, BuildContext, Port};
 use crate::signal::Bus;
 
 impl BuildContext<'_> {
@@ -23,11 +23,13 @@ impl BuildContext<'_> {
 
     /// Says that the part reads `name` on `bus` at its samples (an estimator that updates at each
     /// frame): assembly then fails, naming the part, where the signal's writer measures
-    /// continuously. A read served by a wrapping part is marked as well, for the wrapper to
-    /// judge ([`served_reads_since`](Self::served_reads_since)).
+    /// continuously. It marks the part's own reads, not those of a part it wraps; a read that a
+    /// wrapping part serves is marked all the same, for the wrapper to judge
+    /// ([`served_reads_since`](Self::served_reads_since)).
     pub fn require_sampled(&mut self, bus: Bus, name: &str) {
-        let part = self.part;
-        for port in self.ports.iter_mut().filter(|p| p.part == part && p.bus == bus && p.contract_name() == name) {
+        let (part, wrapped) = (self.part, self.wrapped);
+        let own = |p: &&mut Port| p.part == part && p.wrapped == wrapped && p.bus == bus && p.contract_name() == name;
+        for port in self.ports.iter_mut().filter(own) {
             if port.access == Access::Read {
                 port.needs_samples = true;
             }
@@ -51,8 +53,9 @@ impl BuildContext<'_> {
     /// signal's writer delivers later than that. A part that never says so takes every sample
     /// as of its delivery, however late.
     pub fn buffer_frames(&mut self, bus: Bus, name: &str, frames: u32) {
-        let part = self.part;
-        for port in self.ports.iter_mut().filter(|p| p.part == part && p.bus == bus && p.contract_name() == name) {
+        let (part, wrapped) = (self.part, self.wrapped);
+        let own = |p: &&mut Port| p.part == part && p.wrapped == wrapped && p.bus == bus && p.contract_name() == name;
+        for port in self.ports.iter_mut().filter(own) {
             if port.access == Access::Read {
                 port.frames_buffered = Some(frames);
             }
