@@ -52,11 +52,7 @@ struct BearingError {
 impl Recorder for BearingError {
     fn start(&mut self, net: &RunView<'_>) -> Result<(), cohort::error::RecordError> {
         self.offset = net.layouts().edge.find(self.signal).expect("the signal is on the edge bus").offset;
-        for (k, e) in net.edges().iter().enumerate() {
-            if e.has_observer && !e.from_reference {
-                self.edges.push((k, e.receiver, e.sender));
-            }
-        }
+        self.edges = util::observed_agent_edges(net);
         Ok(())
     }
 

@@ -146,11 +146,7 @@ impl Recorder for Nees {
         let edge = &net.layouts().edge;
         self.estimate = edge.find("relative_position").expect("ζ̂").offset;
         self.covariance = edge.find("relative_position_covariance").expect("Σ").offset;
-        for (k, e) in net.edges().iter().enumerate() {
-            if e.has_observer && !e.from_reference {
-                self.edges.push((k, e.receiver, e.sender));
-            }
-        }
+        self.edges = util::observed_agent_edges(net);
         Ok(())
     }
 

@@ -54,11 +54,7 @@ impl Recorder for Frames {
         let edge = &net.layouts().edge;
         self.bearing = edge.find("bearing").expect("σ").offset;
         self.taken = edge.find("bearing_taken").expect("the time a frame was taken").offset;
-        for (k, e) in net.edges().iter().enumerate() {
-            if e.has_observer && !e.from_reference {
-                self.edges.push((k, e.receiver, e.sender));
-            }
-        }
+        self.edges = util::observed_agent_edges(net);
         Ok(())
     }
 

@@ -269,3 +269,11 @@ pub fn steady_errors(text: &str, from: f64) -> Result<(f64, f64), (f64, String)>
     let formation = max_of((from..trace.t.len()).map(|k| trace.max_formation_error(k)));
     Ok((rms, formation))
 }
+
+/// Every edge between agents that carries an observer, as (edge index, receiver, sender): what a
+/// recorder that compares estimates with the truth goes through.
+pub fn observed_agent_edges(net: &RunView<'_>) -> Vec<(usize, usize, usize)> {
+    let edges = net.edges();
+    let observed = edges.iter().enumerate().filter(|(_, e)| e.has_observer && !e.from_reference);
+    observed.map(|(k, e)| (k, e.receiver, e.sender)).collect()
+}
