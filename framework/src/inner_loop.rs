@@ -7,6 +7,8 @@
 
 use std::fmt::Debug;
 
+use nalgebra::Vector3;
+
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, MessageBus};
 use crate::error::BuildError;
@@ -31,6 +33,40 @@ pub trait InnerLoop: Send + Sync {
 
     /// Computes the plant's inputs and ẇ.
     fn evaluate(&self, io: &mut InnerLoopIo<'_>, w: &[f64], dw: &mut [f64]);
+
+    /// Whether the plant can follow a demanded motion (a [`Demand`]: the reference and the
+    /// formation's feedforward, without the closed loop), and if not, why and what would let
+    /// it. `cohort check` asks along the whole run before any run ([`crate::preflight`]). The
+    /// default says nothing.
+    fn demand_issue(&self, _demand: &Demand) -> Option<DemandIssue> {
+        None
+    }
+}
+
+/// A motion an agent will be asked for: where its reference and its formation slot put it at
+/// time t, ξ_d = ξ_r + p_i, with ξ̇_d and ξ̈_d (inertial), and the reference's Euler angles
+/// (what an independently controlled angle follows).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Demand {
+    /// t, s.
+    pub t: f64,
+    /// ξ_d, m.
+    pub position: Vector3<f64>,
+    /// ξ̇_d, m/s.
+    pub velocity: Vector3<f64>,
+    /// ξ̈_d, m/s².
+    pub acceleration: Vector3<f64>,
+    /// The reference's roll, pitch and yaw, rad.
+    pub euler: Vector3<f64>,
+}
+
+/// What a demanded motion asks that a plant cannot give.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DemandIssue {
+    /// What goes wrong, in words ("pitch −89.9°, at the singularity of roll-pitch-yaw").
+    pub what: String,
+    /// What in the spec would let the plant follow (fields to set, another reference).
+    pub remedy: String,
 }
 
 /// What an inner loop sees at one evaluation.

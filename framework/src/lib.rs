@@ -68,6 +68,7 @@ pub mod model;
 pub mod observer;
 pub mod plant;
 pub mod plugin_kind;
+pub mod preflight;
 pub mod protocol;
 pub mod random;
 pub mod record;

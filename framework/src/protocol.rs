@@ -37,6 +37,23 @@ pub trait Protocol: Send + Sync {
 
     /// Computes ż and writes the virtual input (and any published signal).
     fn evaluate(&self, io: &mut ProtocolIo<'_>, z: &[f64], dz: &mut [f64]);
+
+    /// The Euler angle this law brings to consensus with its neighbours' (an attitude law's
+    /// independently controlled angle), if any, for the preflight
+    /// ([`crate::preflight::angle_warnings`]). The default: none.
+    fn angle_consensus(&self) -> Option<AngleConsensus> {
+        None
+    }
+}
+
+/// The consensus a law runs on one Euler angle: χ_i = η_i[`angle`] toward its neighbours'
+/// η_j[`angle`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AngleConsensus {
+    /// 0 roll, 1 pitch, 2 yaw.
+    pub angle: usize,
+    /// Whether only the neighbours whose own consensus angle is the same enter it.
+    pub same_angle_only: bool,
 }
 
 /// What a protocol sees at one evaluation.

@@ -141,6 +141,8 @@ pub struct Described {
     pub krate: &'static str,
     /// What it reads and writes on each bus, if declared.
     pub contract: Option<&'static [crate::signal_use::SignalUse]>,
+    /// Its JSON schema (for the types its fields name: [`crate::spec_language::plugin_types`]).
+    pub schema: fn() -> schemars::Schema,
 }
 
 /// Every registered plugin, by kind then name.
@@ -157,7 +159,7 @@ fn describe(info: &PluginInfo) -> Described {
     let summary = root.get("description").and_then(|d| d.as_str()).unwrap_or("").replace('\n', " ");
     let params = fields_of(root, &defs, type_name);
     let krate = info.module.split("::").next().unwrap_or(info.module);
-    Described { kind: info.kind, name: info.name, summary, params, krate, contract: info.contract }
+    Described { kind: info.kind, name: info.name, summary, params, krate, contract: info.contract, schema: info.schema }
 }
 
 /// A JSON default as it is written in RON: lists of numbers as tuples, enum variants bare,

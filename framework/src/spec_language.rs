@@ -42,6 +42,22 @@ pub fn spec_language() -> Vec<SpecType> {
     out
 }
 
+/// The types a plugin's fields name that its field table cannot show whole: structs (a
+/// `Noisy` sensor's `SignalNoise`) and enums with fields in their variants (its `NoiseModel`),
+/// in the order they are first named. Enums of bare names or single values are written out
+/// in the field's type already (`Desired | Value(number)`).
+pub fn plugin_types(plugin: &crate::registry::Described) -> Vec<SpecType> {
+    let schema = (plugin.schema)();
+    let root = schema.as_value();
+    let defs = root.get("$defs").cloned().unwrap_or_default();
+    let mut queue = Vec::new();
+    collect_refs(root, &mut queue);
+    let mut all = Vec::new();
+    walk(&mut all, &mut queue, &defs);
+    all.retain(|t| !t.params.is_empty() || t.variants.iter().any(|(_, _, fields)| fields.iter().any(|f| f.name != "0")));
+    all
+}
+
 /// Appends the types named in `queue` (and those they name, in turn) to `out`.
 fn walk(out: &mut Vec<SpecType>, queue: &mut Vec<String>, defs: &serde_json::Value) {
     let mut k = 0;

@@ -12,6 +12,9 @@ pub const JERK: &str = "jerk";
 /// Message: ν_j, the acceleration an agent's protocol commands (its virtual input (25)), published for
 /// the neighbours of a `SlotineLiFormation` with `feedforward: Commanded`, m/s², inertial.
 pub const COMMANDED_ACCELERATION: &str = "commanded_acceleration";
+/// Which Euler angle an agent controls independently (0 roll, 1 pitch, 2 yaw), published by a
+/// formation law with `angle_neighbors: SameAngle`.
+pub const INDEPENDENT_ANGLE: &str = "independent_angle";
 /// Message: a reference's position and its time derivatives, orders 0 to 6, 3 numbers each
 /// (m, m/s, m/s², …): what an integrator chain of any order follows.
 pub const POSITION_DERIVATIVES: &str = "position_derivatives";

@@ -2,7 +2,7 @@
 
 use clap::Args;
 use cohort::registry::{Described, Kind, Param, plugins};
-use cohort::spec_language::{SpecType, spec_language};
+use cohort::spec_language::{SpecType, plugin_types, spec_language};
 
 use super::report::Failure;
 
@@ -40,6 +40,22 @@ fn text(all: &[Described]) -> String {
                     "",
                     first_sentence(&param.description)
                 ));
+            }
+            for t in plugin_types(p) {
+                let fields: Vec<String> = t.params.iter().map(|f| format!("{}: {}", f.name, f.ty)).collect();
+                let variants: Vec<String> = t
+                    .variants
+                    .iter()
+                    .map(|(name, _, fields)| match fields.as_slice() {
+                        [] => name.clone(),
+                        fields => format!(
+                            "{name}({})",
+                            fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
+                        ),
+                    })
+                    .collect();
+                let shape = if variants.is_empty() { format!("({})", fields.join(", ")) } else { variants.join(" | ") };
+                out.push_str(&format!("      type {}: {shape}\n", t.name));
             }
             match p.contract {
                 None => out.push_str("      signals: not declared\n"),
@@ -106,9 +122,10 @@ pub fn markdown(all: &[Described], language: &[SpecType]) -> String {
         }
         out
     };
-    for t in language {
+    let render = |t: &SpecType, heading: &str| -> String {
+        let mut out = String::new();
         let title = if t.name == "NetworkSpec" { "NetworkSpec: the spec file".to_string() } else { t.name.clone() };
-        out.push_str(&format!("\n### {title}\n\n"));
+        out.push_str(&format!("\n{heading} {title}\n\n"));
         if !t.summary.is_empty() {
             out.push_str(&format!("{}\n\n", t.summary));
         }
@@ -137,6 +154,10 @@ pub fn markdown(all: &[Described], language: &[SpecType]) -> String {
                 }
             }
         }
+        out
+    };
+    for t in language {
+        out.push_str(&render(t, "###"));
     }
     out.push_str("\n## Plugins\n");
     for kind in Kind::ALL {
@@ -157,6 +178,9 @@ pub fn markdown(all: &[Described], language: &[SpecType]) -> String {
                 out.push_str("\": ()}`.\n");
             } else {
                 out.push_str(&table(&p.params));
+            }
+            for t in plugin_types(p) {
+                out.push_str(&render(&t, "####"));
             }
             out.push_str(&contract_markdown(p));
         }

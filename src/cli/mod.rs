@@ -1,6 +1,7 @@
 //! The commands of the `cohort` program.
 
 pub mod check;
+mod field_help;
 pub mod interrupt;
 pub mod list_plugins;
 pub mod plot;

@@ -75,11 +75,11 @@ fn spec_diagnostic(e: &SpecError) -> SpecDiagnostic {
         Some((NamedSource::new(file.display().to_string(), excerpt), (offset, text.to_string())))
     };
     match e {
-        SpecError::Parse { file, location, .. } => {
+        SpecError::Parse { file, location, field, message } => {
             let found = with_source(file, Some(location), "here");
             SpecDiagnostic {
                 message: e.to_string(),
-                help: None,
+                help: super::field_help::missing_field_help(message, field),
                 code: found.as_ref().map(|f| f.0.clone()),
                 label: found.map(|f| f.1),
             }

@@ -49,6 +49,7 @@ mod schedules;
 mod slurm;
 mod spec_errors;
 mod spec_reuse;
+mod spec_writer;
 mod string_stability;
 mod summary_honesty;
 mod swarm_10k;

@@ -213,6 +213,11 @@ impl ActuatorLimits {
 }
 
 impl InnerLoop for ActuatorLimits {
+    /// The wrapped loop's answer: the limits bound what the vehicle gives, not what it is asked.
+    fn demand_issue(&self, demand: &cohort::inner_loop::Demand) -> Option<cohort::inner_loop::DemandIssue> {
+        self.inner.demand_issue(demand)
+    }
+
     fn state_dim(&self) -> usize {
         self.inner_dim + usize::from(self.rate.is_some())
     }

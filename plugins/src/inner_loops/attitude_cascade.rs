@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
+use cohort::inner_loop::{Demand, DemandIssue};
 use cohort::prelude::*;
 
 use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with};
@@ -252,6 +253,11 @@ impl AttitudeCascade {
 }
 
 impl InnerLoop for AttitudeCascade {
+    /// The resolution of the feedforward alone (see [`super::demand_check`]).
+    fn demand_issue(&self, demand: &Demand) -> Option<DemandIssue> {
+        super::demand_check::demand_issue(&self.params, &self.bounds, demand)
+    }
+
     fn state_dim(&self) -> usize {
         match self.rate {
             RateSource::Dirty { .. } => 2,

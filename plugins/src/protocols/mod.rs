@@ -11,4 +11,4 @@ pub use consensus_law::ConsensusLaw;
 pub use generalized_slotine_li::{GeneralizedSlotineLi, GeneralizedSlotineLiSpec};
 pub use pre_excitation::{PhaseEnd, PreExcitation, PreExcitationSpec};
 pub use sliding_law::SlidingLaw;
-pub use slotine_li_formation::{Angle, SlotineLiFormation, SlotineLiFormationSpec};
+pub use slotine_li_formation::{Angle, AngleNeighbors, SlotineLiFormation, SlotineLiFormationSpec};

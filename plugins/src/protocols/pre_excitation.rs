@@ -169,6 +169,10 @@ impl Protocol for PreExcitation {
         self.inner.state_dim()
     }
 
+    fn angle_consensus(&self) -> Option<cohort::protocol::AngleConsensus> {
+        self.inner.angle_consensus()
+    }
+
     fn init(&self, t: f64, agent_bus: &AgentBus, z: &mut [f64]) {
         self.inner.init(t, agent_bus, z);
     }

@@ -66,11 +66,20 @@
 //! (ψ(ε) = ε is (44)), and `sliding: Sign` makes ν_i = ż_1i − k_1 sign(s_1i) (see
 //! [`SlidingLaw`]). Neither is differentiable everywhere, so neither goes with the exact
 //! derivative of ν.
+//!
+//! Heterogeneous networks: (45) takes χ_j, the neighbour's angle of the same index as χ_i. A
+//! quadrotor controls its yaw; an AUV's yaw is resolved from its course by (28) and winds
+//! without bound as it turns. The differences are wrapped, so the consensus lives on the circle,
+//! but a quadrotor hearing an AUV still follows a yaw nobody regulates (turn by turn: its yaw
+//! reaches −30 rad). `angle_neighbors: SameAngle` (see [`AngleNeighbors`]) takes into (45) only
+//! the references and the neighbours that control the same angle, as each publishes
+//! (`independent_angle`), with Ξ_i over those; with none, ż_2i = 0.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
+use cohort::protocol::AngleConsensus;
 use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
@@ -134,6 +143,23 @@ pub struct SlotineLiFormationSpec {
     /// the module's documentation).
     #[serde(default)]
     pub feedforward: Feedforward,
+    /// Which neighbours enter the angle consensus (45): `All` (the paper's), or `SameAngle`,
+    /// only the references and the agents that control the same angle (every agent heard must
+    /// then publish which angle it controls: give them all `SameAngle`).
+    #[serde(default)]
+    pub angle_neighbors: AngleNeighbors,
+}
+
+/// Which neighbours' angles χ_j enter (45).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub enum AngleNeighbors {
+    /// Every neighbour, through its angle of the same index as χ_i, whether it controls that
+    /// angle or resolves it from its thrust direction (the paper's (45)).
+    #[default]
+    All,
+    /// The references and the agent neighbours whose independently controlled angle is χ_i's
+    /// own: a quadrotor's yaw consensus then ignores an AUV's yaw, which follows its course.
+    SameAngle,
 }
 
 /// What of an agent neighbour j's acceleration the position law (44) feeds forward.
@@ -168,6 +194,8 @@ pub struct SlotineLiFormation {
     acceleration: Signal<Vector3<f64>, MessageBus>,
     /// With `feedforward: Commanded`: the neighbours' ν_j and this agent's own.
     commanded: Option<CommandedSignals>,
+    /// With `angle_neighbors: SameAngle`: which angle each neighbour controls, and this agent's.
+    same_angle: Option<AngleIndexSignals>,
     neighbor_euler: Signal<Vector3<f64>, MessageBus>,
     neighbor_euler_rate: Signal<Vector3<f64>, MessageBus>,
     neighbor_euler_acceleration: Signal<Vector3<f64>, MessageBus>,
@@ -182,6 +210,13 @@ struct CommandedSignals {
     neighbor: Signal<Vector3<f64>, MessageBus>,
     /// ν_i in this agent's message.
     own: Signal<Vector3<f64>, MessageBus>,
+}
+
+/// What `angle_neighbors: SameAngle` reads and publishes: the index of the independently
+/// controlled angle (0, 1, 2), as a number.
+struct AngleIndexSignals {
+    neighbor: Signal<f64, MessageBus>,
+    own: Signal<f64, MessageBus>,
 }
 
 /// What the exact derivative of ν_i needs.
@@ -237,6 +272,13 @@ impl ProtocolSpec for SlotineLiFormationSpec {
                 own: ctx.publish(signals::COMMANDED_ACCELERATION)?,
             }),
         };
+        let same_angle = match self.angle_neighbors {
+            AngleNeighbors::All => None,
+            AngleNeighbors::SameAngle => Some(AngleIndexSignals {
+                neighbor: ctx.subscribe_from(signals::INDEPENDENT_ANGLE, Senders::Agents)?,
+                own: ctx.publish(signals::INDEPENDENT_ANGLE)?,
+            }),
+        };
         let rates = if exact_rate {
             Some(Rates {
                 jerk: ctx.subscribe(signals::JERK)?,
@@ -266,6 +308,7 @@ impl ProtocolSpec for SlotineLiFormationSpec {
             velocity: ctx.subscribe(signals::VELOCITY)?,
             acceleration: ctx.subscribe(signals::ACCELERATION)?,
             commanded,
+            same_angle,
             neighbor_euler: ctx.subscribe(signals::EULER)?,
             neighbor_euler_rate: ctx.subscribe(signals::EULER_RATE)?,
             neighbor_euler_acceleration: ctx.subscribe(signals::EULER_ACCELERATION)?,
@@ -295,6 +338,11 @@ const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
         .when("with `feedforward: Commanded`"),
     SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Message, signals::COMMANDED_ACCELERATION, "m/s², inertial (ν_i)")
         .when("with `feedforward: Commanded`"),
+    SignalUse::read::<f64>(Bus::Message, signals::INDEPENDENT_ANGLE, "0 roll, 1 pitch, 2 yaw")
+        .from(Senders::Agents)
+        .when("with `angle_neighbors: SameAngle`"),
+    SignalUse::write::<f64>(Bus::Message, signals::INDEPENDENT_ANGLE, "0 roll, 1 pitch, 2 yaw (χ_i's index)")
+        .when("with `angle_neighbors: SameAngle`"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::JERK, "m/s³, inertial")
         .when("with `desired_rate: Exact` in the inner loop"),
     SignalUse::read::<nalgebra::Vector3<f64>>(Bus::Message, signals::EULER, "rad"),
@@ -320,6 +368,10 @@ impl Protocol for SlotineLiFormation {
         4
     }
 
+    fn angle_consensus(&self) -> Option<AngleConsensus> {
+        Some(AngleConsensus { angle: self.chi, same_angle_only: self.same_angle.is_some() })
+    }
+
     fn init(&self, _t: f64, bus: &AgentBus, z: &mut [f64]) {
         let (xi_dot, eta_dot) = self.own_rates(bus);
         z[..3].copy_from_slice(xi_dot.as_slice());
@@ -340,6 +392,7 @@ impl Protocol for SlotineLiFormation {
         let mut sum_1 = Vector3::zeros();
         let mut disagreement = Vector3::zeros();
         let mut sum_2 = 0.0;
+        let mut total_2 = 0.0;
         let mut sum_rate = Vector3::zeros();
         let mut total = 0.0;
         // with `feedforward: Commanded`: Σ a_ij (ν_j − ξ̈_j) over the agent neighbours
@@ -364,10 +417,17 @@ impl Protocol for SlotineLiFormation {
                 sum_1 += a * (xi_ddot_j + d(2) - a1 * velocity_error);
                 disagreement += a * (velocity_error - a1 * (r * zeta_hat + d(0)));
             }
-            let chi_j = n.message.get(self.neighbor_euler)[c];
-            let chi_dot_j = n.message.get(self.neighbor_euler_rate)[c];
-            let chi_ddot_j = n.message.get(self.neighbor_euler_acceleration)[c];
-            sum_2 += a * (chi_ddot_j - (a2 + 1.0) * (chi_dot - chi_dot_j) - a2 * wrap(chi - chi_j));
+            let same = match &self.same_angle {
+                Some(index) => n.is_reference || n.message.get(index.neighbor) == c as f64,
+                None => true,
+            };
+            if same {
+                let chi_j = n.message.get(self.neighbor_euler)[c];
+                let chi_dot_j = n.message.get(self.neighbor_euler_rate)[c];
+                let chi_ddot_j = n.message.get(self.neighbor_euler_acceleration)[c];
+                sum_2 += a * (chi_ddot_j - (a2 + 1.0) * (chi_dot - chi_dot_j) - a2 * wrap(chi - chi_j));
+                total_2 += a;
+            }
             if let Some(rates) = &self.rates {
                 let zeta_hat_dot = rates.relative_position_rate.get(n.edge_bus);
                 let rho_dot = r * (omega.cross(&zeta_hat) + zeta_hat_dot);
@@ -375,11 +435,9 @@ impl Protocol for SlotineLiFormation {
                     a * (n.message.get(rates.jerk) + d(3) + (a1 + 1.0) * (xi_ddot_j + d(2)) + a1 * (rho_dot + d(1)));
             }
         }
-        let (mut z1_dot, z2_dot, rate_sum) = if total > 0.0 {
-            (sum_1 / total, sum_2 / total, sum_rate / total)
-        } else {
-            (Vector3::zeros(), 0.0, Vector3::zeros())
-        };
+        let (mut z1_dot, rate_sum) =
+            if total > 0.0 { (sum_1 / total, sum_rate / total) } else { (Vector3::zeros(), Vector3::zeros()) };
+        let z2_dot = if total_2 > 0.0 { sum_2 / total_2 } else { 0.0 };
         if !linear && total > 0.0 {
             let eps = disagreement / total;
             z1_dot -= eps.map(|e| self.consensus.apply(1.0, e));
@@ -400,6 +458,9 @@ impl Protocol for SlotineLiFormation {
         self.virtual_acceleration.set(io.agent_bus, nu);
         if let Some(commanded) = &self.commanded {
             commanded.own.set(io.message, nu);
+        }
+        if let Some(index) = &self.same_angle {
+            index.own.set(io.message, c as f64);
         }
         self.angle_acceleration.set(io.agent_bus, tau_chi);
         if let Some(rates) = &self.rates {

@@ -22,7 +22,8 @@ pub struct Fixed {
 #[cohort::plugin("Fixed", contract = &[])]
 impl ScheduleSpec for FixedSpec {
     fn build(&self, outline: &Outline<'_>) -> Result<Box<dyn GraphSchedule>, BuildError> {
-        Ok(Box::new(Fixed { graphs: super::build_graphs(std::slice::from_ref(&self.graph), outline.agents)? }))
+        let graph = super::build_graph(&self.graph, &format!("graph ({})", self.graph.name), outline.agents)?;
+        Ok(Box::new(Fixed { graphs: vec![graph] }))
     }
 }
 

@@ -102,7 +102,7 @@ impl NoiseModel {
             NoiseModel::Gaussian { std, bias, drift } => {
                 let std = std.expand(dim, "std")?;
                 if let Some(s) = std.iter().find(|s| **s < 0.0) {
-                    return Err(BuildError::Other(format!("`std` must not be negative, got {s}")));
+                    return Err(BuildError::field("std", format!("must not be negative, got {s}")));
                 }
                 ensure_non_negative("drift", *drift)?;
                 Ok(Noise::Gaussian { std, bias: bias.expand(dim, "bias")?, drift: *drift })

@@ -125,9 +125,10 @@ impl Sampler {
         let written = ctx.written_since(mark, bus);
         let clock = match rate {
             Some(r) if !(r.is_finite() && r > 0.0 && r <= 1e6) => {
-                return Err(BuildError::Other(format!(
-                    "`rate` must be a number of samples per second in (0, 10^6], got {r}"
-                )));
+                return Err(BuildError::field(
+                    "rate",
+                    format!("must be a number of samples per second in (0, 10^6], got {r}"),
+                ));
             }
             Some(r) => Some(SampleClock::from_rate(r)),
             None => None,

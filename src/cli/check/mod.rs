@@ -1,4 +1,9 @@
-//! `cohort check SPEC`: validate a spec without running it, and show the network it assembles.
+//! `cohort check SPEC`: validate a spec without running it, show the network it assembles, the
+//! graph and the formation errors a run starts from, and warn where the run will ask a vehicle
+//! for what it cannot give.
+
+mod graphs;
+mod warnings;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -6,6 +11,7 @@ use std::path::PathBuf;
 use clap::Args;
 use cohort::budget::{Limits, RunEstimate};
 use cohort::build::Part;
+use cohort::preflight::DemandWarning;
 use cohort::prelude::*;
 use cohort::spec::Origin;
 
@@ -29,8 +35,34 @@ pub fn check(args: CheckArgs) -> Result<(), Failure> {
     let estimate = RunEstimate::new(&loaded.spec, &net, cfg!(feature = "rerun"));
     let limits = if args.no_limits { Limits::none() } else { Limits::default() };
     limits.check(&estimate, &loaded)?;
-    super::say(describe(&loaded, &net, &estimate));
+    let t = &loaded.spec.time;
+    let found = warnings::warnings(&net, t.duration, t.sample_period);
+    // x(0) and the graph at t = 0, as `run` starts them
+    let sim = Simulation::new(net, t.clone());
+    super::say(describe(&loaded, &sim, &estimate, &found));
     Ok(())
+}
+
+/// Agent i's formation slot p_i and its formation error at t = 0 (over its neighbours in the
+/// graph the run starts on), when the formation is three-dimensional.
+fn formation_line(sim: &Simulation, i: usize) -> Option<String> {
+    let net = sim.model();
+    if net.formation_dim() != 3 {
+        return None;
+    }
+    let p = net.formation_offset(i, 0.0);
+    let error = match sim.view().formation_error(i, 0.0) {
+        Some(e) => format!("formation error {:.3} m at t = 0", e.norm()),
+        None => "no neighbour at t = 0".to_string(),
+    };
+    Some(format!("slot ({}, {}, {}) m, {error}", short(p.x), short(p.y), short(p.z)))
+}
+
+/// A number to the millimetre, without trailing zeros.
+fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
 }
 
 fn part_label(part: Part) -> String {
@@ -57,8 +89,9 @@ fn more(len: usize, shown: usize, what: &str) -> String {
 }
 
 /// The network, in words.
-pub fn describe(loaded: &LoadedSpec, net: &Model, estimate: &RunEstimate) -> String {
+pub fn describe(loaded: &LoadedSpec, sim: &Simulation, estimate: &RunEstimate, warnings: &[DemandWarning]) -> String {
     let mut out = String::new();
+    let net = sim.model();
     let n = net.agent_count();
     let edges = net.edges();
     let observed = edges.iter().filter(|e| e.has_observer).count();
@@ -116,83 +149,16 @@ pub fn describe(loaded: &LoadedSpec, net: &Model, estimate: &RunEstimate) -> Str
         if !references.is_empty() {
             let _ = writeln!(out, "  {:<10} follows the reference `{}`", "", references.join("`, `"));
         }
+        if let Some(line) = formation_line(sim, i) {
+            let _ = writeln!(out, "  {:<10} {line}", "");
+        }
     }
     if n > SHOWN {
         let following = followed.iter().filter(|l| !l.is_empty()).count();
         let _ = writeln!(out, "  ... and {} more agents ({following} of all {n} follow a reference)", n - SHOWN);
     }
-    let schedule = net.schedule();
-    let _ = writeln!(out, "\ngraph schedule: {} graph(s)", schedule.graphs().len());
-    let slots: Vec<usize> = (0..n).map(|i| schedule.edge_slots(i)).collect();
-    let most = slots.iter().copied().max().unwrap_or(0);
-    if most > 0 {
-        let _ = writeln!(
-            out,
-            "  state-dependent: the graph forms during the run; each agent receives from at most {most} agents at a time, through {} edge slots in all, each with its observer; the summary reports intervals without a spanning tree",
-            slots.iter().sum::<usize>()
-        );
-    } else if schedule.possible_edges().is_some() {
-        let _ = writeln!(
-            out,
-            "  state-dependent: the graph forms during the run among {} possible edges; the summary reports intervals without a spanning tree",
-            edges.iter().filter(|e| !e.from_reference).count()
-        );
-    } else {
-        // the first intervals only: a schedule may switch millions of times
-        let mut starts = vec![0.0];
-        while starts.len() <= SHOWN {
-            match schedule.next_switch(*starts.last().unwrap_or(&0.0)) {
-                Some(s) if s < t.duration => starts.push(s),
-                _ => break,
-            }
-        }
-        let shown = starts.len().min(SHOWN);
-        for (k, start) in starts.iter().take(shown).enumerate() {
-            let end = starts.get(k + 1).copied().unwrap_or(t.duration);
-            let g = schedule.graph_at(*start);
-            let _ = writeln!(out, "  [{}, {}) s: {}", seconds(*start), seconds(end), net.topologies()[g].name());
-        }
-        if starts.len() > shown {
-            let at_least = if estimate.switches_capped { "more than " } else { "" };
-            let _ = writeln!(out, "  ... {at_least}{} switches in all", estimate.switches);
-        }
-    }
-    // a slot schedule's graphs exist only during the run
-    let listed = if most > 0 { 0 } else { SHOWN };
-    for (g, topo) in schedule.graphs().iter().zip(net.topologies()).take(listed) {
-        let names = net.agent_names();
-        let list: Vec<String> = g
-            .edges()
-            .iter()
-            .take(2 * SHOWN)
-            .map(|&(j, i, w)| {
-                let weight = if w == 1.0 { String::new() } else { format!(" ({w})") };
-                format!("{}←{}{weight}", names[i], names[j])
-            })
-            .collect();
-        let more_edges = more(g.edges().len(), 2 * SHOWN, "edges");
-        let list = if list.is_empty() { "no edge".to_string() } else { list.join(", ") };
-        let _ = writeln!(out, "  {}: {list}{more_edges}", g.name());
-        let order: Vec<&str> = topo.order().iter().take(SHOWN).map(|&k| names[k as usize].as_str()).collect();
-        let order = format!("{}{}", order.join(" → "), more(topo.order().len(), SHOWN, "agents"));
-        let tree = if topo.unreachable().is_empty() && net.leaders().is_empty() {
-            format!("a spanning tree rooted at {}", topo.order().first().map_or("", |&k| names[k as usize].as_str()))
-        } else if topo.unreachable().is_empty() {
-            "a spanning tree from the leaders".to_string()
-        } else {
-            let missing: Vec<&str> = topo.unreachable().iter().take(SHOWN).map(|&k| names[k].as_str()).collect();
-            format!(
-                "NO spanning tree (unreachable: {}{})",
-                missing.join(", "),
-                more(topo.unreachable().len(), SHOWN, "agents")
-            )
-        };
-        let cycle = if topo.has_cycle() { "; has a cycle (some messages arrive one step late)" } else { "" };
-        let _ = writeln!(out, "    {tree}; evaluated {order}{cycle}");
-    }
-    if most == 0 && schedule.graphs().len() > SHOWN {
-        let _ = writeln!(out, "  ... and {} more graphs", schedule.graphs().len() - SHOWN);
-    }
+    graphs::describe_schedule(&mut out, sim, estimate, t.duration);
+    warnings::describe_warnings(&mut out, net, warnings, t.duration);
     let layouts = net.layouts();
     let _ = writeln!(out, "\nsignals (numbers per buffer)");
     for (name, bus) in [("message", &layouts.message), ("agent", &layouts.agent), ("edge", &layouts.edge)] {
