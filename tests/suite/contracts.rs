@@ -38,6 +38,7 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ("constant reference", (circle, r#"{"Constant": (position: (0.0, 0.0, 10.0))}"#)),
         ("waypoints", (circle, r#"{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (20.0, (5.0, 0.0, 10.0))])}"#)),
         ("commanded feedforward", ("k_2: 3.0)}", "k_2: 3.0, feedforward: Commanded)}")),
+        ("same-angle consensus", ("k_2: 3.0)}", "k_2: 3.0, angle_neighbors: SameAngle)}")),
     ];
     for (name, replacement) in variants {
         out.push((name.to_string(), util::parse(&util::paper_variant(&[replacement]))));

@@ -115,7 +115,8 @@ fn check_warns_that_a_stopping_reference_asks_an_auv_to_hover() {
     let (out, _) = check("hover", &hetero6(RANGE_LIMITED, HULL, "100.0"));
     let text = stdout(&out);
     assert!(out.status.success(), "warnings do not fail a check: {}", stderr(&out));
-    let warning = |agent: &str| text.lines().find(|l| l.contains(&format!("warning: `{agent}`"))).map(str::to_string);
+    let warning =
+        |agent: &str| text.lines().find(|l| l.contains(&format!("warning: `{agent}` at t = "))).map(str::to_string);
     for auv in ["a1", "a2"] {
         let line = warning(auv).unwrap_or_else(|| panic!("a warning for {auv} in:\n{text}"));
         assert!(line.contains("at t = 0 s") && line.contains("to hover at rest"), "{line}");
@@ -235,9 +236,8 @@ fn quadrotor_hearing_the_auv(same_angle: bool) -> String {
 
 /// `check` warns that uav3 (and, through it, nobody else: uav4 hears a quadrotor) takes on a
 /// yaw nobody controls; with `angle_neighbors: SameAngle` on the laws it does not, and the run
-/// shows why: uav3's yaw follows the AUV's round the circle under the paper's (45) (the wrapped
-/// difference stays within 0.05 rad of it at 10 s, while the AUV has turned by more than
-/// 5 rad), and stays at the leader's reference under `SameAngle` (within 1e-6 rad of 0, as
+/// shows why: uav3's yaw follows the AUV's under the paper's (45) (both swing past 5 rad, and
+/// the wrapped difference is within 0.05 rad at 10 s), and stays at the leader's reference under `SameAngle` (within 1e-6 rad of 0, as
 /// uav3 has no neighbour that controls its yaw and holds its yaw rate at zero).
 #[test]
 fn yaw_consensus_with_an_auv_is_warned_of_and_same_angle_keeps_it_out() {
@@ -256,9 +256,14 @@ fn yaw_consensus_with_an_auv_is_warned_of_and_same_angle_keeps_it_out() {
     assert!(!stdout(&out).contains("brings its yaw to consensus"), "{}", stdout(&out));
 
     let end = |trace: &util::Trace, agent: &str| *trace.agent(agent).euler.last().unwrap();
+    let largest_yaw = |trace: &util::Trace, agent: &str| {
+        trace.agent(agent).euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max)
+    };
     let all = util::run_text(&paper);
     let (auv, uav3) = (end(&all, "auv5"), end(&all, "uav3"));
-    assert!(auv.z.abs() > 5.0, "the AUV's yaw has wound: {}", auv.z);
+    // the AUV swings to −8 rad in its first 2 s and then turns with the circle at 1 rad/s
+    assert!(largest_yaw(&all, "auv5") > 5.0, "the AUV's yaw winds: {}", largest_yaw(&all, "auv5"));
+    assert!(largest_yaw(&all, "uav3") > 5.0, "and uav3's with it: {}", largest_yaw(&all, "uav3"));
     assert!(cohort::angle::wrap(uav3.z - auv.z).abs() < 0.05, "uav3 follows it: {} vs {}", uav3.z, auv.z);
     let kept = util::run_text(&same);
     let yaw = kept.agent("uav3").euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max);

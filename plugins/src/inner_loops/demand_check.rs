@@ -72,7 +72,7 @@ pub fn demand_issue(params: &VehicleParams, bounds: &ResolutionBounds, demand: &
     } else {
         return None;
     };
-    let remedy = "bound the tilt (`max_tilt` on its `AttitudeCascade`, which then gives only the thrust the bounded attitude can), let the thrust reverse (`reversible_thrust: true`; both need `desired_rate: DirtyDerivative`), or give it a reference that keeps it moving (`Waypoints` through its knots without stopping)".to_string();
+    let remedy = "bound the tilt (`max_tilt` on its `AttitudeCascade`, which then gives only the thrust the bounded attitude can), let the thrust reverse (`reversible_thrust: true`; both need `desired_rate: DirtyDerivative`), or give it a reference that keeps it moving (`Waypoints` with `path: Spline` passes its knots without stopping; it still starts and ends at rest)".to_string();
     Some(DemandIssue { what, remedy })
 }
 
