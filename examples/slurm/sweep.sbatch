@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# A cohort sweep as a Slurm job array: each array task runs one shard (the runs whose index
-# modulo the number of tasks is the task's), all writing into one sweep folder on a shared
-# file system. Submit from the repository root:
+# A cohort sweep as a Slurm job array: each array task runs one shard (the array's first task
+# is shard 1 of N, counted as `--shard 1/N` counts; it runs the runs whose index modulo N is
+# 0), all writing into one sweep folder on a shared file system. Submit from the repository
+# root (an array 1-4 works the same):
 #
 #   sbatch --array=0-3 examples/slurm/sweep.sbatch specs/sweeps/monte_carlo.ron runs/monte_carlo
 #   # when every task is done (or submit with --wait):

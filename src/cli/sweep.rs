@@ -27,8 +27,10 @@ pub struct SweepArgs {
     /// Worker threads, one run each (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Run only the runs with index % N == K and write `shard-K-of-N.*` (default: from
-    /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT when they are set).
+    /// Run only shard K of N, counted from 1 (`--shard 1/3` is the first of three, as in
+    /// Playwright, Jest and Vitest): the runs with index % N == K - 1; writes `shard-K-of-N.*`.
+    /// `0/N` is refused. Default: from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT when
+    /// they are set (the array's first task is shard 1).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// Validate every run's spec and print the plan, without running.
@@ -54,24 +56,17 @@ pub enum SweepCommand {
 }
 
 fn shard_of(args: &SweepArgs) -> Result<Option<Shard>, Failure> {
-    let parse = |k: &str, n: &str, what: &str| -> Result<Shard, Failure> {
-        let bad = || Failure::Sweep(format!("{what}: expected K/N with 0 <= K < N, got `{k}/{n}`"));
-        let (index, count) =
-            (k.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
-    };
     if let Some(s) = &args.shard {
-        let (k, n) = s.split_once('/').ok_or_else(|| Failure::Sweep(format!("--shard: expected K/N, got `{s}`")))?;
-        return parse(k, n, "--shard").map(Some);
+        return Shard::parse(s, "--shard").map(Some).map_err(Failure::Sweep);
     }
     match (std::env::var("SLURM_ARRAY_TASK_ID"), std::env::var("SLURM_ARRAY_TASK_COUNT")) {
         (Ok(id), Ok(count)) => {
+            // the array's first task is the first shard, whether the array counts from 0 or 1
             let min = std::env::var("SLURM_ARRAY_TASK_MIN").ok().and_then(|m| m.parse::<usize>().ok()).unwrap_or(0);
-            let id = id.trim().parse::<usize>().map(|i| i.saturating_sub(min).to_string()).unwrap_or(id);
-            parse(&id, &count, "SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT").map(Some)
+            let id = id.trim().parse::<usize>().map(|i| (i.saturating_sub(min) + 1).to_string()).unwrap_or(id);
+            Shard::parse(&format!("{id}/{count}"), "SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT")
+                .map(Some)
+                .map_err(Failure::Sweep)
         }
         _ => Ok(None),
     }
@@ -151,9 +146,9 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         base: prepared.sweep.base.display().to_string(),
         seed: prepared.sweep.plan.seed,
         runs: prepared.runs.len(),
-        shard: shard.map(|s| (s.index, s.count)),
+        shard: shard.map(|s| (s.number, s.count)),
         columns: prepared.columns(),
-        varied: prepared.varied.iter().map(|c| c.name.clone()).collect(),
+        varied: prepared.varied_names(),
         kept: kept.clone(),
         worst_metric,
         worst_count,
@@ -177,7 +172,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             prepared.sweep.name,
             rows.len(),
             shard
-                .map(|s| format!(" (shard {} of {}, of {})", s.index, s.count, prepared.runs.len()))
+                .map(|s| format!(" (shard {} of {}, of {})", s.number, s.count, prepared.runs.len()))
                 .unwrap_or_default(),
             count(Status::Ok),
             count(Status::Diverged),
@@ -199,12 +194,13 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
 
 fn plan_text(p: &PreparedSweep, shard: Option<Shard>, chosen: usize) -> String {
     let mut out = format!(
-        "{}: {} runs of {} (seed {}), every spec valid{}\n  varied columns: {}\n",
+        "{}: {} runs of {} (seed {}, seeds {:?}), every spec valid{}\n  varied columns: {}\n",
         p.sweep.name,
         p.runs.len(),
         p.sweep.base.display(),
         p.sweep.plan.seed,
-        shard.map(|s| format!("; shard {} of {} runs {chosen} of them", s.index, s.count)).unwrap_or_default(),
+        p.sweep.plan.seeds,
+        shard.map(|s| format!("; shard {} of {} runs {chosen} of them", s.number, s.count)).unwrap_or_default(),
         if p.varied.is_empty() {
             "none".into()
         } else {

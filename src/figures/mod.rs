@@ -11,6 +11,7 @@
 //! Axes carry units, each agent has one colour in every figure, and switching times are dashed
 //! grey lines.
 
+mod colour_scale;
 mod data;
 mod draw;
 mod paths;

@@ -3,7 +3,7 @@
 //!
 //! | file | when | what |
 //! |---|---|---|
-//! | `heatmap_<metric>.png` | two varied values on a grid | the metric in each cell |
+//! | `heatmap_<metric>.png` | two varied values on a grid | the metric in each cell; a diverged or failed run's cell crossed out and left out of the colours, which span the values within Tukey's far fences ([`ColourScale`]) |
 //! | `<metric>_vs_<value>.png` | one varied value on a grid | the metric against it |
 //! | `hist_<metric>.png` | random draws | the metric's distribution, with its mean and range |
 //! | `kept_formation_errors.png` | kept runs | max_i \|ξ_i − ξ_id\| over time, one line per run |
@@ -16,6 +16,7 @@ use cohort::sweep::value::ColumnKind;
 use plotters::prelude::*;
 
 use super::FigureError;
+use super::colour_scale::ColourScale;
 use super::data::RunData;
 use super::draw::{agent_color, caption, range_of, register_fonts};
 use super::series::{Axis, Line, panel};
@@ -150,15 +151,20 @@ fn heatmap(
     table: &Table,
     y: &[Option<f64>],
 ) -> Result<(), String> {
-    let root = BitMapBackend::new(path, (1100, 900)).into_drawing_area();
+    let root = BitMapBackend::new(path, (1100, 940)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (chart_area, legend) = root.split_vertically(880);
     let (nx, ny) = (a.2.len(), b.2.len());
-    let finite: Vec<f64> = y.iter().flatten().copied().collect();
-    let (lo, hi) = (
-        finite.iter().copied().fold(f64::INFINITY, f64::min),
-        finite.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-    );
-    let mut chart = ChartBuilder::on(&root)
+    // a run that did not end `ok`: its value is what it saw until it stopped
+    let status = table.column("status");
+    let stopped: Vec<Option<String>> = table
+        .rows
+        .iter()
+        .map(|r| status.map(|c| cell_text(&r[c])).filter(|s| s != "ok" && !s.is_empty()))
+        .collect();
+    let ok_values: Vec<f64> = y.iter().zip(&stopped).filter(|(_, s)| s.is_none()).filter_map(|(v, _)| *v).collect();
+    let scale = ColourScale::of(&ok_values);
+    let mut chart = ChartBuilder::on(&chart_area)
         .caption(format!("{metric} (grey: none; a run without a value never reached it)"), caption())
         .margin(16)
         .x_label_area_size(60)
@@ -184,31 +190,74 @@ fn heatmap(
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(|e| e.to_string())?;
-    for (r, v) in table.rows.iter().zip(y) {
+    let centred = |size: u32, ink: &RGBColor| {
+        ("sans-serif", size).into_font().color(ink).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Center,
+        ))
+    };
+    let mut crossed = 0usize;
+    for ((r, v), stop) in table.rows.iter().zip(y).zip(&stopped) {
         let (Some(va), Some(vb)) = (r[a.1].as_f64(), r[b.1].as_f64()) else { continue };
         let (Some(i), Some(j)) = (a.2.iter().position(|x| *x == va), b.2.iter().position(|x| *x == vb)) else {
             continue;
         };
         let (i, j) = (i as f64, j as f64);
+        if let Some(stop) = stop {
+            // crossed out, in no colour of the scale, its status above what it saw
+            crossed += 1;
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(i, j), (i + 1.0, j + 1.0)], RGBColor(235, 235, 235).filled())))
+                .map_err(|e| e.to_string())?;
+            let red = RGBColor(200, 30, 30).stroke_width(3);
+            let (p, q) = (0.12, 0.88);
+            chart
+                .draw_series([
+                    PathElement::new(vec![(i + p, j + p), (i + q, j + q)], red),
+                    PathElement::new(vec![(i + p, j + q), (i + q, j + p)], red),
+                ])
+                .map_err(|e| e.to_string())?;
+            let text = v.map(|v| format!("({})", label(v))).unwrap_or_else(|| "(none)".into());
+            chart
+                .draw_series([
+                    Text::new(stop.clone(), (i + 0.5, j + 0.64), centred(15, &BLACK)),
+                    Text::new(text, (i + 0.5, j + 0.36), centred(14, &BLACK)),
+                ])
+                .map_err(|e| e.to_string())?;
+            continue;
+        }
         let color = match v {
-            Some(v) if hi > lo => ramp((v - lo) / (hi - lo)),
-            Some(_) => ramp(0.5),
+            Some(v) => ramp(scale.position(*v)),
             None => RGBColor(190, 190, 190),
         };
         chart
             .draw_series(std::iter::once(Rectangle::new([(i, j), (i + 1.0, j + 1.0)], color.filled())))
             .map_err(|e| e.to_string())?;
-        let text = v.map(label).unwrap_or_else(|| "none".into());
-        let ink = if v.is_some_and(|v| hi > lo && (v - lo) / (hi - lo) > 0.6) { BLACK } else { WHITE };
+        let text = v.map(|v| format!("{}{}", label(v), scale.mark(v))).unwrap_or_else(|| "none".into());
+        let ink = if v.is_some_and(|v| scale.position(v) > 0.6) { BLACK } else { WHITE };
         chart
-            .draw_series(std::iter::once(Text::new(
-                text,
-                (i + 0.5, j + 0.5),
-                ("sans-serif", 15).into_font().color(&ink).pos(plotters::style::text_anchor::Pos::new(
-                    plotters::style::text_anchor::HPos::Center,
-                    plotters::style::text_anchor::VPos::Center,
-                )),
-            )))
+            .draw_series(std::iter::once(Text::new(text, (i + 0.5, j + 0.5), centred(15, &ink))))
+            .map_err(|e| e.to_string())?;
+    }
+    // the legend: what the colours span, and what a crossed-out cell is
+    let mut lines = vec![if scale.clipped() {
+        format!(
+            "colours: {} (dark) to {} (yellow), the ok runs within 3 interquartile ranges of the quartiles; {} beyond drawn at the ends (▲ above, ▼ below)",
+            label(scale.lo),
+            label(scale.hi),
+            scale.above + scale.below
+        )
+    } else {
+        format!("colours: {} (dark) to {} (yellow), the smallest to the largest of the ok runs", label(scale.lo), label(scale.hi))
+    }];
+    if crossed > 0 {
+        lines.push(format!(
+            "× {crossed} run(s) diverged or failed: their status, and in parentheses the value they reached before stopping (not in the colours)"
+        ));
+    }
+    for (k, line) in lines.iter().enumerate() {
+        legend
+            .draw(&Text::new(line.clone(), (20, 4 + 24 * k as i32), ("sans-serif", 16).into_font()))
             .map_err(|e| e.to_string())?;
     }
     root.present().map_err(|e| e.to_string())

@@ -53,5 +53,6 @@ mod string_stability;
 mod summary_honesty;
 mod swarm_10k;
 mod sweep;
+mod sweep_promises;
 mod theorem1;
 mod threads;

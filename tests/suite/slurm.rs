@@ -198,7 +198,8 @@ fn the_sbatch_array_gives_the_table_of_a_local_sweep() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    for k in 0..4 {
+    // array tasks 0-3 are shards 1 to 4 (shards count from 1)
+    for k in 1..=4 {
         assert!(dir.join(format!("cluster/shard-{k}-of-4.csv")).exists(), "shard {k} of 4 is missing\n{logs}");
     }
     let merge = Command::new(cohort).args(["sweep", "merge"]).arg(dir.join("cluster")).output().unwrap();

@@ -85,14 +85,14 @@ fn the_rows_do_not_depend_on_threads_or_shards() {
     // on the command line: the whole sweep, and three shards merged, give the same bytes
     let file = file.to_str().unwrap();
     cohort(&["sweep", file, "--out", "whole", "--threads", "2", "-q"], &dir);
-    for k in 0..3 {
+    for k in 1..=3 {
         cohort(&["sweep", file, "--out", "sharded", "--threads", "1", "--shard", &format!("{k}/3"), "-q"], &dir);
     }
     let merged = cohort(&["sweep", "merge", "sharded"], &dir);
     assert!(merged.contains("merged 6 runs"), "{merged}");
     let whole = std::fs::read(dir.join("whole/runs.csv")).unwrap();
     assert_eq!(whole, std::fs::read(dir.join("sharded/runs.csv")).unwrap());
-    let shard1 = std::fs::read_to_string(dir.join("sharded/shard-1-of-3.csv")).unwrap();
+    let shard1 = std::fs::read_to_string(dir.join("sharded/shard-2-of-3.csv")).unwrap();
     let indices: Vec<&str> = shard1.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
     assert_eq!(indices, ["1", "4"]);
     // the table written is the table computed
@@ -141,12 +141,12 @@ fn a_path_that_names_nothing_is_located_in_the_sweep_file() {
     assert_eq!(location.map(|l| (l.line, l.column)), Some((4, 9)));
     assert!(error.message.contains("no item named `uav9`"), "{error}");
     assert!(error.message.contains("`uav1`, `uav2`, `uav3`, `uav4`, `auv5`"), "{error}");
-    // a misspelt field is inserted, and the loader says which fields exist, at its line
+    // a misspelt field is not inserted: its path is an error in the sweep file, with the
+    // fields that exist (tests/suite/sweep_promises.rs has more)
     let file = sweep_file(&dir, r#"    vary: [Grid({"templates.quadrotor.observer.RangeObserver.gama": [1.0]})],"#);
-    let Err(SweepError::Base(e)) = prepare(&file) else { panic!("a spec error") };
-    let text = e.to_string();
-    assert!(text.contains("paper_vehicles") || text.contains("paper_section5.ron:34:"), "{text}");
-    assert!(text.contains("gama") && text.contains("gamma"), "{text}");
+    let Err(SweepError::Path { error, location, .. }) = prepare(&file) else { panic!("a path error") };
+    assert_eq!(location.map(|l| (l.line, l.column)), Some((3, 18)));
+    assert!(error.message.contains("`gama`") && error.message.contains("`gamma`"), "{error}");
     // a sweep file's own mistakes are located too
     let file = sweep_file(&dir, "    vary: [Random(draws: 3, per: {\"seed\": Uniform(2.0, 1.0)})],");
     let e = SweepFile::read(&file).unwrap_err();
@@ -165,6 +165,7 @@ fn an_invalid_varied_value_is_reported_with_its_run() {
     assert_eq!(bad.len(), 1);
     assert_eq!(bad[0].index, 1);
     assert_eq!(bad[0].values, "templates.quadrotor.observer.RangeObserver.gamma = -1.0");
+    assert_eq!(bad[0].location.as_ref().map(|l| (l.line, l.column)), Some((3, 17)), "the gamma path in the sweep file");
     assert!(
         bad[0].error.contains("field `gamma` must be a positive number, got -1 (line 34, column 54)"),
         "{}",

@@ -78,17 +78,23 @@ pub struct RunSummaryFile<'a> {
     pub summary: Option<&'a Summary>,
 }
 
-/// `summary.json` of one run that a sweep keeps.
+/// `summary.json` of one run that a sweep keeps, written whatever happened.
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepRunSummaryFile<'a> {
     /// The run's index in the sweep.
     pub run: usize,
     /// The run's seed.
     pub seed: u64,
+    /// How the run ended.
+    pub status: Status,
+    /// Why it stopped, when it did not end `ok`.
+    pub error: Option<String>,
+    /// The time the integration reached, s.
+    pub t_reached: f64,
     /// Steps taken.
     pub steps: u64,
-    /// The summary.
-    pub summary: &'a Summary,
+    /// The summary of what it recorded (until it stopped), if it was started.
+    pub summary: Option<&'a Summary>,
 }
 
 impl RunSummaryFile<'_> {

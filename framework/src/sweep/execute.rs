@@ -9,38 +9,18 @@ use rayon::prelude::*;
 
 use super::metrics::{MetricColumns, Status};
 use super::path::{PathError, SpecPath};
+pub use super::shard::Shard;
 use super::sweep_file::{Keep, SweepFile};
 use super::table::{Column, Table};
 use super::texts::SpecTexts;
 use super::value::{Cell, ColumnKind, Value};
 use super::vary::PlannedRun;
 use crate::budget::{Limits, RunEstimate};
-use crate::error::{RunError, SpecError};
+use crate::error::{Location, RunError, SpecError};
 use crate::model::Model;
 use crate::record::{Recorder, SummaryRecorder, SweepRunSummaryFile, TableFormat, TableRecorder};
 use crate::simulate::Simulation;
 use crate::spec::LoadedSpec;
-
-/// Which part of a sweep this process runs: the runs with index % count == index.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Shard {
-    /// K, from 0.
-    pub index: usize,
-    /// N.
-    pub count: usize,
-}
-
-impl Shard {
-    /// Whether run k belongs to this shard.
-    pub fn holds(self, k: usize) -> bool {
-        k % self.count == self.index
-    }
-
-    /// `shard-K-of-N`.
-    pub fn stem(self) -> String {
-        format!("shard-{}-of-{}", self.index, self.count)
-    }
-}
 
 /// A run whose spec is not valid.
 #[derive(Debug)]
@@ -49,18 +29,49 @@ pub struct InvalidRun {
     pub index: usize,
     /// Its varied values, `path = value`.
     pub values: String,
+    /// The sweep file.
+    pub sweep_file: PathBuf,
+    /// Where in the sweep file the value the error points into is written (its path's
+    /// string), or, when the error points at no written value, the sweep's `vary` (or `set`).
+    pub location: Option<Location>,
     /// The loader's or the assembly's error (located in the edited spec).
     pub error: String,
+}
+
+impl std::fmt::Display for InvalidRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "run {} ({}; {}): {}", self.index, self.values, at(&self.sweep_file, self.location.as_ref()), self.error)
+    }
+}
+
+/// `file:line:column`, or `file` where the place is not known.
+fn at(file: &Path, location: Option<&Location>) -> String {
+    match location {
+        Some(l) => format!("{}:{}:{}", file.display(), l.line, l.column),
+        None => file.display().to_string(),
+    }
 }
 
 /// A sweep that cannot start.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
-    /// The base spec cannot be read.
+    /// The sweep file's `base` names a file that cannot be read.
+    #[error("{}: base: cannot read the sweep's base spec `{}` (`base` is relative to the sweep file's folder): {message}", at(file, location.as_ref()), base.display())]
+    BaseUnreadable {
+        /// The sweep file.
+        file: PathBuf,
+        /// Where `base` is written in it.
+        location: Option<Location>,
+        /// The base spec's path, as resolved.
+        base: PathBuf,
+        /// Why it cannot be read.
+        message: String,
+    },
+    /// The base spec is not valid.
     #[error(transparent)]
     Base(#[from] SpecError),
     /// A path of the sweep does not name a value of the base spec.
-    #[error("{}: {error}{}", file.display(), location.as_ref().map(|l| format!(" (line {}, column {})", l.line, l.column)).unwrap_or_default())]
+    #[error("{}: {error}", at(file, location.as_ref()))]
     Path {
         /// The sweep file.
         file: PathBuf,
@@ -70,7 +81,7 @@ pub enum SweepError {
         location: Option<crate::error::Location>,
     },
     /// Some runs' specs are not valid (the first ones are listed).
-    #[error("{} of the sweep's runs have an invalid spec:{}", runs.len(), runs.iter().take(5).map(|r| format!("\n  run {} ({}): {}", r.index, r.values, r.error)).collect::<String>())]
+    #[error("{} of the sweep's runs have an invalid spec:{}{}", runs.len(), runs.iter().take(5).map(|r| format!("\n  {r}")).collect::<String>(), if runs.len() > 5 { format!("\n  ... and {} more", runs.len() - 5) } else { String::new() })]
     Invalid {
         /// The invalid runs, by index.
         runs: Vec<InvalidRun>,
@@ -115,9 +126,22 @@ pub struct RunRow {
 }
 
 impl PreparedSweep {
-    /// Plans every run of a sweep file (paths are checked here, specs are not yet).
+    /// Plans every run of a sweep file. Paths are checked here: each must name a value the
+    /// base spec writes, or a field its types know (which is then inserted). The first run's
+    /// spec is loaded (for the metric columns); if it is invalid, every run is checked and
+    /// the invalid ones are returned ([`SweepError::Invalid`]).
     pub fn new(sweep: SweepFile) -> Result<PreparedSweep, SweepError> {
-        let mut base = SpecTexts::read(&sweep.base)?;
+        let mut base = match SpecTexts::read(&sweep.base) {
+            Err(SpecError::Io { path, source }) => {
+                return Err(SweepError::BaseUnreadable {
+                    file: sweep.file.clone(),
+                    location: sweep.locate_field("base"),
+                    base: path,
+                    message: source.to_string(),
+                });
+            }
+            other => other?,
+        };
         let path_error = |error: PathError| SweepError::Path {
             file: sweep.file.clone(),
             location: sweep.locate_path(&error.path),
@@ -125,6 +149,7 @@ impl PreparedSweep {
         };
         for (p, v) in &sweep.plan.set {
             for q in base.expand(p).map_err(path_error)? {
+                base.check_known(&q).map_err(path_error)?;
                 base.set(&q, v).map_err(path_error)?;
             }
         }
@@ -133,13 +158,21 @@ impl PreparedSweep {
             .map(|k| sweep.plan.run(k, &base))
             .collect::<Result<_, _>>()
             .map_err(path_error)?;
+        // every run writes every path (a point of each block), so the first run's are all
+        if let Some(first) = runs.first() {
+            for (p, _) in &first.writes {
+                base.check_known(p).map_err(path_error)?;
+            }
+            edited(&base, first).map_err(path_error)?;
+        }
         let mut varied: Vec<Column> = Vec::new();
         for r in &runs {
             let mut cells = Vec::new();
             for (name, v) in &r.varied {
                 v.columns(name, &mut cells);
             }
-            for (name, cell) in cells {
+            // a varied seed is the `seed` column itself
+            for (name, cell) in cells.into_iter().filter(|(n, _)| n != "seed") {
                 let Some(kind) = cell.kind() else { continue };
                 match varied.iter_mut().find(|c| c.name == name) {
                     Some(c) => c.kind = c.kind.unify(kind),
@@ -148,12 +181,23 @@ impl PreparedSweep {
             }
         }
         // the metric columns come from the base spec with the first run's values
-        let first = runs.first().map(|r| edited(&base, r)).transpose().map_err(path_error)?;
-        let loaded = match first {
-            Some(t) => t.load(),
-            None => base.load(),
-        }?;
-        let sim = Simulation::new(Model::assemble(&loaded)?, loaded.spec.time.clone());
+        let (loaded, model) = match runs.first() {
+            Some(first) => match checked(&sweep, &base, first) {
+                Ok(both) => both,
+                Err(_) => {
+                    let mut bad: Vec<InvalidRun> =
+                        runs.par_iter().filter_map(|r| checked(&sweep, &base, r).err()).collect();
+                    bad.sort_by_key(|r| r.index);
+                    return Err(SweepError::Invalid { runs: bad });
+                }
+            },
+            None => {
+                let loaded = base.load()?;
+                let model = Model::assemble(&loaded)?;
+                (loaded, model)
+            }
+        };
+        let sim = Simulation::new(model, loaded.spec.time.clone());
         let mut recorder = SummaryRecorder::new("base", loaded.spec.report.clone());
         recorder.start(&sim.view()).map_err(|e| SpecError::Invalid {
             file: sweep.base.clone(),
@@ -214,22 +258,17 @@ impl PreparedSweep {
             .runs
             .par_iter()
             .filter(|r| select(r.index))
-            .filter_map(|r| {
-                let error = match self.load(r) {
-                    Ok(loaded) => match Model::assemble(&loaded) {
-                        Ok(net) => {
-                            let estimate = RunEstimate::new(&loaded.spec, &net, false);
-                            Limits::default().check(&estimate, &loaded).err().map(|e| e.to_string())
-                        }
-                        Err(e) => Some(e.to_string()),
-                    },
-                    Err(e) => Some(e),
-                }?;
-                Some(InvalidRun { index: r.index, values: Self::describe(r), error })
-            })
+            .filter_map(|r| checked(&self.sweep, &self.base, r).err())
             .collect();
         bad.sort_by_key(|r| r.index);
         bad
+    }
+
+    /// The names of the varied columns, with `seed` first when the sweep varies it (the
+    /// `seed` column is then a varied value too).
+    pub fn varied_names(&self) -> Vec<String> {
+        let seed = self.runs.first().is_some_and(|r| r.varied.iter().any(|(n, _)| n == "seed"));
+        seed.then(|| "seed".to_string()).into_iter().chain(self.varied.iter().map(|c| c.name.clone())).collect()
     }
 
     /// Runs one run; with `keep`, its full outputs (time histories in `kept_format`, summary,
@@ -287,22 +326,31 @@ impl PreparedSweep {
             }
             None => sim.run(&mut [&mut summary], |_| {}),
         };
-        *simulate_time = match &result {
-            Ok(stats) => stats.wall_time.as_secs_f64(),
-            Err(_) => 0.0,
-        };
+        // the run loop's own time, also for a run that stopped
+        let stats = sim.last_run().clone();
+        *simulate_time = stats.wall_time.as_secs_f64();
         let mut s = summary.into_summary();
         let t_end = s.as_ref().map(|s| s.duration).unwrap_or(0.0);
-        match result {
-            Ok(stats) => {
-                if let (Some(dir), Some(s)) = (keep, s.as_mut()) {
-                    s.wall_time_s = stats.wall_time.as_secs_f64();
-                    s.set_integrator(&stats);
-                    let file = SweepRunSummaryFile { run: run.index, seed: run.seed.0, steps: stats.steps, summary: s };
-                    let _ = std::fs::write(dir.join("summary.json"), file.to_json().unwrap_or_default());
-                }
-                Ok((s, stats.t_final))
+        if let Some(dir) = keep {
+            // a kept run's summary.json, whatever happened: how it ended and what it recorded
+            if let Some(s) = s.as_mut() {
+                s.wall_time_s = stats.wall_time.as_secs_f64();
+                s.set_integrator(&stats);
             }
+            let status = Status::of(&result);
+            let file = SweepRunSummaryFile {
+                run: run.index,
+                seed: run.seed.0,
+                status,
+                error: result.as_ref().err().map(|e| e.to_string()),
+                t_reached: stats.t_final,
+                steps: stats.steps,
+                summary: s.as_ref(),
+            };
+            let _ = std::fs::write(dir.join("summary.json"), file.to_json().unwrap_or_default());
+        }
+        match result {
+            Ok(stats) => Ok((s, stats.t_final)),
             Err(e @ (RunError::NonFinite { t, .. } | RunError::OutOfBounds { t, .. })) => {
                 Err(Box::new((s, Status::Diverged, e.to_string(), t)))
             }
@@ -383,11 +431,44 @@ impl PreparedSweep {
     }
 }
 
+/// The base's texts with a run's values written, and its seed unless it writes one itself.
 fn edited(base: &SpecTexts, run: &PlannedRun) -> Result<SpecTexts, PathError> {
     let mut t = base.clone();
     for (p, v) in &run.writes {
         t.set(p, v)?;
     }
-    t.set(&SpecPath::parse("seed")?, &Value::Int(run.seed.0 as i64))?;
+    if !run.writes.iter().any(|(p, _)| p.is_seed()) {
+        t.set(&SpecPath::parse("seed")?, &Value::Int(run.seed.0 as i64))?;
+    }
     Ok(t)
+}
+
+/// A run's spec loaded and assembled, its estimate within the default [`Limits`]; or the run
+/// as invalid, with where in the sweep file the value the error points into is written.
+fn checked(sweep: &SweepFile, base: &SpecTexts, run: &PlannedRun) -> Result<(LoadedSpec, Model), InvalidRun> {
+    let invalid = |error: String, at: Option<(PathBuf, Location)>, texts: Option<&SpecTexts>| {
+        let culprit = at.zip(texts).and_then(|((file, l), t)| t.written_at(&run.writes, &file, l));
+        let location = culprit
+            .and_then(|p| sweep.locate_path(&p.to_string()))
+            .or_else(|| sweep.locate_field("vary"))
+            .or_else(|| sweep.locate_field("set"));
+        InvalidRun {
+            index: run.index,
+            values: PreparedSweep::describe(run),
+            sweep_file: sweep.file.clone(),
+            location,
+            error,
+        }
+    };
+    let texts = edited(base, run).map_err(|e| invalid(e.to_string(), None, None))?;
+    let located = |e: &SpecError| match e {
+        SpecError::Parse { file, location, .. } => Some((file.clone(), location.clone())),
+        SpecError::Invalid { file, location: Some(l), .. } => Some((file.clone(), l.clone())),
+        _ => None,
+    };
+    let loaded = texts.load().map_err(|e| invalid(e.to_string(), located(&e), Some(&texts)))?;
+    let model = Model::assemble(&loaded).map_err(|e| invalid(e.to_string(), located(&e), Some(&texts)))?;
+    let estimate = RunEstimate::new(&loaded.spec, &model, false);
+    Limits::default().check(&estimate, &loaded).map_err(|e| invalid(e.to_string(), located(&e), Some(&texts)))?;
+    Ok((loaded, model))
 }

@@ -8,10 +8,12 @@
 //! ([`metrics`], [`table`]); [`output`] writes the sweep folder and merges shards.
 
 pub mod execute;
+pub mod known_fields;
 pub mod metrics;
 pub mod output;
 pub mod path;
 pub mod ron_tree;
+pub mod shard;
 pub mod sweep_file;
 pub mod table;
 pub mod texts;
@@ -21,3 +23,4 @@ pub mod vary;
 pub use execute::{InvalidRun, PreparedSweep, RunRow, Shard, SweepError};
 pub use output::{SweepRecord, merge};
 pub use sweep_file::{Keep, SweepFile, SweepFileError};
+pub use vary::Seeds;

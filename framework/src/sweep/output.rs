@@ -28,7 +28,7 @@ pub struct SweepRecord {
     pub seed: u64,
     /// Runs in the whole sweep.
     pub runs: usize,
-    /// The shard this file is of, if any (K, N).
+    /// The shard this file is of, if any (K, N), K counted from 1.
     pub shard: Option<(usize, usize)>,
     /// The columns of the table.
     pub columns: Vec<Column>,
@@ -152,10 +152,16 @@ pub fn merge(dir: &Path) -> Result<SweepRecord, OutputError> {
             return Err(file_error(path, format!("is not a shard of the same sweep as the others (N = {n})")));
         }
     }
+    if let Some((path, _)) = shards.iter().find(|(_, r)| r.shard.is_some_and(|s| s.0 == 0)) {
+        return Err(file_error(
+            path,
+            "is shard 0, written by a cohort that counted shards from 0; shards now count from 1 (`--shard 1/N` is the first): run the shards again",
+        ));
+    }
     let mut have: Vec<usize> = shards.iter().filter_map(|(_, r)| r.shard.map(|s| s.0)).collect();
     have.sort_unstable();
     have.dedup();
-    let missing: Vec<String> = (0..n).filter(|k| !have.contains(k)).map(|k| k.to_string()).collect();
+    let missing: Vec<String> = (1..=n).filter(|k| !have.contains(k)).map(|k| k.to_string()).collect();
     if !missing.is_empty() {
         return Err(file_error(dir, format!("lacks shard(s) {} of {n}", missing.join(", "))));
     }
@@ -169,8 +175,8 @@ pub fn merge(dir: &Path) -> Result<SweepRecord, OutputError> {
     ];
     let mut kept = Vec::new();
     let mut wall: f64 = 0.0;
-    for k in 0..n {
-        let stem = Shard { index: k, count: n }.stem();
+    for k in 1..=n {
+        let stem = Shard { number: k, count: n }.stem();
         rows.extend(Table::read_csv(&dir.join(format!("{stem}.csv")), &first.columns)?.rows);
         timing.extend(Table::read_csv(&dir.join(format!("{stem}.timing.csv")), &timing_columns)?.rows);
         let r = &shards.iter().find(|(_, r)| r.shard == Some((k, n))).expect("every shard is present").1;

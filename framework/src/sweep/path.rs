@@ -108,6 +108,17 @@ impl SpecPath {
         PathError { path: self.to_string(), message: message.into() }
     }
 
+    /// Whether the path is the spec's top-level `seed`.
+    pub fn is_seed(&self) -> bool {
+        matches!(self.segments.as_slice(), [Segment::Key(k)] if k == "seed")
+    }
+
+    /// Whether this path, which may hold `*`, stands for `other` (a path it expands to).
+    pub fn covers(&self, other: &SpecPath) -> bool {
+        self.segments.len() == other.segments.len()
+            && self.segments.iter().zip(&other.segments).all(|(a, b)| a == b || *a == Segment::All)
+    }
+
     /// Whether the path has a `[*]`.
     pub fn has_wildcard(&self) -> bool {
         self.segments.contains(&Segment::All)
@@ -262,11 +273,42 @@ impl SpecPath {
                         Kind::Map(_) => "a map".into(),
                     };
                     let step = SpecPath { segments: vec![seg.clone()] }.to_string();
-                    return Err(self.error(format!("`{}` is {what}, which has no `{step}`", at())));
+                    let hint = match (seg, &node.kind) {
+                        (Segment::Key(key), Kind::List(items)) => list_hint(&at(), key, items, text),
+                        _ => String::new(),
+                    };
+                    return Err(self.error(format!("`{}` is {what}, which has no `{step}`{hint}", at())));
                 }
             }
         }
         Ok(Found::Value(node))
+    }
+}
+
+/// What to write to reach `key` inside a list's items: `[k]` for the items that hold it (by
+/// name when they have one), or `[0]` and `[*]`.
+fn list_hint(at: &str, key: &str, items: &[Node], text: &str) -> String {
+    let holds = |n: &Node| match &n.kind {
+        Kind::Map(entries) => entries.iter().any(|(k, _)| k.scalar_text(text) == Some(key)),
+        Kind::Struct { name, fields, .. } => {
+            name.as_deref() == Some(key) || fields.iter().any(|(f, ..)| f == key)
+        }
+        Kind::Tuple { name, .. } => name.as_deref() == Some(key),
+        _ => false,
+    };
+    let pick = |i: usize, n: &Node| {
+        let name = n.field("name").or_else(|| n.field("prefix")).and_then(|v| v.scalar_text(text));
+        format!("`{at}[{}].{key}`", name.map(str::to_string).unwrap_or_else(|| i.to_string()))
+    };
+    let with: Vec<String> = items.iter().enumerate().filter(|(_, n)| holds(n)).map(|(i, n)| pick(i, n)).collect();
+    match with.as_slice() {
+        [] if items.is_empty() => "; the list is empty".into(),
+        [] => format!(
+            "; pick an item first: `{at}[0].{key}` is in the first item, `{at}[*].{key}` in every item (none of its {} items holds `{key}`)",
+            items.len()
+        ),
+        [one] => format!("; pick the item first: {one}, or `{at}[*].{key}` for every item"),
+        many => format!("; pick an item first: {} (or `{at}[*].{key}` for every item)", many.join(", ")),
     }
 }
 
@@ -330,6 +372,10 @@ mod tests {
         assert_eq!(e.message, "`templates` has no key `hexarotor`; its keys are `quadrotor`");
         let e = set("agents[uav1].initial.position[3]", "0").unwrap_err();
         assert!(e.message.contains("has 3 items"), "{e}");
+        let e = set("agents.initial", "0").unwrap_err();
+        assert!(e.message.contains("`agents[uav1].initial`, or `agents[*].initial`"), "{e}");
+        let e = set("agents.plant", "0").unwrap_err();
+        assert!(e.message.contains("`agents[0].plant` is in the first item"), "{e}");
         let e = set("agents[uav1].name.first", "0").unwrap_err();
         assert!(e.message.contains("is the value `\"uav1\"`"), "{e}");
         assert!(SpecPath::parse("agents[uav1").is_err());

@@ -4,6 +4,7 @@
 //! (
 //!     base: "../paper_section5.ron",   // relative to this file
 //!     seed: 7,
+//!     seeds: Common,                   // or PerRun: how runs that do not write `seed` get theirs
 //!     set: {"time.duration": 10.0},
 //!     vary: [
 //!         Grid({"templates.quadrotor.observer.RangeObserver.gamma": [2.0, 5.0, 10.0]}),
@@ -18,7 +19,7 @@ use std::path::{Path, PathBuf};
 use super::path::SpecPath;
 use super::ron_tree::{Kind, Node, parse_number, parse_tree};
 use super::value::Value;
-use super::vary::{Axis, Block, Draw, Plan};
+use super::vary::{Axis, Block, Draw, Plan, Seeds};
 use crate::error::Location;
 use crate::spec::Locator;
 
@@ -254,6 +255,21 @@ fn usage(name: &str) -> &'static str {
     }
 }
 
+/// The keys of every map in a tree (the paths of `set`, `Grid`, `Zip` and `per`), in order.
+fn map_keys<'n>(node: &'n Node, out: &mut Vec<&'n Node>) {
+    match &node.kind {
+        Kind::Map(entries) => {
+            for (k, v) in entries {
+                out.push(k);
+                map_keys(v, out);
+            }
+        }
+        Kind::Struct { fields, .. } => fields.iter().for_each(|(_, _, v)| map_keys(v, out)),
+        Kind::Tuple { items, .. } | Kind::List(items) => items.iter().for_each(|v| map_keys(v, out)),
+        Kind::Scalar => {}
+    }
+}
+
 impl SweepFile {
     /// Reads a sweep file.
     pub fn read(file: &Path) -> Result<SweepFile, SweepFileError> {
@@ -274,11 +290,27 @@ impl SweepFile {
         };
         let (mut base, mut name, mut seed, mut set, mut blocks, mut keep) =
             (None, None, 0u64, Vec::new(), Vec::new(), Keep::Nothing);
+        let mut seeds = Seeds::default();
         for (f, span, v) in fields {
             match f.as_str() {
                 "base" => base = Some(r.string(v, "base")?),
                 "name" => name = Some(r.string(v, "name")?),
                 "seed" => seed = r.count(v, "seed")? as u64,
+                "seeds" => {
+                    seeds = match v.scalar_text(&text) {
+                        Some("Common") => Seeds::Common,
+                        Some("PerRun") => Seeds::PerRun,
+                        _ => {
+                            return Err(r.error(
+                                v,
+                                format!(
+                                    "`seeds` is `Common` (runs that differ only in Grid or Zip values share a seed; the default) or `PerRun` (every run its own), got `{}`",
+                                    &text[v.span.clone()]
+                                ),
+                            ));
+                        }
+                    }
+                }
                 "set" => set = r.map(v, "set", |n| Ok(Value::from_node(n, &text)))?,
                 "vary" => match &v.kind {
                     Kind::List(items) => blocks = items.iter().map(|b| r.block(b)).collect::<Result<_, _>>()?,
@@ -303,7 +335,9 @@ impl SweepFile {
                 other => {
                     return Err(r.error_at(
                         span.start,
-                        format!("unknown field `{other}`; a sweep has `base`, `name`, `seed`, `set`, `vary`, `keep`"),
+                        format!(
+                            "unknown field `{other}`; a sweep has `base`, `name`, `seed`, `seeds`, `set`, `vary`, `keep`"
+                        ),
                     ));
                 }
             }
@@ -314,12 +348,27 @@ impl SweepFile {
         let name = name.unwrap_or_else(|| {
             file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into())
         });
-        let plan = Plan { seed, set, blocks };
+        let plan = Plan { seed, seeds, set, blocks };
         Ok(SweepFile { file: file.to_path_buf(), name, base: dir.join(base), plan, keep, text })
     }
 
-    /// The place of a path's text in the sweep file, for messages.
+    /// The place of a path's text in the sweep file, for messages: the path as written, or
+    /// the path with `*` that stands for it (`templates.*.observer` for
+    /// `templates.quadrotor.observer`).
     pub fn locate_path(&self, path: &str) -> Option<Location> {
-        Locator::new(&self.text).find(&[&format!("\"{path}\"")])
+        let wanted = SpecPath::parse(path).ok()?;
+        let root = parse_tree(&self.text).ok()?;
+        let mut keys = Vec::new();
+        map_keys(&root, &mut keys);
+        let text_of = |n: &Node| n.scalar_text(&self.text).and_then(|s| SpecPath::parse(s).ok());
+        let exact = keys.iter().find(|k| text_of(k).is_some_and(|p| p == wanted));
+        let key = exact.or_else(|| keys.iter().find(|k| text_of(k).is_some_and(|p| p.covers(&wanted))))?;
+        Some(Locator::new(&self.text).location(key.span.start))
+    }
+
+    /// The place of a top-level field's value in the sweep file (`base`), for messages.
+    pub fn locate_field(&self, field: &str) -> Option<Location> {
+        let root = parse_tree(&self.text).ok()?;
+        root.field(field).map(|v| Locator::new(&self.text).location(v.span.start))
     }
 }

@@ -2,11 +2,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::path::{PathError, SpecPath};
+use super::path::{PathError, Segment, SpecPath};
 use super::ron_tree::{Kind, Node, parse_tree};
 use super::value::Value;
-use crate::error::SpecError;
-use crate::spec::{LoadedSpec, parse_spec_with, read_spec_text, text_error};
+use crate::error::{Location, SpecError};
+use crate::spec::{LoadedSpec, Locator, parse_spec_with, read_spec_text, text_error};
 
 /// A spec's text with its included files, as a sweep edits them.
 #[derive(Clone, Debug)]
@@ -84,6 +84,47 @@ impl SpecTexts {
         }
     }
 
+    /// Checks that a value may be written at `path`: it names a value written in the text,
+    /// or a field that the text leaves out and the spec's types know
+    /// ([`known_fields`](super::known_fields)); a misspelt field is an error listing the names
+    /// its type knows, so that it is never inserted.
+    pub fn check_known(&self, path: &SpecPath) -> Result<(), PathError> {
+        let text = self.text_of(self.owner(path));
+        let root = parse_tree(text).map_err(|e| PathError { path: path.to_string(), message: e.to_string() })?;
+        if path.value(&root, text)?.is_some() {
+            return Ok(());
+        }
+        super::known_fields::check(path).map_err(|message| PathError {
+            path: path.to_string(),
+            message: format!("{message} (the spec does not write it, so it would be inserted)"),
+        })
+    }
+
+    /// Of a run's writes, the last whose value (in the edited texts) holds `location` of
+    /// `file`: the value an error at that place points into.
+    pub fn written_at<'w>(
+        &self,
+        writes: &'w [(SpecPath, Value)],
+        file: &Path,
+        location: Location,
+    ) -> Option<&'w SpecPath> {
+        writes.iter().rev().map(|(p, _)| p).find(|p| {
+            let k = self.owner(p);
+            let own = if k == 0 { &self.file } else { &self.included[k - 1].1 };
+            if own != file {
+                return false;
+            }
+            let text = self.text_of(k);
+            let Some(span) = super::path::span_of(p, text) else { return false };
+            // from the field's name (where the loader points at a value it refuses) to the value's end
+            let start = field_name_start(p, text).unwrap_or(span.start);
+            let locator = Locator::new(text);
+            let (a, b) = (locator.location(start), locator.location(span.end));
+            let key = |l: &Location| (l.line, l.column);
+            key(&a) <= key(&location) && key(&location) <= key(&b)
+        })
+    }
+
     /// The paths `[*]` stands for.
     pub fn expand(&self, path: &SpecPath) -> Result<Vec<SpecPath>, PathError> {
         path.expand(self.text_of(self.owner(path)))
@@ -99,6 +140,18 @@ impl SpecTexts {
             Some((_, _, t)) => Ok(t.clone()),
             None => read_spec_text(p),
         })
+    }
+}
+
+/// Where the field name of the struct field a path ends in is written (`gamma` of
+/// `RangeObserver.gamma`), if it ends in one.
+fn field_name_start(path: &SpecPath, text: &str) -> Option<usize> {
+    let (Segment::Key(key), parent) = path.segments.split_last()? else { return None };
+    let root = parse_tree(text).ok()?;
+    let parent = SpecPath { segments: parent.to_vec() };
+    match &parent.value(&root, text).ok()??.kind {
+        Kind::Struct { fields, .. } => fields.iter().find(|(n, ..)| n == key).map(|(_, span, _)| span.start),
+        _ => None,
     }
 }
 

@@ -6,6 +6,12 @@
 //! point j depend only on the sweep's seed, j and the path (a stream per path), so the same
 //! draw j meets every point of the other blocks (common random numbers), and adding a path
 //! leaves the others' draws alone.
+//!
+//! Run k's seed (the spec's `seed`) is the one the sweep writes at `seed`, if `set` or `vary`
+//! writes one; otherwise it comes from the sweep's seed as [`Seeds`] says: with
+//! [`Seeds::Common`] (the default) from the index of the run's draw in the `Random` blocks
+//! only, so that runs that differ only in grid or zip coordinates draw the same noise (common
+//! random numbers); with [`Seeds::PerRun`] from k.
 
 use rand::Rng;
 
@@ -135,6 +141,18 @@ impl Draw {
     }
 }
 
+/// How the runs of a sweep that does not write `seed` get theirs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Seeds {
+    /// `RunSeed::for_run(sweep seed, j)`, j the run's point in the product of the `Random`
+    /// blocks (0 without one): runs that differ only in `Grid` or `Zip` coordinates share a
+    /// seed, and the draws of a `Random` block differ.
+    #[default]
+    Common,
+    /// `RunSeed::for_run(sweep seed, k)`: every run its own.
+    PerRun,
+}
+
 /// One block of `vary`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Block {
@@ -185,6 +203,8 @@ pub struct PlannedRun {
 pub struct Plan {
     /// The sweep's seed.
     pub seed: u64,
+    /// How runs that do not write `seed` get theirs.
+    pub seeds: Seeds,
     /// The fixed values.
     pub set: Vec<(SpecPath, Value)>,
     /// The blocks.
@@ -204,7 +224,10 @@ impl Plan {
 
     /// Run k. `base` is the base spec with the fixed values written (for `[*]` and `Offset`).
     pub fn run(&self, k: usize, base: &SpecTexts) -> Result<PlannedRun, PathError> {
-        let mut writes = self.set.clone();
+        let mut writes = Vec::new();
+        for (path, v) in &self.set {
+            write_all(base, path, v, &mut writes)?;
+        }
         let mut varied = Vec::new();
         let sizes: Vec<usize> = self.blocks.iter().map(Block::len).collect();
         let mut rest = k;
@@ -251,7 +274,20 @@ impl Plan {
                 }
             }
         }
-        Ok(PlannedRun { index: k, seed: RunSeed::for_run(self.seed, k as u64), writes, varied })
+        // the run's point in the product of the Random blocks (the first varying slowest)
+        let mut draw = 0u64;
+        for (b, block) in self.blocks.iter().enumerate() {
+            if let Block::Random { draws, .. } = block {
+                draw = draw * (*draws).max(1) as u64 + point[b] as u64;
+            }
+        }
+        let written = writes.iter().rev().find(|(p, _)| p.is_seed()).map(|(_, v)| v);
+        let seed = match (written, self.seeds) {
+            (Some(Value::Int(s)), _) if *s >= 0 => RunSeed(*s as u64),
+            (_, Seeds::Common) => RunSeed::for_run(self.seed, draw),
+            (_, Seeds::PerRun) => RunSeed::for_run(self.seed, k as u64),
+        };
+        Ok(PlannedRun { index: k, seed, writes, varied })
     }
 }
 
