@@ -39,7 +39,12 @@ impl ColourScale {
         let (fence_lo, fence_hi) = (q1 - 3.0 * iqr, q3 + 3.0 * iqr);
         let inside: Vec<f64> = v.iter().copied().filter(|x| (fence_lo..=fence_hi).contains(x)).collect();
         let (lo, hi) = (inside[0], inside[inside.len() - 1]);
-        ColourScale { lo, hi, above: v.iter().filter(|x| **x > hi).count(), below: v.iter().filter(|x| **x < lo).count() }
+        ColourScale {
+            lo,
+            hi,
+            above: v.iter().filter(|x| **x > hi).count(),
+            below: v.iter().filter(|x| **x < lo).count(),
+        }
     }
 
     /// Where `v` falls on the scale, in [0, 1] (0.5 when the scale is one value).

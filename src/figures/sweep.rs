@@ -157,11 +157,8 @@ fn heatmap(
     let (nx, ny) = (a.2.len(), b.2.len());
     // a run that did not end `ok`: its value is what it saw until it stopped
     let status = table.column("status");
-    let stopped: Vec<Option<String>> = table
-        .rows
-        .iter()
-        .map(|r| status.map(|c| cell_text(&r[c])).filter(|s| s != "ok" && !s.is_empty()))
-        .collect();
+    let stopped: Vec<Option<String>> =
+        table.rows.iter().map(|r| status.map(|c| cell_text(&r[c])).filter(|s| s != "ok" && !s.is_empty())).collect();
     let ok_values: Vec<f64> = y.iter().zip(&stopped).filter(|(_, s)| s.is_none()).filter_map(|(v, _)| *v).collect();
     let scale = ColourScale::of(&ok_values);
     let mut chart = ChartBuilder::on(&chart_area)
@@ -207,7 +204,10 @@ fn heatmap(
             // crossed out, in no colour of the scale, its status above what it saw
             crossed += 1;
             chart
-                .draw_series(std::iter::once(Rectangle::new([(i, j), (i + 1.0, j + 1.0)], RGBColor(235, 235, 235).filled())))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(i, j), (i + 1.0, j + 1.0)],
+                    RGBColor(235, 235, 235).filled(),
+                )))
                 .map_err(|e| e.to_string())?;
             let red = RGBColor(200, 30, 30).stroke_width(3);
             let (p, q) = (0.12, 0.88);
@@ -248,7 +248,11 @@ fn heatmap(
             scale.above + scale.below
         )
     } else {
-        format!("colours: {} (dark) to {} (yellow), the smallest to the largest of the ok runs", label(scale.lo), label(scale.hi))
+        format!(
+            "colours: {} (dark) to {} (yellow), the smallest to the largest of the ok runs",
+            label(scale.lo),
+            label(scale.hi)
+        )
     }];
     if crossed > 0 {
         lines.push(format!(

@@ -74,7 +74,8 @@ fn a_mistyped_path_is_located_in_the_sweep_file_with_the_names_that_exist() {
     assert_eq!(location.map(|l| (l.line, l.column)), Some((3, 11)));
     assert!(error.message.contains("`gamma`"), "{error}");
     // a field the spec leaves at its default is known to its type, and is inserted
-    let line = r#"    set: {"time.duration": 0.01, "time.integrator": Rk4, "agents[uav2].initial.euler": (0.0, 0.0, 0.1)},"#;
+    let line =
+        r#"    set: {"time.duration": 0.01, "time.integrator": Rk4, "agents[uav2].initial.euler": (0.0, 0.0, 0.1)},"#;
     let p = prepare(&sweep_file(&dir, "paper_section5.ron", line)).unwrap_or_else(|e| panic!("{e}"));
     let text = p.text(&p.runs[0]).unwrap();
     assert!(text.contains("integrator: Rk4") && text.contains("euler: (0.0, 0.0, 0.1)"), "{text}");
@@ -128,10 +129,7 @@ fn every_invalid_run_is_listed_with_its_index_values_and_place_the_first_include
     assert_eq!(runs[0].location.as_ref().map(|l| (l.line, l.column)), Some((3, 17)));
     assert!(runs[0].error.contains("field `gamma` must be a positive number, got -1"), "{}", runs[0].error);
     let text = e.to_string();
-    let first = format!(
-        "run 0 (templates.quadrotor.observer.RangeObserver.gamma = -1.0; {}:3:17): ",
-        file.display()
-    );
+    let first = format!("run 0 (templates.quadrotor.observer.RangeObserver.gamma = -1.0; {}:3:17): ", file.display());
     assert!(text.starts_with("2 of the sweep's runs have an invalid spec:") && text.contains(&first), "{text}");
     assert!(text.contains("run 2 (templates.quadrotor.observer.RangeObserver.gamma = -2.0; "), "{text}");
     // the command line says the same, and no snippet of the unedited base
@@ -172,14 +170,21 @@ fn a_seed_the_sweep_writes_is_the_runs_seed_in_one_column() {
     // seed 4 draws other noise
     let p = prepare(&varied).unwrap();
     let grid = p.table(&p.run_all(2, |_| true, &dir.join("kept"), || {}).unwrap());
-    let fixed = prepare(&sweep_file(&temp("seed-set"), "paper_section5_real.ron", r#"    set: {"time.duration": 0.3, "seed": 3},"#))
-        .unwrap();
+    let fixed = prepare(&sweep_file(
+        &temp("seed-set"),
+        "paper_section5_real.ron",
+        r#"    set: {"time.duration": 0.3, "seed": 3},"#,
+    ))
+    .unwrap();
     assert_eq!(fixed.runs[0].seed, RunSeed(3));
     let one = fixed.table(&fixed.run_all(1, |_| true, &dir.join("kept1"), || {}).unwrap());
     assert_eq!(one.columns, grid.columns);
     assert_eq!(one.rows[0][1..], grid.rows[0][1..], "set and varied seed 3 give the same run");
     let range = column(&grid, "range_final_error");
-    assert!(float(&range[0]) > 0.0 && float(&range[0]) != float(&range[1]), "seeds 3 and 4 draw other noise: {range:?}");
+    assert!(
+        float(&range[0]) > 0.0 && float(&range[0]) != float(&range[1]),
+        "seeds 3 and 4 draw other noise: {range:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -209,7 +214,8 @@ fn runs_that_differ_only_in_grid_values_share_their_noise_unless_per_run() {
     assert_eq!(formation[1], formation[3]);
     assert_ne!(range[0], range[1], "two draws differ");
 
-    let per_run = prepare(&sweep_file(&temp("crn-per"), "paper_section5_real.ron", &body("\n    seeds: PerRun,"))).unwrap();
+    let per_run =
+        prepare(&sweep_file(&temp("crn-per"), "paper_section5_real.ron", &body("\n    seeds: PerRun,"))).unwrap();
     let seeds: Vec<RunSeed> = per_run.runs.iter().map(|r| r.seed).collect();
     assert_eq!(seeds, (0..4).map(|k| RunSeed::for_run(9, k)).collect::<Vec<_>>());
     let t = per_run.table(&per_run.run_all(2, |_| true, &dir, || {}).unwrap());
@@ -238,7 +244,11 @@ fn a_kept_run_that_diverged_has_its_summary_and_its_simulation_time() {
     let error = summary["error"].as_str().unwrap();
     assert!(error.starts_with("at t = 0.25 s") && error.contains("singularity"), "{error}");
     // what it recorded until it stopped: the sample at t = 0 (the one at 0.25 s is out of bounds)
-    assert_eq!((&summary["summary"]["samples"], &summary["summary"]["duration"]), (&1.into(), &0.0.into()), "{summary}");
+    assert_eq!(
+        (&summary["summary"]["samples"], &summary["summary"]["duration"]),
+        (&1.into(), &0.0.into()),
+        "{summary}"
+    );
     assert_eq!(summary["steps"], 1);
     assert!(summary["summary"]["agents"].as_array().is_some_and(|a| a.len() == 5), "{summary}");
     // timing.csv: the diverged run's simulation took time, less than its whole run

@@ -40,7 +40,14 @@ pub struct InvalidRun {
 
 impl std::fmt::Display for InvalidRun {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "run {} ({}; {}): {}", self.index, self.values, at(&self.sweep_file, self.location.as_ref()), self.error)
+        write!(
+            f,
+            "run {} ({}; {}): {}",
+            self.index,
+            self.values,
+            at(&self.sweep_file, self.location.as_ref()),
+            self.error
+        )
     }
 }
 

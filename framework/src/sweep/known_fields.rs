@@ -185,11 +185,17 @@ fn step(here: &[Typed], seg: &Segment) -> Step {
         fields.sort();
         fields.dedup();
         let names: Vec<String> = fields.iter().map(|f| format!("`{f}`")).collect();
-        return Step::Missing(format!("has no field or variant `{step}`; the names its type knows are {}", names.join(", ")));
+        return Step::Missing(format!(
+            "has no field or variant `{step}`; the names its type knows are {}",
+            names.join(", ")
+        ));
     }
     shapes.sort();
     shapes.dedup();
-    Step::Missing(format!("{}, which has no `{step}`", if shapes.is_empty() { "is a value".into() } else { shapes.join(" or ") }))
+    Step::Missing(format!(
+        "{}, which has no `{step}`",
+        if shapes.is_empty() { "is a value".into() } else { shapes.join(" or ") }
+    ))
 }
 
 fn shape(s: &Json) -> &'static str {

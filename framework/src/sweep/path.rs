@@ -290,9 +290,7 @@ impl SpecPath {
 fn list_hint(at: &str, key: &str, items: &[Node], text: &str) -> String {
     let holds = |n: &Node| match &n.kind {
         Kind::Map(entries) => entries.iter().any(|(k, _)| k.scalar_text(text) == Some(key)),
-        Kind::Struct { name, fields, .. } => {
-            name.as_deref() == Some(key) || fields.iter().any(|(f, ..)| f == key)
-        }
+        Kind::Struct { name, fields, .. } => name.as_deref() == Some(key) || fields.iter().any(|(f, ..)| f == key),
         Kind::Tuple { name, .. } => name.as_deref() == Some(key),
         _ => false,
     };

@@ -17,9 +17,11 @@ pub struct Shard {
 impl Shard {
     /// Reads `K/N` (1 ≤ K ≤ N); `what` names where it was written, for the message.
     pub fn parse(text: &str, what: &str) -> Result<Shard, String> {
-        let bad = || format!("{what}: expected K/N with 1 <= K <= N (`1/3` is the first of three shards), got `{text}`");
+        let bad =
+            || format!("{what}: expected K/N with 1 <= K <= N (`1/3` is the first of three shards), got `{text}`");
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (number, count) = (k.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
+        let (number, count) =
+            (k.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
         if count == 0 {
             return Err(bad());
         }
