@@ -209,9 +209,9 @@ fn the_noise_models_are_in_the_spec_reference() {
     assert!(text.contains("type NoiseModel: Gaussian(std, bias, drift) | Direction(std_deg, bias_deg, drift_deg)"), "{text}");
 }
 
-/// The paper's network with uav3 hearing the AUV alone: (45) makes its yaw follow the AUV's,
-/// which (28) resolves from the AUV's course round the circle and which winds at about
-/// 1 rad/s.
+/// The paper's network with uav3 hearing the leader and the AUV: (45) pulls its yaw toward the
+/// AUV's, which (28) resolves from the AUV's course (it swings to −8.7 rad in the first 2 s, then
+/// turns with the circle at 1 rad/s).
 fn quadrotor_hearing_the_auv(same_angle: bool) -> String {
     let option = if same_angle { ", angle_neighbors: SameAngle" } else { "" };
     util::paper_variant(&[
@@ -226,7 +226,7 @@ fn quadrotor_hearing_the_auv(same_angle: bool) -> String {
         ("duration: 20.0", "duration: 10.0"),
         (
             r#"(name: "G1", receives: {"uav2": ["uav1"], "uav3": ["uav2"], "uav4": ["uav3"], "auv5": ["uav4"]}),"#,
-            r#"(name: "G", receives: {"uav2": ["uav1"], "auv5": ["uav1"], "uav3": ["auv5"], "uav4": ["uav3"]}),"#,
+            r#"(name: "G", receives: {"uav2": ["uav1"], "auv5": ["uav1"], "uav3": ["uav1", "auv5"], "uav4": ["uav3"]}),"#,
         ),
         (r#"(name: "G2", receives: {"uav2": ["uav3"], "uav3": ["uav1"], "uav4": ["uav1"], "auv5": ["uav2"]}),"#, ""),
         (r#"(name: "G3", receives: {"uav2": ["uav1"], "uav3": ["uav4"], "uav4": ["uav2"], "auv5": ["uav3"]}),"#, ""),
@@ -234,11 +234,12 @@ fn quadrotor_hearing_the_auv(same_angle: bool) -> String {
     ])
 }
 
-/// `check` warns that uav3 (and, through it, nobody else: uav4 hears a quadrotor) takes on a
-/// yaw nobody controls; with `angle_neighbors: SameAngle` on the laws it does not, and the run
-/// shows why: uav3's yaw follows the AUV's under the paper's (45) (both swing past 5 rad, and
-/// the wrapped difference is within 0.05 rad at 10 s), and stays at the leader's reference under `SameAngle` (within 1e-6 rad of 0, as
-/// uav3 has no neighbour that controls its yaw and holds its yaw rate at zero).
+/// `check` warns that uav3 (and only uav3: uav4 hears a quadrotor) takes on a yaw nobody
+/// controls; with `angle_neighbors: SameAngle` on the laws it does not, and the runs show why.
+/// Under the paper's (45) uav3's yaw swings past 3 rad and ends more than 0.3 rad from the
+/// leader's; under `SameAngle` it follows the leader alone (the leader's yaw rises to its
+/// reference, 1 rad, and uav3's never exceeds it; at 10 s they agree to 1e-6 rad, and so does
+/// uav4, which hears uav3).
 #[test]
 fn yaw_consensus_with_an_auv_is_warned_of_and_same_angle_keeps_it_out() {
     let paper = quadrotor_hearing_the_auv(false);
@@ -255,19 +256,20 @@ fn yaw_consensus_with_an_auv_is_warned_of_and_same_angle_keeps_it_out() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(!stdout(&out).contains("brings its yaw to consensus"), "{}", stdout(&out));
 
-    let end = |trace: &util::Trace, agent: &str| *trace.agent(agent).euler.last().unwrap();
+    let end = |trace: &util::Trace, agent: &str| trace.agent(agent).euler.last().unwrap().z;
     let largest_yaw = |trace: &util::Trace, agent: &str| {
         trace.agent(agent).euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max)
     };
     let all = util::run_text(&paper);
-    let (auv, uav3) = (end(&all, "auv5"), end(&all, "uav3"));
-    // the AUV swings to −8 rad in its first 2 s and then turns with the circle at 1 rad/s
-    assert!(largest_yaw(&all, "auv5") > 5.0, "the AUV's yaw winds: {}", largest_yaw(&all, "auv5"));
-    assert!(largest_yaw(&all, "uav3") > 5.0, "and uav3's with it: {}", largest_yaw(&all, "uav3"));
-    assert!(cohort::angle::wrap(uav3.z - auv.z).abs() < 0.05, "uav3 follows it: {} vs {}", uav3.z, auv.z);
+    assert!(largest_yaw(&all, "auv5") > 8.0, "the AUV's yaw winds: {}", largest_yaw(&all, "auv5"));
+    assert!(largest_yaw(&all, "uav3") > 3.0, "uav3's follows: {}", largest_yaw(&all, "uav3"));
+    assert!((end(&all, "uav3") - end(&all, "uav1")).abs() > 0.3, "uav3 disagrees with the leader");
     let kept = util::run_text(&same);
-    let yaw = kept.agent("uav3").euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max);
-    assert!(yaw < 1e-6, "uav3's yaw under SameAngle: {yaw}");
-    let uav4 = kept.agent("uav4").euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max);
-    assert!(uav4 < 1e-6, "uav4 hears uav3: {uav4}");
+    let leader = end(&kept, "uav1");
+    assert!((leader - 1.0).abs() < 1e-3, "the leader's yaw reaches its reference: {leader}");
+    assert!(largest_yaw(&kept, "uav3") <= leader + 1e-6, "uav3 never passes the leader: {}", largest_yaw(&kept, "uav3"));
+    for follower in ["uav3", "uav4"] {
+        let yaw = end(&kept, follower);
+        assert!((yaw - leader).abs() < 1e-6, "{follower}'s yaw under SameAngle: {yaw} against {leader}");
+    }
 }
