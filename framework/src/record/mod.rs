@@ -8,18 +8,22 @@ mod range_signal;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 mod run_tables;
+mod separation;
 mod summary;
 mod summary_file;
+mod switch_summary;
 mod table_writer;
 
 pub use excitation_summary::{EdgeExcitation, ExcitationSummary};
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
 pub use run_tables::{CsvRecorder, TableFormat, TableRecorder};
+pub use separation::{BRUTE_FORCE_AGENTS, SeparationSummary, closest_pair};
 pub use summary::{
-    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, IntegratorSummary, MetricValues, RangeSummary,
-    SettleTime, Summary, SummaryRecorder, SwitchError, UnreachableInterval,
+    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, IntegratorSummary, MetricValues,
+    PeakWhileRaised, RangeSummary, SettleTime, Summary, SummaryRecorder, SwitchError, UnreachableInterval,
 };
 pub use summary_file::{RunSummaryFile, Status, SweepRunSummaryFile};
+pub use switch_summary::{GraphSwitch, LISTED_EDGES, edge_changes};
 
 use crate::error::RecordError;
 use crate::run::RunView;

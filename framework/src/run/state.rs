@@ -51,6 +51,9 @@ pub struct RunState {
     pub(crate) active: usize,
     /// The graphs a state-dependent schedule gave during the run, compiled.
     pub(crate) graphs: Vec<Topology>,
+    /// How many graphs the state-dependent schedule formed so far (a new one is named
+    /// `<its name> #<this count>`).
+    pub(crate) formed: usize,
     /// The edges with their current senders, when a state-dependent schedule assigns edge
     /// slots (otherwise the model's edges).
     pub(crate) edges: Option<Vec<Edge>>,
@@ -95,6 +98,7 @@ impl RunState {
             offsets: vec![0.0; n * model.offset_block()],
             active: model.schedule.graph_at(0.0),
             graphs: Vec::new(),
+            formed: 0,
             edges: model.slots.then(|| model.edges.clone()),
             schedule: model.schedule.start_run(),
             links,

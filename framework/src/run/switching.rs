@@ -45,7 +45,8 @@ impl Engine<'_> {
         let next = match known {
             Some(k) => k,
             None => {
-                state.graphs.push(compile(model, state, &graph, t));
+                state.formed += 1;
+                state.graphs.push(compile(model, state, &graph, state.formed));
                 own + state.graphs.len() - 1
             }
         };
@@ -59,7 +60,6 @@ impl Engine<'_> {
     /// (compiled afresh: with slots, a graph seen before may sit in other slots).
     fn assign_slots(&mut self, graph: &CommGraph) {
         let (model, state) = (self.model, &mut *self.state);
-        let t = state.t;
         let mut started = Vec::new();
         let edges = state.edges.as_mut().expect("a run with edge slots keeps its edges");
         for (i, slot) in model.agents.iter().enumerate() {
@@ -86,7 +86,8 @@ impl Engine<'_> {
                 links.reassign(link_model, e, edge.sender, &state.node_keys, edge.receiver);
             }
         }
-        let topology = compile(model, state, graph, t);
+        state.formed += 1;
+        let topology = compile(model, state, graph, state.formed);
         // the model's graph at t = 0 stays first; the current one replaces the one before
         state.graphs.clear();
         state.graphs.push(topology);
@@ -179,12 +180,14 @@ impl Engine<'_> {
     }
 }
 
-/// Compiles `graph` over the run's edges, named after the time it starts.
-fn compile(model: &Model, state: &RunState, graph: &CommGraph, t: f64) -> Topology {
+/// Compiles `graph` over the run's edges, named after its number among the graphs the run formed
+/// (`in range #3`: the schedule's name for its graphs, then the number; the summary and the
+/// recording say when each switch happened and which edges it added and removed).
+fn compile(model: &Model, state: &RunState, graph: &CommGraph, number: usize) -> Topology {
     let edges = state.edges.as_deref().unwrap_or(&model.edges);
     let agent_edges: Vec<_> = model.agents.iter().map(|a| a.edges.clone()).collect();
     let mut topology = Topology::compile(graph, edges, &agent_edges, &model.reference_weight, &model.leaders);
-    topology.rename(format!("{}@{t:.3}s", graph.name()));
+    topology.rename(format!("{} #{number}", graph.name()));
     topology
 }
 

@@ -539,4 +539,10 @@ pub struct ReportSpec {
     /// 0.01 m).
     #[serde(default)]
     pub range_tolerance: Option<f64>,
+    /// The distance two vehicles must keep, m: the summary always reports the smallest distance
+    /// between two agents over the samples (which pair, and when), and with a safety radius it
+    /// warns when that distance falls below it (`separation.below_safety_radius` in
+    /// `summary.json`, a warning line in the printed summary).
+    #[serde(default)]
+    pub safety_radius: Option<Positive>,
 }

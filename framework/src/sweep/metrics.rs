@@ -10,7 +10,8 @@ use super::value::{Cell, ColumnKind};
 /// same): settle times per tolerance, range errors, formation errors, peak inputs, the
 /// one-number `MaxAbs` metrics the agents' parts declare ([`crate::metric`]: a vehicle's
 /// `max_abs_roll`, `max_abs_pitch`), the peaks of [`Role::Peak`](crate::signal::Role::Peak)
-/// signals; each the largest over the agents.
+/// signals; each the largest over the agents; and `min_separation`, the smallest distance
+/// between two agents over the run (networks of two agents or more).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MetricColumns {
     tolerances: Vec<f64>,
@@ -19,6 +20,7 @@ pub struct MetricColumns {
     inputs: Vec<String>,
     declared: Vec<String>,
     peaks: Vec<String>,
+    separation: bool,
 }
 
 impl MetricColumns {
@@ -44,6 +46,7 @@ impl MetricColumns {
                 .map(|m| m.key.clone())
                 .collect(),
             peaks,
+            separation: s.agents.len() >= 2,
         }
     }
 
@@ -62,6 +65,9 @@ impl MetricColumns {
         }
         out.push(f("formation_final_error".into()));
         out.push(f("formation_peak_error".into()));
+        if self.separation {
+            out.push(f("min_separation".into()));
+        }
         for i in &self.inputs {
             out.push(f(format!("peak_{i}")));
         }
@@ -98,6 +104,9 @@ impl MetricColumns {
         }
         out.push(max(&|a| a.final_formation_error));
         out.push(max(&|a| a.peak_formation_error));
+        if self.separation {
+            out.push(summary.and_then(|s| s.separation.as_ref()).map(|s| s.min_distance).into());
+        }
         for i in &self.inputs {
             out.push(max(&|a| a.peak_inputs.get(i).copied()));
         }

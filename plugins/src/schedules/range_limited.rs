@@ -153,7 +153,8 @@ impl RangeLimitedSpec {
             hear: self.hear,
             is_leader,
         };
-        Ok(RangeLimited { rule, start: vec![CommGraph::empty("in range", n)] })
+        // the run's graphs are named `in range #1`, `#2`, ... in the order it forms them
+        Ok(RangeLimited { rule, start: vec![CommGraph::empty("in range #0 (before the first update)", n)] })
     }
 }
 

@@ -3,15 +3,18 @@
 use std::collections::BTreeMap;
 
 use super::types::{
-    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, MetricValues, RangeSummary, SettleTime,
-    Summary, SwitchError, UnreachableInterval,
+    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, MetricValues, PeakWhileRaised, RangeSummary,
+    SettleTime, Summary, SwitchError, UnreachableInterval,
 };
+use crate::build::{Access, Part};
 use crate::error::RecordError;
 use crate::metric::Metric;
 use crate::record::Recorder;
 use crate::record::excitation_summary::ExcitationTally;
 use crate::record::link_summary::LinkTally;
 use crate::record::range_signal::range_entry;
+use crate::record::separation::SeparationTally;
+use crate::record::switch_summary::SwitchTally;
 use crate::run::RunView;
 use crate::signal::{Bus, Role, SignalEntry};
 use crate::spec::ReportSpec;
@@ -53,11 +56,15 @@ pub struct SummaryRecorder {
     peaks: Vec<(usize, usize, String)>,
     flags: Vec<(usize, usize, String)>,
     flag_state: Vec<FlagState>,
+    /// Per flag, the peaks of its part.
+    flag_peaks: Vec<Vec<PeakOfFlag>>,
     last_sample: Option<f64>,
     last_graph: Option<usize>,
     metrics: Vec<MetricSource>,
     links: LinkTally,
     excitation: ExcitationTally,
+    switches: SwitchTally,
+    separation: SeparationTally,
 }
 
 /// Where one agent's metric reads its signal, and which of the agent's metrics it is.
@@ -81,6 +88,20 @@ struct FlagState {
     was_raised: bool,
 }
 
+/// A [`Role::Peak`] signal of the part that raises a flag, and its largest |·| (with when) at
+/// the samples where the flag was raised.
+#[derive(Clone, Copy, Debug)]
+struct PeakOfFlag {
+    /// Its index in the recorder's `peaks`.
+    peak: usize,
+    largest: Option<PeakWhileRaised>,
+}
+
+/// The part of agent `agent` that writes agent-bus signal `name`.
+fn writer(net: &RunView<'_>, agent: usize, name: &str) -> Option<Part> {
+    net.ports(agent).iter().find(|p| p.bus == Bus::Agent && p.access == Access::Write && p.name == name).map(|p| p.part)
+}
+
 impl SummaryRecorder {
     /// A summary of the run `name` with the spec's report settings.
     pub fn new(name: impl Into<String>, report: ReportSpec) -> Self {
@@ -95,11 +116,14 @@ impl SummaryRecorder {
             peaks: Vec::new(),
             flags: Vec::new(),
             flag_state: Vec::new(),
+            flag_peaks: Vec::new(),
             last_sample: None,
             last_graph: None,
             metrics: Vec::new(),
             links: Default::default(),
             excitation: Default::default(),
+            switches: Default::default(),
+            separation: Default::default(),
         }
     }
 
@@ -176,6 +200,23 @@ impl Recorder for SummaryRecorder {
             }
         }
         self.flag_state = vec![FlagState::default(); self.flags.len()];
+        self.flag_peaks = self
+            .flags
+            .iter()
+            .map(|(i, offset, _)| {
+                let name = |offset: usize| agent.entries().iter().find(|e| (e.offset..e.offset + e.dim).contains(&offset));
+                let part = name(*offset).and_then(|e| writer(net, *i, &e.name));
+                (0..self.peaks.len())
+                    .filter(|&k| {
+                        let (j, at, _) = &self.peaks[k];
+                        j == i && part.is_some() && name(*at).and_then(|e| writer(net, *j, &e.name)) == part
+                    })
+                    .map(|peak| PeakOfFlag { peak, largest: None })
+                    .collect()
+            })
+            .collect();
+        self.switches = SwitchTally::start(net);
+        self.separation = SeparationTally::start(net, self.report.safety_radius.map(|r| r.get()));
         let (sources, declared) = metric_sources(net);
         self.metrics = sources;
         self.links = LinkTally::start(net);
@@ -220,6 +261,9 @@ impl Recorder for SummaryRecorder {
             unreachable: Vec::new(),
             links: None,
             excitation: None,
+            switches: Vec::new(),
+            separation: None,
+            warnings: Vec::new(),
             wall_time_s: 0.0,
             integrator: None,
             metrics: declared,
@@ -241,6 +285,7 @@ impl Recorder for SummaryRecorder {
     }
 
     fn switched(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
+        self.switches.switched(t, net);
         let max = Self::max_range_error(net);
         let graph = net.active_topology().name().to_string();
         if let (Some(r), Some(max)) = (self.summary.as_mut().and_then(|s| s.range.as_mut()), max) {
@@ -293,8 +338,18 @@ impl Recorder for SummaryRecorder {
         }
         let interval = self.last_sample.map_or(0.0, |last| t - last);
         self.last_sample = Some(t);
-        for ((i, offset, _), state) in self.flags.iter().zip(self.flag_state.iter_mut()) {
+        for (((i, offset, _), state), peaks) in
+            self.flags.iter().zip(self.flag_state.iter_mut()).zip(self.flag_peaks.iter_mut())
+        {
             let raised = net.agent_bus(*i)[*offset] != 0.0;
+            if raised {
+                for p in peaks.iter_mut() {
+                    let value = net.agent_bus(self.peaks[p.peak].0)[self.peaks[p.peak].1].abs();
+                    if p.largest.is_none_or(|l| value > l.value) {
+                        p.largest = Some(PeakWhileRaised { value, t });
+                    }
+                }
+            }
             state.time += 0.5 * interval * (f64::from(u8::from(state.was_raised)) + f64::from(u8::from(raised)));
             state.was_raised = raised;
             if raised {
@@ -304,6 +359,7 @@ impl Recorder for SummaryRecorder {
         }
         self.links.sample(net);
         self.excitation.sample(t, net);
+        self.separation.sample(t, net);
         if let (Some(r), Some(max)) = (s.range.as_mut(), max_range) {
             r.final_max_error = max;
             if let Some(tol) = self.report.range_tolerance {
@@ -350,7 +406,8 @@ impl Recorder for SummaryRecorder {
             .flags
             .iter()
             .zip(&self.flag_state)
-            .filter_map(|((i, _, label), state)| {
+            .zip(&self.flag_peaks)
+            .filter_map(|(((i, _, label), state), peaks)| {
                 state.raised.map(|(first, last)| FlagSummary {
                     agent: net.agent_names()[*i].clone(),
                     flag: label.clone(),
@@ -358,9 +415,16 @@ impl Recorder for SummaryRecorder {
                     samples: state.samples,
                     last,
                     time_raised: state.time,
+                    peaks: peaks
+                        .iter()
+                        .filter_map(|p| p.largest.map(|l| (self.peaks[p.peak].2.clone(), l)))
+                        .collect(),
                 })
             })
             .collect();
+        s.switches = std::mem::take(&mut self.switches.switches);
+        s.separation = self.separation.finish(net);
+        s.warnings = super::warnings::warnings(s);
         Ok(())
     }
 }

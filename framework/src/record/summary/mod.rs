@@ -8,9 +8,10 @@
 mod accumulator;
 mod table;
 mod types;
+mod warnings;
 
 pub use accumulator::SummaryRecorder;
 pub use types::{
-    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, IntegratorSummary, MetricValues, RangeSummary,
-    SettleTime, Summary, SwitchError, UnreachableInterval,
+    AgentSummary, DEFAULT_RANGE_TOLERANCE, EdgeRangeError, FlagSummary, IntegratorSummary, MetricValues,
+    PeakWhileRaised, RangeSummary, SettleTime, Summary, SwitchError, UnreachableInterval,
 };

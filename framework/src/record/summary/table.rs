@@ -56,20 +56,6 @@ impl Summary {
                     ),
                 };
             }
-            for s in r.after_switches.iter().take(TABLE_ROWS) {
-                let _ = writeln!(
-                    out,
-                    "  switch to {} at {:.2} s: largest active range error {:.3e} m",
-                    s.graph, s.t, s.max_range_error
-                );
-            }
-            if r.after_switches.len() > TABLE_ROWS {
-                let _ = writeln!(
-                    out,
-                    "  ... and {} more switches (summary.json lists them)",
-                    r.after_switches.len() - TABLE_ROWS
-                );
-            }
             let _ = writeln!(
                 out,
                 "  largest range error at the end: {:.3e} m over the active edges, {:.3e} m over all observed edges",
@@ -95,6 +81,7 @@ impl Summary {
                 );
             }
         }
+        self.switch_lines(&mut out);
         let labels = &self.inputs;
         // the metrics' columns only if some value is not zero (a vehicle that never turned)
         let metrics: &[crate::metric::Metric] =
@@ -157,15 +144,34 @@ impl Summary {
             }
             let _ = writeln!(out);
         }
-        for f in self.flags.iter().take(TABLE_ROWS) {
+        for f in self.flags.iter().filter(|f| f.peaks.is_empty()).take(TABLE_ROWS) {
             let _ = writeln!(
                 out,
                 "  note: {} raised `{}` first at {:.3} s, last at {:.3} s, in {} samples ({:.3} s in all)",
                 f.agent, f.flag, f.first, f.last, f.samples, f.time_raised
             );
         }
-        if self.flags.len() > TABLE_ROWS {
-            let _ = writeln!(out, "  ... and {} more notes (summary.json lists them)", self.flags.len() - TABLE_ROWS);
+        let notes = self.flags.iter().filter(|f| f.peaks.is_empty()).count();
+        if notes > TABLE_ROWS {
+            let _ = writeln!(out, "  ... and {} more notes (summary.json lists them)", notes - TABLE_ROWS);
+        }
+        if let Some(sep) = &self.separation {
+            let _ = writeln!(
+                out,
+                "  closest approach: {} and {}, {:.3} m apart at {:.2} s{}",
+                sep.agents[0],
+                sep.agents[1],
+                sep.min_distance,
+                sep.t,
+                sep.safety_radius.map(|r| format!(" (safety radius {r} m)")).unwrap_or_default()
+            );
+        }
+        for w in self.warnings.iter().take(TABLE_ROWS) {
+            let _ = writeln!(out, "  warning: {w}");
+        }
+        if self.warnings.len() > TABLE_ROWS {
+            let _ =
+                writeln!(out, "  ... and {} more warnings (summary.json lists them)", self.warnings.len() - TABLE_ROWS);
         }
         if let Some(l) = &self.links {
             let share = if l.sent > 0 { 100.0 * l.lost as f64 / l.sent as f64 } else { 0.0 };
@@ -205,5 +211,29 @@ impl Summary {
             );
         }
         out
+    }
+}
+
+impl Summary {
+    /// One line per switch (at most [`TABLE_ROWS`]): when, to which graph, the edges it added
+    /// and removed, and the largest active range error right after it when there are range
+    /// observers.
+    fn switch_lines(&self, out: &mut String) {
+        let after = self.range.as_ref().map_or(&[][..], |r| r.after_switches.as_slice());
+        for s in self.switches.iter().take(TABLE_ROWS) {
+            let error = after
+                .iter()
+                .find(|a| a.t == s.t)
+                .map(|a| format!("; largest active range error {:.3e} m", a.max_range_error))
+                .unwrap_or_default();
+            let _ = writeln!(out, "  switch to {} at {:.2} s: {}{error}", s.graph, s.t, s.changes());
+        }
+        if self.switches.len() > TABLE_ROWS {
+            let _ = writeln!(
+                out,
+                "  ... and {} more switches (summary.json lists them)",
+                self.switches.len() - TABLE_ROWS
+            );
+        }
     }
 }

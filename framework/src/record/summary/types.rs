@@ -6,7 +6,7 @@ use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};
 
 use crate::metric::Metric;
-use crate::record::{ExcitationSummary, LinkSummary};
+use crate::record::{ExcitationSummary, GraphSwitch, LinkSummary, SeparationSummary};
 
 /// When a quantity entered a tolerance band for good.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -101,6 +101,20 @@ pub struct FlagSummary {
     /// raised at every sample from t_a to t_b counts t_b − t_a plus half a sample interval at
     /// each end where it rose or fell inside the run.
     pub time_raised: f64,
+    /// The largest |·| at the samples where it was raised of each [`Role::Peak`] signal that the
+    /// part raising the flag writes (`asin_argument` beside `attitude_clipped`: how far past
+    /// ±1 the arcsin argument went while the attitude was clipped). A flag that comes with such
+    /// a peak is a warning of the printed summary and of `warnings`.
+    pub peaks: BTreeMap<String, PeakWhileRaised>,
+}
+
+/// The largest |·| of a signal at the samples where a flag was raised.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct PeakWhileRaised {
+    /// The largest |·|.
+    pub value: f64,
+    /// The (first) sample time it was reached, s.
+    pub t: f64,
 }
 
 /// An interval whose graph has no spanning tree from the leaders (Assumption 1 fails).
@@ -139,6 +153,16 @@ pub struct Summary {
     pub links: Option<LinkSummary>,
     /// The edges' excitation, when their observers monitor it.
     pub excitation: Option<ExcitationSummary>,
+    /// Each switch of the graph: when, to which graph, the edges it added and removed.
+    pub switches: Vec<GraphSwitch>,
+    /// The closest approach of two agents (when the network has two agents or more).
+    pub separation: Option<SeparationSummary>,
+    /// What the run did that it should not have, in sentences (the printed summary's
+    /// `warning:` lines of the same facts): a flag raised with a peak beside it (an attitude
+    /// resolution that clipped its arcsin argument), two agents closer than the report's
+    /// `safety_radius`. A run whose status is `ok` may have warnings: the status says whether it
+    /// reached its final time, the warnings whether it did so as its spec meant.
+    pub warnings: Vec<String>,
     /// Wall-clock time of the run, s (filled in by the caller).
     pub wall_time_s: f64,
     /// What the integrator did (filled in by the caller, with [`Summary::set_integrator`]).
