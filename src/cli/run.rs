@@ -167,6 +167,22 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         {
             super::say(s.table());
         }
+        // a run that stopped still has its figures, up to where it stopped
+        if !args.no_figures && summary.as_ref().is_some_and(|s| s.samples > 0) {
+            let t = summary.as_ref().map_or(0.0, |s| s.duration);
+            match crate::figures::draw_all(&out) {
+                Ok(figures) if !args.quiet && !figures.is_empty() => super::say(format!(
+                    "\n  drew {} figures of the run up to {t:.3} s in {}\n",
+                    figures.len(),
+                    out.join("figures").display()
+                )),
+                Ok(_) => {}
+                Err(e) => eprintln!(
+                    "  no figures: {e}\n  (`cohort plot {}` draws them from the files once they can be read)",
+                    out.display()
+                ),
+            }
+        }
         return Err(Failure::Run { error, kept: Some(out.clone()) });
     }
     let summary = summary.ok_or_else(|| Failure::Output("no summary was made".into()))?;

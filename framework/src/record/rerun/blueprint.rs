@@ -3,8 +3,8 @@
 
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView, Tabs, TimePanel,
-    TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView, Tabs, TextLogView,
+    TimePanel, TimeSeriesView, Vertical,
 };
 
 use rerun::RecordingStream;
@@ -16,8 +16,13 @@ use rerun::time::{TimePoint, Timeline};
 
 use super::plots::Plots;
 
-/// The layout: the network in 3D on the left (three fifths of the width), and on the right one
-/// row per panel of the spec, a panel with several plots shown as tabs.
+/// The layout: the network in 3D on the left (three fifths of the width), and on the right two
+/// rows: the first panel of the spec (the formation errors), and the others as tabs, a panel
+/// with several plots as tabs of its own (the graph's panel with the log of its switches).
+///
+/// Two rows, not one per panel: a plot's legend is drawn inside the plot and cut at its
+/// height, and five rows in a window 1000 points high left room for five names (a sixth agent
+/// had no entry). A row of half the height lists about eighteen.
 pub(super) fn layout(plots: &Plots) -> Blueprint {
     let mut rows: Vec<ContainerLike> = Vec::new();
     for group in &plots.groups {
@@ -29,11 +34,18 @@ pub(super) fn layout(plots: &Plots) -> Blueprint {
                 TimeSeriesView::new(p.title.clone()).with_origin(format!("/{}", p.path)).into()
             })
             .collect();
+        if let Some(log) = &group.log {
+            views.push(TextLogView::new("Graph switches").with_origin(format!("/{log}")).into());
+        }
         if views.len() == 1 {
             rows.extend(views.pop());
         } else {
             rows.push(Tabs::new(views).with_name(group.title.clone()).into());
         }
+    }
+    if rows.len() > 2 {
+        let rest: Vec<ContainerLike> = rows.drain(1..).collect();
+        rows.push(Tabs::new(rest).into());
     }
     let world: ContainerLike = Spatial3DView::new("Network").with_origin("/world").into();
     let root: ContainerLike = if rows.is_empty() {

@@ -18,6 +18,13 @@
 //! | `/world/bearings` | the bearings measured on active edges, as rays from the receiver |
 //! | `/world/estimates`, `/world/estimate_errors` | where each receiver's observer puts its neighbour, joined to the true position |
 //! | `/plots/...` | the time series of the layout's panels |
+//! | `/log/switches` | a text entry at each switch of the graph: `t = 9.26 s: +q2→q3, −a1→q1` |
+//!
+//! # Layout
+//! The blueprint (`blueprint.rs`) is sent when the recording is finished, with a camera that
+//! frames every agent's position over the whole run and the references' paths
+//! ([`framing`]); a live viewer also gets one at the start, framed on the starting points, the
+//! references' paths and the formation's slots along them. A file holds one blueprint.
 //!
 //! # Scale
 //! Everything is batched: one entity per agent for its pose (a handful per agent in all), one
@@ -38,6 +45,7 @@
 //! 0.36 gives every row a random id and writes its file footer from hash maps.
 
 mod blueprint;
+pub mod framing;
 mod plots;
 mod scene;
 mod uncertainty;
@@ -48,6 +56,7 @@ use std::time::{Duration, Instant};
 use rerun::{RecordingStream, TimeColumn};
 
 use super::Recorder;
+use super::switch_summary::SwitchTally;
 use crate::error::RecordError;
 use crate::run::RunView;
 use crate::spec::RecordingSpec;
@@ -81,6 +90,9 @@ pub struct RerunRecorder {
     times: Vec<f64>,
     last_send: Instant,
     flush_timeout: Duration,
+    switches: SwitchTally,
+    /// The camera of the layout sent when the recording was finished.
+    framing: Option<framing::Framing>,
 }
 
 fn rerun_error(e: impl std::fmt::Display) -> RecordError {
@@ -147,7 +159,14 @@ impl RerunRecorder {
             times: Vec::new(),
             last_send: Instant::now(),
             flush_timeout: Duration::from_secs(10),
+            switches: SwitchTally::default(),
+            framing: None,
         })
+    }
+
+    /// The camera of the layout, once the recording is finished.
+    pub fn framing(&self) -> Option<framing::Framing> {
+        self.framing
     }
 
     /// How long to wait at the end for a live viewer to take the data (default 10 s).
@@ -193,8 +212,12 @@ impl Recorder for RerunRecorder {
         self.scene.log_static(&rec, net, self.duration).map_err(rerun_error)?;
         self.plots = plots::Plots::new(net, &self.spec);
         self.plots.log_static(&rec).map_err(rerun_error)?;
-        let (eye, target) = self.scene.camera();
-        blueprint::send(&rec, &blueprint::layout(&self.plots), eye, target).map_err(rerun_error)?;
+        self.switches = SwitchTally::start(net);
+        if self.live {
+            // a viewer that watches the run gets a layout now, and the final one at the end
+            let (eye, target) = self.scene.expected_framing().as_f32();
+            blueprint::send(&rec, &blueprint::layout(&self.plots), eye, target).map_err(rerun_error)?;
+        }
         Ok(())
     }
 
@@ -212,11 +235,22 @@ impl Recorder for RerunRecorder {
     fn switched(&mut self, t: f64, net: &RunView<'_>) -> Result<(), RecordError> {
         // the graph drawn changes exactly at the switching time, whatever the recording period
         let rec = self.rec()?.clone();
-        self.scene.log_graph_now(&rec, t, net).map_err(rerun_error)
+        self.scene.log_graph_now(&rec, t, net).map_err(rerun_error)?;
+        let switch = self.switches.switched(t, net);
+        let line = format!("t = {t:.2} s: {} (now {}, {} edges)", switch.changes(), switch.graph, switch.edges);
+        rec.log("log/switches", &rerun::TextLog::new(line)).map_err(rerun_error)
     }
 
     fn finish(&mut self, _net: &RunView<'_>) -> Result<(), RecordError> {
-        let sent = self.send();
+        let mut sent = self.send();
+        if let Some(rec) = self.rec.as_ref() {
+            // the layout, framed on where the team went over the run (also when it stopped early)
+            let framing = self.scene.framing();
+            let (eye, target) = framing.as_f32();
+            let bp = blueprint::layout(&self.plots);
+            sent = sent.and(blueprint::send(rec, &bp, eye, target).map_err(rerun_error));
+            self.framing = Some(framing);
+        }
         let Some(rec) = self.rec.take() else { return sent };
         if self.live {
             if rec.flush_with_timeout(self.flush_timeout).is_err() {

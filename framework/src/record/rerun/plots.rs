@@ -40,6 +40,8 @@ enum Source {
     },
     RangeErrorMax(usize),
     Graph,
+    /// The number of edges between agents of the active graph.
+    GraphEdges,
     Nothing,
 }
 
@@ -76,6 +78,8 @@ impl Plot {
 pub(super) struct Group {
     pub title: String,
     pub plots: Vec<usize>,
+    /// A text log shown as a tab after the plots (its entity path).
+    pub log: Option<String>,
 }
 
 /// Every plot of the recording.
@@ -127,7 +131,7 @@ impl Plots {
             if net.agent_writes(agent, signal) { Source::AgentBus { agent, offset } } else { Source::Nothing }
         };
         for panel in &spec.panels {
-            let mut group = Group { title: String::new(), plots: Vec::new() };
+            let mut group = Group { title: String::new(), plots: Vec::new(), log: None };
             match panel {
                 Panel::Formation => {
                     group.title = "Formation errors".into();
@@ -272,11 +276,21 @@ impl Plots {
                 }
                 Panel::Graph => {
                     group.title = "Active graph".into();
-                    let names: Vec<&str> = net.topologies().map(|t| t.name()).collect();
-                    let legend: Vec<String> = names.iter().enumerate().map(|(k, g)| format!("{k} = {g}")).collect();
-                    let mut plot = Plot::new("plots/graph", format!("Active graph ({})", legend.join(", ")));
-                    plot.series("active graph", white(), Source::Graph);
-                    group.plots.push(p.push(plot));
+                    if net.state().schedule.is_some() {
+                        // a state-dependent schedule forms its graphs during the run: their count
+                        // of edges, and a log of each switch's edges
+                        let mut plot = Plot::new("plots/graph", "Active graph: edges between agents (the log lists each switch)");
+                        plot.series("edges", white(), Source::GraphEdges);
+                        group.plots.push(p.push(plot));
+                    } else {
+                        let names: Vec<&str> = net.topologies().map(|t| t.name()).collect();
+                        let legend: Vec<String> =
+                            names.iter().enumerate().map(|(k, g)| format!("{k} = {g}")).collect();
+                        let mut plot = Plot::new("plots/graph", format!("Active graph ({})", legend.join(", ")));
+                        plot.series("active graph", white(), Source::Graph);
+                        group.plots.push(p.push(plot));
+                    }
+                    group.log = Some("log/switches".into());
                     // imperfect links: the age of the message each edge holds, and its losses
                     let find = |name: &str| net.layouts().edge.find(name).map(|e| e.offset);
                     if let (true, Some(age), Some(lost)) =
@@ -373,6 +387,7 @@ impl Plots {
                         .map(|e| (net.edge_bus(e)[offset] - net.edge_range(e)).abs())
                         .fold(0.0, f64::max),
                     Source::Graph => net.active_graph() as f64,
+                    Source::GraphEdges => net.active_topology().signature().len() as f64,
                     Source::Nothing => f64::NAN,
                 };
                 plot.values.push(v);

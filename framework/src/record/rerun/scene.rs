@@ -14,6 +14,7 @@ use crate::signal::{Bus, Role};
 use crate::spec::RecordingSpec;
 use crate::visual::{Shape, Tint, agent_color};
 
+use super::framing::{Bounds, Framing};
 use super::uncertainty::Ellipsoids;
 
 fn f3(v: &Vector3<f64>) -> [f32; 3] {
@@ -96,7 +97,11 @@ pub(super) struct Scene {
     bearing_length: f64,
     trails: Trails,
     scale: f64,
-    bounds: ([f64; 3], [f64; 3]),
+    /// Where everything drawn that moves was over the samples so far (and the references' paths).
+    bounds: Bounds,
+    /// Where it is expected to go, at the start: the agents' starting points, the references'
+    /// paths and the formation's slots along them.
+    expected: Bounds,
 }
 
 /// The offset of the first recorded edge signal with this role that the receiver's edge parts
@@ -120,21 +125,24 @@ impl Scene {
         let swarm = n > spec.max_agent_entities;
         let mut scene = Scene { swarm, bearing_length: spec.bearing_length.get(), ..Default::default() };
         scene.scale = marker_scale(net);
-        let mut points: Vec<Vector3<f64>> = (0..n).map(|i| net.body(i).position).collect();
         let mut scratch = Vec::new();
         for r in 0..net.reference_names().len() {
-            for k in 0..=20 {
-                points.push(net.reference_body(r, duration * k as f64 / 20.0, &mut scratch).position);
+            for k in 0..=100 {
+                let t = duration * k as f64 / 100.0;
+                let at = net.reference_body(r, t, &mut scratch).position;
+                scene.bounds.add(&at);
+                if r == 0 && k % 5 == 0 {
+                    for i in 0..n {
+                        scene.expected.add(&(at + net.formation_offset(i, t)));
+                    }
+                }
             }
         }
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in &points {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
+        scene.expected.add(&scene.bounds.lo);
+        scene.expected.add(&scene.bounds.hi);
+        for i in 0..n {
+            scene.expected.add(&net.body(i).position);
         }
-        scene.bounds = (lo, hi);
         if !swarm {
             for i in 0..n {
                 let path = format!("world/agents/{}", net.agent_names()[i]);
@@ -190,17 +198,15 @@ impl Scene {
         scene
     }
 
-    /// A camera for the whole scene: looking at the centre of the agents' starting points and the
-    /// references' paths, from the south-east and above, far enough to see all of it.
-    pub(super) fn camera(&self) -> ([f32; 3], [f32; 3]) {
-        let (lo, hi) = self.bounds;
-        if !lo.iter().chain(hi.iter()).all(|v| v.is_finite()) {
-            return ([10.0, -10.0, 10.0], [0.0; 3]);
-        }
-        let c = Vector3::new(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2]));
-        let size = Vector3::new(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]).norm().max(1.0);
-        let eye = c + Vector3::new(0.45, -0.9, 0.7).normalize() * (1.3 * size);
-        (f3(&eye), f3(&c))
+    /// The camera for what is expected at the start (`framing::Framing`).
+    pub(super) fn expected_framing(&self) -> Framing {
+        Framing::of(&self.expected)
+    }
+
+    /// The camera for everything drawn so far: every agent at every sample, the references'
+    /// paths.
+    pub(super) fn framing(&self) -> Framing {
+        Framing::of(&self.bounds)
     }
 
     /// What does not change: coordinates, reference paths, shapes, colours, sizes.
@@ -322,6 +328,9 @@ impl Scene {
     /// Buffers one sample.
     pub(super) fn sample(&mut self, t: f64, net: &RunView<'_>) {
         let n = net.agent_count();
+        for i in 0..n {
+            self.bounds.add(&net.body(i).position);
+        }
         for (i, a) in self.agents.iter_mut().enumerate() {
             let b = net.body(i);
             a.translations.push(f3(&b.position));
