@@ -22,7 +22,7 @@ fn near_miss(safety_radius: &str) -> String {
         (name: "b", plant: {{"ScriptedMotion": (center: (-1.0, 0.4, 0.0), amplitude: (-1.0, 0.0, 0.0), frequency: {w:?}, spin: 0.0)}}),
         (name: "c", plant: {{"ScriptedMotion": (center: (0.0, 10.0, 0.0), amplitude: (0.0, 0.0, 0.0), frequency: {w:?}, spin: 0.0)}}),
     ],
-    topology: (schedule: {{"Fixed": (graph: (name: "G", receives: {{"b": ["a"]}}))}}),
+    topology: (schedule: {{"Fixed": (graph: (name: "G", receives: {{"b": ["a"], "c": ["b"]}}))}}),
 )"#
     )
 }

@@ -108,3 +108,82 @@ fn an_edge_outside_the_final_graph_is_still_reported() {
     assert_eq!((edge.agent.as_str(), edge.neighbor.as_str(), edge.active), ("uav3", "uav2", false));
     assert!(summary.table().contains("(not in the final graph)"));
 }
+
+/// The issue's team with its AUVs replaced by quadrotors, for 10 s: the hull with thrust along
+/// body y (Case 2 of the attitude resolution, φ_d = asin(μ_z / (u cos θ)), (30)) is asked for
+/// more than it can give, and the arcsin argument is clipped into [−1, 1], while the run itself
+/// reaches its final time.
+fn clipping_team() -> String {
+    let parts = util::root().join("specs/parts/paper_vehicles.ron");
+    format!(
+        r#"(
+    name: "clipping_team",
+    time: (step: 0.001, duration: 10.0, sample_period: 0.01),
+    world: (gravity: (0.0, 0.0, -9.81)),
+    include: ["{}"],
+    templates: {{
+        "hull_y": (
+            plant: {{"SpatialVehicle": (
+                mass: 11.85, inertia: (2.51, 0.26, 0.27),
+                linear_damping: (3.11, 0.85, 0.24), angular_damping: (1.61, 0.01, 1.28),
+                buoyancy: 114.2, thrust_axis: Y, model: RigidBody,
+            )}},
+            sensors: [{{"Attitude": ()}}, {{"AngularRate": ()}}, {{"BodyVelocity": ()}}],
+            edge_sensors: [{{"Noisy": (sensor: {{"Bearing": ()}}, rate: 100.0, noise: [(signal: "bearing", model: Direction(std_deg: 0.2))])}}],
+            observer: {{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}},
+            protocol: {{"SlotineLiFormation": (alpha_1: 1.0, k_1: 2.0, alpha_2: 1.0, k_2: 2.0)}},
+            inner_loop: {{"AttitudeCascade": (lambda_1: 5.0, k_3: 25.0, lambda_2: 5.0, k_4: 25.0,
+                sign: Tanh(50.0), desired_rate: DirtyDerivative(time_constant: 0.01))}},
+        ),
+    }},
+    references: {{
+        "route": {{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (8.0, (6.0, 0.0, 10.0)), (16.0, (6.0, 6.0, 10.0)), (20.0, (6.0, 6.0, 10.0))])}},
+    }},
+    agents: [
+        (name: "q1", template: "quadrotor", initial: (position: (-1.0, 1.0, 8.0)),
+         reference: (name: "route", sensors: [{{"RelativePosition": ()}}])),
+        (name: "q2", template: "quadrotor", initial: (position: (4.0, 1.0, 8.0))),
+        (name: "q3", template: "quadrotor", initial: (position: (9.0, 0.0, 8.0))),
+        (name: "a1", template: "quadrotor", initial: (position: (0.0, 0.0, 3.0))),
+        (name: "a2", template: "quadrotor", initial: (position: (5.0, 0.0, 3.0))),
+        (name: "h1", template: "hull_y", initial: (position: (10.0, 0.0, 3.0))),
+    ],
+    formation: {{"Grid": (columns: 3, spacing: (4.0, 4.0), per_layer: 3, layer_spacing: 5.0)}},
+    topology: (schedule: {{"RangeLimited": (connect_range: 8.0, disconnect_range: 9.0)}}),
+)"#,
+        parts.display()
+    )
+}
+
+/// A run whose status is `ok` but whose attitude resolution clipped its arcsin argument says so:
+/// which agent, when, for how long and how far past 1 (`flags[].peaks`, `warnings`, and a
+/// `warning:` line instead of a note in the printed summary).
+#[test]
+fn a_clipped_arcsin_argument_is_a_warning_of_an_ok_run() {
+    let loaded = util::parse(&clipping_team());
+    let net = Model::assemble(&loaded).unwrap_or_else(|e| panic!("the spec assembles: {e}"));
+    let mut sim = Simulation::new(net, loaded.spec.time.clone());
+    let mut recorder = SummaryRecorder::new(loaded.name(), loaded.spec.report.clone());
+    sim.run(&mut [&mut recorder], |_| {}).expect("the run reaches its final time");
+    let summary = recorder.into_summary().expect("a summary");
+    let h1 = summary.agents.iter().find(|a| a.name == "h1").unwrap();
+    let peak = h1.peaks["asin_argument"];
+    assert!(peak > 1.0, "h1's arcsin argument peaks at {peak}");
+    let flag = summary.flags.iter().find(|f| f.agent == "h1" && f.flag == "attitude_clipped").expect("the clip flag");
+    // the largest argument, above 1, was necessarily taken at a sample where it was clipped
+    let while_raised = flag.peaks["asin_argument"];
+    assert_eq!(while_raised.value, peak);
+    assert!(flag.first <= while_raised.t && while_raised.t <= flag.last);
+    assert!(flag.samples >= 1 && flag.time_raised > 0.0);
+    // no quadrotor clips (Case 3's argument is at most 1 in magnitude), so h1's is the one warning
+    assert!(summary.flags.iter().all(|f| f.agent == "h1" || f.flag != "attitude_clipped"), "{:?}", summary.flags);
+    assert_eq!(summary.warnings.len(), 1, "{:?}", summary.warnings);
+    let expected = format!(
+        "h1 raised `attitude_clipped` from {:.3} s to {:.3} s, in {} samples ({:.3} s in all), with |asin_argument| up to {peak:.3} (at {:.3} s)",
+        flag.first, flag.last, flag.samples, flag.time_raised, while_raised.t
+    );
+    assert_eq!(summary.warnings[0], expected);
+    let table = summary.table();
+    assert!(table.contains(&format!("  warning: {expected}\n")), "{table}");
+    assert!(!table.contains("note: h1 raised `attitude_clipped`"), "{table}");
+}

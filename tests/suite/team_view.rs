@@ -49,7 +49,7 @@ fn spec(templates: [&str; 6], duration: f64) -> String {
         {}
     ],
     formation: {{"Grid": (columns: 3, spacing: (4.0, 4.0), per_layer: 3, layer_spacing: 5.0)}},
-    topology: (schedule: {{"RangeLimited": (connect_range: 8.0, disconnect_range: 9.0)}}),
+    topology: (schedule: {{"RangeLimited": (connect_range: 7.0, disconnect_range: 7.5)}}),
 )"#,
         parts.display(),
         agents.join(",\n        ")
@@ -240,4 +240,25 @@ fn each_switch_is_named_and_lists_its_edges() {
     let csv = std::fs::read_to_string(dir.join("agents.csv")).unwrap();
     let graphs: BTreeSet<&str> = csv.lines().skip(1).filter_map(|l| l.split(',').nth(2)).collect();
     assert!(graphs.iter().all(|g| g.starts_with("in range #")), "{graphs:?}");
+}
+
+/// A run that stops (an AUV reaches the pitch singularity) still draws its figures, from what it
+/// recorded, and says so.
+#[test]
+fn a_run_that_stops_draws_its_figures() {
+    let templates = ["quadrotor", "quadrotor", "quadrotor", "auv", "auv", "auv"];
+    let (dir, out) = run("stops", &spec(templates, 20.0), &["--no-rrd"]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stderr.contains("singularity"), "{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "diverged");
+    let t = json["last_sample_t"].as_f64().unwrap();
+    assert!(t > 1.0 && t < 20.0, "stopped at {t}");
+    assert!(stdout.contains(&format!("drew 5 figures of the run up to {t:.3} s in ")), "{stdout}");
+    for figure in ["fig4_paths.png", "fig5_errors.png", "fig6_euler.png", "fig7_ranges.png", "fig8_inputs.png"] {
+        let bytes = std::fs::metadata(dir.join("figures").join(figure)).map(|m| m.len()).unwrap_or(0);
+        assert!(bytes > 10_000, "{figure}: {bytes} bytes");
+    }
 }

@@ -236,6 +236,22 @@ mod tests {
         }
     }
 
+    /// The cost at 10 000 agents (a 100 m square, two layers, as `specs/swarm_10k.ron`): printed,
+    /// and the grid's result is the brute force's.
+    #[test]
+    fn ten_thousand_agents() {
+        let points = cloud(10_000, 5, 100.0);
+        let (mut grid, mut cell) = (Vec::with_capacity(points.len()), 0.0);
+        let first = closest_pair(&points, &mut grid, &mut cell);
+        let start = std::time::Instant::now();
+        let again = closest_pair(&points, &mut grid, &mut cell);
+        let grid_time = start.elapsed();
+        let start = std::time::Instant::now();
+        let exact = brute_force(&points);
+        println!("10 000 agents: grid {grid_time:?} per sample, every pair {:?}", start.elapsed());
+        assert_eq!((first, again), (exact, exact));
+    }
+
     /// Two points that coincide, and a pair planted close among many far apart.
     #[test]
     fn coincident_and_planted_pairs_are_found() {
