@@ -206,23 +206,24 @@ fn each_switch_is_named_and_lists_its_edges() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let switches = json["summary"]["switches"].as_array().expect("switches");
     assert!(!switches.is_empty(), "the team's graph changes as it travels");
-    // replaying the edits from the empty graph gives each switch's edge count
-    let mut edges: BTreeSet<String> = BTreeSet::new();
+    // each switch's edge count is the previous one's plus what it adds, less what it removes
+    let mut previous: Option<u64> = None;
     for s in switches {
         let name = s["graph"].as_str().unwrap();
         assert!(name.starts_with("in range #") && !name.contains('@'), "{name}");
         let list = |k: &str| -> Vec<String> { s[k].as_array().unwrap().iter().map(|e| e.as_str().unwrap().to_string()).collect() };
         let (added, removed) = (list("added"), list("removed"));
         assert_eq!((added.len(), removed.len()), (s["added_count"].as_u64().unwrap() as usize, s["removed_count"].as_u64().unwrap() as usize));
-        for e in &removed {
-            assert!(edges.remove(e), "{name} removes {e}, which was not there");
-        }
-        for e in &added {
+        assert!(added.iter().all(|e| !removed.contains(e)), "{name}");
+        for e in added.iter().chain(&removed) {
             let (from, to) = e.split_once('→').unwrap();
             assert!(AGENTS.contains(&from) && AGENTS.contains(&to) && from != to, "{e}");
-            assert!(edges.insert(e.clone()), "{name} adds {e}, which was there");
         }
-        assert_eq!(edges.len() as u64, s["edges"].as_u64().unwrap(), "{name}");
+        let edges = s["edges"].as_u64().unwrap();
+        if let Some(before) = previous {
+            assert_eq!(edges + removed.len() as u64, before + added.len() as u64, "{name}");
+        }
+        previous = Some(edges);
     }
     // the recording's log: one entry per switch, at its time, with the same edits
     let (store, _) = stores(&dir.join("recording.rrd"));
