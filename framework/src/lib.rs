@@ -53,6 +53,7 @@ pub mod budget;
 pub mod build;
 pub mod bus;
 pub mod capability;
+pub mod cell_grid;
 pub mod clock;
 pub mod contract;
 pub mod error;

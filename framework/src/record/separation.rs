@@ -14,6 +14,7 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use crate::cell_grid::CellGrid;
 use crate::run::RunView;
 
 /// Up to this many agents every pair is compared; above, a cell grid finds the closest pair.
@@ -44,7 +45,7 @@ pub struct SeparationSummary {
 /// updated for the next call.
 pub fn closest_pair(
     points: &[Vector3<f64>],
-    grid: &mut Vec<(u64, u32)>,
+    grid: &mut CellGrid,
     cell: &mut f64,
 ) -> Option<(f64, usize, usize)> {
     let n = points.len();
@@ -102,54 +103,21 @@ fn spread(points: &[Vector3<f64>]) -> f64 {
     (hi - lo).max()
 }
 
-/// The key of a cell: its three coordinates, 21 bits each (cells farther apart wrap around,
-/// which only adds pairs that the distance test sorts out).
-fn cell_key(c: [i64; 3]) -> u64 {
-    let b = |v: i64| (v as u64) & 0x1f_ffff;
-    (b(c[0]) << 42) | (b(c[1]) << 21) | b(c[2])
-}
-
-fn cell_of(p: &Vector3<f64>, h: f64) -> [i64; 3] {
-    [0, 1, 2].map(|k| (p[k] / h).floor() as i64)
-}
-
 /// The closest pair among the pairs in neighbouring cells of side h.
-fn grid_search(points: &[Vector3<f64>], grid: &mut Vec<(u64, u32)>, h: f64) -> Option<(f64, usize, usize)> {
-    grid.clear();
-    grid.extend(points.iter().enumerate().map(|(i, p)| (cell_key(cell_of(p, h)), i as u32)));
-    grid.sort_unstable();
+fn grid_search(points: &[Vector3<f64>], grid: &mut CellGrid, h: f64) -> Option<(f64, usize, usize)> {
+    grid.fill(points.iter().copied(), h);
     let mut best: Option<(f64, usize, usize)> = None;
     for (i, p) in points.iter().enumerate() {
-        let c = cell_of(p, h);
-        let mut keys = [0u64; 27];
-        let mut k = 0;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    keys[k] = cell_key([c[0] + dx, c[1] + dy, c[2] + dz]);
-                    k += 1;
-                }
+        grid.near(p, |j| {
+            let j = j as usize;
+            if j <= i {
+                return;
             }
-        }
-        keys.sort_unstable();
-        let mut last = None;
-        for key in keys {
-            if last == Some(key) {
-                continue;
+            let d2 = (points[j] - p).norm_squared();
+            if best.is_none_or(|b| d2 < b.0 || (d2 == b.0 && (i, j) < (b.1, b.2))) {
+                best = Some((d2, i, j));
             }
-            last = Some(key);
-            let from = grid.partition_point(|e| e.0 < key);
-            for &(_, j) in grid[from..].iter().take_while(|e| e.0 == key) {
-                let j = j as usize;
-                if j <= i {
-                    continue;
-                }
-                let d2 = (points[j] - p).norm_squared();
-                if best.is_none_or(|b| d2 < b.0 || (d2 == b.0 && (i, j) < (b.1, b.2))) {
-                    best = Some((d2, i, j));
-                }
-            }
-        }
+        });
     }
     best.map(|(d2, i, j)| (d2.sqrt(), i, j))
 }
@@ -159,7 +127,7 @@ fn grid_search(points: &[Vector3<f64>], grid: &mut Vec<(u64, u32)>, h: f64) -> O
 pub(super) struct SeparationTally {
     safety_radius: Option<f64>,
     points: Vec<Vector3<f64>>,
-    grid: Vec<(u64, u32)>,
+    grid: CellGrid,
     cell: f64,
     /// (distance, t, i, j) of the closest approach so far.
     best: Option<(f64, f64, usize, usize)>,
@@ -174,7 +142,7 @@ impl SeparationTally {
         SeparationTally {
             safety_radius,
             points: Vec::with_capacity(n),
-            grid: Vec::with_capacity(n),
+            grid: CellGrid::with_capacity(n),
             ..Default::default()
         }
     }
@@ -229,7 +197,7 @@ mod tests {
             let points = cloud(n, seed, width);
             let exact = brute_force(&points).unwrap();
             for start in [0.0, 1e-9, 1e9, width / 7.0] {
-                let (mut grid, mut cell) = (Vec::new(), start);
+                let (mut grid, mut cell) = (CellGrid::default(), start);
                 assert_eq!(closest_pair(&points, &mut grid, &mut cell), Some(exact), "n = {n}, h0 = {start}");
                 assert_eq!(closest_pair(&points, &mut grid, &mut cell), Some(exact), "n = {n}, again");
             }
@@ -241,7 +209,7 @@ mod tests {
     #[test]
     fn ten_thousand_agents() {
         let points = cloud(10_000, 5, 100.0);
-        let (mut grid, mut cell) = (Vec::with_capacity(points.len()), 0.0);
+        let (mut grid, mut cell) = (CellGrid::with_capacity(points.len()), 0.0);
         let first = closest_pair(&points, &mut grid, &mut cell);
         let start = std::time::Instant::now();
         let again = closest_pair(&points, &mut grid, &mut cell);
@@ -257,7 +225,7 @@ mod tests {
     fn coincident_and_planted_pairs_are_found() {
         let mut points: Vec<Vector3<f64>> = (0..200).map(|k| Vector3::new(3.0 * k as f64, 0.0, 0.0)).collect();
         points[150] = Vector3::new(30.0 + 0.25, 0.0, 0.0); // 0.25 m from point 10
-        let (mut grid, mut cell) = (Vec::new(), 0.0);
+        let (mut grid, mut cell) = (CellGrid::default(), 0.0);
         assert_eq!(closest_pair(&points, &mut grid, &mut cell), Some((0.25, 10, 150)));
         points[7] = points[3];
         assert_eq!(closest_pair(&points, &mut grid, &mut cell), Some((0.0, 3, 7)));

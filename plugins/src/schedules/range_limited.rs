@@ -16,6 +16,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use cohort::cell_grid::CellGrid;
 use cohort::graph::CommGraph;
 use cohort::prelude::*;
 use cohort::schedule::{Outline, ScheduleRun};
@@ -227,7 +228,7 @@ impl ScheduleRun for RangeLimitedRun {
         let mut changed = !self.initialised;
         self.initialised = true;
         self.full_updates += 1;
-        self.grid.fill(&bodies[..n], rule.disconnect);
+        self.grid.fill(bodies[..n].iter().map(|b| b.position), rule.disconnect);
         let (connect, disconnect) = (rule.connect, rule.disconnect);
         let hear = rule.hear;
         // pairs in non-adjacent cells are at least a cell (the disconnect range) apart
@@ -300,65 +301,6 @@ impl RangeLimitedRun {
             .fold(0.0f64, |m, (b, a)| m.max((b.position - a - mean).norm_squared()))
             .sqrt();
         2.0 * farthest < self.slack * (1.0 - 1e-9) - 1e-12
-    }
-}
-
-/// Agents sorted by the cell of a uniform grid they are in.
-#[derive(Clone, Default)]
-struct CellGrid {
-    cell: f64,
-    /// (cell key, agent), sorted.
-    entries: Vec<(u64, u32)>,
-}
-
-/// The key of a cell: its three coordinates, 21 bits each (a grid 2·10⁶ cells wide along each
-/// axis; cells further out wrap around, which only adds candidates that the distance test drops).
-fn cell_key(c: [i64; 3]) -> u64 {
-    let b = |v: i64| (v as u64) & 0x1f_ffff;
-    (b(c[0]) << 42) | (b(c[1]) << 21) | b(c[2])
-}
-
-impl CellGrid {
-    fn cell_of(&self, p: &Vector3<f64>) -> [i64; 3] {
-        [0, 1, 2].map(|k| (p[k] / self.cell).floor() as i64)
-    }
-
-    fn fill(&mut self, bodies: &[BodyState], cell: f64) {
-        self.cell = cell;
-        self.entries.clear();
-        for (i, b) in bodies.iter().enumerate() {
-            let key = cell_key(self.cell_of(&b.position));
-            self.entries.push((key, i as u32));
-        }
-        self.entries.sort_unstable();
-    }
-
-    /// Calls `f` for every agent in the 27 cells around p (an agent may come more than once only
-    /// where cells wrap around).
-    fn near(&self, p: &Vector3<f64>, mut f: impl FnMut(u32)) {
-        let c = self.cell_of(p);
-        let mut keys = [0u64; 27];
-        let mut k = 0;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    keys[k] = cell_key([c[0] + dx, c[1] + dy, c[2] + dz]);
-                    k += 1;
-                }
-            }
-        }
-        keys.sort_unstable();
-        let mut last = None;
-        for key in keys {
-            if last == Some(key) {
-                continue;
-            }
-            last = Some(key);
-            let from = self.entries.partition_point(|e| e.0 < key);
-            for e in self.entries[from..].iter().take_while(|e| e.0 == key) {
-                f(e.1);
-            }
-        }
     }
 }
 
