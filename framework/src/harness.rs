@@ -29,11 +29,16 @@ pub struct Harness {
 impl Harness {
     /// A harness in a world with this gravity.
     pub fn new(gravity: [f64; 3]) -> Self {
-        Harness {
-            world: World { gravity: Vector3::from(gravity), seed: crate::random::RunSeed(0) },
-            layouts: SignalLayouts::default(),
-            ports: Vec::new(),
-        }
+        Harness::in_world(World {
+            gravity: Vector3::from(gravity),
+            seed: crate::random::RunSeed(0),
+            media: crate::medium::Media::default(),
+        })
+    }
+
+    /// A harness in this world (with media, say).
+    pub fn in_world(world: World) -> Self {
+        Harness { world, layouts: SignalLayouts::default(), ports: Vec::new() }
     }
 
     /// A context to build one part in.

@@ -63,6 +63,7 @@ pub mod inner_loop;
 pub mod integrate;
 pub mod link;
 pub mod math;
+pub mod medium;
 pub mod metric;
 pub mod model;
 pub mod observer;

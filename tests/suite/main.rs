@@ -31,6 +31,7 @@ mod imperfections;
 mod integrators;
 mod late_frames;
 mod links;
+mod media;
 mod mixed_thrust_axes;
 mod noise;
 mod paper_claims;

@@ -11,6 +11,7 @@ use super::report::Reporter;
 use crate::build::World;
 use crate::error::SpecError;
 use crate::graph::list;
+use crate::medium::Media;
 use crate::random::RunSeed;
 use crate::spec::{IntegratorSpec, LoadedSpec, NetworkSpec, Origin, TimeSpec, finite_vector};
 
@@ -36,8 +37,9 @@ pub(super) fn check(loaded: &LoadedSpec, report: &Reporter<'_>) -> Result<Checke
     check_time(&spec.time, report)?;
     check_recording(spec, report)?;
     check_tolerances(spec, report)?;
+    let seed = RunSeed(spec.seed.unwrap_or(0));
     let world =
-        World { gravity: Vector3::from(finite_vector(spec.world.gravity)), seed: RunSeed(spec.seed.unwrap_or(0)) };
+        World { gravity: Vector3::from(finite_vector(spec.world.gravity)), seed, media: Media::new(&spec.world.media, seed) };
     if spec.agents.is_empty() {
         return Err(report.invalid("agents", "the network has no agent; list at least one", &[], "agents"));
     }

@@ -35,6 +35,9 @@ pub struct World {
     /// The run's seed, from which random parts (noise, say) derive their draws
     /// ([`crate::random`]).
     pub seed: crate::random::RunSeed,
+    /// The fluids of the world by name (`world.media`), for the plants that move through one
+    /// ([`crate::medium`]); empty: every fluid is at rest.
+    pub media: crate::medium::Media,
 }
 
 /// Which part of a node something belongs to, in the order an agent is evaluated.

@@ -6,7 +6,7 @@
 
 mod load;
 mod locate;
-mod number;
+pub(crate) mod number;
 mod text;
 
 use std::collections::BTreeMap;
@@ -20,6 +20,7 @@ pub use text::{MAX_SPEC_BYTES, TextError, read_spec_text, spec_text_from_bytes};
 
 use crate::formation::FormationSpec;
 use crate::inner_loop::InnerLoopSpec;
+use crate::medium::MediumSpec;
 use crate::observer::{AgentObserverSpec, InactiveEdgePolicy, ObserverSpec};
 use crate::plant::{InitialCondition, PlantSpec};
 use crate::protocol::ProtocolSpec;
@@ -243,6 +244,14 @@ impl IntegratorSpec {
 pub struct WorldSpec {
     /// Gravitational acceleration in the inertial frame, m/s².
     pub gravity: [Finite; 3],
+    /// The fluids plants move through, by name (`{"water": (mean: (0.3, 0.0, 0.0))}`): a wind or
+    /// a current, steady or with gusts. A plant names the one it is immersed in (the paper's
+    /// vehicles: quadrotors in `"air"`, the AUV in `"water"`); a world that declares none has
+    /// every fluid at rest. The engine only builds them; what a medium does to a plant is the
+    /// plant's (a `SpatialVehicle` feels it through its linear drag D_ν). See
+    /// `docs/imperfections.md`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub media: BTreeMap<String, MediumSpec>,
 }
 
 /// The parts of an agent. In a template every part is optional; an agent takes each part from

@@ -305,6 +305,7 @@ mod tests {
             thrust_axis: Axis::Z,
             model: VehicleModel::RigidBody,
             visual_scale: 1.0,
+            medium: None,
         }
     }
 

@@ -6,13 +6,14 @@ mod figure_eight;
 mod helix;
 #[cfg(test)]
 mod probe;
+mod spline;
 mod waypoints;
 
 pub use circle::{Circle, CircleSpec};
 pub use constant::{Constant, ConstantSpec};
 pub use figure_eight::{FigureEight, FigureEightSpec};
 pub use helix::{Helix, HelixSpec};
-pub use waypoints::{Waypoints, WaypointsSpec};
+pub use waypoints::{WaypointPath, Waypoints, WaypointsSpec};
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,17 +1,24 @@
-//! Waypoints joined by minimum-jerk segments, with a constant attitude: between the knots
-//! (t_k, ξ_k) and (t_{k+1}, ξ_{k+1}), ξ_r(t) = ξ_k + (ξ_{k+1} − ξ_k) h(s) with
-//! s = (t − t_k)/(t_{k+1} − t_k) and h(s) = 10s³ − 15s⁴ + 6s⁵, the quintic that starts and ends
-//! at rest (zero velocity and acceleration); before the first knot and after the last the
-//! reference holds its end position.
+//! Waypoints with a constant attitude, joined in one of two ways (`path`):
+//!
+//! - `Stop` (the default): minimum-jerk segments that stop at each knot. Between the knots
+//!   (t_k, ξ_k) and (t_{k+1}, ξ_{k+1}), ξ_r(t) = ξ_k + (ξ_{k+1} − ξ_k) h(s) with
+//!   s = (t − t_k)/(t_{k+1} − t_k) and h(s) = 10s³ − 15s⁴ + 6s⁵, the quintic that starts and ends
+//!   at rest (zero velocity and acceleration). C² at the knots: the jerk jumps there.
+//! - `Spline`: through the knots without stopping, the minimum-snap septic spline of
+//!   [`super::spline`], C⁶ at the interior knots (every derivative a law feeds forward is
+//!   continuous), at rest (velocity, acceleration, jerk zero) at the first and last knot.
+//!
+//! Before the first knot and after the last the reference holds its end position.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
 
+use super::spline::SepticSpline;
 use super::{Derivatives, MAX_ORDER, ReferenceSignals};
 
-/// Waypoints joined by minimum-jerk segments ξ_r = ξ_k + (ξ_{k+1} − ξ_k)(10s³ − 15s⁴ + 6s⁵) with s = (t − t_k)/(t_{k+1} − t_k), held at the end positions outside the knots' times, with a constant attitude.
+/// Waypoints (t_k, ξ_k) with a constant attitude, held at the end positions outside the knots' times. `path: Stop` (the default) joins them by minimum-jerk segments ξ_r = ξ_k + (ξ_{k+1} − ξ_k)(10s³ − 15s⁴ + 6s⁵), s = (t − t_k)/(t_{k+1} − t_k), at rest at every knot; `path: Spline` passes through them without stopping, on the minimum-snap septic spline (C⁶ at the knots, at rest at the first and last).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointsSpec {
@@ -20,12 +27,35 @@ pub struct WaypointsSpec {
     /// The reference's constant roll, pitch, yaw (what a leader's independent angle follows), rad.
     #[serde(default)]
     pub euler: [f64; 3],
+    /// How the reference goes from knot to knot: `Stop` (the default) or `Spline`.
+    #[serde(default)]
+    pub path: WaypointPath,
+}
+
+/// How `Waypoints` joins its knots. One reference with a choice, rather than a second plugin:
+/// the knots mean the same in both (pass here at this time, hold after the last), and a route
+/// that stops at each knot becomes one that flows through them by changing one word.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub enum WaypointPath {
+    /// Stop at each knot: minimum-jerk quintic segments, at rest (zero velocity and
+    /// acceleration) at every knot. Continuous to the acceleration; the jerk jumps at each knot,
+    /// so the 3rd to 6th derivatives a high-order law feeds forward jump there too.
+    #[default]
+    Stop,
+    /// Through the knots without stopping: the path of least snap energy ∫|ξ⁗|² dt through them,
+    /// a septic polynomial per segment with continuous derivatives up to the 6th at every interior
+    /// knot (only the 7th, which no law reads, jumps), at rest (zero velocity, acceleration and
+    /// jerk) at the first and last knot. Solved once when the reference is built. It may overshoot
+    /// between knots that turn sharply, as any interpolating spline does.
+    Spline,
 }
 
 /// The built reference.
 pub struct Waypoints {
     times: Vec<f64>,
     positions: Vec<Vector3<f64>>,
+    /// The spline through the knots, for `path: Spline`.
+    spline: Option<SepticSpline>,
     signals: ReferenceSignals,
 }
 
@@ -60,11 +90,13 @@ impl ReferenceSpec for WaypointsSpec {
             }
         }
         ensure_all_finite("euler", &self.euler)?;
-        Ok(Box::new(Waypoints {
-            times: self.knots.iter().map(|k| k.0).collect(),
-            positions: self.knots.iter().map(|k| Vector3::from(k.1)).collect(),
-            signals: ReferenceSignals::declare(ctx, self.euler)?,
-        }))
+        let times: Vec<f64> = self.knots.iter().map(|k| k.0).collect();
+        let positions: Vec<Vector3<f64>> = self.knots.iter().map(|k| Vector3::from(k.1)).collect();
+        let spline = match self.path {
+            WaypointPath::Stop => None,
+            WaypointPath::Spline => Some(SepticSpline::through(&times, &positions)),
+        };
+        Ok(Box::new(Waypoints { times, positions, spline, signals: ReferenceSignals::declare(ctx, self.euler)? }))
     }
 }
 
@@ -86,6 +118,9 @@ fn minimum_jerk(s: f64) -> [f64; MAX_ORDER + 1] {
 impl Reference for Waypoints {
     /// On the segment [t_a, t_b] with T = t_b − t_a, d^k/dt^k ξ_r = (ξ_b − ξ_a) h^(k)(s) / T^k.
     fn evaluate(&self, t: f64, message: &mut MessageBus) -> BodyState {
+        if let Some(spline) = &self.spline {
+            return self.signals.publish(message, &spline.derivatives(t));
+        }
         let mut d: Derivatives = [Vector3::zeros(); MAX_ORDER + 1];
         // the number of knots at or before t: the segment starts at the last of them
         let b = self.times.partition_point(|&tk| tk <= t);
@@ -133,7 +168,7 @@ mod tests {
     }
 
     fn probe(knots: &[(f64, [f64; 3])]) -> Probe {
-        Probe::new(&WaypointsSpec { knots: knots.to_vec(), euler: [0.0, 0.0, 0.5] }).unwrap()
+        Probe::new(&WaypointsSpec { knots: knots.to_vec(), euler: [0.0, 0.0, 0.5], path: WaypointPath::Stop }).unwrap()
     }
 
     /// Segment k: its start time, duration, start position and displacement.
@@ -148,7 +183,7 @@ mod tests {
     const H_COEFFS: [f64; 7] = [31.0, 120.0, 360.0, 780.0, 1080.0, 720.0, 0.0];
 
     fn field_of(knots: Vec<(f64, [f64; 3])>) -> (String, String) {
-        rejection(&WaypointsSpec { knots, euler: [0.0; 3] })
+        rejection(&WaypointsSpec { knots, euler: [0.0; 3], path: WaypointPath::Stop })
     }
 
     proptest! {
@@ -248,7 +283,7 @@ mod tests {
     #[test]
     fn rejects_bad_specs_naming_the_knot() {
         let p = [1.0, 2.0, 3.0];
-        assert!(Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [0.0; 3] }).is_ok());
+        assert!(Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [0.0; 3], path: WaypointPath::Stop }).is_ok());
         assert_eq!(field_of(vec![]).0, "knots");
         assert_eq!(field_of(vec![(0.0, p)]).0, "knots");
         let (field, message) = field_of(vec![(0.5, p), (1.0, p)]);
@@ -261,7 +296,7 @@ mod tests {
         assert_eq!(field_of(vec![(0.0, p), (f64::NAN, p)]).0, "knots[1]");
         assert_eq!(field_of(vec![(0.0, p), (1.0, p), (2.0, [0.0, f64::INFINITY, 0.0])]).0, "knots[2]");
         assert_eq!(field_of(vec![(f64::NEG_INFINITY, p), (1.0, p)]).0, "knots[0]");
-        match Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [f64::NAN, 0.0, 0.0] }) {
+        match Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [f64::NAN, 0.0, 0.0], path: WaypointPath::Stop }) {
             Err(BuildError::Field { field, .. }) => assert_eq!(field, "euler"),
             _ => panic!("a NaN euler should have been rejected"),
         }

@@ -29,6 +29,7 @@ use cohort::prelude::*;
 use cohort::visual::{Shape, SignalArrow, Tint, Visual};
 
 use super::euler::{EulerTrig, TrigOf};
+use super::immersion::Immersion;
 use crate::signals;
 
 /// The body axis along which the thrust acts, which fixes the paper's case and the
@@ -100,6 +101,9 @@ pub struct SpatialVehicleSpec {
     /// long). Drawing only.
     #[serde(default = "one")]
     pub visual_scale: f64,
+    /// The medium it moves through, a name in `world.media` (none: fluid at rest): D_ν then acts on ν − Rᵀ w(t, ξ).
+    #[serde(default)]
+    pub medium: Option<String>,
 }
 
 fn one() -> f64 {
@@ -189,6 +193,7 @@ pub struct SpatialVehicle {
     acceleration: Signal<Vector3<f64>, MessageBus>,
     euler_acceleration: Signal<Vector3<f64>, MessageBus>,
     attitude: Signal<TrigOf, AgentBus>,
+    fluid: Immersion,
     /// 1/m and diag(I)⁻¹, for the equations of motion.
     inverse_mass: f64,
     inverse_inertia: Vector3<f64>,
@@ -258,6 +263,7 @@ impl PlantSpec for SpatialVehicleSpec {
         let vehicle = SpatialVehicle {
             inverse_mass: 1.0 / params.mass,
             inverse_inertia: params.inertia.map(|v| 1.0 / v),
+            fluid: Immersion::new(&ctx.world().media, self.medium.as_deref(), self.linear_damping)?,
             params,
             model: self.model,
             visual_scale: self.visual_scale,
@@ -447,7 +453,7 @@ impl Plant for SpatialVehicle {
         }
     }
 
-    fn derivative(&self, _t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
+    fn derivative(&self, t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
         let [thrust, tx, ty, tz] = self.actuation.get(agent_bus);
         let tau = Vector3::new(tx, ty, tz);
         let p = &self.params;
@@ -457,7 +463,8 @@ impl Plant for SpatialVehicle {
             VehicleModel::RigidBody => {
                 let nu = v3(x, 6);
                 let omega = v3(x, 9);
-                let mut force = r.transpose() * p.weight - p.linear_damping.component_mul(&nu);
+                let relative = self.fluid.body_relative(t, x, &r, &nu);
+                let mut force = r.transpose() * p.weight - p.linear_damping.component_mul(&relative);
                 force[p.thrust_axis.index()] += thrust;
                 let nu_dot = force * self.inverse_mass - omega.cross(&nu);
                 let i_omega = p.inertia.component_mul(&omega);
@@ -475,7 +482,7 @@ impl Plant for SpatialVehicle {
                 let velocity = v3(x, 6);
                 let eta_dot = v3(x, 9);
                 let omega = trig.rate_matrix_inverse() * eta_dot;
-                let accel = p.acceleration(&r, thrust / p.mass, &velocity);
+                let accel = p.acceleration(&r, thrust / p.mass, &self.fluid.relative(t, x, &velocity));
                 let eta_ddot = p.euler_acceleration_for(&trig, &eta_dot, &omega, &tau);
                 put(dx, 0, &velocity);
                 put(dx, 3, &eta_dot);
@@ -505,6 +512,7 @@ mod tests {
             thrust_axis: Axis::X,
             model,
             visual_scale: 1.0,
+            medium: None,
         }
     }
 
