@@ -50,6 +50,7 @@ mod schedules;
 mod slurm;
 mod spec_errors;
 mod spec_reuse;
+mod spline_route;
 mod string_stability;
 mod summary_honesty;
 mod swarm_10k;

@@ -44,9 +44,16 @@ fn a_current_moves_the_auv_off_its_slot_and_leaves_the_quadrotors_alone() {
         let (a, b) = (formation_error(&still, name, 10.0), formation_error(&current, name, 10.0));
         println!("{name}: still max {:.6} end {:.6}; current max {:.6} end {:.6}", a.0, a.1, b.0, b.1);
     }
-    let (_, end) = formation_error(&current, "auv5", 10.0);
-    let (_, still_end) = formation_error(&still, "auv5", 10.0);
-    assert!(end > 10.0 * still_end, "{end} vs {still_end}");
+    // measured: the AUV ends 0.05 mm off its slot in still water and 2.84 mm off in the current
+    // (the largest error after 10 s: 4.08 mm, at a switch, and 6.55 mm); bounds ±10 %
+    let (worst, end) = formation_error(&current, "auv5", 10.0);
+    let (still_worst, still_end) = formation_error(&still, "auv5", 10.0);
+    assert!(still_end < 1e-4 && (still_worst - 4.08e-3).abs() < 4e-4, "{still_end} {still_worst}");
+    assert!((end - 2.84e-3).abs() < 2.8e-4 && (worst - 6.55e-3).abs() < 6.5e-4, "{end} {worst}");
+    // the quadrotors receive nothing from the AUV: their runs are the same to the bit
+    for name in ["uav1", "uav2", "uav3", "uav4"] {
+        assert_eq!(still.agent(name).position, current.agent(name).position, "{name}");
+    }
 }
 
 /// Gusts in the water: one seed, one run, to the bit; another seed, another run.

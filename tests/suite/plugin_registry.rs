@@ -150,6 +150,8 @@ fn the_spec_reference_covers_the_whole_spec_language() {
         "TimeSpec",
         "IntegratorSpec",
         "WorldSpec",
+        "MediumSpec",
+        "GustSpec",
         "AgentParts",
         "AgentSpec",
         "GroupSpec",

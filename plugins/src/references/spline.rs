@@ -259,7 +259,8 @@ mod tests {
     }
 
     proptest! {
-        /// It passes through every knot (exactly from the right, to 1e-12 from the left), and
+        /// It passes through every knot (exactly at the knot's time, and from the left to 1e-12 of the
+    /// size of the left segment's coefficients), and
         /// its derivatives of orders 1 to 6 have equal left and right limits at interior knots
         /// (to 1e-9 of their scale): it is C⁶. At the end knots it is at rest to order 3.
         #[test]
@@ -271,8 +272,10 @@ mod tests {
                 prop_assert_eq!(at[0], positions[k], "knot {}", k);
                 if k > 0 {
                     let left = spline.segments[k - 1];
+                    // the left segment's end, Σ c_i, to its rounding (1e-12 of Σ |c_i|)
                     let end = Vector3::from_fn(|axis, _| left[axis].iter().sum::<f64>());
-                    prop_assert!((end - positions[k]).norm() <= 1e-12 * (1.0 + positions[k].norm()), "knot {}: {} vs {}", k, end, positions[k]);
+                    let size: f64 = left.iter().flatten().map(|c| c.abs()).sum();
+                    prop_assert!((end - positions[k]).norm() <= 1e-12 * size, "knot {}: {} vs {}", k, end, positions[k]);
                 }
                 if k == 0 || k == n {
                     // the segment's end values, at rest
