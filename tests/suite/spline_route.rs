@@ -11,7 +11,8 @@ use cohort::prelude::*;
 
 /// The run's stop: (time, what stopped it), and the largest |pitch| of each vehicle until then.
 fn stop_of(text: &str) -> (f64, String, Vec<(String, f64)>) {
-    let loaded = util::parse(text);
+    let path = util::root().join("specs/waypoints_spline.ron");
+    let loaded = parse_spec(text.to_string(), path).unwrap_or_else(|e| panic!("{e}"));
     let model = Model::assemble(&loaded).unwrap_or_else(|e| panic!("{e}"));
     let mut sim = Simulation::new(model, loaded.spec.time.clone());
     let mut trace = util::Trace::default();
