@@ -84,7 +84,11 @@ fn demand_at(model: &Model, agent: usize, r: usize, t: f64, scratch: &mut Vec<f6
     if let Some(f) = model.formation.as_ref().filter(|f| f.dim() == 3) {
         for (k, d) in offset.iter_mut().enumerate() {
             let mut out = [0.0; 3];
-            if k == 0 { f.offset(agent, t, &mut out) } else { f.offset_derivative(agent, t, k, &mut out) }
+            if k == 0 {
+                f.offset(agent, t, &mut out)
+            } else {
+                f.offset_derivative(agent, t, k, &mut out)
+            }
             *d = Vector3::from(out);
         }
     }
@@ -121,8 +125,7 @@ pub fn angle_warnings(model: &Model) -> Vec<AngleWarning> {
     for e in model.edges().iter().filter(|e| !e.from_reference) {
         let Some(own) = consensus[e.receiver] else { continue };
         let theirs = consensus[e.sender].map(|c| c.angle);
-        if own.angle == YAW && !own.same_angle_only && theirs != Some(YAW) && !senders[e.receiver].contains(&e.sender)
-        {
+        if own.angle == YAW && !own.same_angle_only && theirs != Some(YAW) && !senders[e.receiver].contains(&e.sender) {
             senders[e.receiver].push(e.sender);
         }
     }

@@ -54,7 +54,9 @@ pub fn plugin_types(plugin: &crate::registry::Described) -> Vec<SpecType> {
     collect_refs(root, &mut queue);
     let mut all = Vec::new();
     walk(&mut all, &mut queue, &defs);
-    all.retain(|t| !t.params.is_empty() || t.variants.iter().any(|(_, _, fields)| fields.iter().any(|f| f.name != "0")));
+    all.retain(|t| {
+        !t.params.is_empty() || t.variants.iter().any(|(_, _, fields)| fields.iter().any(|f| f.name != "0"))
+    });
     all
 }
 

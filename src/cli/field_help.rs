@@ -21,16 +21,10 @@ pub fn missing_field_help(message: &str, path: &str) -> Option<String> {
 /// path of its fields ends with its name).
 fn plugin_param(path: &str, field: &str) -> Option<Param> {
     let name = path.rsplit('.').next()?;
-    plugins()
-        .into_iter()
-        .filter(|p| p.name == name)
-        .find_map(|p| p.params.into_iter().find(|f| f.name == field))
+    plugins().into_iter().filter(|p| p.name == name).find_map(|p| p.params.into_iter().find(|f| f.name == field))
 }
 
 /// The field of the spec language's type `outer` (`TimeSpec`).
 fn language_param(outer: &str, field: &str) -> Option<Param> {
-    spec_language()
-        .into_iter()
-        .find(|t| t.name == outer)
-        .and_then(|t| t.params.into_iter().find(|f| f.name == field))
+    spec_language().into_iter().find(|t| t.name == outer).and_then(|t| t.params.into_iter().find(|f| f.name == field))
 }

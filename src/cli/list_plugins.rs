@@ -48,10 +48,9 @@ fn text(all: &[Described]) -> String {
                     .iter()
                     .map(|(name, _, fields)| match fields.as_slice() {
                         [] => name.clone(),
-                        fields => format!(
-                            "{name}({})",
-                            fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
-                        ),
+                        fields => {
+                            format!("{name}({})", fields.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", "))
+                        }
                     })
                     .collect();
                 let shape = if variants.is_empty() { format!("({})", fields.join(", ")) } else { variants.join(" | ") };

@@ -224,11 +224,13 @@ fn a_plugin_whose_contract_differs_from_its_build_fails_the_assembly() {
     let line = wrong.lines().position(|l| l.contains("{\"WrongContract\": ()}")).expect("the sensor") + 1;
     assert_eq!(
         err,
-        format!("test.ron: templates `quadrotor`.sensors (WrongContract) (used by agents `uav1`, `uav2`, `uav3`, `uav4`): \
+        format!(
+            "test.ron: templates `quadrotor`.sensors (WrongContract) (used by agents `uav1`, `uav2`, `uav3`, `uav4`): \
          `WrongContract` (sensors) does not do what its contract says: \
          it declares a write of `angular_rate` on the agent bus (vector of 3 numbers), which its contract does not list as such \
          (it lists `angular_rate` with another bus: edge in the contract, agent in build; another type: f64 in the contract, vector in build; \
          another dim: 1 in the contract, 3 in build); it does not declare `angular_rate`, which its contract says it always writes edge \
-         (line {line}, column 13)")
+         (line {line}, column 13)"
+        )
     );
 }

@@ -60,7 +60,9 @@ fn a_current_moves_the_auv_off_its_slot_and_leaves_the_quadrotors_alone() {
 #[test]
 fn gusts_repeat_from_their_seed() {
     let gusty = |seed: u64| {
-        let media = format!(r#""air": (), "water": (mean: (0.1, 0.0, 0.0), gusts: (intensity: 0.1, length_scale: 5.0, seed: {seed}))"#);
+        let media = format!(
+            r#""air": (), "water": (mean: (0.1, 0.0, 0.0), gusts: (intensity: 0.1, length_scale: 5.0, seed: {seed}))"#
+        );
         let text = paper_in(&media).replace("duration: 20.0", "duration: 6.0");
         util::run_text(&text)
     };

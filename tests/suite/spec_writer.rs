@@ -149,7 +149,8 @@ fn line_column(message: &str) -> (usize, usize) {
     let at = message.rfind("(line ").expect("a location");
     let rest = &message[at + 6..];
     let line: usize = rest.split(',').next().unwrap().trim().parse().unwrap();
-    let column: usize = rest.split("column ").nth(1).unwrap().trim_end_matches(')').split(')').next().unwrap().parse().unwrap();
+    let column: usize =
+        rest.split("column ").nth(1).unwrap().trim_end_matches(')').split(')').next().unwrap().parse().unwrap();
     (line, column)
 }
 
@@ -199,14 +200,18 @@ fn a_fixed_schedules_error_names_its_graph_field() {
 /// The noise models are in the generated reference and in `list-plugins`, with their fields.
 #[test]
 fn the_noise_models_are_in_the_spec_reference() {
-    let reference = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/spec-reference.md")).unwrap();
+    let reference =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/spec-reference.md")).unwrap();
     assert!(reference.contains("#### SignalNoise"), "SignalNoise documented");
     assert!(reference.contains("#### NoiseModel"), "NoiseModel documented");
     assert!(reference.contains("- `Gaussian(std: …, bias: …, drift: …)`"), "Gaussian's fields");
     assert!(reference.contains("- `Direction(std_deg: …, bias_deg: …, drift_deg: …)`"), "Direction's fields");
     let out = Command::new(env!("CARGO_BIN_EXE_cohort")).arg("list-plugins").output().unwrap();
     let text = stdout(&out);
-    assert!(text.contains("type NoiseModel: Gaussian(std, bias, drift) | Direction(std_deg, bias_deg, drift_deg)"), "{text}");
+    assert!(
+        text.contains("type NoiseModel: Gaussian(std, bias, drift) | Direction(std_deg, bias_deg, drift_deg)"),
+        "{text}"
+    );
 }
 
 /// The paper's network with uav3 hearing the leader and the AUV: (45) pulls its yaw toward the
@@ -257,9 +262,8 @@ fn yaw_consensus_with_an_auv_is_warned_of_and_same_angle_keeps_it_out() {
     assert!(!stdout(&out).contains("brings its yaw to consensus"), "{}", stdout(&out));
 
     let end = |trace: &util::Trace, agent: &str| trace.agent(agent).euler.last().unwrap().z;
-    let largest_yaw = |trace: &util::Trace, agent: &str| {
-        trace.agent(agent).euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max)
-    };
+    let largest_yaw =
+        |trace: &util::Trace, agent: &str| trace.agent(agent).euler.iter().map(|e| e.z.abs()).fold(0.0, util::nan_max);
     let all = util::run_text(&paper);
     assert!(largest_yaw(&all, "auv5") > 8.0, "the AUV's yaw winds: {}", largest_yaw(&all, "auv5"));
     assert!(largest_yaw(&all, "uav3") > 3.0, "uav3's follows: {}", largest_yaw(&all, "uav3"));
@@ -267,7 +271,11 @@ fn yaw_consensus_with_an_auv_is_warned_of_and_same_angle_keeps_it_out() {
     let kept = util::run_text(&same);
     let leader = end(&kept, "uav1");
     assert!((leader - 1.0).abs() < 1e-3, "the leader's yaw reaches its reference: {leader}");
-    assert!(largest_yaw(&kept, "uav3") <= leader + 1e-6, "uav3 never passes the leader: {}", largest_yaw(&kept, "uav3"));
+    assert!(
+        largest_yaw(&kept, "uav3") <= leader + 1e-6,
+        "uav3 never passes the leader: {}",
+        largest_yaw(&kept, "uav3")
+    );
     for follower in ["uav3", "uav4"] {
         let yaw = end(&kept, follower);
         assert!((yaw - leader).abs() < 1e-6, "{follower}'s yaw under SameAngle: {yaw} against {leader}");

@@ -17,11 +17,8 @@ fn stop_of(text: &str) -> (f64, String, Vec<(String, f64)>) {
     let mut sim = Simulation::new(model, loaded.spec.time.clone());
     let mut trace = util::Trace::default();
     let err = sim.run(&mut [&mut trace], |_| {}).expect_err("the run stops at a pitch singularity");
-    let pitch = trace
-        .agents
-        .iter()
-        .map(|a| (a.name.clone(), util::max_of(a.euler.iter().map(|e| e.y.abs()))))
-        .collect();
+    let pitch =
+        trace.agents.iter().map(|a| (a.name.clone(), util::max_of(a.euler.iter().map(|e| e.y.abs())))).collect();
     (sim.last_run().t_final, err.to_string(), pitch)
 }
 

@@ -167,7 +167,8 @@ fn an_invalid_varied_value_is_reported_with_its_run() {
     assert_eq!(bad[0].values, "templates.quadrotor.observer.RangeObserver.gamma = -1.0");
     assert_eq!(bad[0].location.as_ref().map(|l| (l.line, l.column)), Some((3, 17)), "the gamma path in the sweep file");
     // the quadrotor's observer, in the base spec
-    let line = util::paper_text().lines().position(|l| l.contains("{\"RangeObserver\": (alpha: 5.0, gamma: 5.0")).unwrap() + 1;
+    let line =
+        util::paper_text().lines().position(|l| l.contains("{\"RangeObserver\": (alpha: 5.0, gamma: 5.0")).unwrap() + 1;
     assert!(
         bad[0].error.contains(&format!("field `gamma` must be a positive number, got -1 (line {line}, column 54)")),
         "{}",

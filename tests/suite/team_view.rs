@@ -25,10 +25,18 @@ const AGENTS: [&str; 6] = ["q1", "q2", "q3", "a1", "a2", "h1"];
 /// ends beyond both its starting points and the route.
 fn spec(templates: [&str; 6], duration: f64) -> String {
     let parts = util::root().join("specs/parts/paper_vehicles.ron");
-    let starts = ["(-1.0, 1.0, 8.0)", "(4.0, 1.0, 8.0)", "(9.0, 0.0, 8.0)", "(0.0, 0.0, 3.0)", "(5.0, 0.0, 3.0)", "(10.0, 0.0, 3.0)"];
+    let starts = [
+        "(-1.0, 1.0, 8.0)",
+        "(4.0, 1.0, 8.0)",
+        "(9.0, 0.0, 8.0)",
+        "(0.0, 0.0, 3.0)",
+        "(5.0, 0.0, 3.0)",
+        "(10.0, 0.0, 3.0)",
+    ];
     let agents: Vec<String> = (0..6)
         .map(|k| {
-            let reference = if k == 0 { r#", reference: (name: "route", sensors: [{"RelativePosition": ()}])"# } else { "" };
+            let reference =
+                if k == 0 { r#", reference: (name: "route", sensors: [{"RelativePosition": ()}])"# } else { "" };
             format!(
                 r#"(name: "{}", template: "{}", initial: (position: {}){reference})"#,
                 AGENTS[k], templates[k], starts[k]
@@ -128,7 +136,9 @@ fn camera(blueprint: &ChunkStore) -> Framing {
     let read = |component: rerun::ComponentIdentifier| -> Vector3<f64> {
         let chunk = blueprint
             .iter_physical_chunks()
-            .find(|c| c.entity_path().to_string().ends_with("/EyeControls3D") && c.components().contains_component(component))
+            .find(|c| {
+                c.entity_path().to_string().ends_with("/EyeControls3D") && c.components().contains_component(component)
+            })
             .expect("the blueprint sets the 3D view's eye");
         let v = chunk.iter_slices::<[f32; 3]>(component).next().expect("a value")[0];
         Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64)
@@ -183,10 +193,15 @@ fn every_agent_is_in_the_legends() {
     let names = SeriesLines::descriptor_names().component;
     let scalars = rerun::Scalars::descriptor_scalars().component;
     for plot in ["/plots/formation_error", "/plots/inputs/thrust", "/plots/attitude/phi"] {
-        let legend = rows(&store, plot, names, |c| c.iter_slices::<String>(names).map(|s| s.iter().map(|n| n.to_string()).collect()).collect());
+        let legend = rows(&store, plot, names, |c| {
+            c.iter_slices::<String>(names).map(|s| s.iter().map(|n| n.to_string()).collect()).collect()
+        });
         let legend: Vec<String> = legend.into_iter().flat_map(|(_, n)| n).collect();
         for agent in AGENTS {
-            assert!(legend.iter().any(|n| n == agent || n.starts_with(&format!("{agent} "))), "{plot}: {agent} missing from {legend:?}");
+            assert!(
+                legend.iter().any(|n| n == agent || n.starts_with(&format!("{agent} "))),
+                "{plot}: {agent} missing from {legend:?}"
+            );
         }
         let values = rows(&store, plot, scalars, |c| c.iter_slices::<f64>(scalars).map(|s| s.to_vec()).collect());
         let width = values[0].1.len();
@@ -211,9 +226,14 @@ fn each_switch_is_named_and_lists_its_edges() {
     for s in switches {
         let name = s["graph"].as_str().unwrap();
         assert!(name.starts_with("in range #") && !name.contains('@'), "{name}");
-        let list = |k: &str| -> Vec<String> { s[k].as_array().unwrap().iter().map(|e| e.as_str().unwrap().to_string()).collect() };
+        let list = |k: &str| -> Vec<String> {
+            s[k].as_array().unwrap().iter().map(|e| e.as_str().unwrap().to_string()).collect()
+        };
         let (added, removed) = (list("added"), list("removed"));
-        assert_eq!((added.len(), removed.len()), (s["added_count"].as_u64().unwrap() as usize, s["removed_count"].as_u64().unwrap() as usize));
+        assert_eq!(
+            (added.len(), removed.len()),
+            (s["added_count"].as_u64().unwrap() as usize, s["removed_count"].as_u64().unwrap() as usize)
+        );
         assert!(added.iter().all(|e| !removed.contains(e)), "{name}");
         for e in added.iter().chain(&removed) {
             let (from, to) = e.split_once('→').unwrap();
@@ -228,7 +248,9 @@ fn each_switch_is_named_and_lists_its_edges() {
     // the recording's log: one entry per switch, at its time, with the same edits
     let (store, _) = stores(&dir.join("recording.rrd"));
     let text = TextLog::descriptor_text().component;
-    let log = rows(&store, "/log/switches", text, |c| c.iter_slices::<String>(text).map(|s| s.iter().map(|n| n.to_string()).collect()).collect());
+    let log = rows(&store, "/log/switches", text, |c| {
+        c.iter_slices::<String>(text).map(|s| s.iter().map(|n| n.to_string()).collect()).collect()
+    });
     assert_eq!(log.len(), switches.len());
     for ((t, line), s) in log.iter().zip(switches) {
         let at = s["t"].as_f64().unwrap();

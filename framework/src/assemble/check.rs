@@ -38,8 +38,11 @@ pub(super) fn check(loaded: &LoadedSpec, report: &Reporter<'_>) -> Result<Checke
     check_recording(spec, report)?;
     check_tolerances(spec, report)?;
     let seed = RunSeed(spec.seed.unwrap_or(0));
-    let world =
-        World { gravity: Vector3::from(finite_vector(spec.world.gravity)), seed, media: Media::new(&spec.world.media, seed) };
+    let world = World {
+        gravity: Vector3::from(finite_vector(spec.world.gravity)),
+        seed,
+        media: Media::new(&spec.world.media, seed),
+    };
     if spec.agents.is_empty() {
         return Err(report.invalid("agents", "the network has no agent; list at least one", &[], "agents"));
     }

@@ -115,7 +115,10 @@ impl Media {
     /// Builds every medium the spec declares.
     pub fn new(specs: &BTreeMap<String, MediumSpec>, run_seed: RunSeed) -> Media {
         Media {
-            by_name: specs.iter().map(|(name, spec)| (name.clone(), Arc::new(Medium::new(name, spec, run_seed)))).collect(),
+            by_name: specs
+                .iter()
+                .map(|(name, spec)| (name.clone(), Arc::new(Medium::new(name, spec, run_seed))))
+                .collect(),
         }
     }
 

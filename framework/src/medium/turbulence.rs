@@ -99,7 +99,8 @@ impl Turbulence {
     /// every component, up to rounding.
     pub fn variance(&self) -> Vector3<f64> {
         self.modes.iter().fold(Vector3::zeros(), |v, m| {
-            v + (m.cos_amplitude.component_mul(&m.cos_amplitude) + m.sin_amplitude.component_mul(&m.sin_amplitude)) * 0.5
+            v + (m.cos_amplitude.component_mul(&m.cos_amplitude) + m.sin_amplitude.component_mul(&m.sin_amplitude))
+                * 0.5
         })
     }
 

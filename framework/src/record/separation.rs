@@ -43,11 +43,7 @@ pub struct SeparationSummary {
 /// two points. `grid` is scratch space (kept between calls, so that nothing is allocated once
 /// it holds as many entries as points), `cell` the grid's starting cell side (0 for a guess),
 /// updated for the next call.
-pub fn closest_pair(
-    points: &[Vector3<f64>],
-    grid: &mut CellGrid,
-    cell: &mut f64,
-) -> Option<(f64, usize, usize)> {
+pub fn closest_pair(points: &[Vector3<f64>], grid: &mut CellGrid, cell: &mut f64) -> Option<(f64, usize, usize)> {
     let n = points.len();
     if n < 2 {
         return None;

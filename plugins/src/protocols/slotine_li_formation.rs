@@ -79,10 +79,10 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
-use cohort::protocol::AngleConsensus;
 use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
 use cohort::prelude::*;
+use cohort::protocol::AngleConsensus;
 
 use super::consensus_law::ConsensusLaw;
 use super::sliding_law::SlidingLaw;

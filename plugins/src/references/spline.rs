@@ -72,9 +72,8 @@ fn hermite_map() -> Matrix8 {
 
 /// Q = Cᵀ G C: ∫₀¹ (p⁗(s))² ds = yᵀ Q y for the septic of Hermite data y.
 fn snap_energy(c: &Matrix8) -> Matrix8 {
-    let g = Matrix8::from_fn(|i, j| {
-        if i < 4 || j < 4 { 0.0 } else { falling(i, 4) * falling(j, 4) / (i + j - 7) as f64 }
-    });
+    let g =
+        Matrix8::from_fn(|i, j| if i < 4 || j < 4 { 0.0 } else { falling(i, 4) * falling(j, 4) / (i + j - 7) as f64 });
     c.transpose() * g * c
 }
 
@@ -142,11 +141,7 @@ impl SepticSpline {
                 std::array::from_fn(|axis| {
                     let y = Vector8::from_fn(|row, _| {
                         let (knot, j) = (k + row / 4, row % 4);
-                        if j == 0 {
-                            positions[knot][axis]
-                        } else {
-                            derivative(knot, j, axis) * duration.powi(j as i32)
-                        }
+                        if j == 0 { positions[knot][axis] } else { derivative(knot, j, axis) * duration.powi(j as i32) }
                     });
                     let coefficients = c * y;
                     let mut out: [f64; N] = coefficients.into();

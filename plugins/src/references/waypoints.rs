@@ -283,7 +283,10 @@ mod tests {
     #[test]
     fn rejects_bad_specs_naming_the_knot() {
         let p = [1.0, 2.0, 3.0];
-        assert!(Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [0.0; 3], path: WaypointPath::Stop }).is_ok());
+        assert!(
+            Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [0.0; 3], path: WaypointPath::Stop })
+                .is_ok()
+        );
         assert_eq!(field_of(vec![]).0, "knots");
         assert_eq!(field_of(vec![(0.0, p)]).0, "knots");
         let (field, message) = field_of(vec![(0.5, p), (1.0, p)]);
@@ -296,7 +299,11 @@ mod tests {
         assert_eq!(field_of(vec![(0.0, p), (f64::NAN, p)]).0, "knots[1]");
         assert_eq!(field_of(vec![(0.0, p), (1.0, p), (2.0, [0.0, f64::INFINITY, 0.0])]).0, "knots[2]");
         assert_eq!(field_of(vec![(f64::NEG_INFINITY, p), (1.0, p)]).0, "knots[0]");
-        match Probe::new(&WaypointsSpec { knots: vec![(0.0, p), (1.0, p)], euler: [f64::NAN, 0.0, 0.0], path: WaypointPath::Stop }) {
+        match Probe::new(&WaypointsSpec {
+            knots: vec![(0.0, p), (1.0, p)],
+            euler: [f64::NAN, 0.0, 0.0],
+            path: WaypointPath::Stop,
+        }) {
             Err(BuildError::Field { field, .. }) => assert_eq!(field, "euler"),
             _ => panic!("a NaN euler should have been rejected"),
         }

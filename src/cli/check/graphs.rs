@@ -88,7 +88,11 @@ fn describe_graph(out: &mut String, net: &Model, topo: &Topology, name: &str) {
     let more_edges = more(edges.len(), 2 * SHOWN, "edges");
     let list = if list.is_empty() { "no edge".to_string() } else { list.join(", ") };
     let label = if name.is_empty() { String::new() } else { format!("{name}: ") };
-    let count = if name.is_empty() { format!("{} edge{}: ", edges.len(), if edges.len() == 1 { "" } else { "s" }) } else { String::new() };
+    let count = if name.is_empty() {
+        format!("{} edge{}: ", edges.len(), if edges.len() == 1 { "" } else { "s" })
+    } else {
+        String::new()
+    };
     let _ = writeln!(out, "  {label}{count}{list}{more_edges}");
     let order: Vec<&str> = topo.order().iter().take(SHOWN).map(|&k| names[k as usize].as_str()).collect();
     let order = format!("{}{}", order.join(" → "), more(topo.order().len(), SHOWN, "agents"));
@@ -98,7 +102,11 @@ fn describe_graph(out: &mut String, net: &Model, topo: &Topology, name: &str) {
         "a spanning tree from the leaders".to_string()
     } else {
         let missing: Vec<&str> = topo.unreachable().iter().take(SHOWN).map(|&k| names[k].as_str()).collect();
-        format!("NO spanning tree (unreachable: {}{})", missing.join(", "), more(topo.unreachable().len(), SHOWN, "agents"))
+        format!(
+            "NO spanning tree (unreachable: {}{})",
+            missing.join(", "),
+            more(topo.unreachable().len(), SHOWN, "agents")
+        )
     };
     let cycle = if topo.has_cycle() { "; has a cycle (some messages arrive one step late)" } else { "" };
     let _ = writeln!(out, "    {tree}; evaluated {order}{cycle}");

@@ -43,7 +43,11 @@ pub fn describe_warnings(out: &mut String, net: &Model, warnings: &[DemandWarnin
         );
     }
     if angles.len() > super::SHOWN {
-        let _ = writeln!(out, "  ... and {} more agents whose yaw consensus hears such agents", angles.len() - super::SHOWN);
+        let _ = writeln!(
+            out,
+            "  ... and {} more agents whose yaw consensus hears such agents",
+            angles.len() - super::SHOWN
+        );
     }
     for w in warnings {
         let _ = writeln!(
@@ -58,6 +62,9 @@ pub fn describe_warnings(out: &mut String, net: &Model, warnings: &[DemandWarnin
         let _ = writeln!(out, "    remedy: {}", w.issue.remedy);
     }
     if !warnings.is_empty() {
-        let _ = writeln!(out, "  (the demands above are the reference and the formation's feedforward, before the closed loop)");
+        let _ = writeln!(
+            out,
+            "  (the demands above are the reference and the formation's feedforward, before the closed loop)"
+        );
     }
 }

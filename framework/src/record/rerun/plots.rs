@@ -279,13 +279,13 @@ impl Plots {
                     if net.state().schedule.is_some() {
                         // a state-dependent schedule forms its graphs during the run: their count
                         // of edges, and a log of each switch's edges
-                        let mut plot = Plot::new("plots/graph", "Active graph: edges between agents (the log lists each switch)");
+                        let mut plot =
+                            Plot::new("plots/graph", "Active graph: edges between agents (the log lists each switch)");
                         plot.series("edges", white(), Source::GraphEdges);
                         group.plots.push(p.push(plot));
                     } else {
                         let names: Vec<&str> = net.topologies().map(|t| t.name()).collect();
-                        let legend: Vec<String> =
-                            names.iter().enumerate().map(|(k, g)| format!("{k} = {g}")).collect();
+                        let legend: Vec<String> = names.iter().enumerate().map(|(k, g)| format!("{k} = {g}")).collect();
                         let mut plot = Plot::new("plots/graph", format!("Active graph ({})", legend.join(", ")));
                         plot.series("active graph", white(), Source::Graph);
                         group.plots.push(p.push(plot));

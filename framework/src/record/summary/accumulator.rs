@@ -204,7 +204,8 @@ impl Recorder for SummaryRecorder {
             .flags
             .iter()
             .map(|(i, offset, _)| {
-                let name = |offset: usize| agent.entries().iter().find(|e| (e.offset..e.offset + e.dim).contains(&offset));
+                let name =
+                    |offset: usize| agent.entries().iter().find(|e| (e.offset..e.offset + e.dim).contains(&offset));
                 let part = name(*offset).and_then(|e| writer(net, *i, &e.name));
                 (0..self.peaks.len())
                     .filter(|&k| {
@@ -415,10 +416,7 @@ impl Recorder for SummaryRecorder {
                     samples: state.samples,
                     last,
                     time_raised: state.time,
-                    peaks: peaks
-                        .iter()
-                        .filter_map(|p| p.largest.map(|l| (self.peaks[p.peak].2.clone(), l)))
-                        .collect(),
+                    peaks: peaks.iter().filter_map(|p| p.largest.map(|l| (self.peaks[p.peak].2.clone(), l))).collect(),
                 })
             })
             .collect();

@@ -229,11 +229,8 @@ impl Summary {
             let _ = writeln!(out, "  switch to {} at {:.2} s: {}{error}", s.graph, s.t, s.changes());
         }
         if self.switches.len() > TABLE_ROWS {
-            let _ = writeln!(
-                out,
-                "  ... and {} more switches (summary.json lists them)",
-                self.switches.len() - TABLE_ROWS
-            );
+            let _ =
+                writeln!(out, "  ... and {} more switches (summary.json lists them)", self.switches.len() - TABLE_ROWS);
         }
     }
 }
