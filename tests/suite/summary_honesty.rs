@@ -114,45 +114,12 @@ fn an_edge_outside_the_final_graph_is_still_reported() {
 /// more than it can give, and the arcsin argument is clipped into [−1, 1], while the run itself
 /// reaches its final time.
 fn clipping_team() -> String {
-    let parts = util::root().join("specs/parts/paper_vehicles.ron");
-    format!(
-        r#"(
-    name: "clipping_team",
-    time: (step: 0.001, duration: 10.0, sample_period: 0.01),
-    world: (gravity: (0.0, 0.0, -9.81)),
-    include: ["{}"],
-    templates: {{
-        "hull_y": (
-            plant: {{"SpatialVehicle": (
-                mass: 11.85, inertia: (2.51, 0.26, 0.27),
-                linear_damping: (3.11, 0.85, 0.24), angular_damping: (1.61, 0.01, 1.28),
-                buoyancy: 114.2, thrust_axis: Y, model: RigidBody,
-            )}},
-            sensors: [{{"Attitude": ()}}, {{"AngularRate": ()}}, {{"BodyVelocity": ()}}],
-            edge_sensors: [{{"Noisy": (sensor: {{"Bearing": ()}}, rate: 100.0, noise: [(signal: "bearing", model: Direction(std_deg: 0.2))])}}],
-            observer: {{"RangeObserver": (alpha: 5.0, gamma: 5.0, sign: Tanh(1000.0), initial_range: Desired)}},
-            protocol: {{"SlotineLiFormation": (alpha_1: 1.0, k_1: 2.0, alpha_2: 1.0, k_2: 2.0)}},
-            inner_loop: {{"AttitudeCascade": (lambda_1: 5.0, k_3: 25.0, lambda_2: 5.0, k_4: 25.0,
-                sign: Tanh(50.0), desired_rate: DirtyDerivative(time_constant: 0.01))}},
-        ),
-    }},
-    references: {{
-        "route": {{"Waypoints": (knots: [(0.0, (0.0, 0.0, 10.0)), (8.0, (6.0, 0.0, 10.0)), (16.0, (6.0, 6.0, 10.0)), (20.0, (6.0, 6.0, 10.0))])}},
-    }},
-    agents: [
-        (name: "q1", template: "quadrotor", initial: (position: (-1.0, 1.0, 8.0)),
-         reference: (name: "route", sensors: [{{"RelativePosition": ()}}])),
-        (name: "q2", template: "quadrotor", initial: (position: (4.0, 1.0, 8.0))),
-        (name: "q3", template: "quadrotor", initial: (position: (9.0, 0.0, 8.0))),
-        (name: "a1", template: "quadrotor", initial: (position: (0.0, 0.0, 3.0))),
-        (name: "a2", template: "quadrotor", initial: (position: (5.0, 0.0, 3.0))),
-        (name: "h1", template: "hull_y", initial: (position: (10.0, 0.0, 3.0))),
-    ],
-    formation: {{"Grid": (columns: 3, spacing: (4.0, 4.0), per_layer: 3, layer_spacing: 5.0)}},
-    topology: (schedule: {{"RangeLimited": (connect_range: 8.0, disconnect_range: 9.0)}}),
-)"#,
-        parts.display()
-    )
+    util::user_team_variant(&[
+        ("path: Spline", "path: Stop"),
+        ("duration: 20.0", "duration: 10.0"),
+        (r#"(name: "a1", template: "auv""#, r#"(name: "a1", template: "quadrotor""#),
+        (r#"(name: "a2", template: "auv""#, r#"(name: "a2", template: "quadrotor""#),
+    ])
 }
 
 /// A run whose status is `ok` but whose attitude resolution clipped its arcsin argument says so:

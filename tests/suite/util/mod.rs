@@ -26,9 +26,23 @@ pub fn paper_text() -> String {
 
 /// The paper's spec with each `(from, to)` replaced everywhere; every `from` must occur.
 pub fn paper_variant(replacements: &[(&str, &str)]) -> String {
-    let mut text = paper_text();
+    replaced("the paper spec", paper_text(), replacements)
+}
+
+/// Issue 27's team as `specs/waypoints_spline.ron` writes it (three quadrotors, two AUVs and a
+/// hull with thrust along body y, on a route of waypoints, under range-limited graphs), its
+/// include made absolute so that the text may be written anywhere, with each `(from, to)`
+/// replaced everywhere; every `from` must occur.
+pub fn user_team_variant(replacements: &[(&str, &str)]) -> String {
+    let text = std::fs::read_to_string(root().join("specs/waypoints_spline.ron")).expect("the team's spec is readable");
+    let parts = format!(r#"include: ["{}"]"#, root().join("specs/parts/paper_vehicles.ron").display());
+    let text = replaced("specs/waypoints_spline.ron", text, &[(r#"include: ["parts/paper_vehicles.ron"]"#, &parts)]);
+    replaced("specs/waypoints_spline.ron", text, replacements)
+}
+
+fn replaced(what: &str, mut text: String, replacements: &[(&str, &str)]) -> String {
     for (from, to) in replacements {
-        assert!(text.contains(from), "the paper spec has no `{from}`");
+        assert!(text.contains(from), "{what} has no `{from}`");
         text = text.replace(from, to);
     }
     text
