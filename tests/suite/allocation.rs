@@ -38,12 +38,22 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations made by `Simulation::run` over `duration` seconds of the paper scenario.
 fn allocations_during_run(duration: f64, record: bool) -> u64 {
-    let loaded = util::parse(&util::paper_text());
+    allocations_during(&util::paper_text(), duration, record)
+}
+
+/// Allocations made by `Simulation::run` over `duration` seconds of `text`, a variant of the
+/// paper scenario (five agents, 1 ms steps, 10 ms samples).
+fn allocations_during(text: &str, duration: f64, record: bool) -> u64 {
+    let loaded = util::parse(text);
     let mut time = loaded.spec.time.clone();
     time.duration = duration;
     let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, time);
-    let dir = std::env::temp_dir().join(format!("cohort-alloc-{}-{duration}-{record}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "cohort-alloc-{}-{}-{duration}-{record}",
+        std::process::id(),
+        text.len()
+    ));
     let mut csv = CsvRecorder::new(&dir);
     let mut summary = SummaryRecorder::new("alloc", loaded.spec.report.clone());
     let before = ALLOCATIONS.with(Cell::get);
@@ -77,5 +87,17 @@ fn steps_allocate_nothing() {
 #[test]
 fn sampling_into_csv_and_the_summary_allocates_nothing() {
     let (short, long) = (allocations_during_run(1.0, true), allocations_during_run(2.0, true));
+    assert_eq!(short, long, "{} allocations per extra second", long as i64 - short as i64);
+}
+
+/// The AUV in a current with gusts (96 Fourier modes evaluated at each stage of each step): the
+/// medium's field is evaluated in place, so the steps still allocate nothing.
+#[test]
+fn steps_through_a_gusty_current_allocate_nothing() {
+    let text = util::paper_variant(&[(
+        "world: (gravity: (0.0, 0.0, -9.81)),",
+        r#"world: (gravity: (0.0, 0.0, -9.81), media: {"air": (), "water": (mean: (0.2, 0.0, 0.0), gusts: Some((intensity: 0.1, length_scale: 5.0, seed: Some(3))))}),"#,
+    )]);
+    let (short, long) = (allocations_during(&text, 1.0, true), allocations_during(&text, 2.0, true));
     assert_eq!(short, long, "{} allocations per extra second", long as i64 - short as i64);
 }

@@ -74,6 +74,22 @@ fn check_prints_every_slot_and_initial_formation_error() {
     }
 }
 
+/// A world that declares a wind no plant names, beside the water the AUVs name: `check` warns
+/// that the wind (and the air of the paper's quadrotors, which have no drag) changes nothing,
+/// and says nothing of the water, which the AUVs feel through their drag.
+#[test]
+fn check_warns_of_a_medium_no_vehicle_feels() {
+    let media = r#"world: (gravity: (0.0, 0.0, -9.81), media: {"air": (), "water": (mean: (0.2, 0.0, 0.0)), "wind": (mean: (3.0, 0.0, 0.0))}),"#;
+    let text = util::user_team_variant(&[("world: (gravity: (0.0, 0.0, -9.81)),", media)]);
+    let (out, _) = check("media", &text);
+    let text = stdout(&out);
+    assert!(out.status.success(), "warnings do not fail a check: {}", stderr(&out));
+    let warned = |medium: &str| text.contains(&format!("warning: `world.media` declares `{medium}`, which no vehicle feels"));
+    assert!(warned("wind") && warned("air"), "{text}");
+    assert!(!warned("water"), "{text}");
+    assert!(text.contains(r#"remedy: give the plants that move through it `medium: "wind"`"#), "{text}");
+}
+
 /// The waypoints start and end at rest, and stop at every knot: there an AUV (thrust on body
 /// x, 2.05 N heavier than its buoyancy) must point its thrust straight up, a pitch of −90°,
 /// where the run dies. `check` warns of it for a1 and a2, with the time and the remedies, and

@@ -124,7 +124,9 @@ impl Model {
                 )
             }
         };
+        let unfelt_media = world.media.unfelt();
         Ok(Model {
+            unfelt_media,
             agent_names: checked.agent_names,
             reference_names: checked.reference_names,
             clocks: layout::sample_clocks(&kinds),

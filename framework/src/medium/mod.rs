@@ -142,6 +142,12 @@ impl Media {
         self.by_name.get(name)
     }
 
+    /// The declared media that nothing but this world holds: once a model's parts are built from
+    /// it, the media that no part feels (no plant names them, or those that do have no drag).
+    pub fn unfelt(&self) -> Vec<String> {
+        self.by_name.iter().filter(|(_, m)| Arc::strong_count(m) == 1).map(|(n, _)| n.clone()).collect()
+    }
+
     /// What a part immersed in `name` moves through: `None` (fluid at rest) in a world that
     /// declares no medium; the medium in a world that declares it; an error, which says what the
     /// world declares, in a world that declares media but not this one (a misspelt name would

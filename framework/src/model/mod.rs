@@ -72,6 +72,8 @@ pub struct Model {
     pub(crate) plant_x0: Vec<f64>,
     /// The spec's seed.
     pub(crate) seed: RunSeed,
+    /// The media of `world.media` that no part feels.
+    pub(crate) unfelt_media: Vec<String>,
     /// The clocks of the sampled parts (sensors), which the run lands on.
     pub(crate) clocks: Vec<SampleClock>,
     /// The links of the edges between agents, unless they are ideal.
@@ -261,6 +263,12 @@ impl Model {
     /// The agents that follow a reference (empty: a leaderless network).
     pub fn leaders(&self) -> &[usize] {
         &self.leaders
+    }
+
+    /// The media `world.media` declares that no part feels: no plant names them as its
+    /// medium, or those that do have no drag (a wind or current there changes nothing).
+    pub fn unfelt_media(&self) -> &[String] {
+        &self.unfelt_media
     }
 
     /// The spec's seed, from which the random parts draw (a run may take another:

@@ -22,11 +22,22 @@ pub fn warnings(net: &Model, duration: f64, sample_period: f64) -> Vec<DemandWar
 /// The warnings in words, one paragraph per agent (nothing without warnings).
 pub fn describe_warnings(out: &mut String, net: &Model, warnings: &[DemandWarning], duration: f64) {
     let angles = angle_warnings(net);
-    if warnings.is_empty() && angles.is_empty() {
+    let unfelt = net.unfelt_media();
+    if warnings.is_empty() && angles.is_empty() && unfelt.is_empty() {
         return;
     }
     let names = net.agent_names();
     let _ = writeln!(out, "\nwarnings");
+    for medium in unfelt {
+        let _ = writeln!(
+            out,
+            "  warning: `world.media` declares `{medium}`, which no vehicle feels: no plant names it as its `medium`, or those that do have no drag, so its flow changes nothing"
+        );
+        let _ = writeln!(
+            out,
+            "    remedy: give the plants that move through it `medium: \"{medium}\"` (with a linear drag), or remove it"
+        );
+    }
     for w in angles.iter().take(super::SHOWN) {
         let senders: Vec<&str> = w.senders.iter().map(|&j| names[j].as_str()).collect();
         let _ = writeln!(
