@@ -49,11 +49,8 @@ fn allocations_during(text: &str, duration: f64, record: bool) -> u64 {
     time.duration = duration;
     let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, time);
-    let dir = std::env::temp_dir().join(format!(
-        "cohort-alloc-{}-{}-{duration}-{record}",
-        std::process::id(),
-        text.len()
-    ));
+    let dir =
+        std::env::temp_dir().join(format!("cohort-alloc-{}-{}-{duration}-{record}", std::process::id(), text.len()));
     let mut csv = CsvRecorder::new(&dir);
     let mut summary = SummaryRecorder::new("alloc", loaded.spec.report.clone());
     let before = ALLOCATIONS.with(Cell::get);

@@ -84,7 +84,8 @@ fn check_warns_of_a_medium_no_vehicle_feels() {
     let (out, _) = check("media", &text);
     let text = stdout(&out);
     assert!(out.status.success(), "warnings do not fail a check: {}", stderr(&out));
-    let warned = |medium: &str| text.contains(&format!("warning: `world.media` declares `{medium}`, which no vehicle feels"));
+    let warned =
+        |medium: &str| text.contains(&format!("warning: `world.media` declares `{medium}`, which no vehicle feels"));
     assert!(warned("wind") && warned("air"), "{text}");
     assert!(!warned("water"), "{text}");
     assert!(text.contains(r#"remedy: give the plants that move through it `medium: "wind"`"#), "{text}");
