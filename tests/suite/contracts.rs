@@ -13,7 +13,8 @@ use cohort::registry::{Kind, plugins};
 /// The networks the contracts are checked on: the shipped specs (the thrust-limit study's
 /// cascade is wrapped in `ActuatorLimits`, the real-world one's sensors in `Noisy`, the
 /// pre-excitation study's law in `PreExcitation`, each checked against its own contract; the
-/// real world's `SphericalKalman`, and one fusing late frames; `BearingPredictor`'s `RangeObserver`), and variants
+/// real world's `SphericalKalman`, and one fusing late frames; `BearingPredictor`'s `RangeObserver`;
+/// `CommandOffset` with an `External` input), and variants
 /// of the paper's that use the exact desired-attitude rate (jerk, rates), the other references and
 /// the commanded feedforward of `SlotineLiFormation`.
 fn networks() -> Vec<(String, LoadedSpec)> {
@@ -75,6 +76,8 @@ fn networks() -> Vec<(String, LoadedSpec)> {
         ),
     ]);
     out.push(("late frames".to_string(), util::parse(&late)));
+    // an offset added to the law's command, from an input set from outside the run
+    out.push(("command offset".to_string(), util::parse(&util::paper_with_command_offsets())));
     out
 }
 
@@ -89,7 +92,7 @@ fn every_contract_is_what_its_plugin_declares_when_built() {
     // every shipped plugin declares a contract, and every entry of every contract (conditional
     // ones included) is declared by some part in some network above
     let shipped: Vec<_> = plugins().into_iter().filter(|p| p.krate == "cohort_plugins").collect();
-    assert_eq!(shipped.len(), 35, "the shipped plugins");
+    assert_eq!(shipped.len(), 37, "the shipped plugins");
     let mut unseen = Vec::new();
     for p in &shipped {
         let contract = p.contract.unwrap_or_else(|| panic!("{} declares no contract", p.name));

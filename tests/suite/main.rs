@@ -25,6 +25,7 @@ mod discrete_updates;
 mod engine;
 mod estimators;
 mod excitation;
+mod external_input;
 mod formations;
 mod fuzz_specs;
 mod imperfections;

@@ -14,6 +14,7 @@ use std::fmt;
 
 use nalgebra::Vector3;
 
+mod external;
 mod sampling;
 mod wrapping;
 
@@ -166,6 +167,9 @@ pub struct Port {
     /// For a read that the wrapping part serves ([`BuildContext::build_wrapped_reading`]): the
     /// name the wrapped part asked for; `name` is the wrapping part's signal it reads instead.
     pub asked: Option<&'static str>,
+    /// For an agent-bus write: a value another program sets while the run is stopped and the
+    /// engine holds ([`BuildContext::write_external`]); its initial value.
+    pub external: Option<Vec<f64>>,
 }
 
 impl Port {
@@ -273,6 +277,7 @@ impl<'a> BuildContext<'a> {
             frames_late: 0,
             frames_buffered: None,
             asked: None,
+            external: None,
         }
     }
 

@@ -20,6 +20,7 @@
 
 mod agent_kind;
 mod edge;
+mod external_input;
 pub(crate) mod topology;
 
 use std::ops::Range;
@@ -39,6 +40,7 @@ use crate::signal::{EdgeBus, MessageBus, SignalLayouts, SliceSignal};
 pub(crate) use agent_kind::{AgentKind, AgentSlot};
 pub(crate) use edge::Edge;
 pub use edge::EdgeInfo;
+pub use external_input::ExternalInput;
 pub use topology::{ActiveEdge, Topology};
 
 /// A network assembled from a spec: what every run of it shares.

@@ -83,6 +83,13 @@ impl RunState {
             from += plant.len();
         }
         let links = model.links.as_ref().map(|l| l.start_state(&edge_ends(&model.edges), &node_keys));
+        let mut agent_bus = vec![0.0; n * model.layouts.agent.stride()];
+        for i in 0..n {
+            let bus = &mut agent_bus[i * model.layouts.agent.stride()..];
+            for input in model.external_inputs(i) {
+                bus[input.offset..input.offset + input.initial.len()].copy_from_slice(input.initial);
+            }
+        }
         RunState {
             t: 0.0,
             x,
@@ -93,7 +100,7 @@ impl RunState {
             input_message: vec![0.0; nodes * is],
             delayed: vec![0.0; nodes * is],
             snapshot: vec![0.0; nodes * is],
-            agent_bus: vec![0.0; n * model.layouts.agent.stride()],
+            agent_bus,
             edge_bus: vec![0.0; model.edges.len() * model.layouts.edge.stride()],
             offsets: vec![0.0; n * model.offset_block()],
             active: model.schedule.graph_at(0.0),

@@ -8,6 +8,7 @@
 //! copy the run state out and back; [`reset`](Simulation::reset) starts again from x(0).
 
 mod adaptive;
+mod external_inputs;
 mod time_loop;
 
 use std::sync::Arc;
@@ -23,6 +24,7 @@ use crate::run::{Executor, RunState, RunView, Threads};
 use crate::spec::TimeSpec;
 
 use adaptive::Adaptive;
+pub use external_inputs::InputError;
 
 /// What a run did.
 #[derive(Clone, Debug, Default)]

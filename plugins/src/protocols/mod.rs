@@ -1,5 +1,6 @@
 //! Consensus protocols.
 
+mod command_offset;
 mod consensus_law;
 mod generalized_slotine_li;
 pub mod hurwitz;
@@ -7,6 +8,7 @@ mod pre_excitation;
 mod sliding_law;
 mod slotine_li_formation;
 
+pub use command_offset::{CommandOffset, CommandOffsetSpec};
 pub use consensus_law::ConsensusLaw;
 pub use generalized_slotine_li::{GeneralizedSlotineLi, GeneralizedSlotineLiSpec};
 pub use pre_excitation::{PhaseEnd, PreExcitation, PreExcitationSpec};

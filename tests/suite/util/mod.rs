@@ -29,6 +29,25 @@ pub fn paper_variant(replacements: &[(&str, &str)]) -> String {
     replaced("the paper spec", paper_text(), replacements)
 }
 
+/// The paper's spec with `CommandOffset` around the quadrotors' law and an `External` input
+/// `command_offset` (zero at t = 0) for it to add.
+pub fn paper_with_command_offsets() -> String {
+    paper_variant(&[
+        (
+            r#"protocol: {"SlotineLiFormation": (alpha_1: 2.0, k_1: 3.0, alpha_2: 3.0, k_2: 3.0)},"#,
+            r#"protocol: {"CommandOffset": (protocol: {"SlotineLiFormation": (alpha_1: 2.0, k_1: 3.0, alpha_2: 3.0, k_2: 3.0)})},"#,
+        ),
+        (
+            r#"sensors: [{"Attitude": ()}, {"AngularRate": ()}, {"BodyVelocity": ()}],
+            edge_sensors: [{"Bearing": ()}],
+            // (19)"#,
+            r#"sensors: [{"Attitude": ()}, {"AngularRate": ()}, {"BodyVelocity": ()}, {"External": (signal: "command_offset", initial: [0.0, 0.0, 0.0])}],
+            edge_sensors: [{"Bearing": ()}],
+            // (19)"#,
+        ),
+    ])
+}
+
 /// Issue 27's team as `specs/waypoints_spline.ron` writes it (three quadrotors, two AUVs and a
 /// hull with thrust along body y, on a route of waypoints, under range-limited graphs), its
 /// include made absolute so that the text may be written anywhere, with each `(from, to)`

@@ -1,0 +1,33 @@
+//! External inputs: agent-bus signals that no part computes, set from outside the run (a
+//! Python program, a learning agent, a test) while the run is stopped, and held by the engine
+//! between settings, zero-order, as a sampled sensor holds its samples.
+//!
+//! A part declares one with [`BuildContext::write_external`] and its initial value; the value
+//! lives on the agent bus of the run state ([`crate::run::RunState`]), so a snapshot carries it
+//! and a reset returns it to the initial value. Another program sets it with
+//! [`Simulation::set_input`](crate::simulate::Simulation::set_input).
+
+use super::{Access, BuildContext};
+use crate::bus::AgentBus;
+use crate::error::BuildError;
+use crate::signal::{Bus, SliceSignal};
+
+impl BuildContext<'_> {
+    /// Declares `name` on the agent bus as an external input with `initial` as its value at
+    /// t = 0 (its length is the signal's): the engine writes it there when a run starts and
+    /// whenever another program sets it, and the part itself never does.
+    pub fn write_external(&mut self, name: &str, initial: &[f64]) -> Result<SliceSignal<AgentBus>, BuildError> {
+        if initial.is_empty() || initial.iter().any(|v| !v.is_finite()) {
+            return Err(BuildError::Signal {
+                bus: Bus::Agent,
+                name: name.to_string(),
+                message: format!("an external input needs an initial value of finite numbers, got {initial:?}"),
+            });
+        }
+        let signal = self.slice::<AgentBus>(name, initial.len(), Access::Write)?;
+        if let Some(port) = self.ports.last_mut() {
+            port.external = Some(initial.to_vec());
+        }
+        Ok(signal)
+    }
+}
