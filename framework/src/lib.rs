@@ -77,6 +77,7 @@ pub mod record;
 pub mod reference;
 pub mod registry;
 pub mod run;
+pub mod run_outcome;
 pub mod schedule;
 pub mod sensor;
 pub mod signal;

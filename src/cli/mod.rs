@@ -7,7 +7,6 @@ pub mod list_plugins;
 pub mod plot;
 pub mod report;
 pub mod run;
-pub mod run_folder;
 pub mod sweep;
 pub mod sweep_merge;
 

@@ -7,11 +7,11 @@ use std::sync::atomic::Ordering;
 use clap::Args;
 use cohort::budget::{Limits, RunEstimate};
 use cohort::prelude::*;
-use cohort::record::{RunSummaryFile, Status};
+use cohort::record::RunFolder;
+use cohort::run_outcome::RunOutcome;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::report::Failure;
-use super::run_folder::RunFolder;
 
 /// The arguments of `cohort run`.
 #[derive(Args)]
@@ -98,7 +98,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     limits.check(&estimate, &loaded)?;
     let stem = args.spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| name.clone());
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(stem));
-    RunFolder::prepare(&out, &args.spec, args.force)?;
+    RunFolder::prepare(&out, &args.spec, args.force).map_err(|e| Failure::Output(e.to_string()))?;
 
     let time = loaded.spec.time.clone();
     let mut sim = Simulation::new(network, time.clone());
@@ -136,31 +136,12 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let stats = sim.last_run().clone();
 
     // the summary is written whatever happened: what the run reached, and why it stopped
-    let mut summary = summary.into_summary();
-    if let Some(s) = summary.as_mut() {
-        s.wall_time_s = stats.wall_time.as_secs_f64();
-        s.set_integrator(&stats);
-    }
-    let status = Status::of(&result);
-    let file = RunSummaryFile {
-        spec: args.spec.display().to_string(),
-        spec_file: args.spec.canonicalize().unwrap_or_else(|_| args.spec.clone()).display().to_string(),
-        status,
-        error: match (&result, status) {
-            (Err(e), Status::Diverged | Status::Failed) => Some(e.to_string()),
-            _ => None,
-        },
-        t_reached: stats.t_final,
-        last_sample_t: summary.as_ref().map(|s| s.duration),
-        step: time.step,
-        steps: stats.steps,
-        evaluations: stats.evaluations,
-        estimate: estimate.describe(),
-        summary: summary.as_ref(),
-    };
+    let outcome = RunOutcome::new(result, stats, summary.into_summary());
+    let file = outcome.summary_file(&args.spec, time.step, &estimate);
     let path = out.join("summary.json");
     std::fs::write(&path, file.to_json().unwrap_or_default())
         .map_err(|e| Failure::Output(format!("cannot write {}: {e}", path.display())))?;
+    let RunOutcome { result, summary, .. } = outcome;
     if let Err(error) = result {
         if !args.quiet
             && let Some(s) = &summary

@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use clap::{Args, Subcommand};
 use cohort::sweep::metrics::Status;
-use cohort::sweep::output::{self, SweepRecord};
-use cohort::sweep::{Keep, PreparedSweep, Shard, SweepFile};
+use cohort::sweep::output;
+use cohort::sweep::{PreparedSweep, Shard, SweepFile, SweepOutcome};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::report::Failure;
@@ -109,54 +109,17 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     prepared.kept_format = args.format.into();
     let said = std::sync::atomic::AtomicBool::new(false);
     let runs_dir = out.join("runs");
-    let mut rows =
-        prepared
-            .run_all(threads, select, &runs_dir, || {
-                bar.inc(1);
-                if prepared.stop.load(std::sync::atomic::Ordering::Relaxed) && !said.swap(true, std::sync::atomic::Ordering::Relaxed) && !args.quiet {
-                    bar.suspend(|| eprintln!("\ninterrupted: no new run starts; the running ones stop at their next step (Ctrl-C again quits at once)"));
-                }
-            })
-            .map_err(|e| Failure::Output(e.to_string()))?;
+    let outcome = prepared
+        .run_whole(&file, threads, shard, &runs_dir, started, || {
+            bar.inc(1);
+            if prepared.stop.load(std::sync::atomic::Ordering::Relaxed) && !said.swap(true, std::sync::atomic::Ordering::Relaxed) && !args.quiet {
+                bar.suspend(|| eprintln!("\ninterrupted: no new run starts; the running ones stop at their next step (Ctrl-C again quits at once)"));
+            }
+        })
+        .map_err(|e| Failure::Output(e.to_string()))?;
     bar.finish_and_clear();
-    let mut kept: Vec<usize> = match &prepared.sweep.keep {
-        Keep::Runs(list) => list.iter().copied().filter(|&k| select(k)).collect(),
-        _ => Vec::new(),
-    };
-    let interrupted = prepared.stop.load(std::sync::atomic::Ordering::Relaxed);
-    for k in if interrupted { Vec::new() } else { prepared.worst(&rows) } {
-        // the worst runs again, with their full outputs (a run is deterministic)
-        let row = prepared.run_one(&prepared.runs[k], Some(&runs_dir.join(k.to_string())));
-        if let Some(r) = rows.iter_mut().find(|r| r.index == k) {
-            r.wall_time = row.wall_time;
-        }
-        kept.push(k);
-    }
-    kept.sort_unstable();
-    let table = prepared.table(&rows);
-    let (worst_metric, worst_count) = match &prepared.sweep.keep {
-        Keep::Worst(m, k) => (Some(m.clone()), *k),
-        _ => (None, 0),
-    };
-    let not_ok = rows.iter().filter(|r| r.status != Status::Ok).count();
-    let wall = started.elapsed().as_secs_f64();
-    let record = SweepRecord {
-        name: prepared.sweep.name.clone(),
-        sweep_file: file.display().to_string(),
-        base: prepared.sweep.base.display().to_string(),
-        seed: prepared.sweep.plan.seed,
-        runs: prepared.runs.len(),
-        shard: shard.map(|s| (s.number, s.count)),
-        columns: prepared.columns(),
-        varied: prepared.varied_names(),
-        kept: kept.clone(),
-        worst_metric,
-        worst_count,
-        not_ok,
-        threads,
-        wall_time_s: wall,
-        interrupted,
-    };
+    let SweepOutcome { rows, table, record } = outcome;
+    let (kept, interrupted, wall) = (record.kept.clone(), record.interrupted, record.wall_time_s);
     output::write(&out, shard, &table, &rows, &record).map_err(|e| Failure::Output(e.to_string()))?;
     if !args.no_figures {
         for k in &kept {

@@ -1,5 +1,7 @@
 //! Recording a run: what is sampled, and where it goes (CSV or Parquet tables, a summary, a viewer).
 
+mod arrow_rows;
+mod arrow_tables;
 mod csv_sink;
 mod excitation_summary;
 mod link_summary;
@@ -7,6 +9,7 @@ mod parquet_sink;
 mod range_signal;
 #[cfg(feature = "rerun")]
 pub mod rerun;
+mod run_folder;
 mod run_tables;
 mod separation;
 mod summary;
@@ -14,8 +17,10 @@ mod summary_file;
 mod switch_summary;
 mod table_writer;
 
+pub use arrow_tables::{ArrowTable, ArrowTablesSlot, RunArrowTables};
 pub use excitation_summary::{EdgeExcitation, ExcitationSummary};
 pub use link_summary::{EdgeLinkSummary, LinkSummary};
+pub use run_folder::{RunFolder, RunFolderError};
 pub use run_tables::{CsvRecorder, TableFormat, TableRecorder};
 pub use separation::{BRUTE_FORCE_AGENTS, SeparationSummary, closest_pair};
 pub use summary::{

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::Recorder;
+use super::arrow_tables::{ArrowTablesSlot, MemorySink};
 use super::csv_sink::CsvSink;
 use super::parquet_sink::ParquetSink;
 use super::table_writer::{Names, TableWriter};
@@ -50,8 +51,7 @@ impl TableFormat {
 /// (see `table_writer.rs`); [`finish`](Recorder::finish) waits for it, so the files are complete
 /// once the run returns, also when it stopped early.
 pub struct TableRecorder {
-    dir: PathBuf,
-    format: TableFormat,
+    target: Target,
     writer: Option<TableWriter>,
     agent_signals: Vec<SignalEntry>,
     agent_has: Vec<Vec<bool>>,
@@ -59,6 +59,14 @@ pub struct TableRecorder {
     edge_rows: Vec<(usize, Vec<bool>)>,
     /// The graphs whose names the writer has.
     graphs_named: usize,
+}
+
+/// Where a [`TableRecorder`] puts its tables.
+enum Target {
+    /// Files in a folder.
+    Files(PathBuf, TableFormat),
+    /// Arrow batches in memory, left in the slot when the run finishes.
+    Memory(ArrowTablesSlot),
 }
 
 /// The recorder of `agents.csv` and `edges.csv` (a [`TableRecorder`] in its default format).
@@ -72,9 +80,20 @@ impl TableRecorder {
 
     /// A recorder writing `format` into `dir` (created if needed).
     pub fn with_format(dir: impl AsRef<Path>, format: TableFormat) -> Self {
+        Self::to(Target::Files(dir.as_ref().to_path_buf(), format))
+    }
+
+    /// A recorder that writes no file but keeps the two tables in memory as Arrow record
+    /// batches (the same batches `agents.parquet` and `edges.parquet` are written from), left in
+    /// the returned slot when the run finishes.
+    pub fn in_memory() -> (Self, ArrowTablesSlot) {
+        let slot = ArrowTablesSlot::default();
+        (Self::to(Target::Memory(slot.clone())), slot)
+    }
+
+    fn to(target: Target) -> Self {
         TableRecorder {
-            dir: dir.as_ref().to_path_buf(),
-            format,
+            target,
             writer: None,
             agent_signals: Vec::new(),
             agent_has: Vec::new(),
@@ -95,7 +114,9 @@ fn recorded(entries: &[SignalEntry]) -> Vec<SignalEntry> {
 
 impl Recorder for TableRecorder {
     fn start(&mut self, net: &RunView<'_>) -> Result<(), RecordError> {
-        std::fs::create_dir_all(&self.dir).map_err(|source| RecordError::Io { path: self.dir.clone(), source })?;
+        if let Target::Files(dir, _) = &self.target {
+            std::fs::create_dir_all(dir).map_err(|source| RecordError::Io { path: dir.clone(), source })?;
+        }
         self.agent_signals = recorded(net.layouts().agent.entries());
         self.edge_signals = recorded(net.layouts().edge.entries());
         self.agent_has = (0..net.agent_count())
@@ -145,10 +166,15 @@ impl Recorder for TableRecorder {
             edge_width: edge_header.len() - 4,
         };
         self.graphs_named = names.graphs.len();
-        self.writer = Some(match self.format {
-            TableFormat::Csv => TableWriter::start(names, CsvSink::create(&self.dir, &agent_header, &edge_header)?)?,
-            TableFormat::Parquet => {
-                TableWriter::start(names, ParquetSink::create(&self.dir, &agent_header, &edge_header)?)?
+        self.writer = Some(match &self.target {
+            Target::Files(dir, TableFormat::Csv) => {
+                TableWriter::start(names, CsvSink::create(dir, &agent_header, &edge_header)?)?
+            }
+            Target::Files(dir, TableFormat::Parquet) => {
+                TableWriter::start(names, ParquetSink::create(dir, &agent_header, &edge_header)?)?
+            }
+            Target::Memory(slot) => {
+                TableWriter::start(names, MemorySink::new(&agent_header, &edge_header, slot.clone()))?
             }
         });
         Ok(())

@@ -19,8 +19,10 @@ pub mod table;
 pub mod texts;
 pub mod value;
 pub mod vary;
+pub mod whole;
 
 pub use execute::{InvalidRun, PreparedSweep, RunRow, Shard, SweepError};
 pub use output::{SweepRecord, merge};
 pub use sweep_file::{Keep, SweepFile, SweepFileError};
 pub use vary::Seeds;
+pub use whole::SweepOutcome;

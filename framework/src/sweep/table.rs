@@ -106,6 +106,18 @@ impl Table {
 
     /// Writes the table as Parquet, each column with its type (nullable).
     pub fn write_parquet(&self, path: &Path) -> Result<(), TableError> {
+        let batch = self.to_record_batch().map_err(|e| table_error(path, e))?;
+        let file = std::fs::File::create(path).map_err(|e| table_error(path, e))?;
+        let mut w =
+            parquet::arrow::ArrowWriter::try_new(file, batch.schema(), None).map_err(|e| table_error(path, e))?;
+        w.write(&batch).map_err(|e| table_error(path, e))?;
+        w.close().map_err(|e| table_error(path, e))?;
+        Ok(())
+    }
+
+    /// The table as one Arrow record batch, each column with its type (nullable): what
+    /// [`write_parquet`](Table::write_parquet) writes.
+    pub fn to_record_batch(&self) -> Result<RecordBatch, arrow_schema::ArrowError> {
         let mut fields = Vec::new();
         let mut arrays: Vec<ArrayRef> = Vec::new();
         for (k, c) in self.columns.iter().enumerate() {
@@ -138,12 +150,6 @@ impl Table {
             fields.push(Field::new(&c.name, dt, true));
             arrays.push(array);
         }
-        let schema = Arc::new(Schema::new(fields));
-        let batch = RecordBatch::try_new(schema.clone(), arrays).map_err(|e| table_error(path, e))?;
-        let file = std::fs::File::create(path).map_err(|e| table_error(path, e))?;
-        let mut w = parquet::arrow::ArrowWriter::try_new(file, schema, None).map_err(|e| table_error(path, e))?;
-        w.write(&batch).map_err(|e| table_error(path, e))?;
-        w.close().map_err(|e| table_error(path, e))?;
-        Ok(())
+        RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)
     }
 }

@@ -23,6 +23,12 @@ impl SpecTexts {
     /// Reads a spec and the files it includes.
     pub fn read(file: &Path) -> Result<SpecTexts, SpecError> {
         let text = read_spec_text(file).map_err(|e| text_error(file, e))?;
+        Ok(Self::from_text(text, file))
+    }
+
+    /// A spec's text as if read from `file` (its includes are read relative to `file`'s
+    /// folder, and its errors name `file`).
+    pub fn from_text(text: String, file: &Path) -> SpecTexts {
         let mut included = Vec::new();
         if let Ok(root) = parse_tree(&text)
             && let Some(Node { kind: Kind::List(items), .. }) = root.field("include")
@@ -37,7 +43,7 @@ impl SpecTexts {
                 }
             }
         }
-        Ok(SpecTexts { file: file.to_path_buf(), text, included })
+        SpecTexts { file: file.to_path_buf(), text, included }
     }
 
     /// The text a path lives in: the spec's, or for a template or reference that an included

@@ -7,7 +7,31 @@
 
 use std::path::{Path, PathBuf};
 
-use super::report::Failure;
+/// A run folder that cannot be prepared.
+#[derive(Debug, thiserror::Error)]
+pub enum RunFolderError {
+    /// The path is a file.
+    #[error("{} is a file, not a folder; choose another `--out`", .0.display())]
+    NotAFolder(PathBuf),
+    /// The folder holds another spec's run (or files of a run of unknown spec).
+    #[error("{} holds {whose}; choose another folder with `--out`, or pass `--force` to replace its files", out.display())]
+    HoldsAnother {
+        /// The folder.
+        out: PathBuf,
+        /// Whose run it holds, in words.
+        whose: String,
+    },
+    /// A file or folder could not be removed or created.
+    #[error("cannot {what} {}: {source}", path.display())]
+    Io {
+        /// `remove` or `create`.
+        what: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
 
 /// The files and folders a run writes.
 const RUN_FILES: [&str; 6] =
@@ -20,12 +44,14 @@ pub struct RunFolder;
 impl RunFolder {
     /// Creates `out`, or clears cohort's files from it when it holds a run of the same spec
     /// (or of another spec, with `force`).
-    pub fn prepare(out: &Path, spec: &Path, force: bool) -> Result<(), Failure> {
-        let io = |what: &str, path: &Path, e: std::io::Error| {
-            Failure::Output(format!("cannot {what} {}: {e}", path.display()))
+    pub fn prepare(out: &Path, spec: &Path, force: bool) -> Result<(), RunFolderError> {
+        let io = |what: &'static str, path: &Path, source: std::io::Error| RunFolderError::Io {
+            what,
+            path: path.to_path_buf(),
+            source,
         };
         if out.exists() && !out.is_dir() {
-            return Err(Failure::Output(format!("{} is a file, not a folder; choose another `--out`", out.display())));
+            return Err(RunFolderError::NotAFolder(out.to_path_buf()));
         }
         if out.is_dir() {
             let held: Vec<PathBuf> =
@@ -38,10 +64,7 @@ impl RunFolder {
                         Some(p) => format!("a run of {}", p.display()),
                         None => "another run's files".to_string(),
                     };
-                    return Err(Failure::Output(format!(
-                        "{} holds {whose}; choose another folder with `--out`, or pass `--force` to replace its files",
-                        out.display()
-                    )));
+                    return Err(RunFolderError::HoldsAnother { out: out.to_path_buf(), whose });
                 }
                 for path in held {
                     let removed =
