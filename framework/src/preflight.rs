@@ -39,6 +39,18 @@ pub struct DemandWarning {
 /// The step of the central difference of a reference's velocity, s.
 const DIFFERENCE_STEP: f64 = 1e-4;
 
+/// The most agent-times [`run_demand_warnings`] evaluates: 200 000 (a 10 000-agent swarm is
+/// sampled 20 times, the paper's six agents every 0.01 s of a 20 s run).
+pub const DEMAND_BUDGET: usize = 200_000;
+
+/// The warnings `cohort check` gives for a run of `duration` s sampled every `sample_period` s:
+/// [`demand_warnings`] at the samples (at most [`DEMAND_BUDGET`] agent-times, at least 20).
+pub fn run_demand_warnings(model: &Model, duration: f64, sample_period: f64) -> Vec<DemandWarning> {
+    let wanted = (duration / sample_period).ceil() as usize;
+    let samples = wanted.min(DEMAND_BUDGET / model.agent_count().max(1)).max(20);
+    demand_warnings(model, duration, samples)
+}
+
 /// Samples ξ_d of every agent of `model` at `samples` + 1 times over [0, `duration`] and returns
 /// one warning per agent whose inner loop has an issue with it. A leaderless network has no
 /// absolute motion to check: it gives none.

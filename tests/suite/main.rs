@@ -40,6 +40,7 @@ mod parquet_readback;
 mod parquet_run;
 mod plugin_registry;
 mod protocol_variants;
+mod python;
 mod range_observer;
 mod recording;
 mod reference_trajectories;

@@ -3,20 +3,14 @@
 
 use std::fmt::Write as _;
 
-use cohort::preflight::{DemandWarning, angle_warnings, demand_warnings};
+use cohort::preflight::{DemandWarning, angle_warnings};
 use cohort::prelude::*;
 
 use super::seconds;
 
-/// The most agent-times the preflight evaluates: 200 000 (a 10 000-agent swarm is sampled 20
-/// times, the paper's six agents every 0.01 s of a 20 s run).
-const BUDGET: usize = 200_000;
-
 /// The preflight's warnings for a run of `duration` s sampled every `sample_period` s.
 pub fn warnings(net: &Model, duration: f64, sample_period: f64) -> Vec<DemandWarning> {
-    let wanted = (duration / sample_period).ceil() as usize;
-    let samples = wanted.min(BUDGET / net.agent_count().max(1)).max(20);
-    demand_warnings(net, duration, samples)
+    cohort::preflight::run_demand_warnings(net, duration, sample_period)
 }
 
 /// The warnings in words, one paragraph per agent (nothing without warnings).

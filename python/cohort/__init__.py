@@ -1,0 +1,43 @@
+"""cohort from Python: multi-agent control specs loaded, edited, checked, run and swept.
+
+The extension module ``cohort._cohort`` does the work (the same code as the ``cohort`` command
+line); this package re-exports it:
+
+- ``load(path)`` / ``load(text=...)`` -> ``Spec``; ``Spec.set(path, value)``, ``Spec.check()``,
+  ``Spec.text``;
+- ``run(spec, out=None, format=None, threads=None, progress=False)`` -> ``Run`` with ``status``,
+  ``summary``, ``out``, and the tables ``agents`` and ``edges`` (Arrow PyCapsule streams:
+  ``polars.DataFrame(run.agents)``, ``pyarrow.table(run.agents)``);
+- ``sweep(path_or_text, threads=None, out=None)`` -> ``Table`` of the rows of ``runs.parquet``;
+- ``list_plugins()``;
+- the exceptions ``SpecError`` (with ``file``, ``line``, ``column``, ``message``),
+  ``PathError`` (a ``SpecError`` of ``Spec.set``, with ``path``) and ``RunError``.
+"""
+
+from cohort._cohort import (
+    PathError,
+    Run,
+    RunError,
+    Spec,
+    SpecError,
+    Table,
+    __version__,
+    list_plugins,
+    load,
+    run,
+    sweep,
+)
+
+__all__ = [
+    "PathError",
+    "Run",
+    "RunError",
+    "Spec",
+    "SpecError",
+    "Table",
+    "__version__",
+    "list_plugins",
+    "load",
+    "run",
+    "sweep",
+]

@@ -1,0 +1,115 @@
+//! `cohort.sweep`: a sweep file (or its text) run as `cohort sweep` runs it, returning the rows
+//! of `runs.parquet` as a table (the same record batch that file is written from).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+use cohort::sweep::{PreparedSweep, SweepError, SweepFile, output};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyString;
+
+use crate::errors::{SpecError, located, run_error, spec_error};
+use crate::interrupt::{Report, run_interruptible};
+use crate::table::Table;
+
+/// The sweep's file and, when it was given as text, its text.
+fn source(sweep: &Bound<'_, PyAny>) -> PyResult<(PathBuf, Option<String>)> {
+    if let Ok(s) = sweep.cast::<PyString>() {
+        let s = s.to_str()?;
+        if !Path::new(s).is_file() && s.contains('(') {
+            let file = std::env::current_dir().unwrap_or_default().join("sweep.ron");
+            return Ok((file, Some(s.to_string())));
+        }
+    }
+    Ok((sweep.extract::<PathBuf>()?, None))
+}
+
+/// The Python error of a sweep that cannot start.
+fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
+    match &e {
+        SweepError::Base(s) => spec_error(py, s),
+        SweepError::BaseUnreadable { file, location, .. } | SweepError::Path { file, location, .. } => {
+            located::<SpecError>(py, e.to_string(), Some(file), location.as_ref())
+        }
+        SweepError::Invalid { runs } => {
+            let first = runs.first();
+            located::<SpecError>(
+                py,
+                e.to_string(),
+                first.map(|r| r.sweep_file.as_path()),
+                first.and_then(|r| r.location.as_ref()),
+            )
+        }
+        SweepError::Threads(..) => run_error(e.to_string()),
+    }
+}
+
+/// Runs a sweep (a sweep file's path, or its text: a str that names no file and holds RON;
+/// its `base` is then relative to the working folder) on `threads` threads (default: every
+/// core) and returns its rows, those of `runs.parquet`. With `out` the sweep folder is written
+/// as `cohort sweep --out` writes it (the kept runs' time histories in `format`, `csv` by
+/// default); without it nothing is kept. Ctrl-C stops it: no new run starts, the running ones
+/// stop at their next step, and `KeyboardInterrupt` is raised after the rows are written.
+#[pyfunction]
+#[pyo3(signature = (sweep, threads=None, out=None, format=None, progress=None))]
+pub fn sweep(
+    py: Python<'_>,
+    sweep: &Bound<'_, PyAny>,
+    threads: Option<usize>,
+    out: Option<PathBuf>,
+    format: Option<&str>,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Table> {
+    let started = Instant::now();
+    let (file, text) = source(sweep)?;
+    let read = match text {
+        Some(text) => SweepFile::parse(text, &file),
+        None => SweepFile::read(&file),
+    };
+    let parsed = read.map_err(|e| located::<SpecError>(py, e.to_string(), Some(&e.file), Some(&e.location)))?;
+    let mut prepared = PreparedSweep::new(parsed).map_err(|e| sweep_error(py, e))?;
+    prepared.check_keep().map_err(|m| located::<SpecError>(py, m, Some(&file), prepared.sweep.locate_field("keep").as_ref()))?;
+    let invalid = prepared.validate(|_| true);
+    if !invalid.is_empty() {
+        return Err(sweep_error(py, SweepError::Invalid { runs: invalid }));
+    }
+    prepared.kept_format = match format {
+        None | Some("csv") => cohort::record::TableFormat::Csv,
+        Some("parquet") => cohort::record::TableFormat::Parquet,
+        Some(other) => return Err(PyValueError::new_err(format!("format `{other}`: write `csv` or `parquet`"))),
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    prepared.stop = stop.clone();
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let scratch = out.is_none().then(|| {
+        std::env::temp_dir().join(format!("cohort-sweep-{}-{}", std::process::id(), started.elapsed().as_nanos()))
+    });
+    let runs_dir = match (&out, &scratch) {
+        (Some(dir), _) => dir.join("runs"),
+        (None, Some(s)) => s.clone(),
+        (None, None) => unreachable!("a folder for the kept runs"),
+    };
+    let report = Report::from_arg(progress, "runs", prepared.runs.len() as f64)?;
+    let done = AtomicUsize::new(0);
+    let (outcome, pending) = run_interruptible(py, &stop, report, |progress| {
+        prepared.run_whole(&file, threads, None, &runs_dir, started, || {
+            progress.set((done.fetch_add(1, Ordering::Relaxed) + 1) as f64);
+        })
+    });
+    if let Some(s) = &scratch {
+        let _ = std::fs::remove_dir_all(s);
+    }
+    let outcome = outcome.map_err(|e| sweep_error(py, e))?;
+    if let Some(dir) = &out {
+        output::write(dir, None, &outcome.table, &outcome.rows, &outcome.record)
+            .map_err(|e| run_error(e.to_string()))?;
+    }
+    if let Some(e) = pending {
+        return Err(e);
+    }
+    let batch = outcome.table.to_record_batch().map_err(|e| run_error(e.to_string()))?;
+    Ok(Table::new(batch.schema(), vec![batch]))
+}

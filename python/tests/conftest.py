@@ -1,0 +1,32 @@
+"""Shared fixtures: the repository's root, the command-line program, short specs."""
+
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PAPER = ROOT / "specs" / "paper_section5.ron"
+
+
+def cohort_bin() -> pathlib.Path:
+    """The `cohort` program: $COHORT_BIN (the Rust test sets it), else the release build."""
+    named = os.environ.get("COHORT_BIN")
+    candidates = [pathlib.Path(named)] if named else []
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    candidates.append(target / "release" / "cohort")
+    for c in candidates:
+        if c.is_file():
+            return c
+    pytest.fail(f"no cohort program at {candidates}: build it with `cargo build --release -p cohort-cli`")
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    """Runs the command-line program, its output captured."""
+    return subprocess.run([str(cohort_bin()), *args], capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture
+def paper_text() -> str:
+    return PAPER.read_text()

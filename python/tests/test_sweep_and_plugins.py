@@ -1,0 +1,67 @@
+"""A sweep's rows are those of `runs.parquet` written by `cohort sweep`; list_plugins knows
+what `cohort list-plugins` knows."""
+
+import pyarrow
+import pyarrow.parquet
+
+import cohort
+from conftest import PAPER, run_cli
+from test_tables import assert_same_bits
+
+SWEEP = """(
+    base: "{base}",
+    seed: 3,
+    set: {{"time.duration": 0.5}},
+    vary: [Grid({{"templates.quadrotor.observer.RangeObserver.gamma": [3.0, 5.0, 8.0]}})],
+)
+"""
+
+
+def test_sweep_rows_equal_the_command_lines_runs_parquet(tmp_path):
+    path = tmp_path / "gammas.ron"
+    path.write_text(SWEEP.format(base=PAPER))
+    done = run_cli("sweep", str(path), "--out", str(tmp_path / "cli"), "-q", "--no-figures")
+    assert done.returncode == 0, done.stderr
+    theirs = pyarrow.parquet.read_table(tmp_path / "cli" / "runs.parquet")
+    rows = cohort.sweep(path, threads=2)
+    ours = pyarrow.table(rows)
+    assert_same_bits(ours, theirs)
+    assert ours.num_rows == 3
+    assert ours.column("index").to_pylist() == [0, 1, 2]
+    assert ours.column("templates.quadrotor.observer.RangeObserver.gamma").to_pylist() == [3.0, 5.0, 8.0]
+    assert ours.column("status").to_pylist() == ["ok", "ok", "ok"]
+    assert ours.column("t_end").to_pylist() == [0.5, 0.5, 0.5]
+    # the same sweep given as text, writing its folder
+    again = cohort.sweep(SWEEP.format(base=PAPER), threads=1, out=tmp_path / "py")
+    assert_same_bits(pyarrow.table(again), theirs)
+    assert_same_bits(pyarrow.parquet.read_table(tmp_path / "py" / "runs.parquet"), theirs)
+
+
+def test_a_sweep_with_a_wrong_path_raises_a_located_spec_error(tmp_path):
+    text = SWEEP.format(base=PAPER).replace("RangeObserver.gamma", "RangeObserver.gama")
+    path = tmp_path / "bad.ron"
+    path.write_text(text)
+    try:
+        cohort.sweep(path)
+    except cohort.SpecError as e:
+        assert e.file == str(path)
+        assert e.line == 5
+        assert "gama" in e.message and "`gamma`" in e.message
+    else:
+        raise AssertionError("no SpecError")
+
+
+def test_list_plugins_names_the_range_observer_with_its_fields_and_contract():
+    plugins = {p["name"]: p for p in cohort.list_plugins()}
+    observer = plugins["RangeObserver"]
+    assert observer["kind"] == "Observer"
+    assert observer["field"] == "observer"
+    fields = {f["name"]: f for f in observer["fields"]}
+    assert {"alpha", "gamma", "sign", "initial_range", "excitation"} <= set(fields)
+    assert fields["alpha"]["default"] is None  # required
+    writes = {s["name"] for s in observer["contract"] if s["access"] == "Write"}
+    assert "range_estimate" in writes
+    listed = run_cli("list-plugins").stdout
+    for name in plugins:
+        assert f"  {name} " in listed, name
+    assert len(plugins) == sum(1 for line in listed.splitlines() if line.startswith("  ") and not line.startswith("   "))
