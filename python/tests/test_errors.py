@@ -16,18 +16,19 @@ def line_and_column(text: str, needle: str, offset: int = 0) -> tuple[int, int]:
 
 
 def test_a_bad_spec_raises_spec_error_with_its_line_column_and_the_command_lines_message(tmp_path, paper_text):
-    # a negative duration: a parse error at the number, as for the command line
-    bad = paper_text.replace("duration: 20.0", "duration: -20.0", 1)
+    # a misspelt field: a parse error at its name, as for the command line
+    bad = paper_text.replace("sample_period: 0.01)", "sample_periode: 0.01)", 1)
     path = tmp_path / "bad.ron"
     path.write_text(bad)
     with pytest.raises(cohort.SpecError) as caught:
         cohort.load(path)
     e = caught.value
-    assert (e.line, e.column) == line_and_column(bad, "duration: -20.0", len("duration: "))
+    assert (e.line, e.column) == line_and_column(bad, "sample_periode")
+    assert (e.line, e.column) == (11, 41)
     assert e.file == str(path)
     assert str(e) == e.message
     assert e.message.startswith(f"{path}:{e.line}:{e.column}: ")
-    assert "time.duration" in e.message
+    assert "`sample_periode`" in e.message and "`sample_period`" in e.message
     done = run_cli("check", str(path))
     assert done.returncode == 2
     # the command line prints the same message (its first line, before the excerpt of the text)

@@ -52,16 +52,18 @@ def test_a_sweep_with_a_wrong_path_raises_a_located_spec_error(tmp_path):
 
 
 def test_list_plugins_names_the_range_observer_with_its_fields_and_contract():
-    plugins = {p["name"]: p for p in cohort.list_plugins()}
-    observer = plugins["RangeObserver"]
+    every = cohort.list_plugins()
+    plugins = {(p["kind"], p["name"]): p for p in every}
+    assert len(plugins) == len(every)
+    observer = plugins[("Observer", "RangeObserver")]
     assert observer["kind"] == "Observer"
-    assert observer["field"] == "observer"
+    assert observer["field"].split(", ") == ["observer", "reference.observer"]
     fields = {f["name"]: f for f in observer["fields"]}
     assert {"alpha", "gamma", "sign", "initial_range", "excitation"} <= set(fields)
     assert fields["alpha"]["default"] is None  # required
     writes = {s["name"] for s in observer["contract"] if s["access"] == "Write"}
     assert "range_estimate" in writes
     listed = run_cli("list-plugins").stdout
-    for name in plugins:
+    for _, name in plugins:
         assert f"  {name} " in listed, name
-    assert len(plugins) == sum(1 for line in listed.splitlines() if line.startswith("  ") and not line.startswith("   "))
+    assert len(every) == sum(1 for line in listed.splitlines() if line.startswith("  ") and not line.startswith("   "))
