@@ -64,6 +64,6 @@ def test_list_plugins_names_the_range_observer_with_its_fields_and_contract():
     writes = {s["name"] for s in observer["contract"] if s["access"] == "Write"}
     assert "range_estimate" in writes
     listed = run_cli("list-plugins").stdout
-    for _, name in plugins:
-        assert f"  {name} " in listed, name
-    assert len(every) == sum(1 for line in listed.splitlines() if line.startswith("  ") and not line.startswith("   "))
+    # every plugin line of `cohort list-plugins` (two spaces, the name, its summary)
+    names = [line.split()[0] for line in listed.splitlines() if line.startswith("  ") and not line.startswith("   ")]
+    assert sorted(names) == sorted(name for _, name in plugins)

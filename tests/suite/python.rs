@@ -1,10 +1,12 @@
 //! The Python package on a real interpreter: a virtual environment made here (`python3 -m
 //! venv`), maturin, pytest, pyarrow, polars, pandas, numpy and mypy installed into it from the
-//! package index, the wheel of `python/` built by maturin (in this target folder and the release
-//! profile, so that the dependencies already built are reused) and installed, then
-//! `python/tests` run by pytest with a timeout. A step that cannot be done fails the test (it
-//! is never skipped): a Python without `venv`, a package index that cannot be reached, a wheel
-//! that does not build, and pytest's "no tests ran" (exit code 5) are failures.
+//! package index, the wheel of `python/` built by maturin in this target folder and the release
+//! profile, and installed, then `python/tests` run by pytest with a timeout. The wheel is built
+//! with the `workspace-build` feature, which gives its dependencies the workspace's features, so
+//! that a build after `cargo test --workspace` reuses what that built and compiles only pyo3,
+//! numpy, pyo3-arrow and the extension. A step that cannot be done fails the test (it is never
+//! skipped): a Python without `venv`, a package index that cannot be reached, a wheel that does
+//! not build, and pytest's "no tests ran" (exit code 5) are failures.
 
 use crate::util;
 
@@ -77,7 +79,8 @@ fn the_python_package_builds_installs_and_passes_its_tests() {
     must(
         "maturin build --release",
         Command::new(venv.join("bin/maturin"))
-            .args(["build", "--release", "--quiet", "--manifest-path"])
+            // the workspace's features, so that what `cargo test --workspace` built is reused
+            .args(["build", "--release", "--quiet", "--features", "workspace-build", "--manifest-path"])
             .arg(root.join("python/Cargo.toml"))
             .arg("--out")
             .arg(&wheels)
