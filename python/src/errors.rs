@@ -29,7 +29,9 @@ pub fn located<E: pyo3::PyTypeInfo>(
     set(
         "file",
         match file {
-            Some(f) => f.display().to_string().into_pyobject(py).map(|s| s.into_any().unbind()).unwrap_or_else(|_| py.None()),
+            Some(f) => {
+                f.display().to_string().into_pyobject(py).map(|s| s.into_any().unbind()).unwrap_or_else(|_| py.None())
+            }
             None => py.None(),
         },
     );

@@ -9,8 +9,8 @@ use std::sync::atomic::AtomicBool;
 use cohort::budget::{Limits, RunEstimate};
 use cohort::model::Model;
 use cohort::record::{ArrowTable, Recorder, RunFolder, Status, SummaryRecorder, TableFormat, TableRecorder};
-use cohort::run_outcome::RunOutcome;
 use cohort::run::Threads;
+use cohort::run_outcome::RunOutcome;
 use cohort::simulate::Simulation;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -178,6 +178,10 @@ impl Run {
     }
 
     fn __repr__(&self) -> String {
-        format!("cohort.Run(status={:?}, out={:?})", self.status.as_str(), self.out.as_ref().map(|p| p.display().to_string()))
+        format!(
+            "cohort.Run(status={:?}, out={:?})",
+            self.status.as_str(),
+            self.out.as_ref().map(|p| p.display().to_string())
+        )
     }
 }

@@ -71,7 +71,9 @@ pub fn sweep(
     };
     let parsed = read.map_err(|e| located::<SpecError>(py, e.to_string(), Some(&e.file), Some(&e.location)))?;
     let mut prepared = PreparedSweep::new(parsed).map_err(|e| sweep_error(py, e))?;
-    prepared.check_keep().map_err(|m| located::<SpecError>(py, m, Some(&file), prepared.sweep.locate_field("keep").as_ref()))?;
+    prepared
+        .check_keep()
+        .map_err(|m| located::<SpecError>(py, m, Some(&file), prepared.sweep.locate_field("keep").as_ref()))?;
     let invalid = prepared.validate(|_| true);
     if !invalid.is_empty() {
         return Err(sweep_error(py, SweepError::Invalid { runs: invalid }));

@@ -72,7 +72,8 @@ impl Table {
         requested_schema: Option<Bound<'py, PyCapsule>>,
     ) -> PyResult<Bound<'py, PyCapsule>> {
         let arrays = self.batches.clone().into_iter().map(|b| Ok(Arc::new(StructArray::from(b)) as ArrayRef));
-        let field = Field::new_struct("", self.schema.fields().clone(), false).with_metadata(self.schema.metadata.clone());
+        let field =
+            Field::new_struct("", self.schema.fields().clone(), false).with_metadata(self.schema.metadata.clone());
         let reader = Box::new(ArrayIterator::new(arrays, Arc::new(field)));
         Ok(to_stream_pycapsule(py, reader, requested_schema)?)
     }
@@ -136,7 +137,9 @@ impl Table {
                 kwargs.set_item("dtype", "object")?;
                 numpy.call_method("array", (list,), Some(&kwargs))
             }
-            other => Err(PyTypeError::new_err(format!("column `{name}` is of type {other}, which has no NumPy form here"))),
+            other => {
+                Err(PyTypeError::new_err(format!("column `{name}` is of type {other}, which has no NumPy form here")))
+            }
         }
     }
 

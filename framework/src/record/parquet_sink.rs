@@ -32,7 +32,13 @@ struct ParquetFile {
 }
 
 impl ParquetFile {
-    fn create(dir: &Path, name: &str, rows: &ArrowRows, kind: TableKind, header: &[String]) -> Result<Self, RecordError> {
+    fn create(
+        dir: &Path,
+        name: &str,
+        rows: &ArrowRows,
+        kind: TableKind,
+        header: &[String],
+    ) -> Result<Self, RecordError> {
         let path = dir.join(name);
         let file = File::create(&path).map_err(|source| RecordError::Io { path: path.clone(), source })?;
         let mut properties = WriterProperties::builder()
@@ -44,8 +50,7 @@ impl ParquetFile {
             properties = properties.set_column_dictionary_enabled(ColumnPath::from(name.as_str()), true);
         }
         let properties = properties.build();
-        let writer =
-            ArrowWriter::try_new(file, rows.schema().clone(), Some(properties)).map_err(|e| fail(&path, e))?;
+        let writer = ArrowWriter::try_new(file, rows.schema().clone(), Some(properties)).map_err(|e| fail(&path, e))?;
         Ok(ParquetFile { path, writer: Some(writer) })
     }
 
