@@ -47,24 +47,7 @@ pub struct CommandOffset {
 #[cohort::plugin("CommandOffset", contract = COMMAND_OFFSET_SIGNALS)]
 impl ProtocolSpec for CommandOffsetSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
-        let inner =
-            ctx.build_wrapped(self.protocol.typetag_name(), |ctx| self.protocol.build(ctx)).map_err(|e| match e {
-                BuildError::Field { field, message } => {
-                    BuildError::Field { field: format!("protocol.{field}"), message }
-                }
-                other => other,
-            })?;
-        let virtual_acceleration =
-            ctx.rewrite::<Vector3<f64>, AgentBus>(signals::VIRTUAL_ACCELERATION).map_err(|_| {
-                BuildError::field(
-                    "protocol",
-                    format!(
-                        "must be a law that writes `{}` (a vehicle's position loop); `{}` does not",
-                        signals::VIRTUAL_ACCELERATION,
-                        self.protocol.typetag_name()
-                    ),
-                )
-            })?;
+        let (inner, virtual_acceleration) = super::wrapped_law::build_wrapped_law(ctx, self.protocol.as_ref())?;
         let offset = ctx.read(&self.offset)?;
         Ok(Box::new(CommandOffset { inner, offset, virtual_acceleration }))
     }

@@ -7,6 +7,7 @@ pub mod hurwitz;
 mod pre_excitation;
 mod sliding_law;
 mod slotine_li_formation;
+mod wrapped_law;
 
 pub use command_offset::{CommandOffset, CommandOffsetSpec};
 pub use consensus_law::ConsensusLaw;

@@ -100,24 +100,7 @@ impl ProtocolSpec for PreExcitationSpec {
                 Some(ctx.read_edge_from(signals::EXCITATION_CAPACITY, Senders::Agents)?)
             }
         };
-        let inner =
-            ctx.build_wrapped(self.protocol.typetag_name(), |ctx| self.protocol.build(ctx)).map_err(|e| match e {
-                BuildError::Field { field, message } => {
-                    BuildError::Field { field: format!("protocol.{field}"), message }
-                }
-                other => other,
-            })?;
-        let virtual_acceleration =
-            ctx.rewrite::<Vector3<f64>, AgentBus>(signals::VIRTUAL_ACCELERATION).map_err(|_| {
-                BuildError::field(
-                    "protocol",
-                    format!(
-                        "must be a law that writes `{}` (a vehicle's position loop); `{}` does not",
-                        signals::VIRTUAL_ACCELERATION,
-                        self.protocol.typetag_name()
-                    ),
-                )
-            })?;
+        let (inner, virtual_acceleration) = super::wrapped_law::build_wrapped_law(ctx, self.protocol.as_ref())?;
         let flag = ctx.write(signals::PRE_EXCITATION)?;
         ctx.record(Bus::Agent, signals::PRE_EXCITATION, &["pre_excitation"], Role::Flag)?;
         Ok(Box::new(PreExcitation {
