@@ -101,6 +101,21 @@ fn a_bad_setting_says_what_is_valid() {
     assert_eq!(sim.view().agent_bus(0)[u_at], 0.5);
 }
 
+/// An external input inside `Noisy` would get noise added to it at every sample: refused, with
+/// the place and the remedy.
+#[test]
+fn an_external_input_inside_a_wrapper_is_refused() {
+    let text = r#"(time: (step: 0.01, duration: 1.0, sample_period: 0.01), world: (gravity: (0.0, 0.0, 0.0)),
+        agents: [(name: "a", plant: {"ToyIntegrator": (x0: 1.0)},
+                  sensors: [{"Noisy": (sensor: {"External": (signal: "u", initial: [0.5])}, rate: 10.0)}])],
+        topology: (schedule: {"Fixed": (graph: (name: "G", receives: {}))}))"#;
+    let loaded = util::parse(text);
+    let e = Model::assemble(&loaded).err().expect("refused").to_string();
+    assert!(e.contains("agents `a`.sensors (Noisy): sensor (External): signal `u`"), "{e}");
+    assert!(e.contains("cannot be built inside another part") && e.contains("(line 3, column 19)"), "{e}");
+    assert!(e.contains("list it in `sensors` on its own"), "{e}");
+}
+
 /// With a zero offset the paper's run is unchanged to the bit; an offset set at t = 0 moves the
 /// command the inner loop receives by exactly δ; and the law's integrated reference z_1 takes a
 /// constant δ up, so the formation still forms (as the paper's run: within 1 cm at 20 s).

@@ -24,6 +24,16 @@ impl BuildContext<'_> {
                 message: format!("an external input needs an initial value of finite numbers, got {initial:?}"),
             });
         }
+        if self.wrapped.is_some() {
+            return Err(BuildError::Signal {
+                bus: Bus::Agent,
+                name: name.to_string(),
+                message:
+                    "an external input cannot be built inside another part, which would write over the value set (a \
+                          `Noisy` adds its noise at every sample): list it in `sensors` on its own"
+                        .into(),
+            });
+        }
         let signal = self.slice::<AgentBus>(name, initial.len(), Access::Write)?;
         if let Some(port) = self.ports.last_mut() {
             port.external = Some(initial.to_vec());
