@@ -204,6 +204,19 @@ pub enum RunError {
         "{0}; the run stopped (everything recorded until then was kept): loosen `rtol` or `atol`, or lower `min_step`, in `time.integrator`"
     )]
     StepTooSmall(crate::integrate::StepTooSmall),
+    /// A sampled law failed ([`crate::simulate::SampledLaw`]).
+    #[error(
+        "at t = {} s, the sampled law `{law}` failed: {message}; the run stopped (everything recorded until then was kept)",
+        seconds(*t)
+    )]
+    Law {
+        /// The law's name.
+        law: String,
+        /// Simulated time.
+        t: f64,
+        /// What went wrong.
+        message: String,
+    },
     /// A recorder failed to write.
     #[error("recording failed: {0}")]
     Record(#[from] RecordError),

@@ -26,6 +26,7 @@ mod engine;
 mod estimators;
 mod excitation;
 mod external_input;
+mod sampled_law;
 mod formations;
 mod fuzz_specs;
 mod imperfections;

@@ -7,7 +7,7 @@
 //! and a reset returns it to the initial value. Another program sets it with
 //! [`Simulation::set_input`](crate::simulate::Simulation::set_input).
 
-use super::{Access, BuildContext};
+use super::{Access, BuildContext, ExternalDecl};
 use crate::bus::AgentBus;
 use crate::error::BuildError;
 use crate::signal::{Bus, SliceSignal};
@@ -17,6 +17,30 @@ impl BuildContext<'_> {
     /// t = 0 (its length is the signal's): the engine writes it there when a run starts and
     /// whenever another program sets it, and the part itself never does.
     pub fn write_external(&mut self, name: &str, initial: &[f64]) -> Result<SliceSignal<AgentBus>, BuildError> {
+        self.declare_external(name, initial, None)
+    }
+
+    /// Declares `name` as an external input that the sampled law named `driver` sets
+    /// ([`SampledLaw`](crate::simulate::SampledLaw)): a protocol slot that a law computed
+    /// outside the engine fills, for instance (a Python law). [`Model::external_inputs`] says
+    /// which law drives which input, so that the program attaching the law finds its agents.
+    ///
+    /// [`Model::external_inputs`]: crate::model::Model::external_inputs
+    pub fn write_driven(
+        &mut self,
+        name: &str,
+        initial: &[f64],
+        driver: &str,
+    ) -> Result<SliceSignal<AgentBus>, BuildError> {
+        self.declare_external(name, initial, Some(driver))
+    }
+
+    fn declare_external(
+        &mut self,
+        name: &str,
+        initial: &[f64],
+        driver: Option<&str>,
+    ) -> Result<SliceSignal<AgentBus>, BuildError> {
         if initial.is_empty() || initial.iter().any(|v| !v.is_finite()) {
             return Err(BuildError::Signal {
                 bus: Bus::Agent,
@@ -36,7 +60,8 @@ impl BuildContext<'_> {
         }
         let signal = self.slice::<AgentBus>(name, initial.len(), Access::Write)?;
         if let Some(port) = self.ports.last_mut() {
-            port.external = Some(initial.to_vec());
+            port.external =
+                Some(ExternalDecl { initial: initial.to_vec(), driver: driver.map(str::to_string) });
         }
         Ok(signal)
     }

@@ -168,8 +168,18 @@ pub struct Port {
     /// name the wrapped part asked for; `name` is the wrapping part's signal it reads instead.
     pub asked: Option<&'static str>,
     /// For an agent-bus write: a value another program sets while the run is stopped and the
-    /// engine holds ([`BuildContext::write_external`]); its initial value.
-    pub external: Option<Vec<f64>>,
+    /// engine holds ([`BuildContext::write_external`]).
+    pub external: Option<ExternalDecl>,
+}
+
+/// An external input as its part declared it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExternalDecl {
+    /// Its value at t = 0 (its length is the signal's).
+    pub initial: Vec<f64>,
+    /// The sampled law that sets it ([`BuildContext::write_driven`]), if one does: `None` for
+    /// an input that whoever steps the run sets.
+    pub driver: Option<String>,
 }
 
 impl Port {

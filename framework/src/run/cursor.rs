@@ -19,4 +19,7 @@ pub(crate) struct Cursor {
     pub grid_k: u64,
     /// Dormand–Prince: the next step to try (`None` before the first).
     pub h: Option<f64>,
+    /// The last time the sampled laws were called at
+    /// ([`crate::simulate::SampledLaw`]): they are not called twice at one t.
+    pub laws_called_at: Option<f64>,
 }

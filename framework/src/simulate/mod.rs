@@ -6,9 +6,12 @@
 //! that another program can step the run, look at it ([`view`](Simulation::view)), change an
 //! input and go on; [`snapshot`](Simulation::snapshot) and [`restore`](Simulation::restore)
 //! copy the run state out and back; [`reset`](Simulation::reset) starts again from x(0).
+//! [`add_sampled_law`](Simulation::add_sampled_law) attaches a law computed outside the
+//! engine at fixed times ([`SampledLaw`]).
 
 mod adaptive;
 mod external_inputs;
+mod sampled_law;
 mod time_loop;
 
 use std::sync::Arc;
@@ -25,6 +28,7 @@ use crate::spec::TimeSpec;
 
 use adaptive::Adaptive;
 pub use external_inputs::InputError;
+pub use sampled_law::{HeldInputs, SampledLaw};
 
 /// What a run did.
 #[derive(Clone, Debug, Default)]
@@ -37,7 +41,8 @@ pub struct RunStats {
     pub rejected_steps: u64,
     /// Evaluations of F(t, x): one at every accepted state (the first stage of each step, and
     /// the final state), plus three more per RK4 step, or six more per Dormand–Prince attempt:
-    /// 1 + 4·steps for RK4, 1 + 7·steps + 6·rejected_steps for Dormand–Prince.
+    /// 1 + 4·steps for RK4, 1 + 7·steps + 6·rejected_steps for Dormand–Prince; and one more
+    /// at each time the sampled laws set their inputs ([`SampledLaw`]).
     pub evaluations: u64,
     /// Sampling times (at which at least one recorder sampled).
     pub samples: u64,
@@ -59,6 +64,9 @@ pub struct Simulation {
     adaptive: Option<Adaptive>,
     /// The state at the start of the last step, to retake a step that blows up.
     start: Vec<f64>,
+    /// The laws computed outside the engine ([`SampledLaw`]), and what they set at one time.
+    laws: Vec<Box<dyn SampledLaw>>,
+    held: HeldInputs,
 }
 
 impl Simulation {
@@ -83,7 +91,18 @@ impl Simulation {
         Engine::new(&model, &mut state, &mut exec).start();
         let adaptive = Adaptive::for_time(&time, model.state_dim());
         let start = vec![0.0; model.state_dim()];
-        Simulation { model, state, exec, time, stop: None, last: RunStats::default(), adaptive, start }
+        Simulation {
+            model,
+            state,
+            exec,
+            time,
+            stop: None,
+            last: RunStats::default(),
+            adaptive,
+            start,
+            laws: Vec::new(),
+            held: HeldInputs::default(),
+        }
     }
 
     /// Stops the run at the first step boundary after `flag` is set (by a Ctrl-C handler, say):

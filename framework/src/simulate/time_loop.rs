@@ -2,6 +2,7 @@
 
 use std::sync::atomic::Ordering;
 
+use super::sampled_law::{call_due_laws, next_law_time};
 use super::{RunStats, Simulation};
 use crate::error::RunError;
 use crate::record::Recorder;
@@ -55,6 +56,9 @@ impl Simulation {
                 }
             }
             let at_end = t >= t_end - eps || interrupted;
+            if !at_end && call_due_laws(&mut self.laws, &mut self.held, model, &mut net, eps)? {
+                stats.evaluations += 1;
+            }
             let due = |r: usize, next: &[u64]| at_end || (t - time_of(next[r], periods[r])).abs() <= eps;
             if (0..recorders.len()).any(|r| due(r, &next)) {
                 let view = RunView::new(model, net.state);
@@ -78,7 +82,8 @@ impl Simulation {
             let next_sample = (0..recorders.len()).map(|r| time_of(next[r], periods[r])).fold(t_end, f64::min);
             let switch = net.next_switch(t);
             let sensor_sample = net.next_sample_time(t).unwrap_or(f64::INFINITY);
-            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample);
+            let law_time = next_law_time(&self.laws, t, eps);
+            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample).min(law_time);
             let (t_next, landed) = match self.adaptive.as_mut() {
                 None => {
                     let c = &net.state.cursor;
