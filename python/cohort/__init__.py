@@ -10,6 +10,12 @@ line); this package re-exports it:
   ``polars.DataFrame(run.agents)``, ``pyarrow.table(run.agents)``);
 - ``sweep(path_or_text, threads=None, out=None)`` -> ``Table`` of the rows of ``runs.parquet``;
 - ``list_plugins()``;
+- ``Simulation(spec)``: a run stepped from Python (``advance``, ``observe``, ``set_input``,
+  ``snapshot``/``restore``, ``reset``);
+- ``protocol(name, reads, writes, period)``: a decorator that makes a function a law a spec
+  names (``{"PythonLaw": (law: name)}``), called every ``period`` seconds;
+- ``cohort.envs.ParallelEnv``: a PettingZoo environment of a spec (``pip install
+  cohort-sim[envs]``);
 - the exceptions ``SpecError`` (with ``file``, ``line``, ``column``, ``message``),
   ``PathError`` (a ``SpecError`` of ``Spec.set``, with ``path``) and ``RunError``.
 """
@@ -18,6 +24,8 @@ from cohort._cohort import (
     PathError,
     Run,
     RunError,
+    Simulation,
+    Snapshot,
     Spec,
     SpecError,
     Table,
@@ -27,17 +35,21 @@ from cohort._cohort import (
     run,
     sweep,
 )
+from cohort.laws import protocol
 
 __all__ = [
     "PathError",
     "Run",
     "RunError",
+    "Simulation",
+    "Snapshot",
     "Spec",
     "SpecError",
     "Table",
     "__version__",
     "list_plugins",
     "load",
+    "protocol",
     "run",
     "sweep",
 ]

@@ -17,6 +17,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{RunError, run_error, spec_error};
 use crate::interrupt::{Report, run_interruptible};
+use crate::python_law::{attach_laws, take_raised};
 use crate::spec::Spec;
 use crate::table::Table;
 
@@ -90,6 +91,7 @@ pub fn run(
     sim.set_threads(threads).map_err(run_error)?;
     let stop = Arc::new(AtomicBool::new(false));
     sim.stop_when(stop.clone());
+    let raised = attach_laws(py, &mut sim)?;
     let report = Report::from_arg(progress, "simulated", time.duration)?;
     let report_name = name.clone();
     let report_spec = loaded.spec.report.clone();
@@ -114,6 +116,9 @@ pub fn run(
     if let Some(dir) = &out {
         let path = dir.join("summary.json");
         std::fs::write(&path, &summary_json).map_err(|e| run_error(format!("cannot write {}: {e}", path.display())))?;
+    }
+    if let Some(e) = take_raised(&raised) {
+        return Err(e);
     }
     if let Some(e) = pending {
         return Err(e);

@@ -484,6 +484,13 @@ impl<'a> BuildContext<'a> {
         self.ports.iter().any(|p| p.bus == bus && p.access == Access::Read && p.name == name)
     }
 
+    /// The length of `name` on `bus` if a part built before this one (of any agent) declared it:
+    /// a part that writes what another reads takes the reader's length (a law computed outside
+    /// the engine, which knows its outputs by name only).
+    pub fn declared_dim(&self, bus: Bus, name: &str) -> Option<usize> {
+        self.layouts.bus(bus).find(name).map(|e| e.dim)
+    }
+
     /// Whether a part built before this one writes the signal (on the agent bus, the plant is
     /// built first): an input worth reading only if some part provides it.
     pub fn is_written(&self, bus: Bus, name: &str) -> bool {

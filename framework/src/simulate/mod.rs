@@ -234,11 +234,22 @@ impl Simulation {
     /// (until, x(until)). The steps are those of one whole run, and the run stops on `until`
     /// by shortening the step that would cross it: a run advanced in chunks that end on its own
     /// grid (multiples of the step since the last switching or sampling time, or those times
-    /// themselves) computes the same numbers, bit for bit, as one that is not stopped.
+    /// themselves) computes the same numbers, bit for bit, as one that is not stopped. Where it
+    /// stops, it checks what a recorder's sample checks: the recorded signals are finite
+    /// ([`RunError::NonFinite`]) and within the spec's bounds ([`RunError::OutOfBounds`]).
     pub fn advance(&mut self, until: f64) -> Result<RunStats, RunError> {
         let started = Instant::now();
         let mut stats = RunStats::default();
-        let result = self.integrate(until, &mut [], &mut stats, &mut |_| {});
+        let mut result = self.integrate(until, &mut [], &mut stats, &mut |_| {});
+        if result.is_ok() {
+            // what a recorder's sample would check, at the time the run stops
+            let (t, view) = (self.state.t(), RunView::new(&self.model, &self.state));
+            if let Some((what, value)) = view.first_non_finite_output() {
+                result = Err(RunError::NonFinite { t, what, value });
+            } else if let Some((what, value, bound)) = view.first_out_of_bounds() {
+                result = Err(RunError::OutOfBounds { t, what, value, bound });
+            }
+        }
         stats.wall_time = started.elapsed();
         self.last = stats.clone();
         result.map(|()| stats)

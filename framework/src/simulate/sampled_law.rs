@@ -27,7 +27,7 @@ use crate::run::engine::Engine;
 
 /// A law computed outside the engine every `period` seconds, its outputs external inputs held
 /// in between (see the [module](self)).
-pub trait SampledLaw: Send {
+pub trait SampledLaw: Send + Sync {
     /// Its name, for messages.
     fn name(&self) -> &str;
 

@@ -1,0 +1,52 @@
+"""Laws written in Python: ``@cohort.protocol`` makes a function an agent's formation law.
+
+A spec puts the law in an agent's ``protocol`` slot by name::
+
+    protocol: {"PythonLaw": (law: "consensus")}
+
+and the run calls the function every ``period`` seconds, once for all the agents whose
+protocol it is, holding what it returns until the next call (a zero-order hold, as a sampled
+sensor holds its samples)::
+
+    @cohort.protocol(name="consensus", reads=["chain_state"], writes=["chain_input"], period=0.1)
+    def consensus(t, signals):
+        x, a = signals["chain_state"], signals["adjacency"]
+        return -2.0 * (a.sum(axis=1)[:, None] * x - a @ x)
+
+``signals`` holds each signal of ``reads`` as an array of shape (n, dim), one row per agent of
+the law in the spec's order (``consensus.agents`` after a run has started), and ``adjacency``,
+the (n, n) weights a_ij of the graph active at t among them (row i receives from column j).
+The function returns a dict of the signals of ``writes`` (or, for one write, the array), each of
+shape (n, dim). A signal of ``writes`` takes the length of the part that reads it (the plant's
+input, the inner loop's command); give ``writes={"name": n}`` for one no part reads. The law's
+agents mix with agents of Rust laws in one spec. An exception raised in the function stops the
+run, the recorders finish, and it reaches the caller of ``cohort.run`` or
+``Simulation.advance`` with its traceback.
+
+The call costs what building the arrays and calling Python cost (``docs/python.md`` gives the
+numbers against a Rust law): keep ``period`` a multiple of the time step and no shorter than the
+law needs.
+"""
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, TypeVar
+
+from cohort._cohort import define_law
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def protocol(
+    name: str,
+    reads: Sequence[str],
+    writes: Sequence[str] | Mapping[str, int],
+    period: float,
+) -> Callable[[F], F]:
+    """Defines the Python law ``name`` (replacing one of that name): see the module."""
+
+    def define(function: F) -> F:
+        w: list[str] | dict[str, int] = dict(writes) if isinstance(writes, Mapping) else list(writes)
+        define_law(name, function, list(reads), w, float(period))
+        return function
+
+    return define
