@@ -8,7 +8,9 @@ line); this package re-exports it:
 - ``run(spec, out=None, format=None, threads=None, progress=False)`` -> ``Run`` with ``status``,
   ``summary``, ``out``, and the tables ``agents`` and ``edges`` (Arrow PyCapsule streams:
   ``polars.DataFrame(run.agents)``, ``pyarrow.table(run.agents)``);
-- ``sweep(path_or_text, threads=None, out=None)`` -> ``Table`` of the rows of ``runs.parquet``;
+- ``sweep(path_or_text, threads=None, out=None, shard=None)`` -> ``Table`` of the rows of
+  ``runs.parquet`` (with ``shard=(k, n)``, k from 1, the rows of ``cohort sweep --shard k/n``);
+- ``merge_shards(tables)`` -> ``Table``: the shards' rows joined into the whole sweep's;
 - ``list_plugins()``;
 - the exceptions ``SpecError`` (with ``file``, ``line``, ``column``, ``message``),
   ``PathError`` (a ``SpecError`` of ``Spec.set``, with ``path``) and ``RunError``.
@@ -24,6 +26,7 @@ from cohort._cohort import (
     __version__,
     list_plugins,
     load,
+    merge_shards,
     run,
     sweep,
 )
@@ -38,6 +41,7 @@ __all__ = [
     "__version__",
     "list_plugins",
     "load",
+    "merge_shards",
     "run",
     "sweep",
 ]

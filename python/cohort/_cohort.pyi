@@ -2,8 +2,8 @@
 
 import os
 import pathlib
-from collections.abc import Callable
-from typing import Any, Literal, final
+from collections.abc import Callable, Iterable
+from typing import Any, Literal, Protocol, final
 
 import numpy
 import numpy.typing
@@ -18,6 +18,7 @@ __all__ = [
     "__version__",
     "list_plugins",
     "load",
+    "merge_shards",
     "run",
     "sweep",
 ]
@@ -27,6 +28,11 @@ __version__: str
 _Path = str | os.PathLike[str]
 _Progress = bool | Callable[[float], object] | None
 _Value = bool | int | float | str | tuple[Any, ...] | list[Any]
+
+class _ArrowStream(Protocol):
+    """Anything with the Arrow PyCapsule stream interface (a pyarrow or polars table)."""
+
+    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
 
 class SpecError(ValueError):
     """A spec, a path into it or a sweep is wrong."""
@@ -106,5 +112,7 @@ def sweep(
     out: _Path | None = None,
     format: Literal["csv", "parquet"] | None = None,
     progress: _Progress = None,
+    shard: tuple[int, int] | str | None = None,
 ) -> Table: ...
+def merge_shards(tables: Iterable[Table | _ArrowStream]) -> Table: ...
 def list_plugins() -> list[dict[str, Any]]: ...

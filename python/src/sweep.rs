@@ -1,15 +1,16 @@
 //! `cohort.sweep`: a sweep file (or its text) run as `cohort sweep` runs it, returning the rows
-//! of `runs.parquet` as a table (the same record batch that file is written from).
+//! of `runs.parquet` as a table (the same record batch that file is written from); with a shard,
+//! that shard's rows, those of `cohort sweep --shard K/N`'s `shard-K-of-N.parquet`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use cohort::sweep::{PreparedSweep, SweepError, SweepFile, output};
+use cohort::sweep::{PreparedSweep, Shard, SweepError, SweepFile, output};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyString, PyTuple};
 
 use crate::errors::{SpecError, located, run_error, spec_error};
 use crate::interrupt::{Report, run_interruptible};
@@ -25,6 +26,26 @@ fn source(sweep: &Bound<'_, PyAny>) -> PyResult<(PathBuf, Option<String>)> {
         }
     }
     Ok((sweep.extract::<PathBuf>()?, None))
+}
+
+/// The shard of `shard=`: `(k, n)` or `"k/n"`, k counted from 1 as `--shard K/N` counts; a
+/// shard that does not exist is a ValueError with the command line's message.
+fn shard_of(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
+    let Some(shard) = shard.filter(|s| !s.is_none()) else { return Ok(None) };
+    let text = if let Ok(s) = shard.cast::<PyString>() {
+        s.to_str()?.to_string()
+    } else if let Ok(t) = shard.cast::<PyTuple>()
+        && t.len() == 2
+    {
+        let (k, n): (i64, i64) = t.extract()?;
+        format!("{k}/{n}")
+    } else {
+        return Err(PyValueError::new_err(format!(
+            "shard: expected (k, n) or \"k/n\" with 1 <= k <= n (`(1, 3)` is the first of three shards), got {}",
+            shard.repr()?
+        )));
+    };
+    Shard::parse(&text, "shard").map(Some).map_err(PyValueError::new_err)
 }
 
 /// The Python error of a sweep that cannot start.
@@ -51,10 +72,13 @@ fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
 /// its `base` is then relative to the working folder) on `threads` threads (default: every
 /// core) and returns its rows, those of `runs.parquet`. With `out` the sweep folder is written
 /// as `cohort sweep --out` writes it (the kept runs' time histories in `format`, `csv` by
-/// default); without it nothing is kept. Ctrl-C stops it: no new run starts, the running ones
+/// default); without it nothing is kept. With `shard=(k, n)` (k from 1 to n) only the runs
+/// whose index modulo n is k − 1 run, as with `cohort sweep --shard k/n`: the rows are that
+/// shard's, and `out` gets `shard-k-of-n.*` (`merge_shards` joins the shards' tables, `cohort
+/// sweep merge` their folder). Ctrl-C stops it: no new run starts, the running ones
 /// stop at their next step, and `KeyboardInterrupt` is raised after the rows are written.
 #[pyfunction]
-#[pyo3(signature = (sweep, threads=None, out=None, format=None, progress=None))]
+#[pyo3(signature = (sweep, threads=None, out=None, format=None, progress=None, shard=None))]
 pub fn sweep(
     py: Python<'_>,
     sweep: &Bound<'_, PyAny>,
@@ -62,8 +86,11 @@ pub fn sweep(
     out: Option<PathBuf>,
     format: Option<&str>,
     progress: Option<&Bound<'_, PyAny>>,
+    shard: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Table> {
     let started = Instant::now();
+    let shard = shard_of(shard)?;
+    let select = |k: usize| shard.is_none_or(|s| s.holds(k));
     let (file, text) = source(sweep)?;
     let read = match text {
         Some(text) => SweepFile::parse(text, &file),
@@ -74,7 +101,7 @@ pub fn sweep(
     prepared
         .check_keep()
         .map_err(|m| located::<SpecError>(py, m, Some(&file), prepared.sweep.locate_field("keep").as_ref()))?;
-    let invalid = prepared.validate(|_| true);
+    let invalid = prepared.validate(select);
     if !invalid.is_empty() {
         return Err(sweep_error(py, SweepError::Invalid { runs: invalid }));
     }
@@ -94,10 +121,11 @@ pub fn sweep(
         (None, Some(s)) => s.clone(),
         (None, None) => unreachable!("a folder for the kept runs"),
     };
-    let report = Report::from_arg(progress, "runs", prepared.runs.len() as f64)?;
+    let chosen = (0..prepared.runs.len()).filter(|&k| select(k)).count();
+    let report = Report::from_arg(progress, "runs", chosen as f64)?;
     let done = AtomicUsize::new(0);
     let (outcome, pending) = run_interruptible(py, &stop, report, |progress| {
-        prepared.run_whole(&file, threads, None, &runs_dir, started, || {
+        prepared.run_whole(&file, threads, shard, &runs_dir, started, || {
             progress.set((done.fetch_add(1, Ordering::Relaxed) + 1) as f64);
         })
     });
@@ -106,7 +134,7 @@ pub fn sweep(
     }
     let outcome = outcome.map_err(|e| sweep_error(py, e))?;
     if let Some(dir) = &out {
-        output::write(dir, None, &outcome.table, &outcome.rows, &outcome.record)
+        output::write(dir, shard, &outcome.table, &outcome.rows, &outcome.record)
             .map_err(|e| run_error(e.to_string()))?;
     }
     if let Some(e) = pending {
