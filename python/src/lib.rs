@@ -12,6 +12,7 @@ mod errors;
 mod interrupt;
 mod plugins;
 mod run;
+mod shards;
 mod spec;
 mod sweep;
 mod table;
@@ -29,6 +30,7 @@ fn _cohort(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spec::load, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(shards::merge_shards, m)?)?;
     m.add_function(wrap_pyfunction!(plugins::list_plugins, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
