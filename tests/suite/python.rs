@@ -1,7 +1,8 @@
 //! The Python package on a real interpreter: a virtual environment made here (`python3 -m
-//! venv`), maturin, pytest, pyarrow, polars, pandas, numpy and mypy installed into it from the
-//! package index, the wheel of `python/` built by maturin in this target folder and the release
-//! profile, and installed, then `python/tests` run by pytest with a timeout. The wheel is built
+//! venv`), maturin, pytest, pyarrow, polars, pandas, numpy and mypy, and scipy, matplotlib and
+//! ray for the examples of `examples/python/`, installed into it from the package index, the
+//! wheel of `python/` built by maturin in this target folder and the release profile, and
+//! installed, then `python/tests` run by pytest with a timeout. The wheel is built
 //! with the `workspace-build` feature, which gives its dependencies the workspace's features, so
 //! that a build after `cargo test --workspace` reuses what that built and compiles only pyo3,
 //! numpy, pyo3-arrow and the extension. A step that cannot be done fails the test (it is never
@@ -19,8 +20,10 @@ const PYTEST_TIMEOUT: Duration = Duration::from_secs(20 * 60);
 /// What building the wheel may take, s (a cold build compiles pyo3, arrow and cohort again).
 const BUILD_TIMEOUT: Duration = Duration::from_secs(40 * 60);
 
-/// The packages the tests use (maturin builds the wheel).
-const PACKAGES: [&str; 7] = ["maturin>=1.9.4,<2", "pytest", "pyarrow", "polars", "pandas", "numpy", "mypy"];
+/// The packages the tests use (maturin builds the wheel; scipy, matplotlib and ray are the
+/// examples', and `ray` alone, without `[default]`, has the `ray start` that test_ray.py runs).
+const PACKAGES: [&str; 10] =
+    ["maturin>=1.9.4,<2", "pytest", "pyarrow", "polars", "pandas", "numpy", "mypy", "scipy", "matplotlib", "ray"];
 
 /// The target folder this test binary was built in (`<target>/release/deps/suite-...`).
 fn target_dir() -> PathBuf {
