@@ -73,7 +73,7 @@ def histogram(rows: cohort.Table, metric: str, bins: int) -> tuple[matplotlib.fi
     if len(values):
         ax.axvline(np.median(values), color="k", linestyle="--", label=f"median {np.median(values):.4g}")
         ax.legend()
-    return fig, counts
+    return fig, np.asarray(counts)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,7 +8,7 @@ default, about when the paper's formation is reached), from ``run.summary``. It 
 optimum: a larger α₁ makes the quadrotors' own errors at T smaller (their errors slide to zero
 faster), but the AUV, which follows the quadrotors through the graph and is slower, is left
 further behind by their faster transient, so its error at T grows; the largest of the five is
-smallest where the two trends cross (α₁ ≈ 1.2 at T = 6 s, in the bracket [0.5, 3]). A run that
+smallest where the two trends cross (α₁ ≈ 1.14 at T = 6 s, in the bracket [0.5, 3]). A run that
 does not end ``ok`` scores a large penalty, so that the search moves away from it.
 
     python examples/python/tune_gain.py                          # alpha_1 in [0.5, 3], T = 6 s

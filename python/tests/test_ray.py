@@ -15,11 +15,10 @@ import time
 import pyarrow
 import pyarrow.parquet
 import pytest
+import ray  # noqa: F401  (installed with the tests' packages: its `ray` program starts the head)
 
 from conftest import PAPER, ROOT, run_cli
 from test_tables import assert_same_bits
-
-ray = pytest.importorskip("ray")
 
 EXAMPLE = ROOT / "examples" / "python" / "ray_sweep.py"
 RAY = pathlib.Path(sys.executable).parent / "ray"

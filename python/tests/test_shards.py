@@ -1,6 +1,7 @@
 """Shards from Python: `cohort.sweep(..., shard=(k, n))` gives the rows `cohort sweep --shard
 k/n` writes, and `cohort.merge_shards` joins them into the whole sweep's table, bit for bit."""
 
+import polars
 import pyarrow
 import pyarrow.parquet
 import pytest
@@ -50,7 +51,6 @@ def test_each_shard_has_the_rows_of_the_command_lines_shard_and_they_merge_to_th
     assert isinstance(merged, cohort.Table)
     assert_same_bits(pyarrow.table(merged), theirs)
     assert_same_bits(pyarrow.table(cohort.merge_shards(pyarrow.table(shards[k]) for k in (2, 3, 1))), theirs)
-    polars = pytest.importorskip("polars")
     assert_same_bits(pyarrow.table(cohort.merge_shards([polars.DataFrame(shards[k]) for k in (1, 3, 2)])), theirs)
     # the same table `cohort sweep merge` makes of the command line's shard files
     done = run_cli("sweep", "merge", str(cli))
