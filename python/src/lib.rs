@@ -16,6 +16,7 @@ mod law_plugin;
 mod plugins;
 mod python_law;
 mod run;
+mod shards;
 mod simulation;
 mod spec;
 mod sweep;
@@ -37,6 +38,7 @@ fn _cohort(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spec::load, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(shards::merge_shards, m)?)?;
     m.add_function(wrap_pyfunction!(plugins::list_plugins, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
