@@ -14,10 +14,12 @@ sensor holds its samples)::
         return -2.0 * (a.sum(axis=1)[:, None] * x - a @ x)
 
 ``signals`` holds each signal of ``reads`` as an array of shape (n, dim), one row per agent of
-the law in the spec's order (``consensus.agents`` after a run has started), and ``adjacency``,
-the (n, n) weights a_ij of the graph active at t among them (row i receives from column j).
-The function returns a dict of the signals of ``writes`` (or, for one write, the array), each of
-shape (n, dim). A signal of ``writes`` takes the length of the part that reads it (the plant's
+the spec in its order (a row of NaN for an agent that does not write it), and ``adjacency``, the
+(n, n) weights a_ij of the graph active at t (row i receives from column j). The function
+returns a dict of the signals of ``writes`` (or, for one write, the array), each of shape
+(n, dim): the rows of the agents whose protocol is the law (``consensus.agents`` once a run of
+the spec has started) are held, the others are not read. A signal of ``writes`` takes the
+length of the part that reads it (the plant's
 input, the inner loop's command); give ``writes={"name": n}`` for one no part reads. The law's
 agents mix with agents of Rust laws in one spec. An exception raised in the function stops the
 run, the recorders finish, and it reaches the caller of ``cohort.run`` or

@@ -110,13 +110,17 @@ pub fn define_law(
     use pyo3::exceptions::{PyTypeError, PyValueError};
     use pyo3::types::{PyDict, PyString};
     if name.trim().is_empty() {
-        return Err(PyValueError::new_err("a law needs a name, which specs give as `{\"PythonLaw\": (law: \"name\")}`"));
+        return Err(PyValueError::new_err(
+            "a law needs a name, which specs give as `{\"PythonLaw\": (law: \"name\")}`",
+        ));
     }
     if !function.is_callable() {
         return Err(PyTypeError::new_err("@cohort.protocol decorates a function f(t, signals)"));
     }
     if !(period.is_finite() && period > 0.0) {
-        return Err(PyValueError::new_err(format!("law `{name}`: period must be a positive number of seconds, got {period}")));
+        return Err(PyValueError::new_err(format!(
+            "law `{name}`: period must be a positive number of seconds, got {period}"
+        )));
     }
     if reads.iter().any(|r| r == "adjacency") {
         return Err(PyValueError::new_err(format!(
@@ -126,7 +130,9 @@ pub fn define_law(
     let writes: Vec<(String, Option<usize>)> = if let Ok(d) = writes.cast::<PyDict>() {
         d.iter().map(|(k, v)| Ok((k.extract::<String>()?, Some(v.extract::<usize>()?)))).collect::<PyResult<_>>()?
     } else if writes.is_instance_of::<PyString>() {
-        return Err(PyTypeError::new_err(format!("law `{name}`: writes is a list of names, or a dict of names and lengths")));
+        return Err(PyTypeError::new_err(format!(
+            "law `{name}`: writes is a list of names, or a dict of names and lengths"
+        )));
     } else {
         writes.try_iter()?.map(|w| Ok((w?.extract::<String>()?, None))).collect::<PyResult<_>>()?
     };

@@ -6,9 +6,11 @@
 //! ```
 //!
 //! `signals` holds each signal the law `reads` as an array of shape (n, dim), one row per agent
-//! whose `protocol` is `PythonLaw` with this law (in the spec's order, `f.agents`), and
-//! `adjacency`, the (n, n) weights a_ij of the graph active at t among them (row i receives
-//! from column j). What it returns is held until its next call (a zero-order hold). The
+//! of the spec in its order (a row of NaN for an agent that does not write it), and
+//! `adjacency`, the (n, n) weights a_ij of the graph active at t (row i receives from column
+//! j). It returns one row per agent too; the rows of the agents whose `protocol` is
+//! `PythonLaw` with this law (`f.agents`) are held until its next call (a zero-order hold), the
+//! others are not read. The
 //! function runs with the GIL, which the run takes for the call; an exception raised there stops
 //! the run (its recorders finish) and reaches the caller as it was raised, its traceback kept.
 
@@ -36,7 +38,7 @@ struct PythonSampledLaw {
     name: String,
     function: Py<PyAny>,
     period: f64,
-    /// The agents it drives, in the spec's order.
+    /// The agents it drives, in the spec's order (their rows are read from what it returns).
     agents: Vec<usize>,
     /// (name, offset on the agent bus, length) of each signal it reads.
     reads: Vec<(String, usize, usize)>,
@@ -59,22 +61,25 @@ impl From<PyErr> for Failure {
 
 impl PythonSampledLaw {
     fn call(&self, py: Python<'_>, t: f64, run: &RunView<'_>, inputs: &mut HeldInputs) -> Result<(), Failure> {
-        let n = self.agents.len();
+        let model = run.model();
+        let n = model.agent_count();
         let signals = PyDict::new(py);
         for (name, offset, dim) in &self.reads {
             let mut rows = Vec::with_capacity(n * dim);
-            for &a in &self.agents {
-                rows.extend_from_slice(&run.agent_bus(a)[*offset..offset + dim]);
+            for a in 0..n {
+                if model.agent_writes(a, name) {
+                    rows.extend_from_slice(&run.agent_bus(a)[*offset..offset + dim]);
+                } else {
+                    rows.extend(std::iter::repeat_n(f64::NAN, *dim));
+                }
             }
             signals.set_item(name, PyArray1::from_vec(py, rows).reshape([n, *dim])?)?;
         }
         let mut adjacency = vec![0.0; n * n];
         let topology = run.active_topology();
-        for (i, &a) in self.agents.iter().enumerate() {
-            for e in topology.in_edges(a).iter().filter(|e| !e.reference) {
-                if let Some(j) = self.agents.iter().position(|&b| b == e.sender as usize) {
-                    adjacency[i * n + j] = e.weight;
-                }
+        for i in 0..n {
+            for e in topology.in_edges(i).iter().filter(|e| !e.reference) {
+                adjacency[i * n + e.sender as usize] = e.weight;
             }
         }
         signals.set_item("adjacency", PyArray1::from_vec(py, adjacency).reshape([n, n])?)?;
@@ -101,19 +106,19 @@ impl PythonSampledLaw {
             let array: PyReadonlyArrayDyn<'_, f64> = array.extract().map_err(PyErr::from)?;
             let shape = array.shape().to_vec();
             let values = array.as_slice().map_err(|e| Failure::Wrong(e.to_string()))?;
-            let input = |a: usize| run.model().external_inputs(a).find(|e| e.name == write.as_str());
+            let input = |a: usize| model.external_inputs(a).find(|e| e.name == write.as_str());
             let dim = input(self.agents[0]).map_or(0, |e| e.initial.len());
             let fits = shape == [n, dim] || (dim == 1 && shape == [n]);
             if !fits {
                 return Err(Failure::Wrong(format!(
-                    "returned `{write}` of shape {shape:?}; it takes one row of {dim} per agent: shape ({n}, {dim})"
+                    "returned `{write}` of shape {shape:?}; it takes one row of {dim} per agent of the spec: shape ({n}, {dim})"
                 )));
             }
-            for (row, &a) in self.agents.iter().enumerate() {
+            for &a in &self.agents {
                 let Some(input) = input(a) else { continue };
-                inputs.set(a, &input, &values[row * dim..(row + 1) * dim]).map_err(|m| {
-                    Failure::Wrong(format!("for agent `{}`, {m}", run.model().agent_names()[a]))
-                })?;
+                inputs
+                    .set(a, &input, &values[a * dim..(a + 1) * dim])
+                    .map_err(|m| Failure::Wrong(format!("for agent `{}`, {m}", model.agent_names()[a])))?;
             }
         }
         Ok(())

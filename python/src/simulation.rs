@@ -135,7 +135,11 @@ impl Simulation {
     #[getter]
     fn edges(&self) -> Vec<(String, String)> {
         let model = self.sim.model();
-        model.edges().iter().map(|e| (model.agent_names()[e.receiver].clone(), model.node_name(e.sender).to_string())).collect()
+        model
+            .edges()
+            .iter()
+            .map(|e| (model.agent_names()[e.receiver].clone(), model.node_name(e.sender).to_string()))
+            .collect()
     }
 
     /// Starts again from x(0), with the spec's seed or `seed`; external inputs return to their
@@ -227,6 +231,21 @@ impl Simulation {
             out.set_item(&e.name, PyArray1::from_vec(py, data).reshape(shape(e.dim))?)?;
         }
         Ok(out)
+    }
+
+    /// Each agent's formation error e_i at the run's time (m, (n, 3), the spec's formation
+    /// measured from its neighbours or its reference); a row of NaN for an agent without one
+    /// (no neighbour at t).
+    fn formation_errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let view = self.sim.view();
+        let n = self.sim.model().agent_count();
+        let data: Vec<f64> = (0..n)
+            .flat_map(|a| match view.formation_error(a, view.t()) {
+                Some(e) => [e.x, e.y, e.z],
+                None => [f64::NAN; 3],
+            })
+            .collect();
+        rows(py, data, n, 3)
     }
 
     /// The edges at the run's time, one row per edge in `edges`' order: `active` (whether the

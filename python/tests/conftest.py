@@ -30,3 +30,28 @@ def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
 @pytest.fixture
 def paper_text() -> str:
     return PAPER.read_text()
+
+
+def paper_with_command_offsets(seconds: float | None = None) -> "cohort.Spec":
+    """The paper's scenario with an action input on every vehicle: an `External` sensor of
+    `command_offset` and the formation law wrapped in `CommandOffset` (as the Rust tests'
+    `util::paper_with_command_offsets`)."""
+    import cohort
+
+    text = PAPER.read_text()
+    law = 'protocol: {"SlotineLiFormation": (alpha_1: 2.0, k_1: 3.0, alpha_2: 3.0, k_2: 3.0)},'
+    sensors = 'sensors: [{"Attitude": ()}, {"AngularRate": ()}, {"BodyVelocity": ()}],'
+    for old in (law, sensors):
+        assert old in text, f"the paper's spec has no `{old}`"
+    text = text.replace(law, law.replace("protocol: ", 'protocol: {"CommandOffset": (protocol: ').rstrip(",") + ")},")
+    text = text.replace(
+        sensors,
+        sensors.replace(
+            '{"BodyVelocity": ()}]',
+            '{"BodyVelocity": ()}, {"External": (signal: "command_offset", initial: [0.0, 0.0, 0.0])}]',
+        ),
+    )
+    spec = cohort.load(text=text, name="paper_with_command_offsets")
+    if seconds is not None:
+        spec.set("time.duration", seconds)
+    return spec

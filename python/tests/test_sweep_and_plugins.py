@@ -66,4 +66,6 @@ def test_list_plugins_names_the_range_observer_with_its_fields_and_contract():
     listed = run_cli("list-plugins").stdout
     # every plugin line of `cohort list-plugins` (two spaces, the name, its summary)
     names = [line.split()[0] for line in listed.splitlines() if line.startswith("  ") and not line.startswith("   ")]
-    assert sorted(names) == sorted(name for _, name in plugins)
+    # the package has one plugin more than the command line: the protocol of its Python laws
+    assert ("Protocol", "PythonLaw") in plugins
+    assert sorted(names + ["PythonLaw"]) == sorted(name for _, name in plugins)

@@ -21,9 +21,22 @@ const PYTEST_TIMEOUT: Duration = Duration::from_secs(20 * 60);
 const BUILD_TIMEOUT: Duration = Duration::from_secs(40 * 60);
 
 /// The packages the tests use (maturin builds the wheel; scipy, matplotlib and ray are the
-/// examples', and `ray` alone, without `[default]`, has the `ray start` that test_ray.py runs).
-const PACKAGES: [&str; 10] =
-    ["maturin>=1.9.4,<2", "pytest", "pyarrow", "polars", "pandas", "numpy", "mypy", "scipy", "matplotlib", "ray"];
+/// examples', and `ray` alone, without `[default]`, has the `ray start` that test_ray.py runs;
+/// pettingzoo and gymnasium are `cohort.envs`').
+const PACKAGES: [&str; 12] = [
+    "maturin>=1.9.4,<2",
+    "pytest",
+    "pyarrow",
+    "polars",
+    "pandas",
+    "numpy",
+    "mypy",
+    "scipy",
+    "matplotlib",
+    "ray",
+    "pettingzoo>=1.24",
+    "gymnasium>=1.0",
+];
 
 /// The target folder this test binary was built in (`<target>/release/deps/suite-...`).
 fn target_dir() -> PathBuf {

@@ -111,7 +111,11 @@ fn stepping_a_sampled_law_in_chunks_gives_the_bits_of_one_run() {
         chunked.advance(until).unwrap();
     }
     assert_eq!(one.state(), chunked.state(), "the same bits");
-    assert_eq!(calls.load(Ordering::Relaxed) - before, 20, "t_k = 0.55 … 1.5 once each: the snapshot at 0.5 was taken after the call there");
+    assert_eq!(
+        calls.load(Ordering::Relaxed) - before,
+        20,
+        "t_k = 0.55 … 1.5 once each: the snapshot at 0.5 was taken after the call there"
+    );
 }
 
 /// A law that sets a wrong value stops the run with its name, time and reason.

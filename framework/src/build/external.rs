@@ -60,8 +60,7 @@ impl BuildContext<'_> {
         }
         let signal = self.slice::<AgentBus>(name, initial.len(), Access::Write)?;
         if let Some(port) = self.ports.last_mut() {
-            port.external =
-                Some(ExternalDecl { initial: initial.to_vec(), driver: driver.map(str::to_string) });
+            port.external = Some(ExternalDecl { initial: initial.to_vec(), driver: driver.map(str::to_string) });
         }
         Ok(signal)
     }
