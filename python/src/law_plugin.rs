@@ -124,7 +124,7 @@ pub fn define_law(
     }
     if reads.iter().any(|r| r == "adjacency") {
         return Err(PyValueError::new_err(format!(
-            "law `{name}`: `adjacency` is always given (the graph's weights among the law's agents); leave it out of `reads`"
+            "law `{name}`: `adjacency` is always given (the weights a_ij of the graph at t); leave it out of `reads`"
         )));
     }
     let writes: Vec<(String, Option<usize>)> = if let Ok(d) = writes.cast::<PyDict>() {

@@ -249,7 +249,9 @@ impl Simulation {
     }
 
     /// The edges at the run's time, one row per edge in `edges`' order: `active` (whether the
-    /// graph at t has it) and each edge-bus signal (a range estimate, a bearing), (E, dim).
+    /// graph at t has it) and each edge-bus signal (a range estimate, a bearing), (E, dim); an
+    /// edge on which no part writes a signal (an edge from a reference without an observer, for
+    /// `range_estimate`) holds 0 there.
     fn observe_edges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let view = self.sim.view();
         let model = self.sim.model();

@@ -38,17 +38,18 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations made by `Simulation::run` over `duration` seconds of the paper scenario.
 fn allocations_during_run(duration: f64, record: bool) -> u64 {
-    allocations_during(&util::paper_text(), duration, record)
+    allocations_during(&util::paper_text(), duration, record, |_| {})
 }
 
 /// Allocations made by `Simulation::run` over `duration` seconds of `text`, a variant of the
 /// paper scenario (five agents, 1 ms steps, 10 ms samples).
-fn allocations_during(text: &str, duration: f64, record: bool) -> u64 {
+fn allocations_during(text: &str, duration: f64, record: bool, prepare: impl Fn(&mut Simulation)) -> u64 {
     let loaded = util::parse(text);
     let mut time = loaded.spec.time.clone();
     time.duration = duration;
     let net = Model::assemble(&loaded).unwrap();
     let mut sim = Simulation::new(net, time);
+    prepare(&mut sim);
     let dir =
         std::env::temp_dir().join(format!("cohort-alloc-{}-{}-{duration}-{record}", std::process::id(), text.len()));
     let mut csv = CsvRecorder::new(&dir);
@@ -95,6 +96,40 @@ fn steps_through_a_gusty_current_allocate_nothing() {
         "world: (gravity: (0.0, 0.0, -9.81)),",
         r#"world: (gravity: (0.0, 0.0, -9.81), media: {"air": (), "water": (mean: (0.2, 0.0, 0.0), gusts: Some((intensity: 0.1, length_scale: 5.0, seed: Some(3))))}),"#,
     )]);
-    let (short, long) = (allocations_during(&text, 1.0, true), allocations_during(&text, 2.0, true));
+    let (short, long) = (allocations_during(&text, 1.0, true, |_| {}), allocations_during(&text, 2.0, true, |_| {}));
+    assert_eq!(short, long, "{} allocations per extra second", long as i64 - short as i64);
+}
+
+/// A law computed outside the engine at every step (a `SampledLaw` of period = the step, setting
+/// the quadrotors' `command_offset`) adds no allocation per call.
+#[test]
+fn a_sampled_law_called_at_every_step_allocates_nothing() {
+    use cohort::run::RunView;
+    use cohort::simulate::{HeldInputs, SampledLaw};
+
+    /// δ_i = −0.1 v_i: a small damping on top of the paper's law, from the true velocities.
+    struct Damping;
+    impl SampledLaw for Damping {
+        fn name(&self) -> &str {
+            "damping"
+        }
+        fn period(&self) -> f64 {
+            0.001
+        }
+        fn update(&mut self, _t: f64, run: &RunView<'_>, inputs: &mut HeldInputs) -> Result<(), String> {
+            let mut set = 0;
+            for i in 0..run.model().agent_count() {
+                let v = run.body(i).velocity;
+                if let Some(input) = run.model().external_inputs(i).next() {
+                    inputs.set(i, &input, &[-0.1 * v.x, -0.1 * v.y, -0.1 * v.z])?;
+                    set += 1;
+                }
+            }
+            if set == 0 { Err("no agent has an input".into()) } else { Ok(()) }
+        }
+    }
+    let text = util::paper_with_command_offsets();
+    let attach = |sim: &mut Simulation| sim.add_sampled_law(Box::new(Damping)).unwrap();
+    let (short, long) = (allocations_during(&text, 1.0, true, attach), allocations_during(&text, 2.0, true, attach));
     assert_eq!(short, long, "{} allocations per extra second", long as i64 - short as i64);
 }

@@ -29,11 +29,13 @@ impl Engine<'_> {
     /// k1 = F(t, x) at the run's accepted state again, where its first stage was evaluated by
     /// another executor (a snapshot restored): a trial evaluation at (t, x), which samples
     /// nothing, moves no delay and sends no packet, so the run goes on as if it had not stopped.
+    /// It allocates nothing (a sampled law may call it at every step).
     pub fn recompute_first_stage(&mut self) {
-        let (t, x) = (self.state.t, self.state.x.clone());
-        let mut k1 = vec![0.0; x.len()];
-        self.trial_derivative(t, &x, &mut k1);
-        self.exec.work.stage_derivative.copy_from_slice(&k1);
+        let t = self.state.t;
+        self.exec.work.trial_state.copy_from_slice(&self.state.x);
+        let mut k1 = std::mem::take(&mut self.exec.work.stage_derivative);
+        self.evaluate(Stage::new(t, StageInput::Trial, Finish::None), Source::Trial, Some(&mut k1));
+        self.exec.work.stage_derivative = k1;
     }
 
     /// The rest of the RK4 step from t to t + h, after [`first_stage`](Engine::first_stage) at

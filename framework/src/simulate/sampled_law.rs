@@ -15,9 +15,9 @@
 //! clock), so the law's times are exact. After the law has set its inputs the first stage at
 //! t_k is evaluated again, so that the step from t_k, and what recorders sample at t_k, see
 //! the new u(t_k); a run advanced to a t_k calls the laws there before it stops, so that what
-//! it shows there is u(t_k) too. Whether the laws have been called at the run's time is part of the run
-//! state: a run stopped at t_k and resumed, or a snapshot of it restored, does not call them
-//! twice there.
+//! it shows there is u(t_k) too. Whether the laws have been called at the run's time is part of
+//! the run state: a run stopped at t_k and resumed, or a snapshot of it restored, does not call
+//! them twice there.
 
 use super::Simulation;
 use crate::error::RunError;
