@@ -25,9 +25,9 @@ agents mix with agents of Rust laws in one spec. An exception raised in the func
 run, the recorders finish, and it reaches the caller of ``cohort.run`` or
 ``Simulation.advance`` with its traceback.
 
-The call costs what building the arrays and calling Python cost (``docs/python.md`` gives the
-numbers against a Rust law): keep ``period`` a multiple of the time step and no shorter than the
-law needs.
+A call costs about 140 µs for three agents, against 0.6 µs for the same law in Rust
+(``python/benches/law_cost.py``; the README's Python section): keep ``period`` no shorter than
+the law needs. A period need not be a multiple of the time step: the run lands on its times.
 """
 
 from collections.abc import Callable, Mapping, Sequence
