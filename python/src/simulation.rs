@@ -207,14 +207,23 @@ impl Simulation {
         };
         let n = chosen.len();
         let shape = |dim: usize| if agent.is_some() { vec![dim] } else { vec![n, dim] };
-        for (k, (name, _)) in body_fields(&view, 0).iter().enumerate() {
-            let data: Vec<f64> = chosen.iter().flat_map(|&a| body_fields(&view, a)[k].1.clone()).collect();
-            let mut dims = shape(if *name == "body.rotation" { 9 } else { 3 });
-            if *name == "body.rotation" {
+        // the body's fields, each gathered over the chosen agents (one pass over them)
+        let mut fields: Vec<(&str, Vec<f64>)> = Vec::new();
+        for &a in &chosen {
+            for (k, (name, values)) in body_fields(&view, a).into_iter().enumerate() {
+                match fields.get_mut(k) {
+                    Some((_, data)) => data.extend(values),
+                    None => fields.push((name, values)),
+                }
+            }
+        }
+        for (name, data) in fields {
+            let mut dims = shape(if name == "body.rotation" { 9 } else { 3 });
+            if name == "body.rotation" {
                 dims.pop();
                 dims.extend([3, 3]);
             }
-            out.set_item(*name, PyArray1::from_vec(py, data).reshape(dims)?)?;
+            out.set_item(name, PyArray1::from_vec(py, data).reshape(dims)?)?;
         }
         for e in model.layouts().agent.entries() {
             if agent.is_some() && !model.agent_writes(chosen[0], &e.name) {

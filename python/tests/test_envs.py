@@ -21,7 +21,9 @@ def test_the_default_environment_passes_pettingzoos_api_test():
 def test_zero_actions_are_the_papers_run_and_rewards_are_minus_the_formation_errors():
     env = ParallelEnv(paper_with_command_offsets(1.0), control_period=0.1)
     obs, _ = env.reset()
-    assert np.array_equal(obs["uav1"][:3], [0.0, 0.0, 0.0]) or obs["uav1"].shape == (13,)
+    # uav1 receives from the reference alone: 12 body numbers and one range slot
+    assert obs["uav1"].shape == (13,)
+    assert np.array_equal(obs["uav1"][:3], env.sim.observe("uav1")["body.position"])
     paper = cohort.Simulation(cohort.load(PAPER))
     for k in range(1, 11):
         obs, rewards, term, trunc, infos = env.step({a: np.zeros(3) for a in env.agents})
