@@ -62,6 +62,7 @@ pub mod graph;
 pub mod harness;
 pub mod inner_loop;
 pub mod integrate;
+pub mod lane;
 pub mod link;
 pub mod math;
 pub mod medium;

@@ -100,7 +100,8 @@ def test_monte_carlo_histogram_counts_every_complete_run(tmp_path):
     (bars,) = fig.axes[0].containers
     lefts = [b.get_x() for b in bars]
     values = [r["formation_final_error"] for r in complete]
-    assert lefts[0] == min(values)
+    # a bar's left is its centre less half its width, so the edges agree to rounding
+    assert lefts[0] == pytest.approx(min(values), rel=1e-12)
     assert bars[-1].get_x() + bars[-1].get_width() == pytest.approx(max(values), rel=1e-12)
 
 

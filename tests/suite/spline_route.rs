@@ -3,7 +3,8 @@
 //! depth against its net weight takes a thrust straight up, a pitch of ±90°, where its
 //! roll-pitch-yaw angles are singular. On the route that stops at each knot (`path: Stop`) the
 //! AUV a1 reaches that pitch at 1.89 s; on the spline through the knots (`path: Spline`) it never
-//! does, and the run lasts until the route slows to rest at its end, where the hull reaches it.
+//! does, and the run lasts until the route slows to rest at its end (after 17 s), where the hull
+//! reaches it.
 
 use crate::util;
 
@@ -31,9 +32,12 @@ fn the_spline_route_keeps_the_auv_off_the_singularity_where_the_stop_route_does_
     assert!((t_stop - 1.89).abs() < 0.011, "{t_stop}: {why_stop}");
     assert!(why_stop.contains("pitch of `a1`"), "{why_stop}");
     let (t_spline, why_spline, pitch) = stop_of(&spline);
-    // measured: the hull h1 at 17.47 s, while the route slows to rest towards its last knot;
-    // the AUVs' pitch peaks at 1.499 (a1) and 1.512 rad (a2), below π/2 = 1.571
-    assert!((t_spline - 17.47).abs() < 0.011, "{t_spline}: {why_spline}");
+    // the hull h1 reaches its singularity while the route slows to rest towards its last knot:
+    // measured at 17.70 s, and at 17.47 s when `exp` and `asin` were the C library's. This
+    // network is sensitive to its last bits there (those two runs part by 1e-11 m at 1 s, 1e-5 m
+    // at 8 s and 0.3 m at 16 s), so the time is asserted within the slowing down, not to the
+    // step. The AUVs' pitch peaks at 1.499 (a1) and 1.512 rad (a2), below π/2 = 1.571, in both.
+    assert!((17.0..18.0).contains(&t_spline), "{t_spline}: {why_spline}");
     assert!(why_spline.contains("pitch of `h1`"), "{why_spline}");
     for (name, measured) in [("a1", 1.499), ("a2", 1.512)] {
         let (_, p) = pitch.iter().find(|(n, _)| n == name).unwrap();

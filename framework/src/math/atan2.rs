@@ -12,6 +12,8 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
+use crate::lane::{Lane, Mask};
+
 /// tan(π/8) = √2 − 1.
 const TAN_PI_8: f64 = std::f64::consts::SQRT_2 - 1.0;
 
@@ -31,33 +33,40 @@ const P: [f64; 11] = [
 ];
 
 /// atan t for |t| ≤ tan(π/8).
-#[inline]
-fn atan_reduced(t: f64) -> f64 {
+#[inline(always)]
+fn atan_reduced<L: Lane>(t: L) -> L {
     let z = t * t;
     let z2 = z * z;
     let z4 = z2 * z2;
     // Estrin's scheme, plain products and sums (see `tanh`)
-    let low = (P[0] + z * P[1]) + z2 * (P[2] + z * P[3]);
-    let mid = (P[4] + z * P[5]) + z2 * (P[6] + z * P[7]);
-    let high = (P[8] + z * P[9]) + z2 * P[10];
+    let low = (z * P[1] + P[0]) + z2 * (z * P[3] + P[2]);
+    let mid = (z * P[5] + P[4]) + z2 * (z * P[7] + P[6]);
+    let high = (z * P[9] + P[8]) + z2 * P[10];
     let p = low + z4 * (mid + z4 * high);
     t + (t * z) * p
 }
 
-/// atan2(y, x), the angle of (x, y) in (−π, π]: within 2 ulp of the exact value (measured against
-/// 150-bit arithmetic). Zeros, infinities, NaN and magnitudes beyond 1e±300 (where a/b or a + b
-/// could underflow or overflow) go to the C library.
-#[inline]
-pub fn atan2(y: f64, x: f64) -> f64 {
+/// atan2(y, x), the angle of (x, y) in (−π, π], in every lane: within 2 ulp of the exact value
+/// (measured against 150-bit arithmetic). Zeros, infinities, NaN and magnitudes beyond 1e±300
+/// (where a/b or a + b could underflow or overflow) go to the C library.
+#[inline(always)]
+pub(crate) fn atan2<L: Lane>(y: L, x: L) -> L {
     let (ax, ay) = (x.abs(), y.abs());
-    let (a, b, steep) = if ay > ax { (ax, ay, true) } else { (ay, ax, false) };
-    if a <= 1e-300 || b >= 1e300 || a.is_nan() || b.is_nan() {
-        return y.atan2(x);
+    let steep = ay.gt(ax);
+    let (a, b) = (L::select(steep, ax, ay), L::select(steep, ay, ax));
+    // a ≤ 1e-300, b ≥ 1e300 or either NaN (which compares false)
+    let rare = !a.gt(L::splat(1e-300)) | !b.lt(L::splat(1e300));
+    // every lane (a scalar) out of the reduced range: the C library alone, at once
+    if rare.all() {
+        return y.zip_map(x, f64::atan2);
     }
-    let angle = if a <= TAN_PI_8 * b { atan_reduced(a / b) } else { FRAC_PI_4 + atan_reduced((a - b) / (a + b)) };
-    let angle = if steep { FRAC_PI_2 - angle } else { angle };
-    let angle = if x < 0.0 { PI - angle } else { angle };
-    angle.copysign(y)
+    let near = a.le(b * TAN_PI_8);
+    // the polynomial on each side, so that a scalar branches rather than dividing twice
+    let angle = choose!(L, near, atan_reduced(a / b), atan_reduced((a - b) / (a + b)) + FRAC_PI_4);
+    let angle = L::select(steep, L::splat(FRAC_PI_2) - angle, angle);
+    let angle = L::select(x.lt(L::zero()), L::splat(PI) - angle, angle);
+    let angle = angle.copysign(y);
+    if rare.any() { L::select(rare, y.zip_map(x, f64::atan2), angle) } else { angle }
 }
 
 #[cfg(test)]

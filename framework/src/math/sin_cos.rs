@@ -9,6 +9,8 @@
 
 use std::f64::consts::FRAC_2_PI;
 
+use crate::lane::{Lane, Mask, Real};
+
 /// The first 33 bits of π/2.
 const PIO2_1: f64 = 1.5707963267341256;
 /// The next 33 bits of π/2.
@@ -18,10 +20,10 @@ const PIO2_3: f64 = 2.0222662487959506e-21;
 /// 1.5·2⁵²: adding it rounds a number below 2⁵¹ in magnitude to an integer (without `round`,
 /// a library call on baseline x86-64).
 const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
+/// Below 2⁻²⁷, sin x = x and cos x = 1 once rounded.
+const TINY: f64 = 7.450_580_596_923_828e-9;
 /// The largest |x| reduced here (k < 2¹⁶); beyond it, and for NaN and infinities, the C library.
 const REDUCED_BELOW: f64 = 1.0e5;
-/// Below 2⁻²⁷, sin x = x and cos x = 1 once rounded (and x keeps the sign of a zero).
-const TINY: f64 = 7.450_580_596_923_828e-9;
 
 /// The odd series: sin r = r + r z S(z), z = r², S's coefficients (−1)ⁿ/(2n+1)!, n = 1 … 8.
 const S: [f64; 8] = [
@@ -46,44 +48,51 @@ const C: [f64; 7] = [
     4.779477332387385e-14,
 ];
 
-/// (sin x, cos x): within 1.5 ulp of the exact values for |x| ≤ 10 and within 2 ulp below
-/// 10⁵ (measured against 150-bit arithmetic); the C library's beyond.
-#[inline]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    let a = x.abs();
-    if a >= REDUCED_BELOW || a.is_nan() {
-        return x.sin_cos();
+/// (sin x, cos x) in every lane: within 1.5 ulp of the exact values for |x| ≤ 10 and within 2
+/// ulp below 10⁵ (measured against 150-bit arithmetic); the C library's beyond.
+#[inline(always)]
+pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
+    // |x| ≥ 10⁵ or NaN (which compares false)
+    let rare = !x.abs().lt(L::splat(REDUCED_BELOW));
+    // every lane (a scalar) out of the reduced range: the C library alone, at once
+    if rare.all() {
+        return (x.map(f64::sin), x.map(f64::cos));
     }
-    if a < TINY {
-        return (x, 1.0);
+    // below 2⁻²⁷, sin x = x and cos x = 1 once rounded, and x keeps the sign of a zero (which the
+    // series would lose: −0 + 0 = +0)
+    let tiny = x.abs().lt(L::splat(TINY));
+    if tiny.all() {
+        return (x, L::one());
     }
     // shifted = 2⁵² + (2⁵¹ + k) exactly, whose mantissa is 2⁵¹ + k: its last two bits are k mod 4
     // (without a float-to-integer conversion)
     let shifted = x * FRAC_2_PI + ROUND_SHIFT;
-    let quadrant = shifted.to_bits() & 3;
     let k = shifted - ROUND_SHIFT;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
     let z2 = z * z;
     let z4 = z2 * z2;
     // Estrin's scheme for both series, which share z's powers; plain products and sums (no
-    // `mul_add`, a library call where the target has no FMA)
-    let s = (S[0] + z * S[1]) + z2 * (S[2] + z * S[3]) + z4 * ((S[4] + z * S[5]) + z2 * (S[6] + z * S[7]));
-    let c = (C[0] + z * C[1]) + z2 * (C[2] + z * C[3]) + z4 * ((C[4] + z * C[5]) + z2 * C[6]);
+    // `mul_add`, a library call where the target has no FMA, and a different rounding where it
+    // has one)
+    let s = (z * S[1] + S[0]) + z2 * (z * S[3] + S[2]) + z4 * ((z * S[5] + S[4]) + z2 * (z * S[7] + S[6]));
+    let c = (z * C[1] + C[0]) + z2 * (z * C[3] + C[2]) + z4 * ((z * C[5] + C[4]) + z2 * C[6]);
     let sin = r + (r * z) * s;
     // 1 − z/2 loses up to half an ulp of a number near 0.7; its rounding error, recovered
     // exactly as (1 − w) − z/2, goes back in with the small terms
-    let half_z = 0.5 * z;
-    let w = 1.0 - half_z;
-    let cos = w + (((1.0 - w) - half_z) + z2 * c);
-    quarter_turns((sin, cos), quadrant as usize)
+    let half_z = z * 0.5;
+    let w = L::one() - half_z;
+    let cos = w + (((L::one() - w) - half_z) + z2 * c);
+    let (sin, cos) = L::turn_by_quadrant((sin, cos), shifted.to_bits());
+    let (sin, cos) = if tiny.any() { (L::select(tiny, x, sin), L::select(tiny, L::one(), cos)) } else { (sin, cos) };
+    if rare.any() { (L::select(rare, x.map(f64::sin), sin), L::select(rare, x.map(f64::cos), cos)) } else { (sin, cos) }
 }
 
 /// (sin(θ + kπ/2), cos(θ + kπ/2)) from (sin θ, cos θ), exactly (no new rounding): the quadrants
 /// of [`sin_cos`]'s reduction, and the k-th derivatives of sin and cos at θ, since
 /// d/dθ (sin θ, cos θ) = (cos θ, −sin θ).
 #[inline]
-pub fn quarter_turns((sin, cos): (f64, f64), k: usize) -> (f64, f64) {
+pub fn quarter_turns<R: Real>((sin, cos): (R, R), k: usize) -> (R, R) {
     match k % 4 {
         0 => (sin, cos),
         1 => (cos, -sin),

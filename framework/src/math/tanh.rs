@@ -3,42 +3,57 @@
 //! (checked against 40-digit arithmetic while it was fitted) and within 3 ulp of glibc's, itself
 //! up to 2 ulp off (`tests` sweeps the whole range), at a fraction of the cost.
 
-/// The hyperbolic tangent, within 2 ulp.
+use crate::lane::{Lane, Mask};
+
+/// The hyperbolic tangent in every lane, within 2 ulp.
 ///
 /// - |x| < 0.55: tanh x = x + x z P(z), z = x², with P of degree 9 fitted (Chebyshev, on
 ///   [0, 0.3025]) to (tanh √z − √z)/(z √z); the correction is below 0.1 |x|, so the fit's
 ///   relative error of 1e-15 leaves the result within the final rounding.
-/// - 0.55 ≤ |x| < 22: tanh |x| = 1 − 2 / (e^{2|x|} + 1), whose value is at least 0.5, so the
-///   subtraction loses nothing.
-/// - |x| ≥ 22: ±1 (tanh 22 = 1 − 1.6e-19 rounds to 1).
-#[inline]
-pub fn tanh(x: f64) -> f64 {
+/// - 0.55 ≤ |x| < 22: tanh |x| = 1 − 2 / (e^{2|x|} + 1) with [`super::exp`], whose value is at
+///   least 0.5, so the subtraction loses nothing.
+/// - |x| ≥ 22: ±1 (tanh 22 = 1 − 1.6e-19 rounds to 1); ±0 and NaN are returned as they are.
+#[inline(always)]
+pub(crate) fn tanh<L: Lane>(x: L) -> L {
     let a = x.abs();
-    if a == 0.0 {
-        x // ±0, keeping its sign
-    } else if a < 0.55 {
-        let z = x * x;
-        // Estrin's scheme: a shorter dependency chain than Horner's. Plain products and sums
-        // (not `mul_add`, which is a library call where the target has no FMA).
-        let z2 = z * z;
-        let z4 = z2 * z2;
-        let p01 = P[1] * z + P[0];
-        let p23 = P[3] * z + P[2];
-        let p45 = P[5] * z + P[4];
-        let p67 = P[7] * z + P[6];
-        let p89 = P[9] * z + P[8];
-        let p0123 = p23 * z2 + p01;
-        let p4567 = p67 * z2 + p45;
-        let p = p89 * (z4 * z4) + (p4567 * z4 + p0123);
-        x + (x * z) * p
-    } else if a < 22.0 {
-        let t = 1.0 - 2.0 / ((2.0 * a).exp() + 1.0);
-        t.copysign(x)
-    } else if a.is_nan() {
-        x
-    } else {
-        1.0f64.copysign(x)
+    // ±0 keeps its sign (the series would give +0 for −0)
+    let zero = a.le(L::zero());
+    if zero.all() {
+        return x;
     }
+    // NaN goes to the exponential, which gives NaN
+    let small = a.lt(L::splat(0.55));
+    let t = choose!(L, small, series(x), saturated_or_exponential(x, a, small));
+    if zero.any() { L::select(zero, x, t) } else { t }
+}
+
+/// tanh x = x + x z P(z) for |x| < 0.55.
+#[inline(always)]
+fn series<L: Lane>(x: L) -> L {
+    let z = x * x;
+    // Estrin's scheme: a shorter dependency chain than Horner's. Plain products and sums
+    // (not `mul_add`, which is a library call where the target has no FMA).
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let p01 = z * P[1] + P[0];
+    let p23 = z * P[3] + P[2];
+    let p45 = z * P[5] + P[4];
+    let p67 = z * P[7] + P[6];
+    let p89 = z * P[9] + P[8];
+    let p0123 = p23 * z2 + p01;
+    let p4567 = p67 * z2 + p45;
+    let p = p89 * (z4 * z4) + (p4567 * z4 + p0123);
+    x + (x * z) * p
+}
+
+/// ±1 for |x| ≥ 22, else ±(1 − 2 / (e^(2|x|) + 1)), with the sign of x (a = |x|; the lanes
+/// where `small` holds are not used).
+#[inline(always)]
+fn saturated_or_exponential<L: Lane>(x: L, a: L, small: L::Mask) -> L {
+    let large = a.ge(L::splat(22.0));
+    // lanes outside [0.55, 22) take e⁰ here, so that no lane costs exp's slow path
+    let twice = L::select(small | large, L::zero(), a * 2.0);
+    choose!(L, large, L::one(), L::one() - L::splat(2.0) / (super::exp::exp(twice) + 1.0)).copysign(x)
 }
 
 /// P(z) of [`tanh`], lowest degree first.

@@ -49,7 +49,7 @@ fn asin_clipped(x: f64) -> (f64, bool) {
     } else if x < -1.0 {
         (-std::f64::consts::FRAC_PI_2, true)
     } else {
-        (x.asin(), false)
+        (cohort::math::asin(x), false)
     }
 }
 
