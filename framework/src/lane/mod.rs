@@ -18,14 +18,14 @@
 //!
 //! **Every lane is its scalar run, bit for bit.** Addition, subtraction, multiplication, division
 //! and the square root are correctly rounded in IEEE 754, so they give the same bits in a lane as
-//! on a scalar; nothing here fuses a multiplication and an addition (the build enables no FMA,
-//! and the code never asks for one), and each kernel takes the same operations in the same
-//! order in every lane. The few arguments a kernel does not reduce (NaN, infinities, huge
+//! on a scalar; nothing fuses a multiplication and an addition (Rust does so only when asked, by
+//! `mul_add`, even where the target has FMA, and the code never asks), and each kernel takes the
+//! same operations in the same order in every lane. The few arguments a kernel does not reduce (NaN, infinities, huge
 //! magnitudes) go to the C library lane by lane, as they do for a scalar.
 //!
 //! [`F64x4`] is four `f64` in an aligned array whose operations are loops over the four lanes:
 //! the compiler turns them into two SSE2 instructions in the portable build and into one AVX
-//! instruction inside a function compiled for AVX2 ([`dispatch`]).
+//! instruction inside a function compiled for AVX2 ([`has_avx2`]).
 
 mod dispatch;
 mod dual;

@@ -89,7 +89,7 @@ pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
 }
 
 /// (sin(θ + kπ/2), cos(θ + kπ/2)) from (sin θ, cos θ), exactly (no new rounding): the quadrants
-/// of [`sin_cos`]'s reduction, and the k-th derivatives of sin and cos at θ, since
+/// of [`super::sin_cos`]'s reduction, and the k-th derivatives of sin and cos at θ, since
 /// d/dθ (sin θ, cos θ) = (cos θ, −sin θ).
 #[inline]
 pub fn quarter_turns<R: Real>((sin, cos): (R, R), k: usize) -> (R, R) {
