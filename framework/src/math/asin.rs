@@ -43,8 +43,8 @@ const R: [f64; 13] = [
     0.028757851367421566,
 ];
 
-/// arcsin x in every lane for |x| ≤ 1, within 2 ulp of the exact value (the tests measure it);
-/// NaN beyond.
+/// arcsin x in every lane for |x| ≤ 1, within 2 ulp of the C library's (the tests sweep [−1, 1])
+/// and of correctly rounded values; NaN beyond.
 #[inline(always)]
 pub(crate) fn asin<L: Lane>(x: L) -> L {
     let a = x.abs();

@@ -77,8 +77,8 @@ const fn column(k: usize) -> [f64; 32] {
 const VALUES: [f64; 32] = column(0);
 const TAILS: [f64; 32] = column(1);
 
-/// eˣ in every lane, within 1 ulp of the exact value for |x| < 708 (the tests measure it); the C
-/// library's beyond.
+/// eˣ in every lane, within 1 ulp of the C library's for |x| < 708 (the tests sweep the range) and
+/// at most 1 ulp from correctly rounded values; the C library's beyond.
 #[inline(always)]
 pub(crate) fn exp<L: Lane>(x: L) -> L {
     // |x| ≥ 708 or NaN (which compares false)
@@ -112,7 +112,7 @@ mod tests {
 
     #[test]
     fn within_one_ulp_of_the_c_library_over_the_reduced_range() {
-        // every 1e-4 of [−40, 40] (the tanh and the media take arguments there) and a scatter
+        // every 1e-4 of [−40, 40] (where the tanh takes its arguments) and a scatter
         // over (−708, 708)
         let mut worst = (0, 0.0);
         let mut check = |x: f64| {

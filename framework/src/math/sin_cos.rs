@@ -52,15 +52,16 @@ const C: [f64; 7] = [
 /// ulp below 10⁵ (measured against 150-bit arithmetic); the C library's beyond.
 #[inline(always)]
 pub(crate) fn sin_cos<L: Lane>(x: L) -> (L, L) {
+    let a = x.abs();
     // |x| ≥ 10⁵ or NaN (which compares false)
-    let rare = !x.abs().lt(L::splat(REDUCED_BELOW));
+    let rare = !a.lt(L::splat(REDUCED_BELOW));
     // every lane (a scalar) out of the reduced range: the C library alone, at once
     if rare.all() {
         return (x.map(f64::sin), x.map(f64::cos));
     }
     // below 2⁻²⁷, sin x = x and cos x = 1 once rounded, and x keeps the sign of a zero (which the
     // series would lose: −0 + 0 = +0)
-    let tiny = x.abs().lt(L::splat(TINY));
+    let tiny = a.lt(L::splat(TINY));
     if tiny.all() {
         return (x, L::one());
     }
