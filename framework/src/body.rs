@@ -2,25 +2,30 @@
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
+use crate::lane::Real;
+
 /// The true pose and velocities of a node, computed by its plant (or reference) from its state.
 ///
 /// Sensors measure from it, recorders draw it; control laws never read it directly.
+///
+/// Over the run's scalar `R` ([`Real`]), `f64` unless said: a `BodyState<F64x4>` is one node in
+/// four runs side by side ([`crate::lane`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyState {
+pub struct BodyState<R = f64> {
     /// Position in the inertial frame, m.
-    pub position: Vector3<f64>,
+    pub position: Vector3<R>,
     /// Rotation from the body frame to the inertial frame.
-    pub rotation: Matrix3<f64>,
+    pub rotation: Matrix3<R>,
     /// Roll, pitch and yaw (rad) as the node carries them: yaw is not wrapped, so a vehicle
     /// that keeps turning shows its yaw growing.
-    pub euler: Vector3<f64>,
+    pub euler: Vector3<R>,
     /// Velocity in the inertial frame, m/s.
-    pub velocity: Vector3<f64>,
+    pub velocity: Vector3<R>,
     /// Angular velocity in the body frame, rad/s.
-    pub angular_velocity: Vector3<f64>,
+    pub angular_velocity: Vector3<R>,
 }
 
-impl Default for BodyState {
+impl<R: Real> Default for BodyState<R> {
     fn default() -> Self {
         BodyState {
             position: Vector3::zeros(),
@@ -28,6 +33,19 @@ impl Default for BodyState {
             euler: Vector3::zeros(),
             velocity: Vector3::zeros(),
             angular_velocity: Vector3::zeros(),
+        }
+    }
+}
+
+impl<R: Real> BodyState<R> {
+    /// Lane `k` of the body (its value, for a dual number).
+    pub fn lane(&self, k: usize) -> BodyState {
+        BodyState {
+            position: self.position.map(|v| v.lane(k)),
+            rotation: self.rotation.map(|v| v.lane(k)),
+            euler: self.euler.map(|v| v.lane(k)),
+            velocity: self.velocity.map(|v| v.lane(k)),
+            angular_velocity: self.angular_velocity.map(|v| v.lane(k)),
         }
     }
 }

@@ -24,10 +24,14 @@
 //! }
 //! ```
 //!
-//! The buffer types are `#[repr(transparent)]` over `[f64]`: a `&AgentBus` is a slice pointer and
-//! costs nothing over `&[f64]`.
+//! The buffer types are `#[repr(transparent)]` over `[R]`: a `&AgentBus` is a slice pointer and
+//! costs nothing over `&[f64]`. `R` is the run's scalar ([`crate::lane::Real`]), `f64` unless
+//! said: `AgentBus<F64x4>` is the agent bus of four runs side by side, and the handles that read
+//! `AgentBus` read it too.
 
 use std::fmt;
+
+use crate::lane::Real;
 
 /// The three buses of a network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -50,25 +54,34 @@ impl fmt::Display for Bus {
     }
 }
 
-/// The buffer of one bus, as its own type.
+/// The buffer of one bus, as its own type, over the scalar `Number` of the run
+/// ([`crate::lane::Real`]: `f64` for one run, four runs side by side in
+/// [`F64x4`](crate::lane::F64x4), or a dual number).
 pub trait BusBuffer: sealed::Sealed {
     /// Which bus the buffer belongs to.
     const BUS: Bus;
 
+    /// The scalar the buffer holds.
+    type Number: Real;
+
+    /// The same bus over `f64`: the type a [`Signal`](crate::signal::Signal) handle names, so
+    /// that one handle reads the bus over any scalar.
+    type Handle: ?Sized;
+
     /// Views numbers as a buffer of this bus.
-    fn of(numbers: &[f64]) -> &Self;
+    fn of(numbers: &[Self::Number]) -> &Self;
 
     /// Views numbers as a buffer of this bus, to write.
-    fn of_mut(numbers: &mut [f64]) -> &mut Self;
+    fn of_mut(numbers: &mut [Self::Number]) -> &mut Self;
 
     /// Owns numbers as a buffer of this bus.
-    fn boxed(numbers: Vec<f64>) -> Box<Self>;
+    fn boxed(numbers: Vec<Self::Number>) -> Box<Self>;
 
     /// The buffer's numbers.
-    fn numbers(&self) -> &[f64];
+    fn numbers(&self) -> &[Self::Number];
 
     /// The buffer's numbers, to write.
-    fn numbers_mut(&mut self) -> &mut [f64];
+    fn numbers_mut(&mut self) -> &mut [Self::Number];
 }
 
 mod sealed {
@@ -79,59 +92,61 @@ macro_rules! bus_buffer {
     ($(#[$doc:meta])* $name:ident, $bus:ident) => {
         $(#[$doc])*
         #[repr(transparent)]
-        pub struct $name([f64]);
+        pub struct $name<R = f64>([R]);
 
-        impl sealed::Sealed for $name {}
+        impl<R: Real> sealed::Sealed for $name<R> {}
 
-        impl BusBuffer for $name {
+        impl<R: Real> BusBuffer for $name<R> {
             const BUS: Bus = Bus::$bus;
+            type Number = R;
+            type Handle = $name<f64>;
 
             #[inline]
-            fn of(numbers: &[f64]) -> &Self {
-                // SAFETY: the type is `repr(transparent)` over `[f64]`, so the two references
+            fn of(numbers: &[R]) -> &Self {
+                // SAFETY: the type is `repr(transparent)` over `[R]`, so the two references
                 // have the same layout and metadata (the length).
-                unsafe { &*(numbers as *const [f64] as *const $name) }
+                unsafe { &*(numbers as *const [R] as *const $name<R>) }
             }
 
             #[inline]
-            fn of_mut(numbers: &mut [f64]) -> &mut Self {
+            fn of_mut(numbers: &mut [R]) -> &mut Self {
                 // SAFETY: as in `of`; the exclusive borrow is carried over.
-                unsafe { &mut *(numbers as *mut [f64] as *mut $name) }
+                unsafe { &mut *(numbers as *mut [R] as *mut $name<R>) }
             }
 
-            fn boxed(numbers: Vec<f64>) -> Box<Self> {
+            fn boxed(numbers: Vec<R>) -> Box<Self> {
                 let raw = Box::into_raw(numbers.into_boxed_slice());
                 // SAFETY: as in `of`; the box's allocation is handed over whole.
-                unsafe { Box::from_raw(raw as *mut $name) }
+                unsafe { Box::from_raw(raw as *mut $name<R>) }
             }
 
             #[inline]
-            fn numbers(&self) -> &[f64] {
+            fn numbers(&self) -> &[R] {
                 &self.0
             }
 
             #[inline]
-            fn numbers_mut(&mut self) -> &mut [f64] {
+            fn numbers_mut(&mut self) -> &mut [R] {
                 &mut self.0
             }
         }
 
-        impl $name {
+        impl<R: Real> $name<R> {
             /// Views numbers as a buffer of this bus.
             #[inline]
-            pub fn of(numbers: &[f64]) -> &Self {
+            pub fn of(numbers: &[R]) -> &Self {
                 <Self as BusBuffer>::of(numbers)
             }
 
             /// Views numbers as a buffer of this bus, to write.
             #[inline]
-            pub fn of_mut(numbers: &mut [f64]) -> &mut Self {
+            pub fn of_mut(numbers: &mut [R]) -> &mut Self {
                 <Self as BusBuffer>::of_mut(numbers)
             }
 
             /// Owns numbers as a buffer of this bus (a copy of a bus to call a part on, a
             /// buffer in a test).
-            pub fn boxed(numbers: Vec<f64>) -> Box<Self> {
+            pub fn boxed(numbers: Vec<R>) -> Box<Self> {
                 <Self as BusBuffer>::boxed(numbers)
             }
 
@@ -142,18 +157,18 @@ macro_rules! bus_buffer {
 
             /// The buffer's numbers.
             #[inline]
-            pub fn numbers(&self) -> &[f64] {
+            pub fn numbers(&self) -> &[R] {
                 &self.0
             }
 
             /// The buffer's numbers, to write.
             #[inline]
-            pub fn numbers_mut(&mut self) -> &mut [f64] {
+            pub fn numbers_mut(&mut self) -> &mut [R] {
                 &mut self.0
             }
         }
 
-        impl fmt::Debug for $name {
+        impl<R: Real> fmt::Debug for $name<R> {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 write!(f, "{}{:?}", stringify!($name), &self.0)
             }

@@ -54,7 +54,7 @@ impl Harness {
     }
 
     /// A zeroed buffer of bus `B`, as long as its layout so far (`harness.bus::<AgentBus>()`).
-    pub fn bus<B: BusBuffer + ?Sized>(&self) -> Box<B> {
+    pub fn bus<B: BusBuffer<Number = f64> + ?Sized>(&self) -> Box<B> {
         B::boxed(vec![0.0; self.layouts.bus(B::BUS).stride()])
     }
 

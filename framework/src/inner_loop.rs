@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, MessageBus};
 use crate::error::BuildError;
+use crate::lane::{F64x4, Real};
 
 /// The spec of an inner loop.
 #[typetag::serde]
@@ -23,22 +24,31 @@ pub trait InnerLoopSpec: Debug + Send + Sync {
 /// An inner loop on board agent i: u_i = k_i(t, w_i, v_i, y_i), ẇ_i = l_i(t, w_i, v_i, y_i),
 /// from the virtual input v_i and the measurements y_i on the agent bus to the plant's inputs
 /// u_i (also on the agent bus), with states w_i of its own (filters, for instance).
-pub trait InnerLoop: Send + Sync {
+///
+/// Over the run's scalar `R` as a [`Plant`](crate::plant::Plant) is: an inner loop written once
+/// over any [`Real`] returns itself from [`in_lanes`](InnerLoop::in_lanes).
+pub trait InnerLoop<R: Real = f64>: Send + Sync {
     /// The dimension of w.
     fn state_dim(&self) -> usize;
 
     /// Writes w(0). It is called at t = 0 after the protocol has computed its first virtual
     /// input, so w(0) may depend on it (a filter started at its input's value).
-    fn init(&self, t: f64, agent_bus: &AgentBus, w: &mut [f64]);
+    fn init(&self, t: f64, agent_bus: &AgentBus<R>, w: &mut [R]);
 
     /// Computes the plant's inputs and ẇ.
-    fn evaluate(&self, io: &mut InnerLoopIo<'_>, w: &[f64], dw: &mut [f64]);
+    fn evaluate(&self, io: &mut InnerLoopIo<'_, R>, w: &[R], dw: &mut [R]);
 
     /// Whether the plant can follow a demanded motion (a [`Demand`]: the reference and the
     /// formation's feedforward, without the closed loop), and if not, why and what would let
     /// it. `cohort check` asks along the whole run before any run ([`crate::preflight`]). The
     /// default says nothing.
     fn demand_issue(&self, _demand: &Demand) -> Option<DemandIssue> {
+        None
+    }
+
+    /// The inner loop over four runs side by side, when it is written over any [`Real`]
+    /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
+    fn in_lanes(&self) -> Option<&dyn InnerLoop<F64x4>> {
         None
     }
 }
@@ -69,12 +79,12 @@ pub struct DemandIssue {
     pub remedy: String,
 }
 
-/// What an inner loop sees at one evaluation.
-pub struct InnerLoopIo<'a> {
+/// What an inner loop sees at one evaluation, over the run's scalar `R`.
+pub struct InnerLoopIo<'a, R = f64> {
     /// Simulated time, s.
     pub t: f64,
     /// The agent bus (virtual input, measurements; the inner loop writes the plant inputs here).
-    pub agent_bus: &'a mut AgentBus,
+    pub agent_bus: &'a mut AgentBus<R>,
     /// The agent's own message, to publish in.
-    pub message: &'a mut MessageBus,
+    pub message: &'a mut MessageBus<R>,
 }

@@ -52,6 +52,7 @@ pub mod body;
 pub mod budget;
 pub mod build;
 pub mod bus;
+pub mod by_lane;
 pub mod capability;
 pub mod cell_grid;
 pub mod clock;

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, EdgeBus};
 use crate::error::BuildError;
+use crate::lane::{F64x4, Real};
 use crate::signal::MessageView;
 
 /// The spec of an edge observer (`{"RangeObserver": (alpha: 5.0, gamma: 5.0, ...)}`).
@@ -26,37 +27,40 @@ pub trait ObserverSpec: Debug + Send + Sync {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn EdgeObserver>, BuildError>;
 }
 
-/// What an edge observer sees of its edge i←j at one evaluation.
-pub struct EdgeIo<'a> {
+/// What an edge observer sees of its edge i←j at one evaluation, over the run's scalar `R`.
+pub struct EdgeIo<'a, R = f64> {
     /// Simulated time, s.
     pub t: f64,
     /// The agent bus of the receiver i (its own measurements).
-    pub agent_bus: &'a AgentBus,
+    pub agent_bus: &'a AgentBus<R>,
     /// The bus of the edge i←j (its measurements; the observer writes its estimates here).
-    pub edge_bus: &'a mut EdgeBus,
+    pub edge_bus: &'a mut EdgeBus<R>,
     /// The sender's message.
-    pub neighbor: MessageView<'a>,
+    pub neighbor: MessageView<'a, R>,
 }
 
 /// An estimator on board agent i for one directed edge i←j: ż = g(t, z, y_ij, y_i, m_j), with
 /// outputs written on the edge bus.
 ///
 /// Which edges carry a running observer is the network's [`InactiveEdgePolicy`].
-pub trait EdgeObserver: Send + Sync {
+///
+/// Over the run's scalar `R` as a [`Plant`](crate::plant::Plant) is: an observer written once
+/// over any [`Real`] returns itself from [`in_lanes`](EdgeObserver::in_lanes).
+pub trait EdgeObserver<R: Real = f64>: Send + Sync {
     /// The dimension of z.
     fn state_dim(&self) -> usize;
 
     /// Writes z(0); the edge's measurements at t = 0 are on its bus.
-    fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]);
+    fn init(&self, io: &EdgeIo<'_, R>, z: &mut [R]);
 
     /// Resets z when the edge becomes active again under [`InactiveEdgePolicy::Freeze`]; by
     /// default as at t = 0.
-    fn restart(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
+    fn restart(&self, io: &EdgeIo<'_, R>, z: &mut [R]) {
         self.init(io, z);
     }
 
     /// Computes ż and writes the estimates on the edge bus.
-    fn evaluate(&self, io: &mut EdgeIo<'_>, z: &[f64], dz: &mut [f64]);
+    fn evaluate(&self, io: &mut EdgeIo<'_, R>, z: &[R], dz: &mut [R]);
 
     /// Whether the observer takes discrete updates ([`update`](EdgeObserver::update)). By
     /// default not, and the engine never calls `update`.
@@ -70,7 +74,13 @@ pub trait EdgeObserver: Send + Sync {
     /// [`evaluate`](EdgeObserver::evaluate) at the same state, which then predicts from z⁺. At
     /// x(0) there is no update: [`init`](EdgeObserver::init) takes the first sample. A held
     /// observer ([`InactiveEdgePolicy::Freeze`]) takes none.
-    fn update(&self, _io: &EdgeIo<'_>, _event: UpdateEvent, _z: &mut [f64]) {}
+    fn update(&self, _io: &EdgeIo<'_, R>, _event: UpdateEvent, _z: &mut [R]) {}
+
+    /// The observer over four runs side by side, when it is written over any [`Real`]
+    /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
+    fn in_lanes(&self) -> Option<&dyn EdgeObserver<F64x4>> {
+        None
+    }
 }
 
 /// What is new at an accepted state for an observer that takes discrete updates.
@@ -113,14 +123,14 @@ pub trait AgentObserverSpec: Debug + Send + Sync {
 
 /// An estimator of the agent's own quantities: ż = g(t, z, y_i), reading the agent's
 /// measurements and writing its estimates on the agent bus. It runs after the sensors and before
-/// the edge observers.
-pub trait AgentObserver: Send + Sync {
+/// the edge observers. Over the run's scalar `R` as an [`EdgeObserver`] is.
+pub trait AgentObserver<R: Real = f64>: Send + Sync {
     /// The dimension of z.
     fn state_dim(&self) -> usize;
     /// Writes z(0); the agent's measurements at t = 0 are on its bus.
-    fn init(&self, t: f64, agent_bus: &AgentBus, z: &mut [f64]);
+    fn init(&self, t: f64, agent_bus: &AgentBus<R>, z: &mut [R]);
     /// Computes ż and writes the estimates on the agent bus.
-    fn evaluate(&self, t: f64, agent_bus: &mut AgentBus, z: &[f64], dz: &mut [f64]);
+    fn evaluate(&self, t: f64, agent_bus: &mut AgentBus<R>, z: &[R], dz: &mut [R]);
 
     /// Whether the observer takes discrete updates, as an edge observer may
     /// ([`EdgeObserver::takes_updates`]). By default not.
@@ -130,5 +140,11 @@ pub trait AgentObserver: Send + Sync {
 
     /// z⁺ = h(z⁻, y_k) at an accepted state where one of the agent's sampled sensors took a new
     /// sample, after the sensors and before [`evaluate`](AgentObserver::evaluate); none at x(0).
-    fn update(&self, _t: f64, _agent_bus: &AgentBus, _event: UpdateEvent, _z: &mut [f64]) {}
+    fn update(&self, _t: f64, _agent_bus: &AgentBus<R>, _event: UpdateEvent, _z: &mut [R]) {}
+
+    /// The observer over four runs side by side, when it is written over any [`Real`]
+    /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
+    fn in_lanes(&self) -> Option<&dyn AgentObserver<F64x4>> {
+        None
+    }
 }

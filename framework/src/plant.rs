@@ -1,6 +1,5 @@
 //! Plants: the physical systems of the agents.
 
-use std::any::Any;
 use std::fmt::Debug;
 
 use serde::{Deserialize, Serialize};
@@ -10,6 +9,7 @@ use crate::build::{BuildContext, short_type_name};
 use crate::bus::{AgentBus, MessageBus};
 use crate::capability::{Capabilities, Provider};
 use crate::error::BuildError;
+use crate::lane::{F64x4, Real};
 
 /// The spec of a plant, as written in RON (`{"SpatialVehicle": (mass: 1.0, ...)}`).
 #[typetag::serde]
@@ -31,7 +31,15 @@ pub trait PlantSpec: Debug + Send + Sync {
 ///
 /// What the laws built around it may know of its model, the plant declares as capabilities
 /// ([`provide`](Plant::provide), [`crate::capability`]); its type stays its own.
-pub trait Plant: Any + Send + Sync + Provider {
+///
+/// **The run's scalar.** `R` is the number the plant computes with ([`crate::lane`]): `f64` for
+/// one run (`impl Plant for MyPlant` is `Plant<f64>`), [`F64x4`] for four runs side by side, a
+/// dual number for derivatives. A plant written once over any [`Real`]
+/// (`impl<R: Real> Plant<R> for MyPlant`) says so with [`in_lanes`](Plant::in_lanes); a plant
+/// written for `f64` alone still runs in lanes, one lane at a time ([`crate::by_lane`]). The
+/// methods that do not compute (the state's size and labels, x(0), the look, capabilities) are
+/// the same for every `R`.
+pub trait Plant<R: Real = f64>: Send + Sync + Provider {
     /// The dimension of x.
     fn state_dim(&self) -> usize;
 
@@ -44,11 +52,11 @@ pub trait Plant: Any + Send + Sync + Provider {
     fn initial_state(&self, init: &InitialCondition, x: &mut [f64]) -> Result<(), BuildError>;
 
     /// The ground truth at state x (pose and velocities), for sensors and recorders.
-    fn body(&self, x: &[f64]) -> BodyState;
+    fn body(&self, x: &[R]) -> BodyState<R>;
 
     /// Publishes the message signals that depend on the state only (for instance the velocity):
     /// they are available to every receiver, whatever the evaluation order.
-    fn publish_state(&self, _x: &[f64], _body: &BodyState, _message: &mut MessageBus) {}
+    fn publish_state(&self, _x: &[R], _body: &BodyState<R>, _message: &mut MessageBus<R>) {}
 
     /// How the plant looks in a 3D view (by default a small sphere).
     fn visual(&self) -> crate::visual::Visual {
@@ -58,7 +66,7 @@ pub trait Plant: Any + Send + Sync + Provider {
     /// Writes on the agent bus what the agent knows exactly of its own state (for a plant that
     /// is its own measurement, such as an integrator chain); available to every part, like a
     /// sensor's measurement. By default nothing.
-    fn measure_state(&self, _x: &[f64], _agent_bus: &mut AgentBus) {}
+    fn measure_state(&self, _x: &[R], _agent_bus: &mut AgentBus<R>) {}
 
     /// The first half of an evaluation in one call: the body, the state-derived message and the
     /// agent's exact knowledge of its own state, in that order. By default it calls
@@ -66,7 +74,7 @@ pub trait Plant: Any + Send + Sync + Provider {
     /// [`measure_state`](Plant::measure_state); a plant overrides it to share work among the
     /// three (a vehicle computes the sines and cosines of its attitude once, for instance, and
     /// may keep them on the agent bus for its [`derivative`](Plant::derivative)).
-    fn observe(&self, x: &[f64], message: &mut MessageBus, agent_bus: &mut AgentBus) -> BodyState {
+    fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>) -> BodyState<R> {
         let body = self.body(x);
         self.publish_state(x, &body, message);
         self.measure_state(x, agent_bus);
@@ -77,12 +85,19 @@ pub trait Plant: Any + Send + Sync + Provider {
     /// that depend on the inputs (for instance the acceleration). In an evaluation it is called
     /// after [`observe`](Plant::observe) at the same x, so what that wrote on the agent bus is
     /// there.
-    fn derivative(&self, t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus);
+    fn derivative(&self, t: f64, x: &[R], agent_bus: &AgentBus<R>, dx: &mut [R], message: &mut MessageBus<R>);
 
     /// Gives the capabilities the plant provides to the parts built after it (a vehicle's mass,
     /// inertia and thrust axis), which they ask for with
     /// [`BuildContext::capability`](crate::build::BuildContext::capability). By default none.
     fn provide(&self, _capabilities: &mut Capabilities) {}
+
+    /// The plant over four runs side by side, when it is written over any [`Real`]: such a
+    /// plant returns `Some(self)`. By default `None`, and a run in lanes calls the `f64` plant
+    /// once per lane ([`crate::by_lane::ByLane`]).
+    fn in_lanes(&self) -> Option<&dyn Plant<F64x4>> {
+        None
+    }
 }
 
 /// Every plant is a [`Provider`] of what [`Plant::provide`] gives, named by its type.

@@ -22,6 +22,7 @@ use std::marker::PhantomData;
 use nalgebra::{Matrix3, SVector};
 
 pub use crate::bus::{AgentBus, Bus, BusBuffer, EdgeBus, MessageBus};
+use crate::lane::{Lane, Real};
 use crate::metric::Metric;
 
 /// A value that travels on a bus as a fixed number of `f64`.
@@ -34,6 +35,19 @@ pub trait SignalValue: Sized + 'static {
     fn read(src: &[f64]) -> Self;
     /// Writes the value into exactly `DIM` numbers.
     fn write(&self, dst: &mut [f64]);
+}
+
+/// A [`SignalValue`] that also travels over any scalar of a run ([`Real`]): `f64`, vectors,
+/// matrices and arrays, whose [`LaneValue::Of`] over `R` is the same shape of `R`
+/// (`Vector3<f64>` is `Vector3<R>`). Parts written once over `R` read and write such signals
+/// with [`Signal::load`] and [`Signal::store`].
+pub trait LaneValue: SignalValue {
+    /// The value over the scalar `R` (`Self` for `f64`).
+    type Of<R: Real>: Copy;
+    /// Reads the value over `R` from exactly `DIM` numbers.
+    fn load<R: Real>(src: &[R]) -> Self::Of<R>;
+    /// Writes the value over `R` into exactly `DIM` numbers.
+    fn store<R: Real>(value: &Self::Of<R>, dst: &mut [R]);
 }
 
 impl SignalValue for f64 {
@@ -49,6 +63,18 @@ impl SignalValue for f64 {
     }
 }
 
+impl LaneValue for f64 {
+    type Of<R: Real> = R;
+    #[inline]
+    fn load<R: Real>(src: &[R]) -> R {
+        src[0]
+    }
+    #[inline]
+    fn store<R: Real>(value: &R, dst: &mut [R]) {
+        dst[0] = *value;
+    }
+}
+
 impl SignalValue for Matrix3<f64> {
     const DIM: usize = 9;
     const TYPE_NAME: &'static str = "Matrix3";
@@ -59,6 +85,18 @@ impl SignalValue for Matrix3<f64> {
     #[inline]
     fn write(&self, dst: &mut [f64]) {
         dst[..9].copy_from_slice(self.as_slice());
+    }
+}
+
+impl LaneValue for Matrix3<f64> {
+    type Of<R: Real> = Matrix3<R>;
+    #[inline]
+    fn load<R: Real>(src: &[R]) -> Matrix3<R> {
+        Matrix3::from_column_slice(&src[..9])
+    }
+    #[inline]
+    fn store<R: Real>(value: &Matrix3<R>, dst: &mut [R]) {
+        dst[..9].copy_from_slice(value.as_slice());
     }
 }
 
@@ -77,6 +115,18 @@ impl<const N: usize> SignalValue for [f64; N] {
     }
 }
 
+impl<const N: usize> LaneValue for [f64; N] {
+    type Of<R: Real> = [R; N];
+    #[inline]
+    fn load<R: Real>(src: &[R]) -> [R; N] {
+        std::array::from_fn(|k| src[k])
+    }
+    #[inline]
+    fn store<R: Real>(value: &[R; N], dst: &mut [R]) {
+        dst[..N].copy_from_slice(value);
+    }
+}
+
 /// Column vectors, `Vector3<f64>` among them.
 impl<const N: usize> SignalValue for SVector<f64, N> {
     const DIM: usize = N;
@@ -88,6 +138,18 @@ impl<const N: usize> SignalValue for SVector<f64, N> {
     #[inline]
     fn write(&self, dst: &mut [f64]) {
         dst[..N].copy_from_slice(self.as_slice());
+    }
+}
+
+impl<const N: usize> LaneValue for SVector<f64, N> {
+    type Of<R: Real> = SVector<R, N>;
+    #[inline]
+    fn load<R: Real>(src: &[R]) -> SVector<R, N> {
+        SVector::<R, N>::from_column_slice(&src[..N])
+    }
+    #[inline]
+    fn store<R: Real>(value: &SVector<R, N>, dst: &mut [R]) {
+        dst[..N].copy_from_slice(value.as_slice());
     }
 }
 
@@ -115,7 +177,7 @@ impl<T, B: ?Sized> fmt::Debug for Signal<T, B> {
     }
 }
 
-impl<T: SignalValue, B: BusBuffer + ?Sized> Signal<T, B> {
+impl<T, B: ?Sized> Signal<T, B> {
     pub(crate) fn new(offset: usize) -> Self {
         Signal { offset: offset as u32, _type: PhantomData }
     }
@@ -124,7 +186,9 @@ impl<T: SignalValue, B: BusBuffer + ?Sized> Signal<T, B> {
     pub fn offset(&self) -> usize {
         self.offset as usize
     }
+}
 
+impl<T: SignalValue, B: BusBuffer<Number = f64> + ?Sized> Signal<T, B> {
     /// Reads the signal from a buffer of its bus.
     #[inline]
     pub fn get(&self, bus: &B) -> T {
@@ -137,6 +201,24 @@ impl<T: SignalValue, B: BusBuffer + ?Sized> Signal<T, B> {
     pub fn set(&self, bus: &mut B, value: T) {
         let o = self.offset as usize;
         value.write(&mut bus.numbers_mut()[o..o + T::DIM]);
+    }
+}
+
+impl<T: LaneValue, B: BusBuffer<Number = f64> + ?Sized> Signal<T, B> {
+    /// Reads the signal from a buffer of its bus over any scalar: a `Vector3<f64>` signal gives
+    /// a `Vector3<F64x4>` from an `AgentBus<F64x4>` (and what [`get`](Self::get) gives from an
+    /// `AgentBus`). Parts written once over [`Real`] read with it.
+    #[inline]
+    pub fn load<Buf: BusBuffer<Handle = B> + ?Sized>(&self, bus: &Buf) -> T::Of<Buf::Number> {
+        let o = self.offset as usize;
+        T::load(&bus.numbers()[o..o + T::DIM])
+    }
+
+    /// Writes the signal into a buffer of its bus over any scalar.
+    #[inline]
+    pub fn store<Buf: BusBuffer<Handle = B> + ?Sized>(&self, bus: &mut Buf, value: T::Of<Buf::Number>) {
+        let o = self.offset as usize;
+        T::store(&value, &mut bus.numbers_mut()[o..o + T::DIM]);
     }
 }
 
@@ -161,7 +243,7 @@ impl<B: ?Sized> fmt::Debug for SliceSignal<B> {
     }
 }
 
-impl<B: BusBuffer + ?Sized> SliceSignal<B> {
+impl<B: ?Sized> SliceSignal<B> {
     pub(crate) fn new(offset: usize, dim: usize) -> Self {
         SliceSignal { offset: offset as u32, dim: dim as u32, _bus: PhantomData }
     }
@@ -175,7 +257,9 @@ impl<B: BusBuffer + ?Sized> SliceSignal<B> {
     pub fn dim(&self) -> usize {
         self.dim as usize
     }
+}
 
+impl<B: BusBuffer<Number = f64> + ?Sized> SliceSignal<B> {
     /// The signal's numbers in a buffer of its bus.
     #[inline]
     pub fn get<'a>(&self, bus: &'a B) -> &'a [f64] {
@@ -186,6 +270,20 @@ impl<B: BusBuffer + ?Sized> SliceSignal<B> {
     /// The signal's numbers in a buffer of its bus, to write.
     #[inline]
     pub fn get_mut<'a>(&self, bus: &'a mut B) -> &'a mut [f64] {
+        let o = self.offset as usize;
+        &mut bus.numbers_mut()[o..o + self.dim as usize]
+    }
+
+    /// The signal's numbers in a buffer of its bus over any scalar.
+    #[inline]
+    pub fn load<'a, Buf: BusBuffer<Handle = B> + ?Sized>(&self, bus: &'a Buf) -> &'a [Buf::Number] {
+        let o = self.offset as usize;
+        &bus.numbers()[o..o + self.dim as usize]
+    }
+
+    /// The signal's numbers in a buffer of its bus over any scalar, to write.
+    #[inline]
+    pub fn load_mut<'a, Buf: BusBuffer<Handle = B> + ?Sized>(&self, bus: &'a mut Buf) -> &'a mut [Buf::Number] {
         let o = self.offset as usize;
         &mut bus.numbers_mut()[o..o + self.dim as usize]
     }
@@ -429,10 +527,11 @@ pub const NOT_PACKED: u32 = u32::MAX;
 /// is the sender's current one. Along any other edge, state-derived signals are current and
 /// input-derived signals are the ones the sender published at the first stage of the previous
 /// step (see [`crate::network`]).
-#[derive(Clone, Copy)]
-pub struct MessageView<'a> {
-    state: &'a [f64],
-    input: &'a [f64],
+///
+/// Over a run of another scalar (`R`, four runs side by side), the view reads that scalar.
+pub struct MessageView<'a, R = f64> {
+    state: &'a [R],
+    input: &'a [R],
     input_index: InputIndex<'a>,
     fresh: bool,
     sent: Option<f64>,
@@ -447,11 +546,18 @@ enum InputIndex<'a> {
     Packed(&'a [u32]),
 }
 
-impl<'a> MessageView<'a> {
+impl<R> Clone for MessageView<'_, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<R> Copy for MessageView<'_, R> {}
+
+impl<'a, R: Real> MessageView<'a, R> {
     /// A view of a sender's current and delayed message buffers (each of the whole layout);
     /// `input_derived` marks the numbers of input-derived signals
     /// ([`BusLayout::input_derived_mask`]).
-    pub fn new(current: &'a [f64], delayed: &'a [f64], input_derived: &'a [bool], fresh: bool) -> Self {
+    pub fn new(current: &'a [R], delayed: &'a [R], input_derived: &'a [bool], fresh: bool) -> Self {
         MessageView {
             state: current,
             input: if fresh { current } else { delayed },
@@ -464,7 +570,7 @@ impl<'a> MessageView<'a> {
     /// A view whose state-derived signals are read from `state` (of the whole layout) and
     /// input-derived ones from `input`, packed by `index` (the sender's current ones if `fresh`,
     /// else its delayed ones).
-    pub(crate) fn packed(state: &'a [f64], input: &'a [f64], index: &'a [u32], fresh: bool) -> Self {
+    pub(crate) fn packed(state: &'a [R], input: &'a [R], index: &'a [u32], fresh: bool) -> Self {
         MessageView { state, input, input_index: InputIndex::Packed(index), fresh, sent: None }
     }
 
@@ -490,7 +596,7 @@ impl<'a> MessageView<'a> {
 
     /// Where the numbers at `offset` are: the buffer and the offset in it.
     #[inline]
-    fn locate(&self, offset: usize) -> (&'a [f64], usize) {
+    fn locate(&self, offset: usize) -> (&'a [R], usize) {
         match self.input_index {
             InputIndex::Mask(mask) => (if mask[offset] { self.input } else { self.state }, offset),
             InputIndex::Packed(index) => match index[offset] {
@@ -500,18 +606,46 @@ impl<'a> MessageView<'a> {
         }
     }
 
+    /// A view of one message whose numbers are all in `message`, as the receiver sees them
+    /// (`none` marks no number as input-derived: it is as long as the message, all false).
+    pub(crate) fn resolved(message: &'a [R], none: &'a [bool], fresh: bool, sent: Option<f64>) -> Self {
+        debug_assert!(none.len() >= message.len() && none.iter().all(|&m| !m));
+        MessageView { state: message, input: message, input_index: InputIndex::Mask(none), fresh, sent }
+    }
+
+    /// The whole message as the receiver sees it, lane `k` of each number appended to `out`.
+    pub(crate) fn resolve_lane(&self, k: usize, out: &mut Vec<f64>)
+    where
+        R: Lane,
+    {
+        out.extend((0..self.state.len()).map(|o| {
+            let (buffer, at) = self.locate(o);
+            buffer[at].lane(k)
+        }));
+    }
+
+    /// Reads a signal of the sender's message over the run's scalar (parts written once over
+    /// [`Real`]).
+    #[inline]
+    pub fn load<T: LaneValue>(&self, signal: Signal<T, MessageBus>) -> T::Of<R> {
+        let (buffer, at) = self.locate(signal.offset as usize);
+        T::load(&buffer[at..at + T::DIM])
+    }
+
+    /// Reads a run-time-length signal of the sender's message.
+    #[inline]
+    pub fn slice(&self, signal: SliceSignal<MessageBus>) -> &'a [R] {
+        let (buffer, at) = self.locate(signal.offset as usize);
+        &buffer[at..at + signal.dim as usize]
+    }
+}
+
+impl MessageView<'_, f64> {
     /// Reads a signal of the sender's message.
     #[inline]
     pub fn get<T: SignalValue>(&self, signal: Signal<T, MessageBus>) -> T {
         let (buffer, at) = self.locate(signal.offset as usize);
         T::read(&buffer[at..at + T::DIM])
-    }
-
-    /// Reads a run-time-length signal of the sender's message.
-    #[inline]
-    pub fn slice(&self, signal: SliceSignal<MessageBus>) -> &'a [f64] {
-        let (buffer, at) = self.locate(signal.offset as usize);
-        &buffer[at..at + signal.dim as usize]
     }
 }
 

@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::{Args, Subcommand};
 use cohort::sweep::metrics::Status;
 use cohort::sweep::output;
-use cohort::sweep::{PreparedSweep, Shard, SweepFile, SweepOutcome};
+use cohort::sweep::{LaneWidth, PreparedSweep, Shard, SweepFile, SweepOutcome};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::report::Failure;
@@ -46,6 +46,20 @@ pub struct SweepArgs {
     /// written in both).
     #[arg(long, value_enum, default_value_t = super::run::Format::Csv)]
     pub format: super::run::Format,
+    /// Runs evaluated side by side on one thread, one per SIMD lane: 1 or 4 (default: 4 where
+    /// the runs share lanes, that is when the sweep varies only initial conditions and seeds
+    /// of a fixed-step run without links or a state-dependent schedule; `--check` says). Each
+    /// run's row is the same with either.
+    #[arg(long, value_name = "1|4", value_parser = parse_lanes)]
+    pub lanes: Option<LaneWidth>,
+}
+
+fn parse_lanes(text: &str) -> Result<LaneWidth, String> {
+    text.trim()
+        .parse::<usize>()
+        .ok()
+        .and_then(LaneWidth::from_count)
+        .ok_or_else(|| format!("`{text}` is not a lane width: 1 (one run at a time) or 4 (four runs side by side)"))
 }
 
 /// The subcommands of `cohort sweep`.
@@ -99,7 +113,10 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         return Err(Failure::Sweep(cohort::sweep::SweepError::Invalid { runs: invalid }.to_string()));
     }
     if args.check {
-        super::say(plan_text(&prepared, shard, chosen));
+        let mut text = plan_text(&prepared, shard, chosen);
+        text.push_str(&lanes_text(&prepared, args.lanes.unwrap_or(LaneWidth::Four)));
+        text.push('\n');
+        super::say(text);
         return Ok(());
     }
 
@@ -107,6 +124,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let mut prepared = prepared;
     prepared.stop = super::interrupt::stop_flag();
     prepared.kept_format = args.format.into();
+    prepared.lanes = args.lanes.unwrap_or(LaneWidth::Four);
     let said = std::sync::atomic::AtomicBool::new(false);
     let runs_dir = out.join("runs");
     let outcome = prepared
@@ -130,7 +148,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         let count = |s: Status| rows.iter().filter(|r| r.status == s).count();
         let mean = rows.iter().map(|r| r.wall_time).sum::<f64>() / rows.len().max(1) as f64;
         super::say(format!(
-            "{}{}: {} runs{} on {threads} threads in {wall:.2} s ({mean:.3} s per run on one thread): {} ok, {} diverged, {} failed\n  wrote {}/{}.csv, .parquet{}\n",
+            "{}{}: {} runs{} on {threads} threads in {wall:.2} s ({mean:.3} s per run on one thread): {} ok, {} diverged, {} failed\n  {}\n  wrote {}/{}.csv, .parquet{}\n",
             if interrupted { "interrupted: " } else { "" },
             prepared.sweep.name,
             rows.len(),
@@ -140,6 +158,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             count(Status::Ok),
             count(Status::Diverged),
             count(Status::Failed),
+            lanes_text(&prepared, prepared.lanes),
             out.display(),
             output::stem(shard),
             if kept.is_empty() { String::new() } else { format!("; kept runs {:?} in {}", kept, runs_dir.display()) },
@@ -177,6 +196,20 @@ fn plan_text(p: &PreparedSweep, shard: Option<Shard>, chosen: usize) -> String {
         out.push_str(&format!("  ... {} more\n", p.runs.len() - 5));
     }
     out
+}
+
+/// How the runs are evaluated: in lanes, or alone and why.
+fn lanes_text(p: &PreparedSweep, lanes: LaneWidth) -> String {
+    match (lanes, &p.packing) {
+        (LaneWidth::Four, None) => {
+            "lanes: 4 runs side by side on each thread (runs kept with their outputs run alone)".into()
+        }
+        (LaneWidth::Four, Some(why)) => format!("lanes: each run alone, because {why}"),
+        (LaneWidth::One, None) => "lanes: each run alone (--lanes 1)".into(),
+        (LaneWidth::One, Some(why)) => {
+            format!("lanes: each run alone (--lanes 1; they could not share lanes anyway: {why})")
+        }
+    }
 }
 
 fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {

@@ -30,6 +30,7 @@ mod formations;
 mod fuzz_specs;
 mod imperfections;
 mod integrators;
+mod lanes;
 mod late_frames;
 mod links;
 mod media;

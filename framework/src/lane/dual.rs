@@ -169,6 +169,7 @@ impl<L: Lane, const N: usize> num_traits::One for Dual<L, N> {
 
 impl<L: Lane, const N: usize> Real for Dual<L, N> {
     type Mask = L::Mask;
+    type Keys = L::Keys;
     const LANES: usize = L::LANES;
 
     #[inline]

@@ -205,6 +205,7 @@ impl M64x4 {
 
 impl Real for F64x4 {
     type Mask = M64x4;
+    type Keys = [u64; 4];
     const LANES: usize = 4;
 
     #[inline]

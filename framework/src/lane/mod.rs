@@ -87,6 +87,9 @@ pub trait Real:
     type Mask: Mask;
     /// How many runs one number carries.
     const LANES: usize;
+    /// One key of random draws per lane ([`crate::random::RunSeed::node_key`]): `u64` for one
+    /// run, `[u64; 4]` for four, so that each lane draws its own run's noise.
+    type Keys: Copy + Debug + Default + PartialEq + Send + Sync + 'static;
 
     /// `x` in every lane (with no derivative, for a dual number).
     fn splat(x: f64) -> Self;

@@ -22,6 +22,7 @@ impl Mask for bool {
 
 impl Real for f64 {
     type Mask = bool;
+    type Keys = u64;
     const LANES: usize = 1;
 
     #[inline]

@@ -3,26 +3,27 @@
 
 use super::evaluation::{Evaluation, Finish, Source, Stage, StageInput};
 use super::executor::Executor;
+use super::scalar::RunScalar;
 use super::state::RunState;
 use crate::integrate::OdeSystem;
 use crate::model::Model;
 
-/// A model, one run of it and its executor, borrowed by the run loop.
-pub(crate) struct Engine<'a> {
+/// A model, one run of it (or four, in lanes) and its executor, borrowed by the run loop.
+pub(crate) struct Engine<'a, R: RunScalar = f64> {
     pub model: &'a Model,
-    pub state: &'a mut RunState,
-    pub exec: &'a mut Executor,
+    pub state: &'a mut RunState<R>,
+    pub exec: &'a mut Executor<R>,
 }
 
-impl<'a> Engine<'a> {
-    pub fn new(model: &'a Model, state: &'a mut RunState, exec: &'a mut Executor) -> Self {
+impl<'a, R: RunScalar> Engine<'a, R> {
+    pub fn new(model: &'a Model, state: &'a mut RunState<R>, exec: &'a mut Executor<R>) -> Self {
         Engine { model, state, exec }
     }
 
     /// One evaluation at `stage`, on the executor's threads: phase 1 of every node, then phase 2
     /// of every agent in the active graph's order; the derivative goes to `out` (or to the
     /// workspace's stage derivative).
-    pub fn evaluate(&mut self, stage: Stage, source: Source, out: Option<&mut [f64]>) {
+    pub fn evaluate(&mut self, stage: Stage, source: Source, out: Option<&mut [R]>) {
         let model = self.model;
         let Executor { team, plans, work } = &mut *self.exec;
         let threads = team.size();
@@ -54,7 +55,7 @@ impl<'a> Engine<'a> {
     }
 
     /// F(t, x) at the executor's trial state, written to `out`.
-    fn trial(&mut self, t: f64, y: &[f64], out: &mut [f64], input: StageInput) {
+    fn trial(&mut self, t: f64, y: &[R], out: &mut [R], input: StageInput) {
         self.exec.work.trial_state.copy_from_slice(y);
         self.evaluate(Stage::new(t, input, Finish::None), Source::Trial, Some(out));
     }
@@ -62,12 +63,12 @@ impl<'a> Engine<'a> {
     /// F(t, y) at a trial stage of an adaptive step (Dormand–Prince): an evaluation that is not
     /// an accepted state, so sampled sensors hold and no packet is sent or delivered. The
     /// one-step delay of a cycle's edges is that of the last accepted step.
-    pub fn trial_derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+    pub fn trial_derivative(&mut self, t: f64, y: &[R], dy: &mut [R]) {
         self.trial(t, y, dy, StageInput::Trial);
     }
 
     /// k1 = F(t, x) of the last [`first_stage`](Engine::first_stage).
-    pub fn first_stage_derivative(&self) -> &[f64] {
+    pub fn first_stage_derivative(&self) -> &[R] {
         &self.exec.work.stage_derivative
     }
 

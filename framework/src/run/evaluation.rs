@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 
 use super::executor::Workspace;
 use super::links::LinkView;
+use super::scalar::RunScalar;
 use super::shared::Shared;
 use super::state::RunState;
 use super::thread_plan::{ThreadPlan, ThreadWork};
@@ -96,8 +97,7 @@ impl Strides {
 }
 
 /// What an evaluation reads of the model (and of the run's graph).
-#[derive(Clone, Copy)]
-pub(crate) struct Parts<'a> {
+pub(crate) struct Parts<'a, R: RunScalar> {
     pub kinds: &'a [AgentKind],
     pub agents: &'a [AgentSlot],
     pub edges: &'a [Edge],
@@ -109,8 +109,8 @@ pub(crate) struct Parts<'a> {
     pub input_index: &'a [u32],
     /// The (whole, packed) offset of every input-derived number of a message.
     pub input_pairs: &'a [(u32, u32)],
-    /// The key of every node's random draws.
-    pub node_keys: &'a [u64],
+    /// The key of every node's random draws (one per lane).
+    pub node_keys: &'a [R::Keys],
     pub strides: Strides,
     /// Where the engine writes a linked edge's message age and loss flag on the edge bus.
     pub link_signals: Option<(usize, usize)>,
@@ -118,22 +118,29 @@ pub(crate) struct Parts<'a> {
     pub update_marks: UpdateMarks,
 }
 
+impl<R: RunScalar> Clone for Parts<'_, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<R: RunScalar> Copy for Parts<'_, R> {}
+
 /// The run's buffers an evaluation fills, shared by its threads.
-pub(crate) struct Buffers<'a> {
+pub(crate) struct Buffers<'a, R> {
     /// x, and the stage's state, derivative and derivative sum (the last three are x, the
     /// output and unused for a plain evaluation).
-    pub x: Shared<'a, f64>,
-    pub y: Shared<'a, f64>,
-    pub k: Shared<'a, f64>,
-    pub sum: Shared<'a, f64>,
-    pub bodies: Shared<'a, BodyState>,
-    pub state_message: Shared<'a, f64>,
-    pub input_message: Shared<'a, f64>,
-    pub delayed: &'a [f64],
+    pub x: Shared<'a, R>,
+    pub y: Shared<'a, R>,
+    pub k: Shared<'a, R>,
+    pub sum: Shared<'a, R>,
+    pub bodies: Shared<'a, BodyState<R>>,
+    pub state_message: Shared<'a, R>,
+    pub input_message: Shared<'a, R>,
+    pub delayed: &'a [R],
     /// One whole message per thread, for the parts of the agent it evaluates to publish in.
-    pub publish_scratch: Shared<'a, f64>,
-    pub agent_bus: Shared<'a, f64>,
-    pub edge_bus: Shared<'a, f64>,
+    pub publish_scratch: Shared<'a, R>,
+    pub agent_bus: Shared<'a, R>,
+    pub edge_bus: Shared<'a, R>,
     pub offsets: Shared<'a, f64>,
 }
 
@@ -146,29 +153,29 @@ pub(crate) struct Handoff<'a> {
     pub claims: &'a [AtomicU32],
 }
 
-/// Every buffer of one evaluation, shared by the threads that run it.
-pub(crate) struct Evaluation<'a> {
+/// Every buffer of one evaluation, shared by the threads that run it, over the run's scalar.
+pub(crate) struct Evaluation<'a, R: RunScalar = f64> {
     pub stage: Stage,
-    pub parts: Parts<'a>,
-    pub buffers: Buffers<'a>,
+    pub parts: Parts<'a, R>,
+    pub buffers: Buffers<'a, R>,
     pub handoff: Handoff<'a>,
     /// The links, when they are not ideal (none during the initialisation pass: the agents
     /// start knowing each other's messages).
-    pub links: Option<LinkView<'a>>,
+    pub links: Option<LinkView<'a, R>>,
 }
 
-impl<'a> Evaluation<'a> {
+impl<'a, R: RunScalar> Evaluation<'a, R> {
     /// The evaluation at `stage` of the run `state` of `model`, at the run's x or the
     /// workspace's trial state (`source`), its derivative written to `out` (or to the
     /// workspace's), on the threads of `plan`.
     pub fn new(
         stage: Stage,
         model: &'a Model,
-        state: &'a mut RunState,
-        work: &'a mut Workspace,
+        state: &'a mut RunState<R>,
+        work: &'a mut Workspace<R>,
         plan: &'a ThreadPlan,
         source: Source,
-        out: Option<&'a mut [f64]>,
+        out: Option<&'a mut [R]>,
     ) -> Self {
         let formation = match (model.formation.as_deref(), model.formation_signal) {
             (Some(f), Some((o, d))) => Some((f, o, d)),
@@ -323,7 +330,7 @@ impl<'a> Evaluation<'a> {
     /// # Safety
     /// No thread writes `range` of that buffer while the slice lives.
     #[inline]
-    pub unsafe fn state(&self, range: std::ops::Range<usize>) -> &[f64] {
+    pub unsafe fn state(&self, range: std::ops::Range<usize>) -> &[R] {
         // SAFETY: the caller's promise.
         unsafe {
             match self.stage.input {
@@ -339,16 +346,25 @@ impl<'a> Evaluation<'a> {
 /// registers (taken from the shared buffers inside `phase_one`, they could alias for all the
 /// compiler knew).
 #[inline]
-pub(crate) fn stage_state(y: &mut [f64], sum: &mut [f64], x: &[f64], k: &[f64], ch: f64, weight: f64, restart: bool) {
+pub(crate) fn stage_state<R: RunScalar>(
+    y: &mut [R],
+    sum: &mut [R],
+    x: &[R],
+    k: &[R],
+    ch: f64,
+    weight: f64,
+    restart: bool,
+) {
+    // k·c is c·k: a product of two doubles is the same bits in either order
     if restart {
         for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
-            *y = x + ch * k;
-            *sum = weight * k;
+            *y = x + k * ch;
+            *sum = k * weight;
         }
     } else {
         for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
-            *y = x + ch * k;
-            *sum += weight * k;
+            *y = x + k * ch;
+            *sum += k * weight;
         }
     }
 }
@@ -356,7 +372,7 @@ pub(crate) fn stage_state(y: &mut [f64], sum: &mut [f64], x: &[f64], k: &[f64], 
 /// Copies the input-derived numbers of a whole message into its packed form; `pairs` holds the
 /// (whole, packed) offset of each.
 #[inline]
-pub(crate) fn pack(pairs: &[(u32, u32)], whole: &[f64], packed: &mut [f64]) {
+pub(crate) fn pack<R: Copy>(pairs: &[(u32, u32)], whole: &[R], packed: &mut [R]) {
     for &(full, at) in pairs {
         packed[at as usize] = whole[full as usize];
     }
@@ -364,7 +380,7 @@ pub(crate) fn pack(pairs: &[(u32, u32)], whole: &[f64], packed: &mut [f64]) {
 
 /// The inverse of [`pack`]: the packed numbers back into their places in a whole message.
 #[inline]
-pub(crate) fn unpack(pairs: &[(u32, u32)], packed: &[f64], whole: &mut [f64]) {
+pub(crate) fn unpack<R: Copy>(pairs: &[(u32, u32)], packed: &[R], whole: &mut [R]) {
     for &(full, at) in pairs {
         whole[full as usize] = packed[at as usize];
     }
@@ -372,30 +388,33 @@ pub(crate) fn unpack(pairs: &[(u32, u32)], packed: &[f64], whole: &mut [f64]) {
 
 /// The last stage of an RK4 step: x += h/6 (sum + k), with sum = k₁ + 2 k₂ + 2 k₃.
 #[inline]
-pub(crate) fn rk4_update(x: &mut [f64], sum: &[f64], k: &[f64], h6: f64) {
+pub(crate) fn rk4_update<R: RunScalar>(x: &mut [R], sum: &[R], k: &[R], h6: f64) {
     for ((x, &sum), &k) in x.iter_mut().zip(sum).zip(k) {
-        *x += h6 * (sum + k);
+        *x += (sum + k) * h6;
     }
 }
 
 /// d_ij and its derivatives on one edge's bus.
-pub(crate) fn write_offsets(
+pub(crate) fn write_offsets<R: RunScalar>(
     edge: &Edge,
     offsets: &[f64],
     block: usize,
     dim: usize,
     offset: SliceSignal<EdgeBus>,
     derivatives: SliceSignal<EdgeBus>,
-    bus: &mut [f64],
+    bus: &mut [R],
 ) {
-    let out = &mut derivatives.get_mut(EdgeBus::of_mut(bus))[..block];
+    // the offsets are the model's, the same in every lane
+    let out = &mut derivatives.load_mut(EdgeBus::of_mut(bus))[..block];
     let p_i = &offsets[edge.receiver * block..(edge.receiver + 1) * block];
     if edge.reference {
-        out.copy_from_slice(p_i);
+        for (o, &a) in out.iter_mut().zip(p_i) {
+            *o = R::splat(a);
+        }
     } else {
         let p_j = &offsets[edge.sender * block..(edge.sender + 1) * block];
         for ((o, a), b) in out.iter_mut().zip(p_i).zip(p_j) {
-            *o = a - b;
+            *o = R::splat(a - b);
         }
     }
     bus.copy_within(derivatives.offset()..derivatives.offset() + dim, offset.offset());

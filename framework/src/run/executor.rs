@@ -7,6 +7,7 @@
 
 use std::sync::atomic::AtomicU32;
 
+use super::scalar::RunScalar;
 use super::team::Team;
 use super::thread_plan::{ThreadPlan, ThreadWork};
 use crate::model::{Model, Topology};
@@ -34,11 +35,11 @@ impl Threads {
     }
 }
 
-/// The threads of a run and their scratch.
-pub struct Executor {
+/// The threads of a run and their scratch, over the run's scalar `R`.
+pub struct Executor<R: RunScalar = f64> {
     pub(crate) team: Team,
     pub(crate) plans: Plans,
-    pub(crate) work: Workspace,
+    pub(crate) work: Workspace<R>,
 }
 
 /// The split of each graph's evaluation over an executor's threads, made the first time the
@@ -76,17 +77,17 @@ impl Plans {
 
 /// What one step needs and no run keeps: the RK4 stages, a message per thread to publish in,
 /// and the flags by which threads wait for each other's agents.
-pub(crate) struct Workspace {
+pub(crate) struct Workspace<R = f64> {
     /// The state at which a stage is evaluated.
-    pub stage_state: Vec<f64>,
+    pub stage_state: Vec<R>,
     /// A state given from outside the run (a trial stage, a step retaken).
-    pub trial_state: Vec<f64>,
+    pub trial_state: Vec<R>,
     /// A stage's derivative (k1 after a first stage).
-    pub stage_derivative: Vec<f64>,
+    pub stage_derivative: Vec<R>,
     /// The weighted sum of the stages' derivatives so far.
-    pub derivative_sum: Vec<f64>,
+    pub derivative_sum: Vec<R>,
     /// A whole message per thread, for the parts of the agent it evaluates to publish in.
-    pub publish_scratch: Vec<f64>,
+    pub publish_scratch: Vec<R>,
     /// For each agent, the evaluation in which it last finished phase 2.
     pub done: Vec<AtomicU32>,
     /// The number of the current evaluation (wrapping).
@@ -96,7 +97,7 @@ pub(crate) struct Workspace {
     pub claims: Vec<AtomicU32>,
 }
 
-impl Executor {
+impl<R: RunScalar> Executor<R> {
     /// An executor for runs of `model` on the calling thread alone.
     pub fn new(model: &Model) -> Self {
         let n = model.agent_count();
@@ -105,11 +106,11 @@ impl Executor {
             team: Team::single(),
             plans: Plans::default(),
             work: Workspace {
-                stage_state: vec![0.0; dim],
-                trial_state: vec![0.0; dim],
-                stage_derivative: vec![0.0; dim],
-                derivative_sum: vec![0.0; dim],
-                publish_scratch: vec![0.0; model.layouts().message.stride()],
+                stage_state: vec![R::zero(); dim],
+                trial_state: vec![R::zero(); dim],
+                stage_derivative: vec![R::zero(); dim],
+                derivative_sum: vec![R::zero(); dim],
+                publish_scratch: vec![R::zero(); model.layouts().message.stride()],
                 done: (0..n).map(|_| AtomicU32::new(0)).collect(),
                 epoch: 0,
                 #[cfg(debug_assertions)]
@@ -128,7 +129,7 @@ impl Executor {
         // the old team stops before the new one starts
         self.team = Team::single();
         let started = if n > 1 { Team::new(n).map(|team| self.team = team) } else { Ok(()) };
-        self.work.publish_scratch.resize(self.team.size() * model.layouts().message.stride(), 0.0);
+        self.work.publish_scratch.resize(self.team.size() * model.layouts().message.stride(), R::zero());
         self.plans.clear();
         started.map_err(|e| format!("cannot start {n} threads: {e}"))
     }

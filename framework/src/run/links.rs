@@ -12,6 +12,7 @@
 //! delay is used from the step after t_m. Nothing is allocated after assembly.
 
 use crate::clock::SampleClock;
+use crate::lane::Real;
 use crate::link::LinkSpec;
 use crate::random::purpose_key;
 
@@ -62,17 +63,17 @@ pub(crate) struct LinkModel {
 /// What the links of one run hold: the packets sent, the fate of each on each edge, and the
 /// message each edge holds.
 #[derive(Clone)]
-pub(crate) struct LinkState {
+pub(crate) struct LinkState<R = f64> {
     /// Packets sent so far: the next packet's number.
     sent: u64,
     send_time: Vec<f64>,
-    state_ring: Vec<f64>,
-    input_ring: Vec<f64>,
+    state_ring: Vec<R>,
+    input_ring: Vec<R>,
     edges: Vec<LinkedEdge>,
     /// For each linked edge and ring slot: when the packet arrives (infinite: lost).
     arrival: Vec<f64>,
-    held_state: Vec<f64>,
-    held_input: Vec<f64>,
+    held_state: Vec<R>,
+    held_input: Vec<R>,
     /// One held time per linked edge: when the packet it holds was sent.
     held_time: Vec<f64>,
     /// 1 for each linked edge whose newest packet was lost (read by evaluations).
@@ -80,11 +81,10 @@ pub(crate) struct LinkState {
 }
 
 /// What an evaluation reads of the links: each edge's held message and its time.
-#[derive(Clone, Copy)]
-pub(crate) struct LinkView<'a> {
+pub(crate) struct LinkView<'a, R = f64> {
     pub row: &'a [u32],
-    pub held_state: &'a [f64],
-    pub held_input: &'a [f64],
+    pub held_state: &'a [R],
+    pub held_input: &'a [R],
     pub held_time: &'a [f64],
     /// 1 for each linked edge whose newest packet was lost, else 0.
     pub lost: &'a [f64],
@@ -92,10 +92,17 @@ pub(crate) struct LinkView<'a> {
     pub is: usize,
 }
 
-impl<'a> LinkView<'a> {
+impl<R> Clone for LinkView<'_, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<R> Copy for LinkView<'_, R> {}
+
+impl<'a, R> LinkView<'a, R> {
     /// The held message of linked row `r`: (state-derived part, packed input-derived part).
     #[inline]
-    pub fn held(self, r: usize) -> (&'a [f64], &'a [f64]) {
+    pub fn held(self, r: usize) -> (&'a [R], &'a [R]) {
         (&self.held_state[r * self.ms..(r + 1) * self.ms], &self.held_input[r * self.is..(r + 1) * self.is])
     }
 }
@@ -147,7 +154,7 @@ impl LinkModel {
 
     /// The state of the links as a run starts, for `edges` (receiver, sender, is a reference's
     /// edge) and the nodes' keys.
-    pub fn start_state(&self, edges: &[(usize, usize, bool)], keys: &[u64]) -> LinkState {
+    pub fn start_state<R: Real>(&self, edges: &[(usize, usize, bool)], keys: &[u64]) -> LinkState<R> {
         let mut linked = Vec::new();
         for &(receiver, sender, reference) in edges {
             if reference {
@@ -166,12 +173,12 @@ impl LinkModel {
         LinkState {
             sent: 0,
             send_time: vec![0.0; ring],
-            state_ring: vec![0.0; ring * self.agents * self.ms],
-            input_ring: vec![0.0; ring * self.agents * self.is],
+            state_ring: vec![R::zero(); ring * self.agents * self.ms],
+            input_ring: vec![R::zero(); ring * self.agents * self.is],
             edges: linked,
             arrival: vec![f64::INFINITY; n * ring],
-            held_state: vec![0.0; n * self.ms],
-            held_input: vec![0.0; n * self.is],
+            held_state: vec![R::zero(); n * self.ms],
+            held_input: vec![R::zero(); n * self.is],
             held_time: vec![0.0; n],
             lost_flags: vec![0.0; n],
         }
@@ -194,9 +201,9 @@ impl LinkModel {
     }
 }
 
-impl LinkState {
+impl<R: Real> LinkState<R> {
     /// What evaluations read.
-    pub fn view<'a>(&'a self, model: &'a LinkModel) -> LinkView<'a> {
+    pub fn view<'a>(&'a self, model: &'a LinkModel) -> LinkView<'a, R> {
         LinkView {
             row: &model.row,
             held_state: &self.held_state,
@@ -210,7 +217,7 @@ impl LinkState {
 
     /// At t = 0, after x(0) is computed: every agent sends packet 0, and every edge holds it at
     /// once (the agents start knowing each other's initial messages).
-    pub fn start(&mut self, model: &LinkModel, state_message: &[f64], input_message: &[f64]) {
+    pub fn start(&mut self, model: &LinkModel, state_message: &[R], input_message: &[R]) {
         self.sent = 0;
         self.send(model, 0.0, state_message, input_message);
         for r in 0..self.edges.len() {
@@ -229,7 +236,7 @@ impl LinkState {
     }
 
     /// Every agent sends its current message as the next packet; each edge's fate is drawn.
-    pub fn send(&mut self, model: &LinkModel, t: f64, state_message: &[f64], input_message: &[f64]) {
+    pub fn send(&mut self, model: &LinkModel, t: f64, state_message: &[R], input_message: &[R]) {
         let (m, h) = (self.sent, model.ring);
         let slot = (m % h as u64) as usize;
         // the packet that slot held is gone: count it where it had not arrived

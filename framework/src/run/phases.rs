@@ -9,6 +9,7 @@
 
 use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, stage_state, unpack, write_offsets};
 use super::mailbox::Mailbox;
+use super::scalar::RunScalar;
 use super::updates::{NO_PACKET, PACKET_UNKNOWN, samples_taken, take_event};
 use crate::bus::{AgentBus, EdgeBus, MessageBus};
 use crate::formation::MAX_OFFSET_ORDER;
@@ -19,7 +20,7 @@ use crate::protocol::{Neighbors, ProtocolIo};
 use crate::reference::Reference;
 use crate::sensor::MeasureContext;
 
-impl Evaluation<'_> {
+impl<R: RunScalar> Evaluation<'_, R> {
     /// Phase 1 for the references (on one thread, alongside the agents' phase 1).
     pub fn references_in_place(&self, references: &[Box<dyn Reference>]) {
         let n = self.parts.agents.len();
@@ -30,9 +31,9 @@ impl Evaluation<'_> {
             // SAFETY: phase 1; only this thread touches the references' parts.
             unsafe {
                 let message = self.buffers.state_message.part_mut(node * ms..(node + 1) * ms);
-                message.fill(0.0);
+                message.fill(R::zero());
                 self.buffers.bodies.part_mut(node..node + 1)[0] =
-                    reference.evaluate(self.stage.t, MessageBus::of_mut(message));
+                    R::evaluate_reference(&**reference, self.stage.t, MessageBus::of_mut(message));
                 // a reference's signals are never stale: the input-derived ones in both buffers
                 pack(self.parts.input_pairs, message, self.buffers.input_message.part_mut(node * is..(node + 1) * is));
             }
@@ -82,12 +83,16 @@ impl Evaluation<'_> {
                 f.offset_derivative(i, self.stage.t, k, out);
             }
         }
-        let body = kind.plant.observe(state, message, bus);
+        let body = R::with_plant(&*kind.plant, |plant| plant.observe(state, message, bus));
         *body_out = body;
-        let at =
-            MeasureContext { t: self.stage.t, accepted: self.stage.accepted, own: self.parts.node_keys[i], other: 0 };
+        let at = MeasureContext {
+            t: self.stage.t,
+            accepted: self.stage.accepted,
+            own: self.parts.node_keys[i],
+            other: Default::default(),
+        };
         for sensor in &kind.sensors {
-            sensor.measure_in(&at, &body, bus);
+            R::with_sensor(&**sensor, |sensor| sensor.measure_in(&at, &body, bus));
         }
     }
 
@@ -142,23 +147,25 @@ impl Evaluation<'_> {
         // agent observer
         if let Some(o) = &kind.agent_observer {
             let r = slot.at(&kind.agent_observer_x);
-            if init {
-                // SAFETY: agent i's own state; nothing else refers to it during the call.
-                o.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
-            }
-            if let Some(mark) = self.parts.update_marks.agent
-                && self.stage.accepted
-                && o.takes_updates()
-            {
-                let samples = samples_taken(kind.sensors.iter().filter_map(|s| s.sample_period()), t);
-                let event = take_event(&mut agent_bus.numbers_mut()[mark..mark + 2], samples, NO_PACKET);
-                if !init && event.any() {
-                    // SAFETY: agent i's own state, as for `init`.
-                    o.update(t, agent_bus, event, unsafe { self.buffers.x.part_mut(r.clone()) });
+            R::with_agent_observer(&**o, |o| {
+                if init {
+                    // SAFETY: agent i's own state; nothing else refers to it during the call.
+                    o.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
                 }
-            }
-            // SAFETY: agent i's state, not written while this slice lives.
-            o.evaluate(t, agent_bus, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+                if let Some(mark) = self.parts.update_marks.agent
+                    && self.stage.accepted
+                    && o.takes_updates()
+                {
+                    let samples = samples_taken(kind.sensors.iter().filter_map(|s| s.sample_period()), t);
+                    let event = take_event(&mut agent_bus.numbers_mut()[mark..mark + 2], samples, NO_PACKET);
+                    if !init && event.any() {
+                        // SAFETY: agent i's own state, as for `init`.
+                        o.update(t, agent_bus, event, unsafe { self.buffers.x.part_mut(r.clone()) });
+                    }
+                }
+                // SAFETY: agent i's state, not written while this slice lives.
+                o.evaluate(t, agent_bus, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+            });
         }
 
         // edge sensors and observers: every edge of the current graph is measured; an edge with
@@ -186,8 +193,8 @@ impl Evaluation<'_> {
                 let r = links.row[e];
                 if r != super::links::NOT_LINKED {
                     packet_time = links.held_time[r as usize];
-                    bus[age] = t - packet_time;
-                    bus[lost] = links.lost[r as usize];
+                    bus[age] = R::splat(t - packet_time);
+                    bus[lost] = R::splat(links.lost[r as usize]);
                 }
             }
             let bus = EdgeBus::of_mut(bus);
@@ -200,12 +207,12 @@ impl Evaluation<'_> {
                     other: self.parts.node_keys[edge.sender],
                 };
                 for sensor in sensors {
-                    sensor.measure_in(&at, body, &bodies[edge.sender], bus);
+                    R::with_edge_sensor(&**sensor, |sensor| sensor.measure_in(&at, body, &bodies[edge.sender], bus));
                 }
             }
             let r = edge.observer_x.clone();
             match observer {
-                Some(o) if observe || show => {
+                Some(o) if observe || show => R::with_edge_observer(o, |o| {
                     let mut io = EdgeIo {
                         t,
                         agent_bus,
@@ -232,46 +239,52 @@ impl Evaluation<'_> {
                     // SAFETY: agent i's state.
                     o.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
                     if !observe {
-                        dx[dx_of(&r)].fill(0.0);
+                        dx[dx_of(&r)].fill(R::zero());
                     }
-                }
-                _ => dx[dx_of(&r)].fill(0.0),
+                }),
+                _ => dx[dx_of(&r)].fill(R::zero()),
             }
         }
 
         // protocol
         if let Some(p) = &kind.protocol {
             let r = slot.at(&kind.protocol_x);
-            if init {
-                // SAFETY: agent i's own state.
-                p.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
-            }
-            let mut io = ProtocolIo {
-                t,
-                agent_bus,
-                neighbors: Neighbors::new(self.parts.topology.in_edges(i), edge_bus, edges.start, s.edge, mailbox),
-                message: own_message,
-            };
-            // SAFETY: agent i's state.
-            p.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+            R::with_protocol(&**p, |p| {
+                if init {
+                    // SAFETY: agent i's own state.
+                    p.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
+                }
+                let mut io = ProtocolIo {
+                    t,
+                    agent_bus: &mut *agent_bus,
+                    neighbors: Neighbors::new(self.parts.topology.in_edges(i), edge_bus, edges.start, s.edge, mailbox),
+                    message: &mut *own_message,
+                };
+                // SAFETY: agent i's state.
+                p.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+            });
         }
 
         // inner loop
         if let Some(l) = &kind.inner_loop {
             let r = slot.at(&kind.inner_loop_x);
-            if init {
-                // SAFETY: agent i's own state.
-                l.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
-            }
-            let mut io = InnerLoopIo { t, agent_bus, message: own_message };
-            // SAFETY: agent i's state.
-            l.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+            R::with_inner_loop(&**l, |l| {
+                if init {
+                    // SAFETY: agent i's own state.
+                    l.init(t, agent_bus, unsafe { self.buffers.x.part_mut(r.clone()) });
+                }
+                let mut io = InnerLoopIo { t, agent_bus: &mut *agent_bus, message: &mut *own_message };
+                // SAFETY: agent i's state.
+                l.evaluate(&mut io, unsafe { self.state(r.clone()) }, &mut dx[dx_of(&r)]);
+            });
         }
 
         // plant
         let r = slot.at(&kind.plant_x);
-        // SAFETY: agent i's state.
-        kind.plant.derivative(t, unsafe { self.state(r.clone()) }, agent_bus, &mut dx[dx_of(&r)], own_message);
+        R::with_plant(&*kind.plant, |plant| {
+            // SAFETY: agent i's state.
+            plant.derivative(t, unsafe { self.state(r.clone()) }, agent_bus, &mut dx[dx_of(&r)], own_message)
+        });
 
         pack(self.parts.input_pairs, own_message.numbers(), packed);
 
@@ -284,7 +297,7 @@ impl Evaluation<'_> {
     }
 
     /// d_ij^(k) = p_i^(k) − p_j^(k) on agent i's edges (d = p_i from a reference).
-    fn write_edge_offsets(&self, slot: &AgentSlot, edge_bus: &mut [f64]) {
+    fn write_edge_offsets(&self, slot: &AgentSlot, edge_bus: &mut [R]) {
         let Some((f, offset, derivatives)) = self.parts.formation else { return };
         let dim = f.dim();
         let block = (MAX_OFFSET_ORDER + 1) * dim;

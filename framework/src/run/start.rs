@@ -2,9 +2,10 @@
 
 use super::engine::Engine;
 use super::evaluation::{Finish, Source, Stage, StageInput};
+use super::scalar::RunScalar;
 use super::switching::write_formation;
 
-impl Engine<'_> {
+impl<R: RunScalar> Engine<'_, R> {
     /// Computes the initial state x(0) in the run state: the plants' initial conditions from the
     /// spec (laid out when the state was made), then the initial states of observers, protocols
     /// and inner loops, computed by one evaluation at t = 0 in the order of the graph active at

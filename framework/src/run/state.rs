@@ -7,44 +7,48 @@
 //! schedule, the graphs met so far and the senders of the edge slots. Cloning it is a snapshot;
 //! assigning a clone back restores the run exactly, and two states of one model run side by side.
 //!
-//! Every number lies in a flat `Vec<f64>` laid out by the model (per agent, per node, per edge),
-//! so that several runs of one model could be kept and evaluated together, lane by lane (a
-//! sweep's runs in SIMD lanes, or dual numbers for gradients): the layout is the model's, and
-//! only the numbers are the run's. What is scratch within one step (the RK4 stages, the threads'
+//! Every number lies in a flat `Vec<R>` laid out by the model (per agent, per node, per edge),
+//! `R` the run's scalar ([`RunScalar`]): `f64` for one run, [`F64x4`](crate::lane::F64x4) for
+//! four runs of one model side by side, lane k of every number being run k's
+//! ([`RunState::from_lanes`]). The layout is the model's, and only the numbers are the run's.
+//! What every lane shares (the time, the active graph, the formation's offsets, which the model
+//! gives) is kept once. What is scratch within one step (the RK4 stages, the threads'
 //! flags) is not here but in the [`Executor`](super::Executor).
 
 use super::cursor::Cursor;
 use super::links::LinkState;
+use super::scalar::RunScalar;
 use crate::body::BodyState;
 use crate::model::{Edge, Model, Topology};
 use crate::random::RunSeed;
 use crate::schedule::ScheduleRun;
 
-/// Everything a run of a model changes.
+/// Everything a run of a model changes (four runs' numbers, lane by lane, over
+/// [`F64x4`](crate::lane::F64x4)).
 #[derive(Clone)]
-pub struct RunState {
+pub struct RunState<R: RunScalar = f64> {
     /// The time of `x`, s.
     pub(crate) t: f64,
     /// The state vector.
-    pub(crate) x: Vec<f64>,
-    /// The run's seed and the key of every node's random draws (agents, then references), from
-    /// the seed and the node's name.
+    pub(crate) x: Vec<R>,
+    /// The run's seed (lane 0's, in lanes) and the key of every node's random draws (agents,
+    /// then references), from the seed and the node's name (one per lane).
     pub(crate) seed: RunSeed,
-    pub(crate) node_keys: Vec<u64>,
+    pub(crate) node_keys: Vec<R::Keys>,
     /// The ground truth of every node at the last evaluation.
-    pub(crate) bodies: Vec<BodyState>,
+    pub(crate) bodies: Vec<BodyState<R>>,
     /// The state-derived signals of every node's message (written in phase 1).
-    pub(crate) state_message: Vec<f64>,
+    pub(crate) state_message: Vec<R>,
     /// The input-derived signals of every node's message (written in phase 2), packed
     /// ([`Model::input_pairs`]).
-    pub(crate) input_message: Vec<f64>,
+    pub(crate) input_message: Vec<R>,
     /// The input-derived signals published at the first stage of the previous step, which
     /// edges that deliver late read.
-    pub(crate) delayed: Vec<f64>,
+    pub(crate) delayed: Vec<R>,
     /// The input-derived signals of this step's first stage, to become `delayed`.
-    pub(crate) snapshot: Vec<f64>,
-    pub(crate) agent_bus: Vec<f64>,
-    pub(crate) edge_bus: Vec<f64>,
+    pub(crate) snapshot: Vec<R>,
+    pub(crate) agent_bus: Vec<R>,
+    pub(crate) edge_bus: Vec<R>,
     /// p_i^(k)(t) of every agent: orders 0..=MAX_OFFSET_ORDER, `dim` numbers each.
     pub(crate) offsets: Vec<f64>,
     /// The active graph: an index into the model's topologies, then into `graphs`.
@@ -60,7 +64,7 @@ pub struct RunState {
     /// What a state-dependent schedule keeps.
     pub(crate) schedule: Option<Box<dyn ScheduleRun>>,
     /// The links' packets and what each edge holds, when the links are not ideal.
-    pub(crate) links: Option<LinkState>,
+    pub(crate) links: Option<LinkState<R>>,
     /// Where the run is on its time grid.
     pub(crate) cursor: Cursor,
 }
@@ -112,14 +116,16 @@ impl RunState {
             cursor: Cursor::default(),
         }
     }
+}
 
+impl<R: RunScalar> RunState<R> {
     /// The time of the state, s.
     pub fn t(&self) -> f64 {
         self.t
     }
 
     /// The state vector x.
-    pub fn x(&self) -> &[f64] {
+    pub fn x(&self) -> &[R] {
         &self.x
     }
 

@@ -15,8 +15,9 @@
 
 use super::engine::Engine;
 use super::evaluation::{Finish, Source, Stage, StageInput};
+use super::scalar::RunScalar;
 
-impl Engine<'_> {
+impl<R: RunScalar> Engine<'_, R> {
     /// The first stage of a step at the run's (t, x): k1 = F(t, x), after which everything the
     /// run shows (bodies, buses) belongs to (t, x); then [`finish_step`](Engine::finish_step).
     pub fn first_stage(&mut self) {

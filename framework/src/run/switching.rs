@@ -2,18 +2,22 @@
 //! state-dependent schedule (which may compile new graphs, or give edge slots new senders). Under
 //! [`InactiveEdgePolicy::Freeze`] the observers of the edges that become active restart.
 
+use std::any::Any;
+
 use super::engine::Engine;
 use super::evaluation::{Evaluation, Finish, Source, Stage, StageInput, write_offsets};
 use super::mailbox::Mailbox;
+use super::scalar::RunScalar;
 use super::shared::SharedRead;
 use super::state::RunState;
+use crate::body::BodyState;
 use crate::bus::{AgentBus, EdgeBus};
 use crate::graph::CommGraph;
 use crate::model::{Model, Topology};
 use crate::observer::{EdgeIo, InactiveEdgePolicy};
 use crate::sensor::MeasureContext;
 
-impl Engine<'_> {
+impl<R: RunScalar> Engine<'_, R> {
     /// Activates the graph of the run's time t (call at a switching time, after the step that
     /// ends there). Under [`InactiveEdgePolicy::Freeze`], the observers of edges that become
     /// active are restarted from the measurements at t.
@@ -28,12 +32,20 @@ impl Engine<'_> {
     pub fn update_graph(&mut self) -> bool {
         let (model, state) = (self.model, &mut *self.state);
         let Some(schedule) = state.schedule.as_mut() else { return false };
+        // a state-dependent schedule runs in runs of their own, never in lanes (a sweep does not
+        // pack it, `sweep::lanes`), so its bodies are those of one run
+        let (Some(bodies), Some(x)) = (
+            (&mut state.bodies as &mut dyn Any).downcast_mut::<Vec<BodyState>>(),
+            (&state.x as &dyn Any).downcast_ref::<Vec<f64>>(),
+        ) else {
+            return false;
+        };
         for (i, a) in model.agents.iter().enumerate() {
             let kind = &model.kinds[a.kind as usize];
-            state.bodies[i] = kind.plant.body(&state.x[a.at(&kind.plant_x)]);
+            bodies[i] = kind.plant.body(&x[a.at(&kind.plant_x)]);
         }
         let t = state.t;
-        let Some(graph) = schedule.update(t, &state.bodies) else { return false };
+        let Some(graph) = schedule.update(t, bodies) else { return false };
         if model.slots {
             self.assign_slots(&graph);
             return true;
@@ -79,11 +91,13 @@ impl Engine<'_> {
                 }
             }
         }
-        if let (Some(links), Some(link_model)) = (&mut state.links, &model.links) {
+        // edge slots come with a state-dependent schedule, in runs of their own (above)
+        let keys = (&state.node_keys as &dyn Any).downcast_ref::<Vec<u64>>();
+        if let (Some(links), Some(link_model), Some(keys)) = (&mut state.links, &model.links, keys) {
             let edges = state.edges.as_deref().expect("kept above");
             for &e in &started {
                 let edge = &edges[e];
-                links.reassign(link_model, e, edge.sender, &state.node_keys, edge.receiver);
+                links.reassign(link_model, e, edge.sender, keys, edge.receiver);
             }
         }
         state.formed += 1;
@@ -136,7 +150,9 @@ impl Engine<'_> {
             let bus = EdgeBus::of_mut(&mut state.edge_bus[e * strides.edge..(e + 1) * strides.edge]);
             let at = MeasureContext { t, accepted: true, own: state.node_keys[i], other: state.node_keys[edge.sender] };
             for sensor in kind.sensors_for(edge) {
-                sensor.measure_in(&at, &state.bodies[i], &state.bodies[edge.sender], bus);
+                R::with_edge_sensor(&**sensor, |sensor| {
+                    sensor.measure_in(&at, &state.bodies[i], &state.bodies[edge.sender], bus)
+                });
             }
             let mailbox = Mailbox {
                 state: &state.state_message,
@@ -155,7 +171,12 @@ impl Engine<'_> {
                 neighbor: mailbox.view_edge(e, edge.sender, topology.edge_fresh(e)),
             };
             let z = &mut state.x[edge.observer_x.clone()];
-            if restart { observer.restart(&io, z) } else { observer.init(&io, z) }
+            R::with_edge_observer(
+                observer,
+                |observer| {
+                    if restart { observer.restart(&io, z) } else { observer.init(&io, z) }
+                },
+            );
         }
     }
 
@@ -183,7 +204,7 @@ impl Engine<'_> {
 /// Compiles `graph` over the run's edges, named after its number among the graphs the run formed
 /// (`in range #3`: the schedule's name for its graphs, then the number; the summary and the
 /// recording say when each switch happened and which edges it added and removed).
-fn compile(model: &Model, state: &RunState, graph: &CommGraph, number: usize) -> Topology {
+fn compile<R: RunScalar>(model: &Model, state: &RunState<R>, graph: &CommGraph, number: usize) -> Topology {
     let edges = state.edges.as_deref().unwrap_or(&model.edges);
     let agent_edges: Vec<_> = model.agents.iter().map(|a| a.edges.clone()).collect();
     let mut topology = Topology::compile(graph, edges, &agent_edges, &model.reference_weight, &model.leaders);
@@ -193,7 +214,7 @@ fn compile(model: &Model, state: &RunState, graph: &CommGraph, number: usize) ->
 
 /// Writes p_i^(k)(t) of every agent and d_ij(t) with its derivatives on every edge's bus, at the
 /// run's time.
-pub(crate) fn write_formation(model: &Model, state: &mut RunState) {
+pub(crate) fn write_formation<R: RunScalar>(model: &Model, state: &mut RunState<R>) {
     let (Some(f), Some((offset, derivatives))) = (&model.formation, model.formation_signal) else { return };
     let es = model.layouts.edge.stride();
     let dim = f.dim();

@@ -8,6 +8,7 @@
 //! snapshot restored, or a run stopped and resumed, never takes an update twice.
 
 use crate::clock::SampleClock;
+use crate::lane::Real;
 use crate::observer::UpdateEvent;
 
 /// The packet time of an edge that no link serves (its messages are continuous: no packets).
@@ -24,12 +25,14 @@ pub(crate) fn samples_taken(periods: impl Iterator<Item = f64>, t: f64) -> f64 {
 pub(crate) const PACKET_UNKNOWN: f64 = f64::NAN;
 
 /// What is new since the marks (`mark[0]` the samples taken, `mark[1]` the held packet's
-/// sending time), which are then set to what is now.
-pub(crate) fn take_event(mark: &mut [f64], samples: f64, packet_time: f64) -> UpdateEvent {
-    let packet = !mark[1].is_nan() && packet_time != mark[1];
-    let event = UpdateEvent { sample: samples != mark[0], packet };
-    mark[0] = samples;
-    mark[1] = packet_time;
+/// sending time), which are then set to what is now. In lanes the marks are the same in every
+/// lane (sampling times and packets are the model's), and lane 0's are read.
+pub(crate) fn take_event<R: Real>(mark: &mut [R], samples: f64, packet_time: f64) -> UpdateEvent {
+    let (seen_samples, seen_packet) = (mark[0].lane(0), mark[1].lane(0));
+    let packet = !seen_packet.is_nan() && packet_time != seen_packet;
+    let event = UpdateEvent { sample: samples != seen_samples, packet };
+    mark[0] = R::splat(samples);
+    mark[1] = R::splat(packet_time);
     event
 }
 

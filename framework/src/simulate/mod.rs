@@ -11,6 +11,7 @@
 
 mod adaptive;
 mod external_inputs;
+mod lanes;
 mod sampled_law;
 mod time_loop;
 
@@ -28,6 +29,7 @@ use crate::spec::TimeSpec;
 
 use adaptive::Adaptive;
 pub use external_inputs::InputError;
+pub use lanes::{LaneOutcome, LaneSimulation};
 pub use sampled_law::{HeldInputs, SampledLaw};
 
 /// What a run did.

@@ -6,9 +6,33 @@ use super::sampled_law::{call_due_laws, next_law_time};
 use super::{RunStats, Simulation};
 use crate::error::RunError;
 use crate::record::Recorder;
+use crate::run::Cursor;
 use crate::run::RunView;
 use crate::run::blow_up::first_non_finite;
 use crate::run::engine::Engine;
+
+/// Where a fixed step from the cursor ends.
+pub(super) struct GridStep {
+    pub t_next: f64,
+    /// On `b`, a time the run must land on (the grid restarts there).
+    pub landed: bool,
+    /// On the grid.
+    pub on_grid: bool,
+}
+
+/// The fixed step from the cursor: to the next grid time, shortened to end on `b` (the next
+/// switching or sampling time) or on `until` when it would cross them.
+pub(super) fn grid_step(c: &Cursor, dt: f64, b: f64, until: f64, eps: f64) -> GridStep {
+    let grid = c.grid_start + (c.grid_k + 1) as f64 * dt;
+    if grid >= b - eps {
+        GridStep { t_next: b, landed: true, on_grid: false }
+    } else if grid >= until - eps && (grid - until).abs() > eps {
+        // a stop between grid times: the grid goes on from where it was
+        GridStep { t_next: until, landed: false, on_grid: false }
+    } else {
+        GridStep { t_next: grid, landed: false, on_grid: true }
+    }
+}
 
 impl Simulation {
     /// Integrates from the run's time to `until` (at most the spec's duration), sampling the
@@ -86,16 +110,7 @@ impl Simulation {
             let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample).min(law_time);
             let (t_next, landed) = match self.adaptive.as_mut() {
                 None => {
-                    let c = &net.state.cursor;
-                    let grid = c.grid_start + (c.grid_k + 1) as f64 * dt;
-                    let (t_next, landed, on_grid) = if grid >= b - eps {
-                        (b, true, false)
-                    } else if grid >= until - eps && (grid - until).abs() > eps {
-                        // a stop between grid times: the grid goes on from where it was
-                        (until, false, false)
-                    } else {
-                        (grid, false, true)
-                    };
+                    let GridStep { t_next, landed, on_grid } = grid_step(&net.state.cursor, dt, b, until, eps);
                     self.start.copy_from_slice(net.state.x());
                     net.finish_step(t_next);
                     stats.steps += 1;

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::lanes::LaneWidth;
 use super::metrics::{MetricColumns, Status};
 use super::path::{PathError, SpecPath};
 pub use super::shard::Shard;
@@ -18,7 +19,7 @@ use super::vary::PlannedRun;
 use crate::budget::{Limits, RunEstimate};
 use crate::error::{Location, RunError, SpecError};
 use crate::model::Model;
-use crate::record::{Recorder, SummaryRecorder, SweepRunSummaryFile, TableFormat, TableRecorder};
+use crate::record::{Recorder, Summary, SummaryRecorder, SweepRunSummaryFile, TableFormat, TableRecorder};
 use crate::simulate::Simulation;
 use crate::spec::LoadedSpec;
 
@@ -115,6 +116,10 @@ pub struct PreparedSweep {
     pub stop: Arc<AtomicBool>,
     /// The format of the kept runs' time histories (CSV unless set).
     pub kept_format: TableFormat,
+    /// How many runs to evaluate side by side (one unless set; [`super::lanes`]).
+    pub lanes: LaneWidth,
+    /// Why the runs cannot share lanes, if they cannot ([`super::lanes`]).
+    pub packing: Option<String>,
 }
 
 /// What one run gave.
@@ -204,6 +209,7 @@ impl PreparedSweep {
                 (loaded, model)
             }
         };
+        let packing = super::lanes::packing(&runs, sweep.plan.set.len(), &loaded, &model);
         let sim = Simulation::new(model, loaded.spec.time.clone());
         let mut recorder = SummaryRecorder::new("base", loaded.spec.report.clone());
         recorder.start(&sim.view()).map_err(|e| SpecError::Invalid {
@@ -228,6 +234,8 @@ impl PreparedSweep {
             metrics,
             stop: Arc::new(AtomicBool::new(false)),
             kept_format: TableFormat::Csv,
+            lanes: LaneWidth::One,
+            packing,
         })
     }
 
@@ -283,7 +291,13 @@ impl PreparedSweep {
     pub fn run_one(&self, run: &PlannedRun, keep: Option<&Path>) -> RunRow {
         let started = Instant::now();
         let mut simulate_time = 0.0;
-        let (summary, status, message, t_end) = match self.simulate(run, keep, &mut simulate_time) {
+        let ended = self.simulate(run, keep, &mut simulate_time);
+        self.row(run, ended, started.elapsed().as_secs_f64(), simulate_time)
+    }
+
+    /// The row of a run that ended so, in `wall_time` s of which `simulate_time` simulating.
+    pub(crate) fn row(&self, run: &PlannedRun, ended: RunEnd, wall_time: f64, simulate_time: f64) -> RunRow {
+        let (summary, status, message, t_end) = match ended {
             Ok((summary, t)) => (summary, Status::Ok, String::new(), t),
             Err(stopped) => (stopped.0, stopped.1, stopped.2, stopped.3),
         };
@@ -302,21 +316,21 @@ impl PreparedSweep {
             });
         }
         cells.extend(self.metrics.cells(summary.as_ref(), status, &message, t_end));
-        RunRow { index: run.index, cells, wall_time: started.elapsed().as_secs_f64(), simulate_time, status }
+        RunRow { index: run.index, cells, wall_time, simulate_time, status }
+    }
+
+    /// The run's spec loaded and assembled, or why not.
+    pub(crate) fn assemble(&self, run: &PlannedRun) -> Result<(LoadedSpec, Model), String> {
+        let loaded = self.load(run)?;
+        let model = Model::assemble(&loaded).map_err(|e| e.to_string())?;
+        Ok((loaded, model))
     }
 
     /// The run's summary and final time, or, if it stopped, what it has of its summary, how it
     /// ended, why, and when.
-    #[allow(clippy::type_complexity)]
-    fn simulate(
-        &self,
-        run: &PlannedRun,
-        keep: Option<&Path>,
-        simulate_time: &mut f64,
-    ) -> Result<(Option<crate::record::Summary>, f64), Box<(Option<crate::record::Summary>, Status, String, f64)>> {
+    fn simulate(&self, run: &PlannedRun, keep: Option<&Path>, simulate_time: &mut f64) -> RunEnd {
         let failed = |m: String| Box::new((None, Status::Failed, m, 0.0));
-        let loaded = self.load(run).map_err(failed)?;
-        let model = Model::assemble(&loaded).map_err(|e| failed(e.to_string()))?;
+        let (loaded, model) = self.assemble(run).map_err(failed)?;
         let time = loaded.spec.time.clone();
         let mut sim = Simulation::new(model, time);
         sim.stop_when(self.stop.clone());
@@ -356,14 +370,7 @@ impl PreparedSweep {
             };
             let _ = std::fs::write(dir.join("summary.json"), file.to_json().unwrap_or_default());
         }
-        match result {
-            Ok(stats) => Ok((s, stats.t_final)),
-            Err(e @ (RunError::NonFinite { t, .. } | RunError::OutOfBounds { t, .. })) => {
-                Err(Box::new((s, Status::Diverged, e.to_string(), t)))
-            }
-            Err(e @ RunError::Interrupted { t }) => Err(Box::new((s, Status::Interrupted, e.to_string(), t))),
-            Err(e) => Err(Box::new((s, Status::Failed, e.to_string(), t_end))),
-        }
+        run_end(s, result.map(|stats| stats.t_final), t_end)
     }
 
     /// Runs every run `select` accepts on `threads` threads (each run on one thread), in
@@ -382,6 +389,10 @@ impl PreparedSweep {
             .build()
             .map_err(|e| SweepError::Threads(threads, e.to_string()))?;
         let keep_listed = |k: usize| matches!(&self.sweep.keep, Keep::Runs(list) if list.contains(&k));
+        if self.lanes == LaneWidth::Four && self.packing.is_none() {
+            let (select, keep_listed, done) = (&select, &keep_listed, &done);
+            return Ok(pool.install(|| self.run_all_in_lanes(select, keep_dir, keep_listed, done)));
+        }
         let rows: Vec<RunRow> = pool.install(|| {
             self.runs
                 .par_iter()
@@ -399,6 +410,40 @@ impl PreparedSweep {
                 .collect()
         });
         Ok(rows)
+    }
+
+    /// [`run_all`](Self::run_all) with four runs side by side: the selected runs in groups of
+    /// four by index, the kept ones alone.
+    fn run_all_in_lanes(
+        &self,
+        select: &(impl Fn(usize) -> bool + Sync),
+        keep_dir: &Path,
+        keep_listed: &(impl Fn(usize) -> bool + Sync),
+        done: &(impl Fn() + Sync),
+    ) -> Vec<RunRow> {
+        let (kept, packed): (Vec<&PlannedRun>, Vec<&PlannedRun>) =
+            self.runs.iter().filter(|r| select(r.index)).partition(|r| keep_listed(r.index));
+        let groups: Vec<Vec<&PlannedRun>> =
+            kept.into_iter().map(|r| vec![r]).chain(packed.chunks(crate::run::LANES).map(|c| c.to_vec())).collect();
+        let mut rows: Vec<RunRow> = groups
+            .par_iter()
+            .with_max_len(1)
+            .flat_map_iter(|group| {
+                if self.stop.load(Ordering::Relaxed) {
+                    return Vec::new();
+                }
+                let rows = match group.as_slice() {
+                    [one] if keep_listed(one.index) => {
+                        vec![self.run_one(one, Some(&keep_dir.join(one.index.to_string())))]
+                    }
+                    runs => self.run_in_lanes(runs),
+                };
+                rows.iter().for_each(|_| done());
+                rows
+            })
+            .collect();
+        rows.sort_by_key(|r| r.index);
+        rows
     }
 
     /// The runs that `Worst(metric, k)` keeps among these rows: the k largest values of the
@@ -435,6 +480,23 @@ impl PreparedSweep {
     /// The table of these rows.
     pub fn table(&self, rows: &[RunRow]) -> Table {
         Table { columns: self.columns(), rows: rows.iter().map(|r| r.cells.clone()).collect() }
+    }
+}
+
+/// How a run ended, for its row: its summary and final time, or, if it stopped, what it has of
+/// its summary, how it ended, why, and when.
+pub(crate) type RunEnd = Result<(Option<Summary>, f64), Box<(Option<Summary>, Status, String, f64)>>;
+
+/// The end of a run whose result is `result` (its final time, or its error) and whose summary
+/// is `summary`, recorded up to `t_recorded`.
+pub(crate) fn run_end(summary: Option<Summary>, result: Result<f64, RunError>, t_recorded: f64) -> RunEnd {
+    match result {
+        Ok(t) => Ok((summary, t)),
+        Err(e @ (RunError::NonFinite { t, .. } | RunError::OutOfBounds { t, .. })) => {
+            Err(Box::new((summary, Status::Diverged, e.to_string(), t)))
+        }
+        Err(e @ RunError::Interrupted { t }) => Err(Box::new((summary, Status::Interrupted, e.to_string(), t))),
+        Err(e) => Err(Box::new((summary, Status::Failed, e.to_string(), t_recorded))),
     }
 }
 

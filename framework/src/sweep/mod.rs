@@ -9,6 +9,7 @@
 
 pub mod execute;
 pub mod known_fields;
+pub mod lanes;
 pub mod metrics;
 pub mod output;
 pub mod path;
@@ -22,6 +23,7 @@ pub mod vary;
 pub mod whole;
 
 pub use execute::{InvalidRun, PreparedSweep, RunRow, Shard, SweepError};
+pub use lanes::LaneWidth;
 pub use output::{SweepRecord, merge};
 pub use sweep_file::{Keep, SweepFile, SweepFileError};
 pub use vary::Seeds;

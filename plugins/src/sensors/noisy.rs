@@ -114,7 +114,7 @@ struct Sampler {
 
 impl Sampler {
     /// The sampler of the signals a sensor wrote on bus `B` since `mark`.
-    fn build<B: BusBuffer + ?Sized>(
+    fn build<B: BusBuffer<Number = f64> + ?Sized>(
         rate: Option<f64>,
         noise: &[SignalNoise],
         latency_frames: u32,
@@ -204,7 +204,12 @@ impl Sampler {
     }
 
     /// Measures through `inner` when a sample is due, then adds the noise; holds otherwise.
-    fn measure<B: BusBuffer + ?Sized>(&self, at: &MeasureContext, bus: &mut B, inner: impl FnOnce(&mut B)) {
+    fn measure<B: BusBuffer<Number = f64> + ?Sized>(
+        &self,
+        at: &MeasureContext,
+        bus: &mut B,
+        inner: impl FnOnce(&mut B),
+    ) {
         let Some(clock) = self.clock else {
             inner(bus);
             return;

@@ -526,8 +526,7 @@ mod tests {
     ) -> (Vector3<f64>, Vector3<f64>, VehicleParams, BodyState) {
         let mut h = Harness::new([0.0, 0.0, -9.81]);
         let plant = auv_spec(model).build(&mut h.context("auv", Part::Plant, None)).unwrap();
-        let vehicle = (plant.as_ref() as &dyn std::any::Any).downcast_ref::<SpatialVehicle>().unwrap();
-        let p = vehicle.params().clone();
+        let p = plant.capabilities().take::<VehicleParams>().expect("a vehicle provides its parameters");
         let mut x = vec![0.0; 12];
         plant.initial_state(init, &mut x).unwrap();
         let body = plant.body(&x);

@@ -1,0 +1,151 @@
+//! Four runs of one model in one run state: laying them side by side, reading one out, and
+//! refilling a lane whose run has ended.
+//!
+//! Lane k of every number of a [`RunState<F64x4>`] is run k's; what the runs share (the time,
+//! the active graph, the formation's offsets, the cursor) is kept once. Runs go into lanes as
+//! they are before x(0) is computed ([`RunState::new`]), each with its own initial state and
+//! seed, and the lanes' start computes x(0) for all four.
+
+use super::state::RunState;
+use crate::body::BodyState;
+use crate::lane::F64x4;
+
+/// How many runs a lane state holds.
+pub const LANES: usize = 4;
+
+/// Why runs cannot share lanes.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("runs cannot share lanes: {0}")]
+pub struct LaneMismatch(pub String);
+
+/// Interleaves `numbers` of four runs.
+fn interleave(lanes: [&[f64]; LANES]) -> Vec<F64x4> {
+    (0..lanes[0].len()).map(|i| F64x4::new(std::array::from_fn(|k| lanes[k][i]))).collect()
+}
+
+/// Lane `k` of `lanes` into `out`.
+fn take_into(lanes: &[F64x4], k: usize, out: &mut [f64]) {
+    for (o, v) in out.iter_mut().zip(lanes) {
+        *o = v.0[k];
+    }
+}
+
+/// Lane `from` of `lanes` copied to lane `to`.
+fn copy_lane(lanes: &mut [F64x4], from: usize, to: usize) {
+    for v in lanes {
+        v.0[to] = v.0[from];
+    }
+}
+
+impl RunState<F64x4> {
+    /// Four runs of one model side by side, as they are before x(0) is computed. The runs
+    /// must have the same layout (they come from one model, with other initial states and
+    /// seeds); what they share is taken from the first.
+    pub fn from_lanes(runs: [&RunState; LANES]) -> Result<Self, LaneMismatch> {
+        let first = runs[0];
+        let sizes = |s: &RunState| {
+            (
+                s.x.len(),
+                s.bodies.len(),
+                s.state_message.len(),
+                s.input_message.len(),
+                s.agent_bus.len(),
+                s.edge_bus.len(),
+                s.offsets.len(),
+            )
+        };
+        if let Some(k) = (1..LANES).find(|&k| sizes(runs[k]) != sizes(first)) {
+            return Err(LaneMismatch(format!("run {k} has another layout than run 0")));
+        }
+        if runs.iter().any(|s| s.links.is_some()) {
+            return Err(LaneMismatch("links that lose or delay packets draw each run's own packets".into()));
+        }
+        if runs.iter().any(|s| s.schedule.is_some() || s.edges.is_some()) {
+            return Err(LaneMismatch("a state-dependent schedule gives each run its own graphs".into()));
+        }
+        let of = |f: fn(&RunState) -> &[f64]| interleave(runs.map(f));
+        let bodies = (0..first.bodies.len()).map(|i| crate::by_lane::join_bodies(&runs.map(|s| s.bodies[i]))).collect();
+        Ok(RunState {
+            t: first.t,
+            x: of(|s| &s.x),
+            seed: first.seed,
+            node_keys: (0..first.node_keys.len()).map(|i| runs.map(|s| s.node_keys[i])).collect(),
+            bodies,
+            state_message: of(|s| &s.state_message),
+            input_message: of(|s| &s.input_message),
+            delayed: of(|s| &s.delayed),
+            snapshot: of(|s| &s.snapshot),
+            agent_bus: of(|s| &s.agent_bus),
+            edge_bus: of(|s| &s.edge_bus),
+            offsets: first.offsets.clone(),
+            active: first.active,
+            graphs: Vec::new(),
+            formed: 0,
+            edges: None,
+            schedule: None,
+            links: None,
+            cursor: first.cursor.clone(),
+        })
+    }
+
+    /// Lane `k` written into `run` (a run state of the same model, which keeps its own seed
+    /// and keys): what a recorder of run k reads.
+    pub fn lane_into(&self, k: usize, run: &mut RunState) {
+        run.t = self.t;
+        take_into(&self.x, k, &mut run.x);
+        for (body, lanes) in run.bodies.iter_mut().zip(&self.bodies) {
+            *body = lanes.lane(k);
+        }
+        take_into(&self.state_message, k, &mut run.state_message);
+        take_into(&self.input_message, k, &mut run.input_message);
+        take_into(&self.delayed, k, &mut run.delayed);
+        take_into(&self.snapshot, k, &mut run.snapshot);
+        take_into(&self.agent_bus, k, &mut run.agent_bus);
+        take_into(&self.edge_bus, k, &mut run.edge_bus);
+        run.offsets.copy_from_slice(&self.offsets);
+        run.active = self.active;
+        run.cursor.clone_from(&self.cursor);
+    }
+
+    /// Lane `from`'s numbers copied into lane `to`: a lane whose run has ended goes on computing
+    /// a live run's numbers, which are finite and take the kernels' common paths, and are not
+    /// read.
+    pub(crate) fn refill_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.x,
+            &mut self.state_message,
+            &mut self.input_message,
+            &mut self.delayed,
+            &mut self.snapshot,
+            &mut self.agent_bus,
+            &mut self.edge_bus,
+        ] {
+            copy_lane(v, from, to);
+        }
+        for body in &mut self.bodies {
+            let mut lanes = [BodyState::default(); LANES];
+            for (k, lane) in lanes.iter_mut().enumerate() {
+                *lane = body.lane(if k == to { from } else { k });
+            }
+            *body = crate::by_lane::join_bodies(&lanes);
+        }
+        for keys in &mut self.node_keys {
+            keys[to] = keys[from];
+        }
+    }
+
+    /// The index of the first number of lane `k` of x that is not finite, if one is not.
+    pub(crate) fn first_non_finite_in_lane(&self, k: usize) -> Option<usize> {
+        self.x.iter().position(|v| !v.0[k].is_finite())
+    }
+
+    /// The lanes in which some number of x is not finite.
+    pub(crate) fn lanes_not_finite(&self) -> [bool; LANES] {
+        // v − v is 0 for a finite v and NaN otherwise; a sum of them is 0 exactly when all are
+        let mut sums = F64x4::default();
+        for &v in &self.x {
+            sums += v - v;
+        }
+        std::array::from_fn(|k| sums.0[k] != 0.0)
+    }
+}

@@ -1,0 +1,125 @@
+//! The scalars a run is computed in, and how the engine reaches a part over each.
+//!
+//! The engine is written once over [`RunScalar`]: `f64` for one run, [`F64x4`] for four runs of
+//! one model side by side. A model's parts are built for `f64` (`Box<dyn Plant>`); over
+//! [`F64x4`] the engine calls a part's own lane form when it has one (`in_lanes`, a part
+//! written once over any [`Real`](crate::lane::Real)) and otherwise the part itself, lane by
+//! lane ([`ByLane`]).
+
+use crate::body::BodyState;
+use crate::bus::MessageBus;
+use crate::by_lane::ByLane;
+use crate::inner_loop::InnerLoop;
+use crate::lane::{F64x4, Lane};
+use crate::observer::{AgentObserver, EdgeObserver};
+use crate::plant::Plant;
+use crate::protocol::Protocol;
+use crate::reference::Reference;
+use crate::sensor::{EdgeSensor, Sensor};
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for crate::lane::F64x4 {}
+}
+
+/// A scalar the engine runs a model in: `f64` (one run) or [`F64x4`] (four runs side by side).
+/// Each `with_*` hands `f` the part over this scalar.
+pub trait RunScalar: Lane + sealed::Sealed {
+    /// The plant over this scalar.
+    fn with_plant<T>(p: &dyn Plant, f: impl FnOnce(&dyn Plant<Self>) -> T) -> T;
+    /// An on-board sensor over this scalar.
+    fn with_sensor<T>(s: &dyn Sensor, f: impl FnOnce(&dyn Sensor<Self>) -> T) -> T;
+    /// An edge sensor over this scalar.
+    fn with_edge_sensor<T>(s: &dyn EdgeSensor, f: impl FnOnce(&dyn EdgeSensor<Self>) -> T) -> T;
+    /// An edge observer over this scalar.
+    fn with_edge_observer<T>(o: &dyn EdgeObserver, f: impl FnOnce(&dyn EdgeObserver<Self>) -> T) -> T;
+    /// An agent observer over this scalar.
+    fn with_agent_observer<T>(o: &dyn AgentObserver, f: impl FnOnce(&dyn AgentObserver<Self>) -> T) -> T;
+    /// A protocol over this scalar.
+    fn with_protocol<T>(p: &dyn Protocol, f: impl FnOnce(&dyn Protocol<Self>) -> T) -> T;
+    /// An inner loop over this scalar.
+    fn with_inner_loop<T>(l: &dyn InnerLoop, f: impl FnOnce(&dyn InnerLoop<Self>) -> T) -> T;
+    /// A reference at t (the model's, the same in every lane), its message and body over this
+    /// scalar.
+    fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<Self>) -> BodyState<Self>;
+}
+
+impl RunScalar for f64 {
+    #[inline(always)]
+    fn with_plant<T>(p: &dyn Plant, f: impl FnOnce(&dyn Plant) -> T) -> T {
+        f(p)
+    }
+    #[inline(always)]
+    fn with_sensor<T>(s: &dyn Sensor, f: impl FnOnce(&dyn Sensor) -> T) -> T {
+        f(s)
+    }
+    #[inline(always)]
+    fn with_edge_sensor<T>(s: &dyn EdgeSensor, f: impl FnOnce(&dyn EdgeSensor) -> T) -> T {
+        f(s)
+    }
+    #[inline(always)]
+    fn with_edge_observer<T>(o: &dyn EdgeObserver, f: impl FnOnce(&dyn EdgeObserver) -> T) -> T {
+        f(o)
+    }
+    #[inline(always)]
+    fn with_agent_observer<T>(o: &dyn AgentObserver, f: impl FnOnce(&dyn AgentObserver) -> T) -> T {
+        f(o)
+    }
+    #[inline(always)]
+    fn with_protocol<T>(p: &dyn Protocol, f: impl FnOnce(&dyn Protocol) -> T) -> T {
+        f(p)
+    }
+    #[inline(always)]
+    fn with_inner_loop<T>(l: &dyn InnerLoop, f: impl FnOnce(&dyn InnerLoop) -> T) -> T {
+        f(l)
+    }
+    #[inline(always)]
+    fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus) -> BodyState {
+        r.evaluate(t, message)
+    }
+}
+
+/// The part's own lane form, or the part lane by lane.
+macro_rules! in_lanes_or_by_lane {
+    ($part:expr, $f:expr) => {
+        match $part.in_lanes() {
+            Some(own) => $f(own),
+            None => $f(&ByLane($part)),
+        }
+    };
+}
+
+impl RunScalar for F64x4 {
+    #[inline]
+    fn with_plant<T>(p: &dyn Plant, f: impl FnOnce(&dyn Plant<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(p, f)
+    }
+    #[inline]
+    fn with_sensor<T>(s: &dyn Sensor, f: impl FnOnce(&dyn Sensor<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(s, f)
+    }
+    #[inline]
+    fn with_edge_sensor<T>(s: &dyn EdgeSensor, f: impl FnOnce(&dyn EdgeSensor<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(s, f)
+    }
+    #[inline]
+    fn with_edge_observer<T>(o: &dyn EdgeObserver, f: impl FnOnce(&dyn EdgeObserver<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(o, f)
+    }
+    #[inline]
+    fn with_agent_observer<T>(o: &dyn AgentObserver, f: impl FnOnce(&dyn AgentObserver<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(o, f)
+    }
+    #[inline]
+    fn with_protocol<T>(p: &dyn Protocol, f: impl FnOnce(&dyn Protocol<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(p, f)
+    }
+    #[inline]
+    fn with_inner_loop<T>(l: &dyn InnerLoop, f: impl FnOnce(&dyn InnerLoop<F64x4>) -> T) -> T {
+        in_lanes_or_by_lane!(l, f)
+    }
+    fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<F64x4>) -> BodyState<F64x4> {
+        crate::by_lane::reference_in_lanes(r, t, message)
+    }
+}
