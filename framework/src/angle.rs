@@ -1,21 +1,25 @@
 //! Angles.
 
+use crate::lane::{Mask, Real};
 use std::f64::consts::PI;
 
 /// Wraps an angle to (−π, π].
 #[inline]
-pub fn wrap(a: f64) -> f64 {
-    if a > -PI && a <= PI {
+pub fn wrap<R: Real>(a: R) -> R {
+    let (pi, two_pi) = (R::splat(PI), 2.0 * PI);
+    let inside = a.gt(-pi) & a.le(pi);
+    if inside.all() {
         return a; // the common case, without the floor (a library call on baseline x86-64)
     }
-    let w = a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor();
+    // 2π ⌊·⌋ is ⌊·⌋ 2π: a product of two doubles is the same bits in either order
+    let w = a - ((a + PI) / two_pi).floor() * two_pi;
     // floor puts a = π at −π; the interval is closed at +π
-    if w <= -PI { w + 2.0 * PI } else { w }
+    R::select(inside, a, R::select(w.le(-pi), w + two_pi, w))
 }
 
 /// The angle equal to `a` modulo 2π that is nearest to `near` (to follow a continuous branch).
 #[inline]
-pub fn unwrap_near(a: f64, near: f64) -> f64 {
+pub fn unwrap_near<R: Real>(a: R, near: R) -> R {
     near + wrap(a - near)
 }
 

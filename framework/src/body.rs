@@ -38,6 +38,10 @@ impl<R: Real> Default for BodyState<R> {
 }
 
 impl<R: Real> BodyState<R> {
+    /// The velocity in the body frame.
+    pub fn body_velocity(&self) -> Vector3<R> {
+        self.rotation.transpose() * self.velocity
+    }
     /// Lane `k` of the body (its value, for a dual number).
     pub fn lane(&self, k: usize) -> BodyState {
         BodyState {
@@ -54,11 +58,6 @@ impl BodyState {
     /// The attitude as a unit quaternion (for drawing).
     pub fn attitude(&self) -> UnitQuaternion<f64> {
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rotation))
-    }
-
-    /// The velocity in the body frame.
-    pub fn body_velocity(&self) -> Vector3<f64> {
-        self.rotation.transpose() * self.velocity
     }
 
     /// Whether every number is finite.

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use cohort::error::BuildError;
+use cohort::lane::Real;
 
 /// sign(x) as a sliding-mode law uses it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -16,23 +17,17 @@ pub enum Sign {
 
 impl Sign {
     /// sign(x), or its approximation.
-    #[inline]
-    pub fn apply(&self, x: f64) -> f64 {
+    #[inline(always)]
+    pub fn apply<R: Real>(&self, x: R) -> R {
         match *self {
             Sign::Discontinuous => {
-                if x > 0.0 {
-                    1.0
-                } else if x < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
+                let (zero, one) = (R::zero(), R::one());
+                R::select(x.gt(zero), one, R::select(x.lt(zero), -one, zero))
             }
-            Sign::Tanh(k) => cohort::math::tanh(k * x),
+            Sign::Tanh(k) => (x * k).tanh(),
         }
     }
 
-    /// Checks the slope.
     pub fn validate(&self, field: &str) -> Result<(), BuildError> {
         match self {
             Sign::Tanh(k) if !(k.is_finite() && *k > 0.0) => {

@@ -114,7 +114,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     }
     if args.check {
         let mut text = plan_text(&prepared, shard, chosen);
-        text.push_str(&lanes_text(&prepared, args.lanes.unwrap_or(LaneWidth::Four)));
+        text.push_str(&lanes_text(&prepared, args.lanes.unwrap_or_else(|| prepared.widest_that_pays())));
         text.push('\n');
         super::say(text);
         return Ok(());
@@ -124,7 +124,9 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let mut prepared = prepared;
     prepared.stop = super::interrupt::stop_flag();
     prepared.kept_format = args.format.into();
-    prepared.lanes = args.lanes.unwrap_or(LaneWidth::Four);
+    if let Some(lanes) = args.lanes {
+        prepared.lanes = lanes;
+    }
     let said = std::sync::atomic::AtomicBool::new(false);
     let runs_dir = out.join("runs");
     let outcome = prepared
@@ -200,15 +202,19 @@ fn plan_text(p: &PreparedSweep, shard: Option<Shard>, chosen: usize) -> String {
 
 /// How the runs are evaluated: in lanes, or alone and why.
 fn lanes_text(p: &PreparedSweep, lanes: LaneWidth) -> String {
-    match (lanes, &p.packing) {
-        (LaneWidth::Four, None) => {
+    match (lanes, &p.packing, &p.part_without_lanes) {
+        (LaneWidth::Four, Some(why), _) => format!("lanes: each run alone, because {why}"),
+        (LaneWidth::Four, None, None) => {
             "lanes: 4 runs side by side on each thread (runs kept with their outputs run alone)".into()
         }
-        (LaneWidth::Four, Some(why)) => format!("lanes: each run alone, because {why}"),
-        (LaneWidth::One, None) => "lanes: each run alone (--lanes 1)".into(),
-        (LaneWidth::One, Some(why)) => {
-            format!("lanes: each run alone (--lanes 1; they could not share lanes anyway: {why})")
-        }
+        (LaneWidth::Four, None, Some(part)) => format!(
+            "lanes: 4 runs side by side on each thread (asked by --lanes 4; the part {part} has no lane form and runs one lane at a time, slower than each run alone)"
+        ),
+        (LaneWidth::One, Some(why), _) => format!("lanes: each run alone ({why})"),
+        (LaneWidth::One, None, Some(part)) => format!(
+            "lanes: each run alone (the runs could share lanes, but the part {part} has no lane form: `--lanes 4` runs it one lane at a time, slower)"
+        ),
+        (LaneWidth::One, None, None) => "lanes: each run alone (--lanes 1)".into(),
     }
 }
 

@@ -35,6 +35,30 @@ pub fn use_avx2(on: bool) {
     AVX2.store(if on && detected() { 2 } else { 1 }, Ordering::Relaxed);
 }
 
+/// Runs `f` compiled for AVX2 where [`has_avx2`] says so (`f` inlines into a function with the
+/// feature, and what it calls on lanes into it), and as it is otherwise.
+#[inline(always)]
+pub fn vectorized<T>(f: impl FnOnce() -> T) -> T {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if has_avx2() {
+            // SAFETY: the processor runs AVX2 (asked above).
+            return unsafe { with_avx2(f) };
+        }
+    }
+    f()
+}
+
+/// `f()`, compiled with AVX2.
+///
+/// # Safety
+/// The processor must run AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn with_avx2<T>(f: impl FnOnce() -> T) -> T {
+    f()
+}
+
 /// Whether the processor runs AVX2.
 fn detected() -> bool {
     #[cfg(target_arch = "x86_64")]

@@ -181,6 +181,10 @@ impl<L: Lane, const N: usize> Real for Dual<L, N> {
         self.value.lane(k)
     }
     #[inline]
+    fn from_lanes(f: impl FnMut(usize) -> f64) -> Self {
+        Self::constant(L::from_lanes(f))
+    }
+    #[inline]
     fn lt(self, o: Self) -> L::Mask {
         self.value.lt(o.value)
     }
@@ -227,6 +231,20 @@ impl<L: Lane, const N: usize> Real for Dual<L, N> {
     #[inline]
     fn max(self, o: Self) -> Self {
         Self::select(self.value.gt(o.value) | o.value.is_nan(), self, o)
+    }
+    #[inline(always)]
+    fn wide<T>(f: impl FnOnce() -> T) -> T {
+        L::wide(f)
+    }
+    /// ⌊x⌋: flat between the integers.
+    #[inline]
+    fn floor(self) -> Self {
+        Self::constant(self.value.floor())
+    }
+    /// xᵖ, d/dx = p xᵖ⁻¹.
+    #[inline]
+    fn powf(self, p: f64) -> Self {
+        self.chain(self.value.powf(p), self.value.powf(p - 1.0) * p)
     }
     /// |x| sign(s): the tangent turns with the sign.
     #[inline]

@@ -217,6 +217,10 @@ impl Real for F64x4 {
         self.0[k]
     }
     #[inline]
+    fn from_lanes(f: impl FnMut(usize) -> f64) -> Self {
+        F64x4(std::array::from_fn(f))
+    }
+    #[inline]
     fn lt(self, other: Self) -> M64x4 {
         self.compare(other, |a, b| a < b)
     }
@@ -263,6 +267,18 @@ impl Real for F64x4 {
         let (a, s) = (self.to_bits().0, sign.to_bits().0);
         let put = |k: usize| (a[k] & !SIGN) | (s[k] & SIGN);
         F64x4::from_bits(U64x4([put(0), put(1), put(2), put(3)]))
+    }
+    #[inline(always)]
+    fn wide<T>(f: impl FnOnce() -> T) -> T {
+        super::vectorized(f)
+    }
+    #[inline]
+    fn floor(self) -> Self {
+        self.each(f64::floor)
+    }
+    #[inline]
+    fn powf(self, p: f64) -> Self {
+        self.each(|x| x.powf(p))
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {

@@ -31,10 +31,12 @@ mod dispatch;
 mod dual;
 mod f64x4;
 mod scalar;
+mod vectors;
 
-pub use dispatch::{has_avx2, use_avx2};
+pub use dispatch::{has_avx2, use_avx2, vectorized};
 pub use dual::Dual;
 pub use f64x4::{F64x4, M64x4, U64x4};
+pub use vectors::{Blend, choose, norm, norm_squared, splat_vector};
 
 #[cfg(test)]
 mod tests;
@@ -95,6 +97,9 @@ pub trait Real:
     fn splat(x: f64) -> Self;
     /// The value of lane `k` (a dual number's value, not its derivatives).
     fn lane(self, k: usize) -> f64;
+    /// The number whose lane k is `f(k)`: a quantity computed lane by lane in `f64` (for a
+    /// dual number, a constant: what is computed outside the lanes carries no derivative).
+    fn from_lanes(f: impl FnMut(usize) -> f64) -> Self;
 
     /// `self < other`, lane by lane (false where either is NaN).
     fn lt(self, other: Self) -> Self::Mask;
@@ -132,6 +137,10 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
     /// |x| with the sign of `sign`.
     fn copysign(self, sign: Self) -> Self;
+    /// ⌊x⌋ (the C library's, lane by lane; no derivative).
+    fn floor(self) -> Self;
+    /// xᵖ for a constant p (the C library's `pow`, lane by lane).
+    fn powf(self, p: f64) -> Self;
     /// x limited to [lo, hi], as `f64::clamp` (NaN stays NaN).
     #[inline]
     fn clamp(self, lo: f64, hi: f64) -> Self {
@@ -159,6 +168,16 @@ pub trait Real:
     fn exp(self) -> Self;
     /// arcsin x for |x| ≤ 1 ([`crate::math::asin`]).
     fn asin(self) -> Self;
+
+    /// `f()`, compiled for the widest instructions this processor runs when `Self` holds several
+    /// lanes ([`vectorized`]: AVX2 for [`F64x4`]), and as it is for one run. A part written
+    /// over `R` wraps the body of each method that computes, `R::wide(|| ...)`, so that its
+    /// lane form runs four-wide: the choice is made once per call, and everything the body
+    /// calls on lanes inlines into it.
+    #[inline(always)]
+    fn wide<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
 }
 
 /// A [`Real`] made of IEEE doubles whose bits the kernels of [`crate::math`] may use: `f64` and

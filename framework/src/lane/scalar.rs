@@ -34,6 +34,10 @@ impl Real for f64 {
         self
     }
     #[inline]
+    fn from_lanes(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+    #[inline]
     fn lt(self, other: Self) -> bool {
         self < other
     }
@@ -82,26 +86,34 @@ impl Real for f64 {
         f64::copysign(self, sign)
     }
     #[inline]
+    fn floor(self) -> Self {
+        f64::floor(self)
+    }
+    #[inline]
+    fn powf(self, p: f64) -> Self {
+        f64::powf(self, p)
+    }
+    #[inline]
     fn clamp(self, lo: f64, hi: f64) -> Self {
         f64::clamp(self, lo, hi)
     }
-    #[inline]
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         kernels::sin_cos(self)
     }
-    #[inline]
+    #[inline(always)]
     fn atan2(self, x: Self) -> Self {
         kernels::atan2(self, x)
     }
-    #[inline]
+    #[inline(always)]
     fn tanh(self) -> Self {
         kernels::tanh(self)
     }
-    #[inline]
+    #[inline(always)]
     fn exp(self) -> Self {
         kernels::exp(self)
     }
-    #[inline]
+    #[inline(always)]
     fn asin(self) -> Self {
         kernels::asin(self)
     }

@@ -47,6 +47,41 @@ impl AgentKind {
         if edge.reference { &self.reference_sensors } else { &self.edge_sensors }
     }
 
+    /// The first part of this kind written for `f64` alone (no lane form: in lanes it runs one
+    /// lane at a time, [`crate::by_lane`]), if any.
+    pub fn part_without_lanes(&self) -> Option<Part> {
+        let sensors = |list: &[Box<dyn Sensor>]| list.iter().position(|s| s.in_lanes().is_none());
+        let edge_sensors = |list: &[Box<dyn EdgeSensor>]| list.iter().position(|s| s.in_lanes().is_none());
+        if self.plant.in_lanes().is_none() {
+            return Some(Part::Plant);
+        }
+        if let Some(k) = sensors(&self.sensors) {
+            return Some(Part::Sensor(k));
+        }
+        if self.agent_observer.as_ref().is_some_and(|o| o.in_lanes().is_none()) {
+            return Some(Part::AgentObserver);
+        }
+        if let Some(k) = edge_sensors(&self.edge_sensors) {
+            return Some(Part::EdgeSensor(k));
+        }
+        if self.edge_observer.as_ref().is_some_and(|o| o.in_lanes().is_none()) {
+            return Some(Part::EdgeObserver);
+        }
+        if let Some(k) = edge_sensors(&self.reference_sensors) {
+            return Some(Part::ReferenceSensor(k));
+        }
+        if self.reference_observer.as_ref().is_some_and(|o| o.in_lanes().is_none()) {
+            return Some(Part::ReferenceObserver);
+        }
+        if self.protocol.as_ref().is_some_and(|p| p.in_lanes().is_none()) {
+            return Some(Part::Protocol);
+        }
+        if self.inner_loop.as_ref().is_some_and(|l| l.in_lanes().is_none()) {
+            return Some(Part::InnerLoop);
+        }
+        None
+    }
+
     /// Whether the kind's parts write the agent-bus signal `name`.
     pub fn writes(&self, name: &str) -> bool {
         self.ports.iter().any(|p| p.bus == Bus::Agent && p.access == Access::Write && p.name == name)

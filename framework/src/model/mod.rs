@@ -202,6 +202,16 @@ impl Model {
         self.clocks.iter().map(|c| 1.0 / c.period()).chain(links).collect()
     }
 
+    /// The first part (its plugin's name and its slot) written for `f64` alone, which a run in
+    /// lanes calls one lane at a time ([`crate::by_lane`]), if any.
+    pub fn part_without_lanes(&self) -> Option<String> {
+        self.kinds.iter().find_map(|kind| {
+            let part = kind.part_without_lanes()?;
+            let name = kind.names.iter().find(|(p, _)| *p == part).map_or("?", |(_, n)| *n);
+            Some(format!("`{name}` ({part})"))
+        })
+    }
+
     /// Whether the spec's links are not ideal (packets at a rate, delayed or lost).
     pub fn has_links(&self) -> bool {
         self.links.is_some()

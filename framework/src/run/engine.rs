@@ -32,25 +32,31 @@ impl<'a, R: RunScalar> Engine<'a, R> {
         let n = eval.parts.agents.len();
         debug_assert_eq!(plan.threads.len(), threads);
         let barrier = super::team::SpinBarrier::new(threads);
+        // over lanes, the engine's own loops (stage states, the RK4 sum, the copies) run four-wide
         team.run(&|id| {
-            if id == 0 {
-                eval.references_in_place(&model.references);
-            }
-            // SAFETY: each agent's phase 1 runs on exactly one thread (contiguous chunks of
-            // agents, which stream through memory and share no cache line but at their ends:
-            // that beat running phase 1 on the plan's thread of each agent); the barrier ends
-            // every phase 1 before any phase 2; each agent's phase 2 runs on the one thread of
-            // the plan, after its fresh senders on other threads are done (their flags hold
-            // this epoch); senders on the same thread come earlier in its list.
-            unsafe {
-                for i in id * n / threads..(id + 1) * n / threads {
-                    eval.phase_one(i);
-                }
-                if threads > 1 {
-                    barrier.wait();
-                }
-                eval.phase_two_of(&plan.threads[id], id);
-            }
+            R::wide(
+                #[inline(always)]
+                || {
+                    if id == 0 {
+                        eval.references_in_place(&model.references);
+                    }
+                    // SAFETY: each agent's phase 1 runs on exactly one thread (contiguous chunks of
+                    // agents, which stream through memory and share no cache line but at their ends:
+                    // that beat running phase 1 on the plan's thread of each agent); the barrier ends
+                    // every phase 1 before any phase 2; each agent's phase 2 runs on the one thread of
+                    // the plan, after its fresh senders on other threads are done (their flags hold
+                    // this epoch); senders on the same thread come earlier in its list.
+                    unsafe {
+                        for i in id * n / threads..(id + 1) * n / threads {
+                            eval.phase_one(i);
+                        }
+                        if threads > 1 {
+                            barrier.wait();
+                        }
+                        eval.phase_two_of(&plan.threads[id], id);
+                    }
+                },
+            )
         });
     }
 

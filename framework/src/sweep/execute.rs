@@ -116,10 +116,14 @@ pub struct PreparedSweep {
     pub stop: Arc<AtomicBool>,
     /// The format of the kept runs' time histories (CSV unless set).
     pub kept_format: TableFormat,
-    /// How many runs to evaluate side by side (one unless set; [`super::lanes`]).
+    /// How many runs to evaluate side by side ([`super::lanes`]; by default the widest that pays,
+    /// [`PreparedSweep::widest_that_pays`]).
     pub lanes: LaneWidth,
     /// Why the runs cannot share lanes, if they cannot ([`super::lanes`]).
     pub packing: Option<String>,
+    /// A part of the base spec written for `f64` alone (in lanes it runs one lane at a time,
+    /// which costs more than lanes save), if any.
+    pub part_without_lanes: Option<String>,
 }
 
 /// What one run gave.
@@ -210,6 +214,7 @@ impl PreparedSweep {
             }
         };
         let packing = super::lanes::packing(&runs, sweep.plan.set.len(), &loaded, &model);
+        let part_without_lanes = model.part_without_lanes();
         let sim = Simulation::new(model, loaded.spec.time.clone());
         let mut recorder = SummaryRecorder::new("base", loaded.spec.report.clone());
         recorder.start(&sim.view()).map_err(|e| SpecError::Invalid {
@@ -236,7 +241,9 @@ impl PreparedSweep {
             kept_format: TableFormat::Csv,
             lanes: LaneWidth::One,
             packing,
-        })
+            part_without_lanes,
+        }
+        .with_widest_lanes_that_pay())
     }
 
     /// The table's columns: `index`, `seed`, the varied values, the metrics.

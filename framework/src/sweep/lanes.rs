@@ -50,6 +50,22 @@ impl LaneWidth {
     }
 }
 
+impl PreparedSweep {
+    /// The widest lanes that pay: four where the runs share lanes and every part has a lane form
+    /// (a part written for `f64` alone runs one lane at a time in lanes, which costs more than
+    /// the lanes save: 2.8x the time of the runs alone with the paper's parts so, measured), one
+    /// otherwise.
+    pub fn widest_that_pays(&self) -> LaneWidth {
+        if self.packing.is_none() && self.part_without_lanes.is_none() { LaneWidth::Four } else { LaneWidth::One }
+    }
+
+    /// The sweep with [`lanes`](PreparedSweep::lanes) set to the widest that pays.
+    pub(crate) fn with_widest_lanes_that_pay(mut self) -> Self {
+        self.lanes = self.widest_that_pays();
+        self
+    }
+}
+
 /// Whether a written path only sets a starting value: a seed or an initial condition.
 fn starts_only(segments: &[Segment]) -> bool {
     match segments {

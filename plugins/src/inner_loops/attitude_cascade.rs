@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
 use cohort::inner_loop::{Demand, DemandIssue};
+use cohort::lane::{F64x4, Real, splat_vector};
 use cohort::prelude::*;
 
 use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with};
@@ -209,50 +210,56 @@ enum RateSource {
 }
 
 /// What the cascade computes from the agent bus before any filter state is used.
-struct Resolved {
-    r: Matrix3<f64>,
-    trig: EulerTrig,
-    eta: Vector3<f64>,
-    eta_dot: Vector3<f64>,
-    omega: Vector3<f64>,
-    xi_dot: Vector3<f64>,
-    mu: Vector3<f64>,
-    resolution: super::attitude_resolution::Resolution,
+struct Resolved<R: Real> {
+    r: Matrix3<R>,
+    trig: EulerTrig<R>,
+    eta: Vector3<R>,
+    eta_dot: Vector3<R>,
+    omega: Vector3<R>,
+    xi_dot: Vector3<R>,
+    mu: Vector3<R>,
+    resolution: super::attitude_resolution::Resolution<R>,
 }
 
 impl AttitudeCascade {
-    fn resolve(&self, bus: &AgentBus) -> Resolved {
+    fn resolve<R: Real>(&self, bus: &AgentBus<R>) -> Resolved<R> {
         let p = &self.params;
-        let r = self.rotation.get(bus);
-        let eta = self.euler.get(bus);
-        let omega = self.angular_rate.get(bus);
-        let trig = self.trig.get(bus);
-        let xi_dot = r * self.body_velocity.get(bus);
-        let mu = p.damping_acceleration(&r, &self.body_velocity.get(bus)) + self.virtual_acceleration.get(bus)
-            - p.weight / p.mass;
+        let r = self.rotation.load(bus);
+        let eta = self.euler.load(bus);
+        let omega = self.angular_rate.load(bus);
+        let trig = self.trig.load(bus);
+        let xi_dot = r * self.body_velocity.load(bus);
+        let mu = p.damping_acceleration(&r, &self.body_velocity.load(bus)) + self.virtual_acceleration.load(bus)
+            - splat_vector(&(p.weight / p.mass));
         let resolution = resolve_bounded(p.thrust_axis, &mu, &eta, &trig, &self.bounds);
         Resolved { r, trig, eta, eta_dot: trig.euler_rate(&omega), omega, xi_dot, mu, resolution }
     }
 
     /// η̇_d exactly, and the jerk to publish.
-    fn exact_rate(&self, s: &Resolved, virtual_rate: [f64; 4]) -> (Vector3<f64>, Vector3<f64>) {
+    fn exact_rate<R: Real>(&self, s: &Resolved<R>, virtual_rate: [R; 4]) -> (Vector3<R>, Vector3<R>) {
         let p = &self.params;
         let u = s.resolution.thrust;
         let d_xi = p.inertial_damping(&s.r);
         let xi_ddot = p.acceleration(&s.r, u, &s.xi_dot);
-        let nu_dot = Vector3::new(virtual_rate[0], virtual_rate[1], virtual_rate[2]) - virtual_rate[3] * xi_ddot;
+        let nu_dot = Vector3::new(virtual_rate[0], virtual_rate[1], virtual_rate[2]) - xi_ddot * virtual_rate[3];
         let r_dot = s.r * skew(&s.omega);
-        let damping = Matrix3::from_diagonal(&p.linear_damping);
-        let d_xi_dot = (r_dot * damping * s.r.transpose() + s.r * damping * r_dot.transpose()) / p.mass;
+        let damping = Matrix3::from_diagonal(&splat_vector(&p.linear_damping));
+        let d_xi_dot = (r_dot * damping * s.r.transpose() + s.r * damping * r_dot.transpose()) / R::splat(p.mass);
         let mu_dot = d_xi_dot * s.xi_dot + d_xi * xi_ddot + nu_dot;
-        let u_dot = if u > 0.0 { s.mu.dot(&mu_dot) / u } else { 0.0 };
-        let e_k = p.thrust_axis.unit();
+        let u_dot = R::choose(u.gt(R::zero()), || s.mu.dot(&mu_dot) / u, R::zero);
+        let e_k = splat_vector(&p.thrust_axis.unit());
         let jerk = s.r * s.omega.cross(&e_k) * u + s.r * e_k * u_dot - d_xi_dot * s.xi_dot - d_xi * xi_ddot;
         (resolve_rate_with(p.thrust_axis, &s.mu, &mu_dot, &s.eta_dot, &s.trig), jerk)
     }
 }
 
-impl InnerLoop for AttitudeCascade {
+/// Written once over the run's scalar: one run, or four side by side, each lane taking its own
+/// branches of the resolution (the arcsin clamp, `max_tilt`, the reversed thrust).
+impl<R: Real> InnerLoop<R> for AttitudeCascade {
+    fn in_lanes(&self) -> Option<&dyn InnerLoop<F64x4>> {
+        Some(self)
+    }
+
     /// The resolution of the feedforward alone (see [`super::demand_check`]).
     fn demand_issue(&self, demand: &Demand) -> Option<DemandIssue> {
         super::demand_check::demand_issue(&self.params, &self.bounds, demand)
@@ -266,7 +273,7 @@ impl InnerLoop for AttitudeCascade {
     }
 
     /// q(0) = η_d(0) for the dependent angles.
-    fn init(&self, _t: f64, bus: &AgentBus, q: &mut [f64]) {
+    fn init(&self, _t: f64, bus: &AgentBus<R>, q: &mut [R]) {
         if let RateSource::Dirty { .. } = self.rate {
             let s = self.resolve(bus);
             for (k, &idx) in self.dependent.iter().enumerate() {
@@ -275,39 +282,44 @@ impl InnerLoop for AttitudeCascade {
         }
     }
 
-    fn evaluate(&self, io: &mut InnerLoopIo<'_>, q: &[f64], dq: &mut [f64]) {
-        let s = self.resolve(io.agent_bus);
-        let eta_d = s.resolution.attitude;
-        let mut eta_d_dot = Vector3::zeros();
-        match &self.rate {
-            RateSource::Dirty { time_constant } => {
-                for (k, &idx) in self.dependent.iter().enumerate() {
-                    let rate = wrap(eta_d[idx] - q[k]) / time_constant;
-                    dq[k] = rate;
-                    eta_d_dot[idx] = rate;
+    fn evaluate(&self, io: &mut InnerLoopIo<'_, R>, q: &[R], dq: &mut [R]) {
+        R::wide(
+            #[inline(always)]
+            || {
+                let s = self.resolve(io.agent_bus);
+                let eta_d = s.resolution.attitude;
+                let mut eta_d_dot = Vector3::zeros();
+                match &self.rate {
+                    RateSource::Dirty { time_constant } => {
+                        for (k, &idx) in self.dependent.iter().enumerate() {
+                            let rate = wrap(eta_d[idx] - q[k]) / *time_constant;
+                            dq[k] = rate;
+                            eta_d_dot[idx] = rate;
+                        }
+                    }
+                    RateSource::Exact { virtual_rate, jerk } => {
+                        let (rate, j) = self.exact_rate(&s, virtual_rate.load(io.agent_bus));
+                        eta_d_dot = rate;
+                        jerk.store(io.message, j);
+                    }
                 }
-            }
-            RateSource::Exact { virtual_rate, jerk } => {
-                let (rate, j) = self.exact_rate(&s, virtual_rate.get(io.agent_bus));
-                eta_d_dot = rate;
-                jerk.set(io.message, j);
-            }
-        }
-        let mut tau_tilde = Vector3::zeros();
-        tau_tilde[self.params.thrust_axis.index()] = self.independent.get(io.agent_bus);
-        for (k, &idx) in self.dependent.iter().enumerate() {
-            let error = wrap(s.eta[idx] - eta_d[idx]);
-            let error_rate = s.eta_dot[idx] - eta_d_dot[idx];
-            tau_tilde[idx] = self.tracking[k].command(error, error_rate);
-        }
-        let tau = self.params.torque_for(&s.trig, &s.eta_dot, &s.omega, &tau_tilde);
-        let thrust = self.params.mass * s.resolution.thrust;
-        self.actuation.set(io.agent_bus, [thrust, tau.x, tau.y, tau.z]);
-        self.desired.set(io.agent_bus, eta_d);
-        eta_d_dot[self.params.thrust_axis.index()] = s.eta_dot[self.params.thrust_axis.index()];
-        self.desired_rate.set(io.agent_bus, eta_d_dot);
-        self.command.set(io.agent_bus, tau_tilde);
-        self.clipped.set(io.agent_bus, if s.resolution.clipped { 1.0 } else { 0.0 });
-        self.asin_argument.set(io.agent_bus, s.resolution.asin_argument);
+                let mut tau_tilde = Vector3::zeros();
+                tau_tilde[self.params.thrust_axis.index()] = self.independent.load(io.agent_bus);
+                for (k, &idx) in self.dependent.iter().enumerate() {
+                    let error = wrap(s.eta[idx] - eta_d[idx]);
+                    let error_rate = s.eta_dot[idx] - eta_d_dot[idx];
+                    tau_tilde[idx] = self.tracking[k].command(error, error_rate);
+                }
+                let tau = self.params.torque_for(&s.trig, &s.eta_dot, &s.omega, &tau_tilde);
+                let thrust = s.resolution.thrust * self.params.mass;
+                self.actuation.store(io.agent_bus, [thrust, tau.x, tau.y, tau.z]);
+                self.desired.store(io.agent_bus, eta_d);
+                eta_d_dot[self.params.thrust_axis.index()] = s.eta_dot[self.params.thrust_axis.index()];
+                self.desired_rate.store(io.agent_bus, eta_d_dot);
+                self.command.store(io.agent_bus, tau_tilde);
+                self.clipped.store(io.agent_bus, R::select(s.resolution.clipped, R::one(), R::zero()));
+                self.asin_argument.store(io.agent_bus, s.resolution.asin_argument);
+            },
+        )
     }
 }

@@ -22,72 +22,95 @@
 use nalgebra::Vector3;
 
 use cohort::angle::{unwrap_near, wrap};
-use cohort::math::{atan2, sin_cos};
+use cohort::lane::{Blend, Mask, Real, choose, norm};
 
 use crate::vehicle::Axis;
 use crate::vehicle::euler::EulerTrig;
 
-/// The outcome of the resolution.
+/// The outcome of the resolution, over the run's scalar `R` (in lanes, each lane's own).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Resolution {
+pub struct Resolution<R: Real = f64> {
     /// u = |μ|, the thrust acceleration, m/s² (under [`ResolutionBounds`], μ's part along the
     /// thrust axis, negative for a reversed thrust).
-    pub thrust: f64,
+    pub thrust: R,
     /// η_d; its independent angle is the current one.
-    pub attitude: Vector3<f64>,
+    pub attitude: Vector3<R>,
     /// Whether η_d fails to realise μ: an arcsin argument was clipped, μ = 0 left the attitude
     /// undetermined, or a [`ResolutionBounds::max_tilt`] held an angle back.
-    pub clipped: bool,
+    pub clipped: R::Mask,
     /// The arcsin argument before clipping (0 when μ = 0); |·| near 1 means the resolution is
     /// near its singularity.
-    pub asin_argument: f64,
+    pub asin_argument: R,
 }
 
-fn asin_clipped(x: f64) -> (f64, bool) {
-    if x > 1.0 {
-        (std::f64::consts::FRAC_PI_2, true)
-    } else if x < -1.0 {
-        (-std::f64::consts::FRAC_PI_2, true)
-    } else {
-        (cohort::math::asin(x), false)
+impl<R: Real> Blend<R> for Resolution<R> {
+    #[inline(always)]
+    fn blend(mask: R::Mask, a: Self, b: Self) -> Self {
+        Resolution {
+            thrust: R::select(mask, a.thrust, b.thrust),
+            attitude: Vector3::blend(mask, a.attitude, b.attitude),
+            clipped: (mask & a.clipped) | (!mask & b.clipped),
+            asin_argument: R::select(mask, a.asin_argument, b.asin_argument),
+        }
     }
+}
+
+/// x == c, lane by lane.
+#[inline(always)]
+fn equals<R: Real>(x: R, c: f64) -> R::Mask {
+    let c = R::splat(c);
+    x.le(c) & x.ge(c)
+}
+
+/// asin x, with x outside [−1, 1] clipped to ±π/2 (and reported).
+#[inline]
+fn asin_clipped<R: Real>(x: R) -> (R, R::Mask) {
+    let (above, below) = (x.gt(R::one()), x.lt(-R::one()));
+    let clipped = above | below;
+    let half_pi = R::splat(std::f64::consts::FRAC_PI_2);
+    (choose(!clipped, || x.asin(), || R::select(above, half_pi, -half_pi)), clipped)
 }
 
 /// The resolution for a vehicle with thrust along `axis`, desired acceleration term `mu` and
 /// current attitude `eta`.
-pub fn resolve(axis: Axis, mu: &Vector3<f64>, eta: &Vector3<f64>) -> Resolution {
+pub fn resolve<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>) -> Resolution<R> {
     resolve_with(axis, mu, eta, &EulerTrig::new(eta))
 }
 
 /// [`resolve`] given the trigonometry of `eta` (which the attitude sensor computed already).
-pub fn resolve_with(axis: Axis, mu: &Vector3<f64>, eta: &Vector3<f64>, trig: &EulerTrig) -> Resolution {
-    let u = mu.norm();
-    if u == 0.0 || !u.is_finite() {
-        return Resolution { thrust: 0.0, attitude: *eta, clipped: true, asin_argument: 0.0 };
+pub fn resolve_with<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>, trig: &EulerTrig<R>) -> Resolution<R> {
+    let u = norm(mu);
+    // u = 0 leaves the attitude undetermined; u − u is 0 exactly when u is finite
+    let degenerate = equals(u, 0.0) | !equals(u - u, 0.0);
+    let undetermined =
+        || Resolution { thrust: R::zero(), attitude: *eta, clipped: degenerate, asin_argument: R::zero() };
+    if degenerate.all() {
+        return undetermined();
     }
     let (phi, theta, psi) = (eta.x, eta.y, eta.z);
-    match axis {
+    let resolved = match axis {
         Axis::X => {
             let asin_argument = -mu.z / u;
             let (theta_d, clipped) = asin_clipped(asin_argument);
-            let psi_d = unwrap_near(atan2(mu.y, mu.x), psi);
+            let psi_d = unwrap_near(mu.y.atan2(mu.x), psi);
             Resolution { thrust: u, attitude: Vector3::new(phi, theta_d, psi_d), clipped, asin_argument }
         }
         Axis::Y => {
             let asin_argument = mu.z / (u * trig.ctheta);
             let (phi_d, clipped) = asin_clipped(asin_argument);
-            let (sphi, cphi) = sin_cos(phi_d);
-            let psi_d = unwrap_near(atan2(mu.y, mu.x) - atan2(cphi, sphi * trig.stheta), psi);
+            let (sphi, cphi) = phi_d.sin_cos();
+            let psi_d = unwrap_near(mu.y.atan2(mu.x) - cphi.atan2(sphi * trig.stheta), psi);
             Resolution { thrust: u, attitude: Vector3::new(phi_d, theta, psi_d), clipped, asin_argument }
         }
         Axis::Z => {
             let (spsi, cpsi) = (trig.spsi, trig.cpsi);
             let asin_argument = (mu.x * spsi - mu.y * cpsi) / u;
             let (phi_d, clipped) = asin_clipped(asin_argument);
-            let theta_d = atan2(mu.x * cpsi + mu.y * spsi, mu.z);
+            let theta_d = (mu.x * cpsi + mu.y * spsi).atan2(mu.z);
             Resolution { thrust: u, attitude: Vector3::new(phi_d, theta_d, psi), clipped, asin_argument }
         }
-    }
+    };
+    if degenerate.any() { Resolution::blend(degenerate, undetermined(), resolved) } else { resolved }
 }
 
 /// Bounds a vehicle puts on the resolution, beyond the paper's: what an AUV or a quadrotor
@@ -138,115 +161,124 @@ fn tilt_angles(axis: Axis) -> &'static [usize] {
 }
 
 /// How far the dependent angles of `attitude` lie from the current `eta`: Σ |wrap(η_d,k − η_k)|.
-fn turn(axis: Axis, attitude: &Vector3<f64>, eta: &Vector3<f64>) -> f64 {
-    dependent_angles(axis).iter().map(|&k| wrap(attitude[k] - eta[k]).abs()).sum()
+fn turn<R: Real>(axis: Axis, attitude: &Vector3<R>, eta: &Vector3<R>) -> R {
+    dependent_angles(axis).iter().fold(R::zero(), |sum, &k| sum + wrap(attitude[k] - eta[k]).abs())
 }
 
 /// [`resolve_with`] under `bounds` (see [`ResolutionBounds`]); with none, `resolve_with` itself.
+/// Each lane takes its own branches (the reversed thrust, an angle held back).
 #[inline]
-pub fn resolve_bounded(
+pub fn resolve_bounded<R: Real>(
     axis: Axis,
-    mu: &Vector3<f64>,
-    eta: &Vector3<f64>,
-    trig: &EulerTrig,
+    mu: &Vector3<R>,
+    eta: &Vector3<R>,
+    trig: &EulerTrig<R>,
     bounds: &ResolutionBounds,
-) -> Resolution {
+) -> Resolution<R> {
     let mut res = resolve_with(axis, mu, eta, trig);
     if bounds.is_none() {
         return res;
     }
-    if bounds.reversible && res.thrust > 0.0 {
+    let pushing = res.thrust.gt(R::zero());
+    if bounds.reversible && pushing.any() {
         let back = resolve_with(axis, &-mu, eta, trig);
-        if turn(axis, &back.attitude, eta) < turn(axis, &res.attitude, eta) {
-            res = Resolution { thrust: -back.thrust, ..back };
+        let reverse = pushing & turn(axis, &back.attitude, eta).lt(turn(axis, &res.attitude, eta));
+        if reverse.any() {
+            res = Resolution::blend(reverse, Resolution { thrust: -back.thrust, ..back }, res);
         }
     }
     if let Some(max_tilt) = bounds.max_tilt {
-        let mut held = false;
+        let limit = R::splat(max_tilt);
+        let mut held = !R::one().gt(R::zero()); // no lane
         for &k in tilt_angles(axis) {
-            if res.attitude[k].abs() > max_tilt {
-                res.attitude[k] = max_tilt.copysign(res.attitude[k]);
-                held = true;
-            }
+            let over = res.attitude[k].abs().gt(limit);
+            res.attitude[k] = R::select(over, limit.copysign(res.attitude[k]), res.attitude[k]);
+            held = held | over;
         }
-        if held {
+        if held.any() {
             let thrust_axis = EulerTrig::new(&res.attitude).rotation().column(axis.index()).into_owned();
             let along = mu.dot(&thrust_axis);
-            res.thrust = if bounds.reversible { along } else { along.max(0.0) };
-            res.clipped = true;
+            let thrust = if bounds.reversible { along } else { along.max(R::zero()) };
+            res.thrust = R::select(held, thrust, res.thrust);
+            res.clipped = res.clipped | held;
         }
     }
     res
 }
 
 /// d/dt asin(n/d) for n/d inside (−1, 1); zero where the argument is clipped.
-fn asin_rate(n: f64, n_dot: f64, d: f64, d_dot: f64) -> f64 {
+fn asin_rate<R: Real>(n: R, n_dot: R, d: R, d_dot: R) -> R {
     let s = n / d;
-    if s.abs() >= 1.0 {
-        return 0.0;
-    }
-    let s_dot = (n_dot * d - n * d_dot) / (d * d);
-    s_dot / (1.0 - s * s).sqrt()
+    choose(s.abs().ge(R::one()), R::zero, || {
+        let s_dot = (n_dot * d - n * d_dot) / (d * d);
+        s_dot / (R::one() - s * s).sqrt()
+    })
 }
 
 /// d/dt atan2(n, d).
-fn atan2_rate(n: f64, n_dot: f64, d: f64, d_dot: f64) -> f64 {
+fn atan2_rate<R: Real>(n: R, n_dot: R, d: R, d_dot: R) -> R {
     let q = n * n + d * d;
-    if q == 0.0 { 0.0 } else { (n_dot * d - n * d_dot) / q }
+    choose(equals(q, 0.0), R::zero, || (n_dot * d - n * d_dot) / q)
 }
 
 /// η̇_d, the time derivative of [`resolve`]'s attitude along μ̇ and η̇ (the independent angle's
 /// rate is η̇'s).
-pub fn resolve_rate(
+pub fn resolve_rate<R: Real>(
     axis: Axis,
-    mu: &Vector3<f64>,
-    mu_dot: &Vector3<f64>,
-    eta: &Vector3<f64>,
-    eta_dot: &Vector3<f64>,
-) -> Vector3<f64> {
+    mu: &Vector3<R>,
+    mu_dot: &Vector3<R>,
+    eta: &Vector3<R>,
+    eta_dot: &Vector3<R>,
+) -> Vector3<R> {
     resolve_rate_with(axis, mu, mu_dot, eta_dot, &EulerTrig::new(eta))
 }
 
 /// [`resolve_rate`] given the trigonometry of the current attitude.
-pub fn resolve_rate_with(
+pub fn resolve_rate_with<R: Real>(
     axis: Axis,
-    mu: &Vector3<f64>,
-    mu_dot: &Vector3<f64>,
-    eta_dot: &Vector3<f64>,
-    trig: &EulerTrig,
-) -> Vector3<f64> {
-    let u = mu.norm();
-    if u == 0.0 || !u.is_finite() {
-        return *eta_dot;
-    }
-    let u_dot = mu.dot(mu_dot) / u;
-    match axis {
-        Axis::X => {
-            Vector3::new(eta_dot.x, asin_rate(-mu.z, -mu_dot.z, u, u_dot), atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x))
-        }
-        Axis::Y => {
-            let (st, ct) = (trig.stheta, trig.ctheta);
-            let d = u * ct;
-            let d_dot = u_dot * ct - u * st * eta_dot.y;
-            let phi_d = asin_clipped(mu.z / d).0;
-            let phi_d_dot = asin_rate(mu.z, mu_dot.z, d, d_dot);
-            let (sp, cp) = sin_cos(phi_d);
-            let (a, b) = (sp * st, cp);
-            let a_dot = cp * phi_d_dot * st + sp * ct * eta_dot.y;
-            let b_dot = -sp * phi_d_dot;
-            let psi_d_dot = atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x) - atan2_rate(b, b_dot, a, a_dot);
-            Vector3::new(phi_d_dot, eta_dot.y, psi_d_dot)
-        }
-        Axis::Z => {
-            let (sp, cp) = (trig.spsi, trig.cpsi);
-            let psi_dot = eta_dot.z;
-            let n = mu.x * sp - mu.y * cp;
-            let n_dot = mu_dot.x * sp + mu.x * cp * psi_dot - mu_dot.y * cp + mu.y * sp * psi_dot;
-            let c = mu.x * cp + mu.y * sp;
-            let c_dot = mu_dot.x * cp - mu.x * sp * psi_dot + mu_dot.y * sp + mu.y * cp * psi_dot;
-            Vector3::new(asin_rate(n, n_dot, u, u_dot), atan2_rate(c, c_dot, mu.z, mu_dot.z), psi_dot)
-        }
-    }
+    mu: &Vector3<R>,
+    mu_dot: &Vector3<R>,
+    eta_dot: &Vector3<R>,
+    trig: &EulerTrig<R>,
+) -> Vector3<R> {
+    let u = norm(mu);
+    let degenerate = equals(u, 0.0) | !equals(u - u, 0.0);
+    choose(
+        degenerate,
+        || *eta_dot,
+        || {
+            let u_dot = mu.dot(mu_dot) / u;
+            match axis {
+                Axis::X => Vector3::new(
+                    eta_dot.x,
+                    asin_rate(-mu.z, -mu_dot.z, u, u_dot),
+                    atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x),
+                ),
+                Axis::Y => {
+                    let (st, ct) = (trig.stheta, trig.ctheta);
+                    let d = u * ct;
+                    let d_dot = u_dot * ct - u * st * eta_dot.y;
+                    let phi_d = asin_clipped(mu.z / d).0;
+                    let phi_d_dot = asin_rate(mu.z, mu_dot.z, d, d_dot);
+                    let (sp, cp) = phi_d.sin_cos();
+                    let (a, b) = (sp * st, cp);
+                    let a_dot = cp * phi_d_dot * st + sp * ct * eta_dot.y;
+                    let b_dot = -sp * phi_d_dot;
+                    let psi_d_dot = atan2_rate(mu.y, mu_dot.y, mu.x, mu_dot.x) - atan2_rate(b, b_dot, a, a_dot);
+                    Vector3::new(phi_d_dot, eta_dot.y, psi_d_dot)
+                }
+                Axis::Z => {
+                    let (sp, cp) = (trig.spsi, trig.cpsi);
+                    let psi_dot = eta_dot.z;
+                    let n = mu.x * sp - mu.y * cp;
+                    let n_dot = mu_dot.x * sp + mu.x * cp * psi_dot - mu_dot.y * cp + mu.y * sp * psi_dot;
+                    let c = mu.x * cp + mu.y * sp;
+                    let c_dot = mu_dot.x * cp - mu.x * sp * psi_dot + mu_dot.y * sp + mu.y * cp * psi_dot;
+                    Vector3::new(asin_rate(n, n_dot, u, u_dot), atan2_rate(c, c_dot, mu.z, mu_dot.z), psi_dot)
+                }
+            }
+        },
+    )
 }
 
 #[cfg(test)]

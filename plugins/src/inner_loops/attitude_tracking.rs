@@ -11,6 +11,7 @@
 //! on it ã decays as e^{−λt}.
 
 use crate::sign::Sign;
+use cohort::lane::Real;
 
 /// One sliding-mode tracking law.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,9 +27,10 @@ pub struct SlidingModeTracking {
 impl SlidingModeTracking {
     /// τ̃_a for the error ã and its rate.
     #[inline]
-    pub fn command(&self, error: f64, error_rate: f64) -> f64 {
-        let s = error_rate + self.lambda * error;
-        -self.lambda * error_rate - self.k * self.sign.apply(s)
+    pub fn command<R: Real>(&self, error: R, error_rate: R) -> R {
+        // λ e is e λ: a product of two doubles is the same bits in either order
+        let s = error_rate + error * self.lambda;
+        error_rate * -self.lambda - self.sign.apply(s) * self.k
     }
 }
 

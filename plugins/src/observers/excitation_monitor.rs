@@ -20,6 +20,7 @@
 //! Proposition 1's, sharp; with the paper's tanh(k x), τ̇ = tanh(k δ ΦᵀΦ) counts a weak
 //! excitation in part.
 
+use cohort::lane::Real;
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
@@ -67,10 +68,10 @@ impl ExcitationMonitor {
 
     /// (Ė, Ẇ, τ̇) from ΦᵀΦ and the monitor's state (E, W, τ).
     #[inline]
-    pub fn derivative(&self, phi_squared: f64, state: &[f64], d: &mut [f64]) {
+    pub fn derivative<R: Real>(&self, phi_squared: R, state: &[R], d: &mut [R]) {
         d[0] = phi_squared;
         d[1] = phi_squared - state[1] / self.window;
-        d[2] = self.sign.apply(self.resolution * phi_squared);
+        d[2] = self.sign.apply(phi_squared * self.resolution);
     }
 }
 

@@ -3,6 +3,7 @@
 //! recorded for the summary, the CSV files and the 3D view; and the neighbour's velocity
 //! predicted to the present from its message.
 
+use cohort::lane::{Real, norm};
 use nalgebra::{Matrix3x2, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -30,10 +31,10 @@ impl InitialRange {
     }
 
     /// r̂(0) on an edge whose formation offset is d_ij.
-    pub fn at(&self, offset: &Vector3<f64>) -> f64 {
+    pub fn at<R: Real>(&self, offset: &Vector3<R>) -> R {
         match *self {
-            InitialRange::Desired => offset.norm(),
-            InitialRange::Value(r) => r,
+            InitialRange::Desired => norm(offset),
+            InitialRange::Value(r) => R::splat(r),
         }
     }
 }
@@ -61,9 +62,9 @@ impl RangeOutputs {
 
     /// Writes ζ̂ (body frame) and r̂.
     #[inline]
-    pub fn write(&self, bus: &mut EdgeBus, relative_position: Vector3<f64>, range: f64) {
-        self.relative_position.set(bus, relative_position);
-        self.range_estimate.set(bus, range);
+    pub fn write<R: Real>(&self, bus: &mut EdgeBus<R>, relative_position: Vector3<R>, range: R) {
+        self.relative_position.store(bus, relative_position);
+        self.range_estimate.store(bus, range);
     }
 }
 

@@ -33,6 +33,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real, norm_squared};
 use cohort::prelude::*;
 
 use super::excitation_monitor::{ExcitationMonitor, ExcitationMonitorSpec, MONITOR_STATES};
@@ -160,77 +161,88 @@ const RANGE_OBSERVER_SIGNALS: &[SignalUse] = &[
 ];
 
 #[inline]
-fn v3(z: &[f64], at: usize) -> Vector3<f64> {
+fn v3<R: Real>(z: &[R], at: usize) -> Vector3<R> {
     Vector3::new(z[at], z[at + 1], z[at + 2])
 }
 
 impl RangeObserver {
     /// w_ij = R(η_i)ᵀ ξ̇_j − ν_i of (14), from what is on board and what j sends.
-    fn relative_velocity(&self, io: &EdgeIo<'_>) -> Vector3<f64> {
-        let r = self.rotation.get(io.agent_bus);
-        r.transpose() * io.neighbor.get(self.neighbor_velocity) - self.body_velocity.get(io.agent_bus)
+    fn relative_velocity<R: Real>(&self, io: &EdgeIo<'_, R>) -> Vector3<R> {
+        let r = self.rotation.load(io.agent_bus);
+        r.transpose() * io.neighbor.load(self.neighbor_velocity) - self.body_velocity.load(io.agent_bus)
     }
 
-    fn start_filters(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
-        let sigma = self.bearing.get(io.edge_bus);
+    fn start_filters<R: Real>(&self, io: &EdgeIo<'_, R>, z: &mut [R]) {
+        let sigma = self.bearing.load(io.edge_bus);
         z[1..4].copy_from_slice(sigma.as_slice());
-        z[4..13].fill(0.0);
+        z[4..13].fill(R::zero());
     }
 
-    fn start_monitor(&self, z: &mut [f64]) {
-        z[13..].fill(0.0);
+    fn start_monitor<R: Real>(&self, z: &mut [R]) {
+        z[13..].fill(R::zero());
     }
 }
 
-impl EdgeObserver for RangeObserver {
+/// Written once over the run's scalar: one run, or four side by side.
+impl<R: Real> EdgeObserver<R> for RangeObserver {
     fn state_dim(&self) -> usize {
         13 + if self.monitor.is_some() { MONITOR_STATES } else { 0 }
     }
 
-    fn init(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
-        z[0] = self.initial_range.at(&self.offset.get(io.edge_bus));
+    fn init(&self, io: &EdgeIo<'_, R>, z: &mut [R]) {
+        z[0] = self.initial_range.at(&self.offset.load(io.edge_bus));
         self.start_filters(io, z);
         self.start_monitor(z);
     }
 
     /// Under the freeze policy: the filters restart as at t = 0, r̂ and the monitor are kept.
-    fn restart(&self, io: &EdgeIo<'_>, z: &mut [f64]) {
+    fn restart(&self, io: &EdgeIo<'_, R>, z: &mut [R]) {
         self.start_filters(io, z);
     }
 
-    fn evaluate(&self, io: &mut EdgeIo<'_>, z: &[f64], dz: &mut [f64]) {
-        let alpha = self.alpha;
-        let sigma = self.bearing.get(io.edge_bus);
-        let omega = self.angular_rate.get(io.agent_bus);
-        let w = self.relative_velocity(io);
-        let (r_hat, y, p, a, b) = (z[0], v3(z, 1), v3(z, 4), v3(z, 7), v3(z, 10));
+    fn in_lanes(&self) -> Option<&dyn EdgeObserver<F64x4>> {
+        Some(self)
+    }
 
-        let phi = alpha * (sigma - y) + alpha * p;
-        let sw = sigma.dot(&w);
-        let projected_w = w - sigma * sw; // (I − σσᵀ) w
-        let surface = phi.dot(&(phi * r_hat - a - alpha * b));
-        let r_hat_dot = sw - self.gamma * self.sign.apply(surface);
+    fn evaluate(&self, io: &mut EdgeIo<'_, R>, z: &[R], dz: &mut [R]) {
+        R::wide(
+            #[inline(always)]
+            || {
+                // α v is v α: a product of two doubles is the same bits in either order
+                let alpha = R::splat(self.alpha);
+                let sigma = self.bearing.load(io.edge_bus);
+                let omega = self.angular_rate.load(io.agent_bus);
+                let w = self.relative_velocity(io);
+                let (r_hat, y, p, a, b) = (z[0], v3(z, 1), v3(z, 4), v3(z, 7), v3(z, 10));
 
-        dz[0] = r_hat_dot;
-        let y_dot = alpha * (sigma - y);
-        let p_dot = -alpha * p + omega.cross(&sigma);
-        let a_dot = -alpha * a + phi * sw;
-        let b_dot = -alpha * b + projected_w;
-        dz[1..4].copy_from_slice(y_dot.as_slice());
-        dz[4..7].copy_from_slice(p_dot.as_slice());
-        dz[7..10].copy_from_slice(a_dot.as_slice());
-        dz[10..13].copy_from_slice(b_dot.as_slice());
+                let phi = (sigma - y) * alpha + p * alpha;
+                let sw = sigma.dot(&w);
+                let projected_w = w - sigma * sw; // (I − σσᵀ) w
+                let surface = phi.dot(&(phi * r_hat - a - b * alpha));
+                let r_hat_dot = sw - self.sign.apply(surface) * self.gamma;
 
-        if let Some(m) = &self.monitor {
-            m.monitor.derivative(phi.norm_squared(), &z[13..], &mut dz[13..]);
-            m.integral.set(io.edge_bus, z[13]);
-            m.window.set(io.edge_bus, z[14]);
-            m.capacity.set(io.edge_bus, self.gamma * z[15]);
-        }
-        self.outputs.write(io.edge_bus, sigma * r_hat, r_hat);
-        if let (Some(rate), Some(bearing_rate)) = (self.relative_position_rate, self.bearing_rate) {
-            let sigma_dot = bearing_rate.get(io.edge_bus);
-            rate.set(io.edge_bus, sigma_dot * r_hat + sigma * r_hat_dot);
-        }
+                dz[0] = r_hat_dot;
+                let y_dot = (sigma - y) * alpha;
+                let p_dot = p * -alpha + omega.cross(&sigma);
+                let a_dot = a * -alpha + phi * sw;
+                let b_dot = b * -alpha + projected_w;
+                dz[1..4].copy_from_slice(y_dot.as_slice());
+                dz[4..7].copy_from_slice(p_dot.as_slice());
+                dz[7..10].copy_from_slice(a_dot.as_slice());
+                dz[10..13].copy_from_slice(b_dot.as_slice());
+
+                if let Some(m) = &self.monitor {
+                    m.monitor.derivative(norm_squared(&phi), &z[13..], &mut dz[13..]);
+                    m.integral.store(io.edge_bus, z[13]);
+                    m.window.store(io.edge_bus, z[14]);
+                    m.capacity.store(io.edge_bus, z[15] * self.gamma);
+                }
+                self.outputs.write(io.edge_bus, sigma * r_hat, r_hat);
+                if let (Some(rate), Some(bearing_rate)) = (self.relative_position_rate, self.bearing_rate) {
+                    let sigma_dot = bearing_rate.load(io.edge_bus);
+                    rate.store(io.edge_bus, sigma_dot * r_hat + sigma * r_hat_dot);
+                }
+            },
+        )
     }
 }

@@ -33,6 +33,7 @@
 //! under switching, the finite-time law reaches consensus by t_k + max_i |ε_i(t_k)|^{1−β}/(κ(1−β))
 //! for any switching time t_k after which the graph holds that long.
 
+use cohort::lane::Real;
 use serde::{Deserialize, Serialize};
 
 use cohort::prelude::*;
@@ -89,11 +90,12 @@ impl ConsensusLaw {
 
     /// ψ(ε) for one component, the linear law with gain `linear_gain`.
     #[inline]
-    pub fn apply(&self, linear_gain: f64, e: f64) -> f64 {
+    pub fn apply<R: Real>(&self, linear_gain: f64, e: R) -> R {
+        // g e is e g: a product of two doubles is the same bits in either order
         match *self {
-            ConsensusLaw::Linear => linear_gain * e,
-            ConsensusLaw::FiniteTime { gain, exponent } => gain * e.abs().powf(exponent).copysign(e),
-            ConsensusLaw::Bounded { gain, bound } => bound * cohort::math::tanh(gain * e / bound),
+            ConsensusLaw::Linear => e * linear_gain,
+            ConsensusLaw::FiniteTime { gain, exponent } => e.abs().powf(exponent).copysign(e) * gain,
+            ConsensusLaw::Bounded { gain, bound } => (e * gain / bound).tanh() * bound,
         }
     }
 

@@ -81,6 +81,7 @@ use serde::{Deserialize, Serialize};
 use cohort::angle::wrap;
 use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
+use cohort::lane::{F64x4, Real};
 use cohort::prelude::*;
 use cohort::protocol::AngleConsensus;
 
@@ -356,14 +357,20 @@ const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
 
 impl SlotineLiFormation {
     /// ξ̇_i and η̇_i from the on-board measurements.
-    fn own_rates(&self, bus: &AgentBus) -> (Vector3<f64>, Vector3<f64>) {
-        let r = self.rotation.get(bus);
-        let eta_dot = self.trig.get(bus).euler_rate(&self.angular_rate.get(bus));
-        (r * self.body_velocity.get(bus), eta_dot)
+    fn own_rates<R: Real>(&self, bus: &AgentBus<R>) -> (Vector3<R>, Vector3<R>) {
+        let r = self.rotation.load(bus);
+        let eta_dot = self.trig.load(bus).euler_rate(&self.angular_rate.load(bus));
+        (r * self.body_velocity.load(bus), eta_dot)
     }
 }
 
-impl Protocol for SlotineLiFormation {
+/// Written once over the run's scalar: one run, or four side by side. A gain g multiplies a
+/// vector v as v g, the same bits as g v.
+impl<R: Real> Protocol<R> for SlotineLiFormation {
+    fn in_lanes(&self) -> Option<&dyn Protocol<F64x4>> {
+        Some(self)
+    }
+
     fn state_dim(&self) -> usize {
         4
     }
@@ -372,101 +379,116 @@ impl Protocol for SlotineLiFormation {
         Some(AngleConsensus { angle: self.chi, same_angle_only: self.same_angle.is_some() })
     }
 
-    fn init(&self, _t: f64, bus: &AgentBus, z: &mut [f64]) {
+    fn init(&self, _t: f64, bus: &AgentBus<R>, z: &mut [R]) {
         let (xi_dot, eta_dot) = self.own_rates(bus);
         z[..3].copy_from_slice(xi_dot.as_slice());
         z[3] = eta_dot[self.chi];
     }
 
-    fn evaluate(&self, io: &mut ProtocolIo<'_>, z: &[f64], dz: &mut [f64]) {
-        let bus = &*io.agent_bus;
-        let r = self.rotation.get(bus);
-        let omega = self.angular_rate.get(bus);
-        let (xi_dot, eta_dot) = self.own_rates(bus);
-        let c = self.chi;
-        let chi = self.euler.get(bus)[c];
-        let chi_dot = eta_dot[c];
-        let (a1, a2) = (self.alpha_1, self.alpha_2);
+    fn evaluate(&self, io: &mut ProtocolIo<'_, R>, z: &[R], dz: &mut [R]) {
+        R::wide(
+            #[inline(always)]
+            || {
+                let bus = &*io.agent_bus;
+                let r = self.rotation.load(bus);
+                let omega = self.angular_rate.load(bus);
+                let (xi_dot, eta_dot) = self.own_rates(bus);
+                let c = self.chi;
+                let chi = self.euler.load(bus)[c];
+                let chi_dot = eta_dot[c];
+                let (a1, a2) = (self.alpha_1, self.alpha_2);
+                let g = R::splat;
 
-        let linear = self.consensus.is_linear();
-        let mut sum_1 = Vector3::zeros();
-        let mut disagreement = Vector3::zeros();
-        let mut sum_2 = 0.0;
-        let mut total_2 = 0.0;
-        let mut sum_rate = Vector3::zeros();
-        let mut total = 0.0;
-        // with `feedforward: Commanded`: Σ a_ij (ν_j − ξ̈_j) over the agent neighbours
-        let mut lag = Vector3::zeros();
-        for n in io.neighbors.iter() {
-            let a = n.weight;
-            total += a;
-            let zeta_hat = self.relative_position.get(n.edge_bus);
-            let od = self.offsets.get(n.edge_bus);
-            let d = |k: usize| Vector3::new(od[3 * k], od[3 * k + 1], od[3 * k + 2]);
-            let xi_dot_j = n.message.get(self.velocity);
-            let xi_ddot_j = n.message.get(self.acceleration);
-            if let Some(commanded) = &self.commanded
-                && !n.is_reference
-            {
-                lag += a * (n.message.get(commanded.neighbor) - xi_ddot_j);
-            }
-            if linear {
-                sum_1 += a * (xi_ddot_j + d(2) - (a1 + 1.0) * (xi_dot - xi_dot_j - d(1)) + a1 * (r * zeta_hat + d(0)));
-            } else {
-                let velocity_error = xi_dot - xi_dot_j - d(1);
-                sum_1 += a * (xi_ddot_j + d(2) - a1 * velocity_error);
-                disagreement += a * (velocity_error - a1 * (r * zeta_hat + d(0)));
-            }
-            let same = match &self.same_angle {
-                Some(index) => n.is_reference || n.message.get(index.neighbor) == c as f64,
-                None => true,
-            };
-            if same {
-                let chi_j = n.message.get(self.neighbor_euler)[c];
-                let chi_dot_j = n.message.get(self.neighbor_euler_rate)[c];
-                let chi_ddot_j = n.message.get(self.neighbor_euler_acceleration)[c];
-                sum_2 += a * (chi_ddot_j - (a2 + 1.0) * (chi_dot - chi_dot_j) - a2 * wrap(chi - chi_j));
-                total_2 += a;
-            }
-            if let Some(rates) = &self.rates {
-                let zeta_hat_dot = rates.relative_position_rate.get(n.edge_bus);
-                let rho_dot = r * (omega.cross(&zeta_hat) + zeta_hat_dot);
-                sum_rate +=
-                    a * (n.message.get(rates.jerk) + d(3) + (a1 + 1.0) * (xi_ddot_j + d(2)) + a1 * (rho_dot + d(1)));
-            }
-        }
-        let (mut z1_dot, rate_sum) =
-            if total > 0.0 { (sum_1 / total, sum_rate / total) } else { (Vector3::zeros(), Vector3::zeros()) };
-        let z2_dot = if total_2 > 0.0 { sum_2 / total_2 } else { 0.0 };
-        if !linear && total > 0.0 {
-            let eps = disagreement / total;
-            z1_dot -= eps.map(|e| self.consensus.apply(1.0, e));
-        }
-        let z1 = Vector3::new(z[0], z[1], z[2]);
-        let s1 = xi_dot - z1;
-        let mut nu = match self.sliding {
-            SlidingLaw::Linear => z1_dot - self.k_1 * s1,
-            SlidingLaw::Sign(sign) => z1_dot - self.k_1 * s1.map(|s| sign.apply(s)),
-        };
-        if self.commanded.is_some() && total > 0.0 {
-            nu += lag / total;
-        }
-        let tau_chi = z2_dot - self.k_2 * (chi_dot - z[3]);
+                let linear = self.consensus.is_linear();
+                let mut sum_1 = Vector3::zeros();
+                let mut disagreement = Vector3::zeros();
+                let mut sum_2 = R::zero();
+                let mut total_2 = 0.0;
+                let mut sum_rate = Vector3::zeros();
+                let mut total = 0.0;
+                // with `feedforward: Commanded`: Σ a_ij (ν_j − ξ̈_j) over the agent neighbours
+                let mut lag = Vector3::zeros();
+                for n in io.neighbors.iter() {
+                    let a = n.weight;
+                    total += a;
+                    let zeta_hat = self.relative_position.load(n.edge_bus);
+                    let od = self.offsets.load(n.edge_bus);
+                    let d = |k: usize| Vector3::new(od[3 * k], od[3 * k + 1], od[3 * k + 2]);
+                    let xi_dot_j = n.message.load(self.velocity);
+                    let xi_ddot_j = n.message.load(self.acceleration);
+                    if let Some(commanded) = &self.commanded
+                        && !n.is_reference
+                    {
+                        lag += (n.message.load(commanded.neighbor) - xi_ddot_j) * g(a);
+                    }
+                    if linear {
+                        sum_1 += (xi_ddot_j + d(2) - (xi_dot - xi_dot_j - d(1)) * g(a1 + 1.0)
+                            + (r * zeta_hat + d(0)) * g(a1))
+                            * g(a);
+                    } else {
+                        let velocity_error = xi_dot - xi_dot_j - d(1);
+                        sum_1 += (xi_ddot_j + d(2) - velocity_error * g(a1)) * g(a);
+                        disagreement += (velocity_error - (r * zeta_hat + d(0)) * g(a1)) * g(a);
+                    }
+                    // which angle a neighbour controls is the model's, the same in every lane
+                    let same = match &self.same_angle {
+                        Some(index) => n.is_reference || n.message.load(index.neighbor).lane(0) == c as f64,
+                        None => true,
+                    };
+                    if same {
+                        let chi_j = n.message.load(self.neighbor_euler)[c];
+                        let chi_dot_j = n.message.load(self.neighbor_euler_rate)[c];
+                        let chi_ddot_j = n.message.load(self.neighbor_euler_acceleration)[c];
+                        sum_2 += (chi_ddot_j - (chi_dot - chi_dot_j) * (a2 + 1.0) - wrap(chi - chi_j) * a2) * a;
+                        total_2 += a;
+                    }
+                    if let Some(rates) = &self.rates {
+                        let zeta_hat_dot = rates.relative_position_rate.load(n.edge_bus);
+                        let rho_dot = r * (omega.cross(&zeta_hat) + zeta_hat_dot);
+                        sum_rate += (n.message.load(rates.jerk)
+                            + d(3)
+                            + (xi_ddot_j + d(2)) * g(a1 + 1.0)
+                            + (rho_dot + d(1)) * g(a1))
+                            * g(a);
+                    }
+                }
+                let (mut z1_dot, rate_sum) = if total > 0.0 {
+                    (sum_1 / g(total), sum_rate / g(total))
+                } else {
+                    (Vector3::zeros(), Vector3::zeros())
+                };
+                let z2_dot = if total_2 > 0.0 { sum_2 / total_2 } else { R::zero() };
+                if !linear && total > 0.0 {
+                    let eps = disagreement / g(total);
+                    z1_dot -= eps.map(|e| self.consensus.apply(1.0, e));
+                }
+                let z1 = Vector3::new(z[0], z[1], z[2]);
+                let s1 = xi_dot - z1;
+                let mut nu = match self.sliding {
+                    SlidingLaw::Linear => z1_dot - s1 * g(self.k_1),
+                    SlidingLaw::Sign(sign) => z1_dot - s1.map(|s| sign.apply(s)) * g(self.k_1),
+                };
+                if self.commanded.is_some() && total > 0.0 {
+                    nu += lag / g(total);
+                }
+                let tau_chi = z2_dot - (chi_dot - z[3]) * self.k_2;
 
-        dz[..3].copy_from_slice(z1_dot.as_slice());
-        dz[3] = z2_dot;
-        self.virtual_acceleration.set(io.agent_bus, nu);
-        if let Some(commanded) = &self.commanded {
-            commanded.own.set(io.message, nu);
-        }
-        if let Some(index) = &self.same_angle {
-            index.own.set(io.message, c as f64);
-        }
-        self.angle_acceleration.set(io.agent_bus, tau_chi);
-        if let Some(rates) = &self.rates {
-            let big_a = rate_sum + self.k_1 * z1_dot;
-            let big_b = if total > 0.0 { a1 + 1.0 + self.k_1 } else { self.k_1 };
-            rates.out.set(io.agent_bus, [big_a.x, big_a.y, big_a.z, big_b]);
-        }
+                dz[..3].copy_from_slice(z1_dot.as_slice());
+                dz[3] = z2_dot;
+                self.virtual_acceleration.store(io.agent_bus, nu);
+                if let Some(commanded) = &self.commanded {
+                    commanded.own.store(io.message, nu);
+                }
+                if let Some(index) = &self.same_angle {
+                    index.own.store(io.message, g(c as f64));
+                }
+                self.angle_acceleration.store(io.agent_bus, tau_chi);
+                if let Some(rates) = &self.rates {
+                    let big_a = rate_sum + z1_dot * g(self.k_1);
+                    let big_b = if total > 0.0 { a1 + 1.0 + self.k_1 } else { self.k_1 };
+                    rates.out.store(io.agent_bus, [big_a.x, big_a.y, big_a.z, g(big_b)]);
+                }
+            },
+        )
     }
 }

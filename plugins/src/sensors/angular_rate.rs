@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -28,8 +29,12 @@ impl SensorSpec for AngularRateSpec {
 const ANGULAR_RATE_SIGNALS: &[SignalUse] =
     &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::ANGULAR_RATE, "rad/s, body frame")];
 
-impl Sensor for AngularRate {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
-        self.rate.set(bus, body.angular_velocity);
+impl<R: Real> Sensor<R> for AngularRate {
+    fn measure(&self, _t: f64, body: &BodyState<R>, bus: &mut AgentBus<R>) {
+        self.rate.store(bus, body.angular_velocity);
+    }
+
+    fn in_lanes(&self) -> Option<&dyn Sensor<F64x4>> {
+        Some(self)
     }
 }

@@ -5,6 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -52,14 +53,23 @@ const ATTITUDE_SIGNALS: &[SignalUse] = &[
     SignalUse::write::<EulerTrig>(Bus::Agent, signals::ATTITUDE_TRIG, "sin, cos of φ, θ, ψ"),
 ];
 
-impl Sensor for Attitude {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
-        let trig = match self.vehicle {
-            Some(kept) => kept.get(bus).trig_of(&body.euler),
-            None => EulerTrig::new(&body.euler),
-        };
-        self.euler.set(bus, body.euler);
-        self.rotation.set(bus, body.rotation);
-        self.trig.set(bus, trig);
+impl<R: Real> Sensor<R> for Attitude {
+    fn measure(&self, _t: f64, body: &BodyState<R>, bus: &mut AgentBus<R>) {
+        R::wide(
+            #[inline(always)]
+            || {
+                let trig = match self.vehicle {
+                    Some(kept) => kept.load(bus).trig_of(&body.euler),
+                    None => EulerTrig::new(&body.euler),
+                };
+                self.euler.store(bus, body.euler);
+                self.rotation.store(bus, body.rotation);
+                self.trig.store(bus, trig);
+            },
+        )
+    }
+
+    fn in_lanes(&self) -> Option<&dyn Sensor<F64x4>> {
+        Some(self)
     }
 }

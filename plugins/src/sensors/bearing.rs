@@ -8,6 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real, choose, norm};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -45,20 +46,33 @@ const BEARING_SIGNALS: &[SignalUse] = &[
         .when("if a later part reads it"),
 ];
 
-impl EdgeSensor for Bearing {
-    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
-        let zeta = own.rotation.transpose() * (other.position - own.position);
-        let r = zeta.norm();
-        let sigma = if r > 0.0 { zeta / r } else { Vector3::zeros() };
-        self.bearing.set(bus, sigma);
-        if let Some(rate) = self.rate {
-            let w = own.rotation.transpose() * (other.velocity - own.velocity);
-            let sigma_dot = if r > 0.0 {
-                -own.angular_velocity.cross(&sigma) + (Matrix3::identity() - sigma * sigma.transpose()) * w / r
-            } else {
-                Vector3::zeros()
-            };
-            rate.set(bus, sigma_dot);
-        }
+impl<R: Real> EdgeSensor<R> for Bearing {
+    fn measure(&self, _t: f64, own: &BodyState<R>, other: &BodyState<R>, bus: &mut EdgeBus<R>) {
+        R::wide(
+            #[inline(always)]
+            || {
+                let zeta = own.rotation.transpose() * (other.position - own.position);
+                let r = norm(&zeta);
+                let apart = r.gt(R::zero());
+                let sigma = choose(apart, || zeta / r, Vector3::zeros);
+                self.bearing.store(bus, sigma);
+                if let Some(rate) = self.rate {
+                    let w = own.rotation.transpose() * (other.velocity - own.velocity);
+                    let sigma_dot = choose(
+                        apart,
+                        || {
+                            -own.angular_velocity.cross(&sigma)
+                                + (Matrix3::identity() - sigma * sigma.transpose()) * w / r
+                        },
+                        Vector3::zeros,
+                    );
+                    rate.store(bus, sigma_dot);
+                }
+            },
+        )
+    }
+
+    fn in_lanes(&self) -> Option<&dyn EdgeSensor<F64x4>> {
+        Some(self)
     }
 }

@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -28,8 +29,12 @@ impl SensorSpec for BodyVelocitySpec {
 const BODY_VELOCITY_SIGNALS: &[SignalUse] =
     &[SignalUse::write::<nalgebra::Vector3<f64>>(Bus::Agent, signals::BODY_VELOCITY, "m/s, body frame")];
 
-impl Sensor for BodyVelocity {
-    fn measure(&self, _t: f64, body: &BodyState, bus: &mut AgentBus) {
-        self.velocity.set(bus, body.body_velocity());
+impl<R: Real> Sensor<R> for BodyVelocity {
+    fn measure(&self, _t: f64, body: &BodyState<R>, bus: &mut AgentBus<R>) {
+        self.velocity.store(bus, body.body_velocity());
+    }
+
+    fn in_lanes(&self) -> Option<&dyn Sensor<F64x4>> {
+        Some(self)
     }
 }

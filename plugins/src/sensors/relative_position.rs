@@ -6,6 +6,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -44,14 +45,18 @@ const RELATIVE_POSITION_SIGNALS: &[SignalUse] = &[
     .when("if a later part reads it"),
 ];
 
-impl EdgeSensor for RelativePosition {
-    fn measure(&self, _t: f64, own: &BodyState, other: &BodyState, bus: &mut EdgeBus) {
+impl<R: Real> EdgeSensor<R> for RelativePosition {
+    fn measure(&self, _t: f64, own: &BodyState<R>, other: &BodyState<R>, bus: &mut EdgeBus<R>) {
         let rt = own.rotation.transpose();
         let zeta = rt * (other.position - own.position);
-        self.position.set(bus, zeta);
+        self.position.store(bus, zeta);
         if let Some(rate) = self.rate {
-            let zeta_dot: Vector3<f64> = -own.angular_velocity.cross(&zeta) + rt * (other.velocity - own.velocity);
-            rate.set(bus, zeta_dot);
+            let zeta_dot: Vector3<R> = -own.angular_velocity.cross(&zeta) + rt * (other.velocity - own.velocity);
+            rate.store(bus, zeta_dot);
         }
+    }
+
+    fn in_lanes(&self) -> Option<&dyn EdgeSensor<F64x4>> {
+        Some(self)
     }
 }

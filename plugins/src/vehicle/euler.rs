@@ -5,39 +5,40 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use cohort::math::sin_cos;
-use cohort::signal::SignalValue;
+use cohort::lane::{Blend, Real, choose};
+use cohort::signal::{LaneValue, SignalValue};
 
-/// Sines, cosines and the tangent of one set of Euler angles, computed once.
+/// Sines, cosines and the tangent of one set of Euler angles, computed once, over the run's
+/// scalar `R` (`f64` unless said).
 #[derive(Clone, Copy, Debug)]
-pub struct EulerTrig {
+pub struct EulerTrig<R = f64> {
     /// sin φ, cos φ
-    pub sphi: f64,
+    pub sphi: R,
     /// cos φ
-    pub cphi: f64,
+    pub cphi: R,
     /// sin θ
-    pub stheta: f64,
+    pub stheta: R,
     /// cos θ
-    pub ctheta: f64,
+    pub ctheta: R,
     /// sin ψ
-    pub spsi: f64,
+    pub spsi: R,
     /// cos ψ
-    pub cpsi: f64,
+    pub cpsi: R,
 }
 
-impl EulerTrig {
+impl<R: Real> EulerTrig<R> {
     /// The trigonometry of η.
     #[inline]
-    pub fn new(eta: &Vector3<f64>) -> Self {
-        let (sphi, cphi) = sin_cos(eta.x);
-        let (stheta, ctheta) = sin_cos(eta.y);
-        let (spsi, cpsi) = sin_cos(eta.z);
+    pub fn new(eta: &Vector3<R>) -> Self {
+        let (sphi, cphi) = eta.x.sin_cos();
+        let (stheta, ctheta) = eta.y.sin_cos();
+        let (spsi, cpsi) = eta.z.sin_cos();
         EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
     }
 
     /// R(η) of (3): body to inertial.
     #[inline]
-    pub fn rotation(&self) -> Matrix3<f64> {
+    pub fn rotation(&self) -> Matrix3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi } = *self;
         Matrix3::new(
             ctheta * cpsi,
@@ -54,45 +55,48 @@ impl EulerTrig {
 
     /// T(η) of (4): η̇ = T(η) ω.
     #[inline]
-    pub fn rate_matrix(&self) -> Matrix3<f64> {
+    pub fn rate_matrix(&self) -> Matrix3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
-        let sec = 1.0 / ctheta;
+        let sec = R::one() / ctheta;
         let ttheta = stheta * sec;
-        Matrix3::new(1.0, sphi * ttheta, cphi * ttheta, 0.0, cphi, -sphi, 0.0, sphi * sec, cphi * sec)
+        let (zero, one) = (R::zero(), R::one());
+        Matrix3::new(one, sphi * ttheta, cphi * ttheta, zero, cphi, -sphi, zero, sphi * sec, cphi * sec)
     }
 
     /// η̇ = T(η) ω, without forming T.
     #[inline]
-    pub fn euler_rate(&self, omega: &Vector3<f64>) -> Vector3<f64> {
+    pub fn euler_rate(&self, omega: &Vector3<R>) -> Vector3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
-        let sec = 1.0 / ctheta;
+        let sec = R::one() / ctheta;
         let turn = sphi * omega.y + cphi * omega.z; // sφ ω_y + cφ ω_z
         Vector3::new(omega.x + stheta * sec * turn, cphi * omega.y - sphi * omega.z, sec * turn)
     }
 
     /// T(η)⁻¹: ω = T(η)⁻¹ η̇ (defined for every θ).
     #[inline]
-    pub fn rate_matrix_inverse(&self) -> Matrix3<f64> {
+    pub fn rate_matrix_inverse(&self) -> Matrix3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
-        Matrix3::new(1.0, 0.0, -stheta, 0.0, cphi, sphi * ctheta, 0.0, -sphi, cphi * ctheta)
+        let (zero, one) = (R::zero(), R::one());
+        Matrix3::new(one, zero, -stheta, zero, cphi, sphi * ctheta, zero, -sphi, cphi * ctheta)
     }
 
     /// Ṫ(η, η̇) = dT(η(t))/dt.
     #[inline]
-    pub fn rate_matrix_derivative(&self, eta_dot: &Vector3<f64>) -> Matrix3<f64> {
+    pub fn rate_matrix_derivative(&self, eta_dot: &Vector3<R>) -> Matrix3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
         let (dphi, dtheta) = (eta_dot.x, eta_dot.y);
-        let sec = 1.0 / ctheta;
+        let sec = R::one() / ctheta;
         let ttheta = stheta * sec;
         let sec2 = sec * sec;
+        let zero = R::zero();
         Matrix3::new(
-            0.0,
+            zero,
             cphi * dphi * ttheta + sphi * sec2 * dtheta,
             -sphi * dphi * ttheta + cphi * sec2 * dtheta,
-            0.0,
+            zero,
             -sphi * dphi,
             -cphi * dphi,
-            0.0,
+            zero,
             (cphi * dphi + sphi * ttheta * dtheta) * sec,
             (-sphi * dphi + cphi * ttheta * dtheta) * sec,
         )
@@ -100,15 +104,30 @@ impl EulerTrig {
 
     /// Ṫ(η, η̇) ω, without forming Ṫ.
     #[inline]
-    pub fn rate_matrix_derivative_times(&self, eta_dot: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
+    pub fn rate_matrix_derivative_times(&self, eta_dot: &Vector3<R>, omega: &Vector3<R>) -> Vector3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
         let (dphi, dtheta) = (eta_dot.x, eta_dot.y);
-        let sec = 1.0 / ctheta;
+        let sec = R::one() / ctheta;
         let ttheta = stheta * sec;
         // with a = sφ ω_y + cφ ω_z (the turn rate about the tilted axis) and b = cφ ω_y − sφ ω_z
         let a = sphi * omega.y + cphi * omega.z;
         let b = cphi * omega.y - sphi * omega.z;
         Vector3::new(dphi * ttheta * b + sec * sec * dtheta * a, -dphi * a, sec * (dphi * b + ttheta * dtheta * a))
+    }
+}
+
+impl<R: Real> Blend<R> for EulerTrig<R> {
+    #[inline(always)]
+    fn blend(mask: R::Mask, a: Self, b: Self) -> Self {
+        let pick = |x: R, y: R| R::select(mask, x, y);
+        EulerTrig {
+            sphi: pick(a.sphi, b.sphi),
+            cphi: pick(a.cphi, b.cphi),
+            stheta: pick(a.stheta, b.stheta),
+            ctheta: pick(a.ctheta, b.ctheta),
+            spsi: pick(a.spsi, b.spsi),
+            cpsi: pick(a.cpsi, b.cpsi),
+        }
     }
 }
 
@@ -118,12 +137,24 @@ impl SignalValue for EulerTrig {
     const TYPE_NAME: &'static str = "EulerTrig";
     #[inline]
     fn read(src: &[f64]) -> Self {
+        Self::load(src)
+    }
+    #[inline]
+    fn write(&self, dst: &mut [f64]) {
+        Self::store(self, dst)
+    }
+}
+
+impl LaneValue for EulerTrig {
+    type Of<R: Real> = EulerTrig<R>;
+    #[inline]
+    fn load<R: Real>(src: &[R]) -> EulerTrig<R> {
         let s = &src[..6];
         EulerTrig { sphi: s[0], cphi: s[1], stheta: s[2], ctheta: s[3], spsi: s[4], cpsi: s[5] }
     }
     #[inline]
-    fn write(&self, dst: &mut [f64]) {
-        dst[..6].copy_from_slice(&[self.sphi, self.cphi, self.stheta, self.ctheta, self.spsi, self.cpsi]);
+    fn store<R: Real>(value: &EulerTrig<R>, dst: &mut [R]) {
+        dst[..6].copy_from_slice(&[value.sphi, value.cphi, value.stheta, value.ctheta, value.spsi, value.cpsi]);
     }
 }
 
@@ -131,26 +162,32 @@ impl SignalValue for EulerTrig {
 /// η then the six of [`EulerTrig`]. A reader checks that η is the one it needs before it uses the
 /// sines and cosines ([`TrigOf::trig_of`]).
 #[derive(Clone, Copy, Debug)]
-pub struct TrigOf {
+pub struct TrigOf<R = f64> {
     /// η = (φ, θ, ψ), rad.
-    pub eta: Vector3<f64>,
+    pub eta: Vector3<R>,
     /// The trigonometry of η.
-    pub trig: EulerTrig,
+    pub trig: EulerTrig<R>,
 }
 
-impl TrigOf {
+impl<R: Real> TrigOf<R> {
     /// η with its trigonometry, computed.
     #[inline]
-    pub fn new(eta: Vector3<f64>) -> Self {
+    pub fn new(eta: Vector3<R>) -> Self {
         TrigOf { eta, trig: EulerTrig::new(&eta) }
     }
 
-    /// The trigonometry of `eta`: the kept one if it is of exactly these angles, else computed.
-    /// (No angle has a cosine of exactly 0 in floating point, so a bus never written, all zeros,
-    /// is never taken for a kept value.)
+    /// The trigonometry of `eta`: the kept one if it is of exactly these angles, else computed
+    /// (lane by lane). (No angle has a cosine of exactly 0 in floating point, so a bus never
+    /// written, all zeros, is never taken for a kept value.)
     #[inline]
-    pub fn trig_of(&self, eta: &Vector3<f64>) -> EulerTrig {
-        if self.eta == *eta && self.trig.ctheta != 0.0 { self.trig } else { EulerTrig::new(eta) }
+    pub fn trig_of(&self, eta: &Vector3<R>) -> EulerTrig<R> {
+        let equal = |a: R, b: R| a.le(b) & a.ge(b);
+        let zero = R::zero();
+        let kept = equal(self.eta.x, eta.x)
+            & equal(self.eta.y, eta.y)
+            & equal(self.eta.z, eta.z)
+            & !equal(self.trig.ctheta, zero);
+        choose(kept, || self.trig, || EulerTrig::new(eta))
     }
 }
 
@@ -159,19 +196,32 @@ impl SignalValue for TrigOf {
     const TYPE_NAME: &'static str = "TrigOf";
     #[inline]
     fn read(src: &[f64]) -> Self {
-        TrigOf { eta: Vector3::new(src[0], src[1], src[2]), trig: EulerTrig::read(&src[3..9]) }
+        Self::load(src)
     }
     #[inline]
     fn write(&self, dst: &mut [f64]) {
-        dst[..3].copy_from_slice(self.eta.as_slice());
-        self.trig.write(&mut dst[3..9]);
+        Self::store(self, dst)
+    }
+}
+
+impl LaneValue for TrigOf {
+    type Of<R: Real> = TrigOf<R>;
+    #[inline]
+    fn load<R: Real>(src: &[R]) -> TrigOf<R> {
+        TrigOf { eta: Vector3::new(src[0], src[1], src[2]), trig: EulerTrig::load(&src[3..9]) }
+    }
+    #[inline]
+    fn store<R: Real>(value: &TrigOf<R>, dst: &mut [R]) {
+        dst[..3].copy_from_slice(value.eta.as_slice());
+        EulerTrig::store(&value.trig, &mut dst[3..9]);
     }
 }
 
 /// The skew-symmetric matrix a× of (1): a× b = a × b.
 #[inline]
-pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+pub fn skew<R: Real>(a: &Vector3<R>) -> Matrix3<R> {
+    let zero = R::zero();
+    Matrix3::new(zero, -a.z, a.y, a.z, zero, -a.x, -a.y, a.x, zero)
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
+use cohort::lane::Real;
 use cohort::medium::{Media, Medium};
 use cohort::prelude::*;
 
@@ -37,21 +38,34 @@ impl Immersion {
 
     /// ν − Rᵀ w(t, ξ): the body velocity relative to the fluid, for the state x = (ξ, …).
     #[inline]
-    pub(crate) fn body_relative(&self, t: f64, x: &[f64], r: &Matrix3<f64>, nu: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn body_relative<R: Real>(&self, t: f64, x: &[R], r: &Matrix3<R>, nu: &Vector3<R>) -> Vector3<R> {
         match &self.medium {
             None => *nu,
-            Some(m) => nu - r.transpose() * m.velocity(t, &Vector3::new(x[0], x[1], x[2])),
+            Some(m) => nu - r.transpose() * fluid_velocity(m, t, x),
         }
     }
 
     /// ξ̇ − w(t, ξ): the inertial velocity relative to the fluid, for the state x = (ξ, …).
     #[inline]
-    pub(crate) fn relative(&self, t: f64, x: &[f64], velocity: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn relative<R: Real>(&self, t: f64, x: &[R], velocity: &Vector3<R>) -> Vector3<R> {
         match &self.medium {
             None => *velocity,
-            Some(m) => velocity - m.velocity(t, &Vector3::new(x[0], x[1], x[2])),
+            Some(m) => velocity - fluid_velocity(m, t, x),
         }
     }
+}
+
+/// w(t, ξ) at the position x[0..3] of each lane (the medium is a function of `f64`).
+fn fluid_velocity<R: Real>(m: &Medium, t: f64, x: &[R]) -> Vector3<R> {
+    debug_assert!(R::LANES <= 4);
+    let at: [Vector3<f64>; 4] = std::array::from_fn(|k| {
+        if k < R::LANES {
+            m.velocity(t, &Vector3::new(x[0].lane(k), x[1].lane(k), x[2].lane(k)))
+        } else {
+            Vector3::zeros()
+        }
+    });
+    Vector3::new(R::from_lanes(|k| at[k].x), R::from_lanes(|k| at[k].y), R::from_lanes(|k| at[k].z))
 }
 
 #[cfg(test)]

@@ -25,6 +25,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{F64x4, Real, splat_vector};
 use cohort::prelude::*;
 use cohort::visual::{Shape, SignalArrow, Tint, Visual};
 
@@ -130,53 +131,55 @@ pub struct VehicleParams {
 impl VehicleParams {
     /// D_ξ(η) = R D_ν Rᵀ / m of (6).
     #[inline]
-    pub fn inertial_damping(&self, r: &Matrix3<f64>) -> Matrix3<f64> {
-        r * Matrix3::from_diagonal(&self.linear_damping) * r.transpose() / self.mass
+    pub fn inertial_damping<R: Real>(&self, r: &Matrix3<R>) -> Matrix3<R> {
+        r * Matrix3::from_diagonal(&splat_vector(&self.linear_damping)) * r.transpose() / R::splat(self.mass)
     }
 
     /// D_ξ(η) ξ̇ = R D_ν ν / m for the body velocity ν = Rᵀ ξ̇, without forming D_ξ (zero when
     /// the vehicle has no linear damping).
     #[inline]
-    pub fn damping_acceleration(&self, r: &Matrix3<f64>, body_velocity: &Vector3<f64>) -> Vector3<f64> {
+    pub fn damping_acceleration<R: Real>(&self, r: &Matrix3<R>, body_velocity: &Vector3<R>) -> Vector3<R> {
         if self.linear_damping == Vector3::zeros() {
             return Vector3::zeros();
         }
-        r * self.linear_damping.component_mul(body_velocity) / self.mass
+        r * splat_vector(&self.linear_damping).component_mul(body_velocity) / R::splat(self.mass)
     }
 
     /// τ from τ̃ (the definition after (7), solved for τ):
     /// τ = ω × (I ω) + D_ω ω + I T(η)⁻¹ (τ̃ − Ṫ(η) ω).
-    pub fn torque_for(
+    pub fn torque_for<R: Real>(
         &self,
-        trig: &EulerTrig,
-        eta_dot: &Vector3<f64>,
-        omega: &Vector3<f64>,
-        tau_tilde: &Vector3<f64>,
-    ) -> Vector3<f64> {
-        let i_omega = self.inertia.component_mul(omega);
+        trig: &EulerTrig<R>,
+        eta_dot: &Vector3<R>,
+        omega: &Vector3<R>,
+        tau_tilde: &Vector3<R>,
+    ) -> Vector3<R> {
+        let (inertia, damping) = (splat_vector(&self.inertia), splat_vector(&self.angular_damping));
+        let i_omega = inertia.component_mul(omega);
         let t_dot_omega = trig.rate_matrix_derivative_times(eta_dot, omega);
         omega.cross(&i_omega)
-            + self.angular_damping.component_mul(omega)
-            + self.inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot_omega)))
+            + damping.component_mul(omega)
+            + inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot_omega)))
     }
 
     /// τ̃ = Ṫ(η) ω − T(η) I⁻¹ [ω × (I ω) + D_ω ω − τ], the definition after (7).
-    pub fn euler_acceleration_for(
+    pub fn euler_acceleration_for<R: Real>(
         &self,
-        trig: &EulerTrig,
-        eta_dot: &Vector3<f64>,
-        omega: &Vector3<f64>,
-        tau: &Vector3<f64>,
-    ) -> Vector3<f64> {
-        let i_omega = self.inertia.component_mul(omega);
-        let rhs = omega.cross(&i_omega) + self.angular_damping.component_mul(omega) - tau;
-        trig.rate_matrix_derivative_times(eta_dot, omega) - trig.euler_rate(&rhs.component_div(&self.inertia))
+        trig: &EulerTrig<R>,
+        eta_dot: &Vector3<R>,
+        omega: &Vector3<R>,
+        tau: &Vector3<R>,
+    ) -> Vector3<R> {
+        let inertia = splat_vector(&self.inertia);
+        let i_omega = inertia.component_mul(omega);
+        let rhs = omega.cross(&i_omega) + splat_vector(&self.angular_damping).component_mul(omega) - tau;
+        trig.rate_matrix_derivative_times(eta_dot, omega) - trig.euler_rate(&rhs.component_div(&inertia))
     }
 
     /// The inertial acceleration (6) under thrust acceleration u (m/s²) along the thrust axis.
     #[inline]
-    pub fn acceleration(&self, r: &Matrix3<f64>, thrust_accel: f64, velocity: &Vector3<f64>) -> Vector3<f64> {
-        r.column(self.thrust_axis.index()) * thrust_accel + self.weight / self.mass
+    pub fn acceleration<R: Real>(&self, r: &Matrix3<R>, thrust_accel: R, velocity: &Vector3<R>) -> Vector3<R> {
+        r.column(self.thrust_axis.index()) * thrust_accel + splat_vector(&(self.weight / self.mass))
             - self.damping_acceleration(r, &(r.transpose() * velocity))
     }
 }
@@ -210,7 +213,7 @@ impl SpatialVehicle {
         self.model
     }
 
-    fn body_with(&self, x: &[f64], trig: &EulerTrig) -> BodyState {
+    fn body_with<R: Real>(&self, x: &[R], trig: &EulerTrig<R>) -> BodyState<R> {
         let rotation = trig.rotation();
         let (velocity, angular_velocity) = match self.model {
             VehicleModel::RigidBody => (rotation * v3(x, 6), v3(x, 9)),
@@ -219,14 +222,14 @@ impl SpatialVehicle {
         BodyState { position: v3(x, 0), rotation, euler: v3(x, 3), velocity, angular_velocity }
     }
 
-    fn publish_with(&self, x: &[f64], body: &BodyState, trig: &EulerTrig, message: &mut MessageBus) {
-        self.velocity.set(message, body.velocity);
-        self.euler.set(message, body.euler);
+    fn publish_with<R: Real>(&self, x: &[R], body: &BodyState<R>, trig: &EulerTrig<R>, message: &mut MessageBus<R>) {
+        self.velocity.store(message, body.velocity);
+        self.euler.store(message, body.euler);
         let eta_dot = match self.model {
             VehicleModel::RigidBody => trig.euler_rate(&v3(x, 9)),
             VehicleModel::Reduced => v3(x, 9),
         };
-        self.euler_rate.set(message, eta_dot);
+        self.euler_rate.store(message, eta_dot);
     }
 }
 
@@ -300,16 +303,21 @@ const SPATIAL_VEHICLE_SIGNALS: &[SignalUse] = &[
 ];
 
 #[inline]
-fn v3(x: &[f64], at: usize) -> Vector3<f64> {
+fn v3<R: Real>(x: &[R], at: usize) -> Vector3<R> {
     Vector3::new(x[at], x[at + 1], x[at + 2])
 }
 
 #[inline]
-fn put(dx: &mut [f64], at: usize, v: &Vector3<f64>) {
+fn put<R: Real>(dx: &mut [R], at: usize, v: &Vector3<R>) {
     dx[at..at + 3].copy_from_slice(v.as_slice());
 }
 
-impl Plant for SpatialVehicle {
+/// Written once over the run's scalar: one run, or four side by side.
+impl<R: Real> Plant<R> for SpatialVehicle {
+    fn in_lanes(&self) -> Option<&dyn Plant<F64x4>> {
+        Some(self)
+    }
+
     fn provide(&self, capabilities: &mut Capabilities) {
         capabilities.provide(self.params.clone());
     }
@@ -375,21 +383,29 @@ impl Plant for SpatialVehicle {
         Ok(())
     }
 
-    fn body(&self, x: &[f64]) -> BodyState {
+    fn body(&self, x: &[R]) -> BodyState<R> {
         self.body_with(x, &EulerTrig::new(&v3(x, 3)))
     }
 
-    fn publish_state(&self, x: &[f64], body: &BodyState, message: &mut MessageBus) {
+    fn publish_state(&self, x: &[R], body: &BodyState<R>, message: &mut MessageBus<R>) {
         self.publish_with(x, body, &EulerTrig::new(&body.euler), message);
     }
 
     /// The body and the state-derived message from one computation of the attitude's
     /// trigonometry, kept on the agent bus for [`derivative`](Plant::derivative).
-    fn observe(&self, x: &[f64], message: &mut MessageBus, agent_bus: &mut AgentBus) -> BodyState {
-        let attitude = TrigOf::new(v3(x, 3));
-        let body = self.body_with(x, &attitude.trig);
-        self.publish_with(x, &body, &attitude.trig, message);
-        self.attitude.set(agent_bus, attitude);
+    fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>) -> BodyState<R> {
+        // the body is written where the caller reads it (returned through the closure, it is
+        // copied once more)
+        let mut body = BodyState::default();
+        R::wide(
+            #[inline(always)]
+            || {
+                let attitude = TrigOf::new(v3(x, 3));
+                body = self.body_with(x, &attitude.trig);
+                self.publish_with(x, &body, &attitude.trig, message);
+                self.attitude.store(agent_bus, attitude);
+            },
+        );
         body
     }
 
@@ -453,46 +469,55 @@ impl Plant for SpatialVehicle {
         }
     }
 
-    fn derivative(&self, t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
-        let [thrust, tx, ty, tz] = self.actuation.get(agent_bus);
-        let tau = Vector3::new(tx, ty, tz);
-        let p = &self.params;
-        let trig = self.attitude.get(agent_bus).trig_of(&v3(x, 3));
-        let r = trig.rotation();
-        let (accel, eta_ddot) = match self.model {
-            VehicleModel::RigidBody => {
-                let nu = v3(x, 6);
-                let omega = v3(x, 9);
-                let relative = self.fluid.body_relative(t, x, &r, &nu);
-                let mut force = r.transpose() * p.weight - p.linear_damping.component_mul(&relative);
-                force[p.thrust_axis.index()] += thrust;
-                let nu_dot = force * self.inverse_mass - omega.cross(&nu);
-                let i_omega = p.inertia.component_mul(&omega);
-                let omega_dot = (tau - omega.cross(&i_omega) - p.angular_damping.component_mul(&omega))
-                    .component_mul(&self.inverse_inertia);
-                let eta_dot = trig.euler_rate(&omega);
-                put(dx, 0, &(r * nu));
-                put(dx, 3, &eta_dot);
-                put(dx, 6, &nu_dot);
-                put(dx, 9, &omega_dot);
-                let eta_ddot = trig.rate_matrix_derivative_times(&eta_dot, &omega) + trig.euler_rate(&omega_dot);
-                (r * (nu_dot + omega.cross(&nu)), eta_ddot)
-            }
-            VehicleModel::Reduced => {
-                let velocity = v3(x, 6);
-                let eta_dot = v3(x, 9);
-                let omega = trig.rate_matrix_inverse() * eta_dot;
-                let accel = p.acceleration(&r, thrust / p.mass, &self.fluid.relative(t, x, &velocity));
-                let eta_ddot = p.euler_acceleration_for(&trig, &eta_dot, &omega, &tau);
-                put(dx, 0, &velocity);
-                put(dx, 3, &eta_dot);
-                put(dx, 6, &accel);
-                put(dx, 9, &eta_ddot);
-                (accel, eta_ddot)
-            }
-        };
-        self.acceleration.set(message, accel);
-        self.euler_acceleration.set(message, eta_ddot);
+    fn derivative(&self, t: f64, x: &[R], agent_bus: &AgentBus<R>, dx: &mut [R], message: &mut MessageBus<R>) {
+        R::wide(
+            #[inline(always)]
+            || {
+                let [thrust, tx, ty, tz] = self.actuation.load(agent_bus);
+                let tau = Vector3::new(tx, ty, tz);
+                let p = &self.params;
+                let trig = self.attitude.load(agent_bus).trig_of(&v3(x, 3));
+                let r = trig.rotation();
+                let (accel, eta_ddot) = match self.model {
+                    VehicleModel::RigidBody => {
+                        let nu = v3(x, 6);
+                        let omega = v3(x, 9);
+                        let relative = self.fluid.body_relative(t, x, &r, &nu);
+                        let mut force = r.transpose() * splat_vector(&p.weight)
+                            - splat_vector(&p.linear_damping).component_mul(&relative);
+                        force[p.thrust_axis.index()] += thrust;
+                        let nu_dot = force * R::splat(self.inverse_mass) - omega.cross(&nu);
+                        let i_omega = splat_vector(&p.inertia).component_mul(&omega);
+                        let omega_dot =
+                            (tau - omega.cross(&i_omega) - splat_vector(&p.angular_damping).component_mul(&omega))
+                                .component_mul(&splat_vector(&self.inverse_inertia));
+                        let eta_dot = trig.euler_rate(&omega);
+                        put(dx, 0, &(r * nu));
+                        put(dx, 3, &eta_dot);
+                        put(dx, 6, &nu_dot);
+                        put(dx, 9, &omega_dot);
+                        let eta_ddot =
+                            trig.rate_matrix_derivative_times(&eta_dot, &omega) + trig.euler_rate(&omega_dot);
+                        (r * (nu_dot + omega.cross(&nu)), eta_ddot)
+                    }
+                    VehicleModel::Reduced => {
+                        let velocity = v3(x, 6);
+                        let eta_dot = v3(x, 9);
+                        let omega = trig.rate_matrix_inverse() * eta_dot;
+                        let accel =
+                            p.acceleration(&r, thrust / R::splat(p.mass), &self.fluid.relative(t, x, &velocity));
+                        let eta_ddot = p.euler_acceleration_for(&trig, &eta_dot, &omega, &tau);
+                        put(dx, 0, &velocity);
+                        put(dx, 3, &eta_dot);
+                        put(dx, 6, &accel);
+                        put(dx, 9, &eta_ddot);
+                        (accel, eta_ddot)
+                    }
+                };
+                self.acceleration.store(message, accel);
+                self.euler_acceleration.store(message, eta_ddot);
+            },
+        )
     }
 }
 

@@ -1,0 +1,144 @@
+//! Runs in lanes against runs alone, side by side: `cargo bench --bench sweep_lanes [-- --runs N
+//! --rounds K --duration S --count --lanes-only]`.
+//!
+//! N perturbed paper runs (every initial position moved, as `specs/sweeps/bench_1000.ron` does)
+//! are run alone, then four at a time in lanes (AVX2 where the processor has it), then in lanes
+//! compiled for the portable build (`use_avx2(false)`), round after round; each timing is this
+//! thread's CPU time, so that a shared machine's other work does not count. Every run has a
+//! summary recorder, as a sweep's runs do; assembly is not timed. The lanes' runs are checked
+//! to end on the bits of the runs alone. With `--count`, one round of each, for callgrind.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+
+use cohort::lane::use_avx2;
+use cohort::model::Model;
+use cohort::record::{Recorder, SummaryRecorder};
+use cohort::simulate::{LaneSimulation, Simulation};
+use cohort::spec::{LoadedSpec, load_spec};
+use cohort_plugins as _;
+
+fn thread_cpu_time() -> Duration {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `ts` is a valid timespec for clock_gettime to fill.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+fn arg(name: &str) -> Option<f64> {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok())
+}
+
+/// Run k's model: every initial position moved by a fixed pseudo-random offset in (−0.5, 0.5) m.
+fn perturbed(path: &Path, duration: Option<f64>, k: usize) -> Arc<Model> {
+    let mut spec = load_spec(path).expect("the paper spec loads");
+    if let Some(d) = duration {
+        spec.spec.time.duration = d;
+    }
+    let mut state = 0x9e37_79b9_7f4a_7c15u64 ^ (k as u64).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for agent in &mut spec.spec.agents {
+        for p in &mut agent.initial.position {
+            *p += next();
+        }
+    }
+    Arc::new(Model::assemble(&spec).expect("a perturbed paper spec assembles"))
+}
+
+/// The runs alone: CPU time, and each run's final state.
+fn alone(models: &[Arc<Model>], loaded: &LoadedSpec) -> (Duration, Vec<Vec<u64>>) {
+    let start = thread_cpu_time();
+    let ends = models
+        .iter()
+        .map(|m| {
+            let mut summary = SummaryRecorder::new("paper", loaded.spec.report.clone());
+            let mut sim = Simulation::new(m.clone(), loaded.spec.time.clone());
+            sim.run(&mut [&mut summary], |_| {}).expect("the run succeeds");
+            sim.state().iter().map(|v| v.to_bits()).collect()
+        })
+        .collect();
+    (thread_cpu_time() - start, ends)
+}
+
+/// The runs four at a time in lanes: CPU time, and each run's final state.
+fn in_lanes(models: &[Arc<Model>], loaded: &LoadedSpec) -> (Duration, Vec<Vec<u64>>) {
+    let start = thread_cpu_time();
+    let mut ends = Vec::new();
+    for group in models.chunks(4) {
+        let mut sim = LaneSimulation::new(group.to_vec(), loaded.spec.time.clone()).expect("the runs share lanes");
+        let mut summaries: Vec<SummaryRecorder> =
+            group.iter().map(|_| SummaryRecorder::new("paper", loaded.spec.report.clone())).collect();
+        let mut sets: Vec<[&mut dyn Recorder; 1]> = summaries.iter_mut().map(|s| [s as &mut dyn Recorder]).collect();
+        let mut sets: Vec<&mut [&mut dyn Recorder]> = sets.iter_mut().map(|s| &mut s[..]).collect();
+        for outcome in sim.run(&mut sets) {
+            outcome.result.expect("the run succeeds");
+        }
+        ends.extend((0..group.len()).map(|k| sim.view(k).x().iter().map(|v| v.to_bits()).collect()));
+    }
+    (thread_cpu_time() - start, ends)
+}
+
+fn main() {
+    let runs = arg("--runs").unwrap_or(16.0) as usize;
+    let count = std::env::args().any(|a| a == "--count");
+    let rounds = if count { 1 } else { arg("--rounds").unwrap_or(3.0) as usize };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper_section5.ron");
+    let mut loaded = load_spec(&path).expect("the paper spec loads");
+    let duration = arg("--duration");
+    if let Some(d) = duration {
+        loaded.spec.time.duration = d;
+    }
+    let models: Vec<Arc<Model>> = (0..runs).map(|k| perturbed(&path, duration, k)).collect();
+    let avx2 = cohort::lane::has_avx2();
+    println!(
+        "{runs} perturbed paper runs ({} s each), {rounds} rounds, CPU time of one thread; AVX2 {}",
+        loaded.spec.time.duration,
+        if avx2 { "used" } else { "not available" }
+    );
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let (mut one, mut four, mut portable) = (Vec::new(), Vec::new(), Vec::new());
+    if std::env::args().any(|a| a == "--lanes-only") {
+        // for a profile of the lanes alone
+        let (t4, _) = in_lanes(&models, &loaded);
+        println!("lanes {:.0} ms", ms(t4));
+        return;
+    }
+    for round in 0..rounds {
+        let (t1, ends1) = alone(&models, &loaded);
+        use_avx2(true);
+        let (t4, ends4) = in_lanes(&models, &loaded);
+        use_avx2(false);
+        let (tp, endsp) = in_lanes(&models, &loaded);
+        use_avx2(true);
+        assert!(ends4 == ends1 && endsp == ends1, "a run in lanes must end on the bits of the run alone");
+        println!(
+            "round {round}: alone {:.0} ms, lanes {:.0} ms ({:.2}x), lanes portable {:.0} ms ({:.2}x)",
+            ms(t1),
+            ms(t4),
+            t1.as_secs_f64() / t4.as_secs_f64(),
+            ms(tp),
+            t1.as_secs_f64() / tp.as_secs_f64()
+        );
+        (one.push(t1), four.push(t4), portable.push(tp));
+    }
+    let median = |v: &mut Vec<Duration>| {
+        v.sort();
+        v[v.len() / 2]
+    };
+    let (t1, t4, tp) = (median(&mut one), median(&mut four), median(&mut portable));
+    println!(
+        "median: alone {:.1} ms per run, lanes {:.1} ms per run ({:.2}x), lanes portable {:.1} ms per run ({:.2}x)",
+        ms(t1) / runs as f64,
+        ms(t4) / runs as f64,
+        t1.as_secs_f64() / t4.as_secs_f64(),
+        ms(tp) / runs as f64,
+        t1.as_secs_f64() / tp.as_secs_f64()
+    );
+}
