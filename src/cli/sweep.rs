@@ -47,9 +47,9 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = super::run::Format::Csv)]
     pub format: super::run::Format,
     /// Runs evaluated side by side on one thread, one per SIMD lane: 1 or 4 (default: 4 where
-    /// the runs share lanes, that is when the sweep varies only initial conditions and seeds
-    /// of a fixed-step run without links or a state-dependent schedule; `--check` says). Each
-    /// run's row is the same with either.
+    /// it pays: the sweep varies only initial conditions and seeds of a fixed-step run without
+    /// links or a state-dependent schedule, and every part has a lane form; `--check` says).
+    /// Each run's row is the same with either.
     #[arg(long, value_name = "1|4", value_parser = parse_lanes)]
     pub lanes: Option<LaneWidth>,
 }

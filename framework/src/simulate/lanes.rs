@@ -64,8 +64,12 @@ fn same_structure(a: &Model, b: &Model) -> bool {
 }
 
 impl LaneSimulation {
-    /// Prepares 1 to 4 runs, one per model (each with its own initial state and seed; the
-    /// models must come from one spec with only those changed), and computes x(0) of all.
+    /// Prepares 1 to 4 runs, one per model, and computes x(0) of all. The models must come from
+    /// one spec with only the initial conditions and the seed changed: each lane takes its
+    /// model's initial state and seed, and every lane is computed by the first model's parts (a
+    /// model with another gain would run with the first one's; [`crate::sweep`] packs only runs
+    /// that differ so). What can be checked is: another layout, other clocks, links or a
+    /// state-dependent schedule are refused.
     pub fn new(models: Vec<Arc<Model>>, time: TimeSpec) -> Result<Self, LaneMismatch> {
         if models.is_empty() || models.len() > LANES {
             return Err(LaneMismatch(format!("{} runs: lanes hold 1 to {LANES}", models.len())));
@@ -171,7 +175,8 @@ impl LaneSimulation {
         outcomes
     }
 
-    /// Lanes that ended take a live lane's numbers (none if every lane ended).
+    /// Lanes that ended (and the spare ones) take a live lane's numbers (none if every lane
+    /// ended).
     fn refill_ended(&mut self, alive: &[bool; LANES]) {
         let Some(live) = alive.iter().position(|&a| a) else { return };
         for k in (0..LANES).filter(|&k| !alive[k]) {
@@ -203,6 +208,9 @@ impl LaneSimulation {
         let mut next: Vec<u64> = vec![0; periods.len()];
         let model = Arc::clone(&self.models[0]);
         let mut interrupted = false;
+        // the lanes alive when ended lanes were last refilled (a refilled lane computes its live
+        // lane's numbers from then on, so it is refilled again only when another lane ends)
+        let mut refilled = *alive;
         loop {
             if !alive[..used].iter().any(|&a| a) {
                 break;
@@ -257,13 +265,16 @@ impl LaneSimulation {
                         next[r] += 1;
                     }
                 }
-                self.refill_ended(alive);
                 for k in (0..used).filter(|&k| alive[k]) {
                     outcomes[k].stats.samples += 1;
                 }
             }
             if at_end {
                 break;
+            }
+            if *alive != refilled {
+                self.refill_ended(alive);
+                refilled = *alive;
             }
             let next_sample = (0..periods.len()).map(|r| time_of(next[r], periods[r])).fold(t_end, f64::min);
             let mut net = Engine::new(&model, &mut self.state, &mut self.exec);
@@ -290,7 +301,10 @@ impl LaneSimulation {
                 let what = self.models[k].describe_state_index_with(&self.models[k].edges, i);
                 self.end(k, RunError::NonFinite { t: t_next, what, value }, alive, outcomes);
             }
-            self.refill_ended(alive);
+            if *alive != refilled {
+                self.refill_ended(alive);
+                refilled = *alive;
+            }
             for k in (0..used).filter(|&k| alive[k]) {
                 let stats = &mut outcomes[k].stats;
                 stats.steps += 1;

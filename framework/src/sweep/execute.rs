@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::lanes::LaneWidth;
 use super::metrics::{MetricColumns, Status};
+use super::packing::LaneWidth;
 use super::path::{PathError, SpecPath};
 pub use super::shard::Shard;
 use super::sweep_file::{Keep, SweepFile};
@@ -213,7 +213,7 @@ impl PreparedSweep {
                 (loaded, model)
             }
         };
-        let packing = super::lanes::packing(&runs, sweep.plan.set.len(), &loaded, &model);
+        let packing = super::packing::packing(&runs, sweep.plan.set.len(), &loaded, &model);
         let part_without_lanes = model.part_without_lanes();
         let sim = Simulation::new(model, loaded.spec.time.clone());
         let mut recorder = SummaryRecorder::new("base", loaded.spec.report.clone());

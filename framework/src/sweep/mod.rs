@@ -12,6 +12,7 @@ pub mod known_fields;
 pub mod lanes;
 pub mod metrics;
 pub mod output;
+pub mod packing;
 pub mod path;
 pub mod ron_tree;
 pub mod shard;
@@ -23,8 +24,8 @@ pub mod vary;
 pub mod whole;
 
 pub use execute::{InvalidRun, PreparedSweep, RunRow, Shard, SweepError};
-pub use lanes::LaneWidth;
 pub use output::{SweepRecord, merge};
+pub use packing::LaneWidth;
 pub use sweep_file::{Keep, SweepFile, SweepFileError};
 pub use vary::Seeds;
 pub use whole::SweepOutcome;

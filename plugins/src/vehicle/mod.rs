@@ -2,6 +2,7 @@
 
 pub mod euler;
 mod immersion;
+mod params;
 mod spatial_vehicle;
 
 pub use spatial_vehicle::{Axis, SpatialVehicle, SpatialVehicleSpec, VehicleModel, VehicleParams};
