@@ -1,6 +1,6 @@
 //! An inner loop for `f64` over four lanes.
 
-use super::{ByLane, LANES, Scratch, put_lane, take_lane, with_scratch};
+use super::{ByLane, LANES, Scratch, put_lane, take_lane, with_lanes_of_state, with_scratch};
 use crate::bus::{AgentBus, MessageBus};
 use crate::inner_loop::{Demand, DemandIssue, InnerLoop, InnerLoopIo};
 use crate::lane::F64x4;
@@ -11,14 +11,7 @@ impl InnerLoop<F64x4> for ByLane<'_, dyn InnerLoop + '_> {
     }
 
     fn init(&self, t: f64, agent_bus: &AgentBus<F64x4>, w: &mut [F64x4]) {
-        with_scratch(|s| {
-            for k in 0..LANES {
-                take_lane(agent_bus.numbers(), k, &mut s.agent_bus);
-                take_lane(w, k, &mut s.x);
-                self.0.init(t, AgentBus::of(&s.agent_bus), &mut s.x);
-                put_lane(&s.x, k, w);
-            }
-        })
+        with_lanes_of_state(agent_bus, w, |bus, w| self.0.init(t, bus, w))
     }
 
     fn evaluate(&self, io: &mut InnerLoopIo<'_, F64x4>, w: &[F64x4], dw: &mut [F64x4]) {

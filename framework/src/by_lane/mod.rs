@@ -67,6 +67,23 @@ pub(crate) fn with_scratch<T>(f: impl FnOnce(&mut Scratch) -> T) -> T {
     SCRATCH.with(|scratch| f(&mut scratch.borrow_mut()))
 }
 
+/// For each lane k, `f` with lane k of `agent_bus` (read only) and of `z`, which is written
+/// back: the initialisations and discrete updates of the parts with a state of their own.
+pub(crate) fn with_lanes_of_state(
+    agent_bus: &crate::bus::AgentBus<F64x4>,
+    z: &mut [F64x4],
+    mut f: impl FnMut(&crate::bus::AgentBus, &mut [f64]),
+) {
+    with_scratch(|s| {
+        for k in 0..LANES {
+            take_lane(agent_bus.numbers(), k, &mut s.agent_bus);
+            take_lane(z, k, &mut s.x);
+            f(crate::bus::AgentBus::of(&s.agent_bus), &mut s.x);
+            put_lane(&s.x, k, z);
+        }
+    })
+}
+
 /// Lane `k` of `lanes`, into `out` (emptied first).
 #[inline]
 pub(crate) fn take_lane(lanes: &[F64x4], k: usize, out: &mut Vec<f64>) {

@@ -1,6 +1,6 @@
 //! A protocol for `f64` over four lanes: each lane sees its own neighbours' numbers.
 
-use super::{ByLane, LANES, Scratch, put_lane, take_lane, with_scratch};
+use super::{ByLane, LANES, Scratch, put_lane, take_lane, with_lanes_of_state, with_scratch};
 use crate::bus::{AgentBus, MessageBus};
 use crate::lane::F64x4;
 use crate::protocol::{AngleConsensus, ListedNeighbor, Neighbors, Protocol, ProtocolIo};
@@ -31,14 +31,7 @@ impl Protocol<F64x4> for ByLane<'_, dyn Protocol + '_> {
     }
 
     fn init(&self, t: f64, agent_bus: &AgentBus<F64x4>, z: &mut [F64x4]) {
-        with_scratch(|s| {
-            for k in 0..LANES {
-                take_lane(agent_bus.numbers(), k, &mut s.agent_bus);
-                take_lane(z, k, &mut s.x);
-                self.0.init(t, AgentBus::of(&s.agent_bus), &mut s.x);
-                put_lane(&s.x, k, z);
-            }
-        })
+        with_lanes_of_state(agent_bus, z, |bus, z| self.0.init(t, bus, z))
     }
 
     fn evaluate(&self, io: &mut ProtocolIo<'_, F64x4>, z: &[F64x4], dz: &mut [F64x4]) {

@@ -189,7 +189,7 @@ pub fn resolve_bounded<R: Real>(
     }
     if let Some(max_tilt) = bounds.max_tilt {
         let limit = R::splat(max_tilt);
-        let mut held = !R::one().gt(R::zero()); // no lane
+        let mut held = R::zero().lt(R::zero()); // no lane yet: 0 < 0 is false in every lane
         for &k in tilt_angles(axis) {
             let over = res.attitude[k].abs().gt(limit);
             res.attitude[k] = R::select(over, limit.copysign(res.attitude[k]), res.attitude[k]);
