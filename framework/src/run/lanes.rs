@@ -140,6 +140,7 @@ impl RunState<F64x4> {
     }
 
     /// The lanes in which some number of x is not finite.
+    #[allow(clippy::eq_op)] // v − v is the point: 0 for a finite v, NaN otherwise
     pub(crate) fn lanes_not_finite(&self) -> [bool; LANES] {
         // v − v is 0 for a finite v and NaN otherwise; a sum of them is 0 exactly when all are
         let mut sums = F64x4::default();

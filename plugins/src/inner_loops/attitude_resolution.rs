@@ -62,6 +62,14 @@ fn equals<R: Real>(x: R, c: f64) -> R::Mask {
     x.le(c) & x.ge(c)
 }
 
+/// Where |μ| leaves the attitude undetermined: μ = 0, or |μ| not finite (u − u is 0 exactly
+/// for a finite u).
+#[inline(always)]
+#[allow(clippy::eq_op)]
+fn is_degenerate<R: Real>(u: R) -> R::Mask {
+    equals(u, 0.0) | !equals(u - u, 0.0)
+}
+
 /// asin x, with x outside [−1, 1] clipped to ±π/2 (and reported).
 #[inline]
 fn asin_clipped<R: Real>(x: R) -> (R, R::Mask) {
@@ -80,8 +88,7 @@ pub fn resolve<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>) -> Resolu
 /// [`resolve`] given the trigonometry of `eta` (which the attitude sensor computed already).
 pub fn resolve_with<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>, trig: &EulerTrig<R>) -> Resolution<R> {
     let u = norm(mu);
-    // u = 0 leaves the attitude undetermined; u − u is 0 exactly when u is finite
-    let degenerate = equals(u, 0.0) | !equals(u - u, 0.0);
+    let degenerate = is_degenerate(u);
     let undetermined =
         || Resolution { thrust: R::zero(), attitude: *eta, clipped: degenerate, asin_argument: R::zero() };
     if degenerate.all() {
@@ -242,7 +249,7 @@ pub fn resolve_rate_with<R: Real>(
     trig: &EulerTrig<R>,
 ) -> Vector3<R> {
     let u = norm(mu);
-    let degenerate = equals(u, 0.0) | !equals(u - u, 0.0);
+    let degenerate = is_degenerate(u);
     choose(
         degenerate,
         || *eta_dot,
