@@ -103,7 +103,10 @@ fn lanes_equal_runs_alone(text: &str, offsets: &[f64]) {
             bits
         })
         .collect();
+    // a sample at t = 0, every sample period, and at the end
+    let samples = (time.duration / time.sample_period).round() as usize + 1;
     for (k, (lane, run)) in recorded.iter().zip(&alone).enumerate() {
+        assert_eq!(run.samples.len(), samples, "run {k} alone recorded every sample");
         assert_same(k, lane, run);
     }
 }
