@@ -28,6 +28,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Run many variants of a spec in parallel (a sweep file), or merge a sweep's shards.
     Sweep(cli::sweep::SweepArgs),
+    /// The exact derivatives of a run's metric with respect to spec numbers (dual numbers).
+    Sensitivity(cli::sensitivity::SensitivityArgs),
     /// Draw the paper-style figures (PNG) of a run folder, or the figures of a sweep folder.
     Plot(cli::plot::PlotArgs),
     /// Validate a spec without running it, and show the network it assembles.
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Run(args) => cli::run::run(args),
         Command::Sweep(args) => cli::sweep::sweep(args),
+        Command::Sensitivity(args) => cli::sensitivity::sensitivity_command(args),
         Command::Plot(args) => cli::plot::plot(args),
         Command::Check(args) => cli::check::check(args),
         Command::ListPlugins(args) => cli::list_plugins::list(args),

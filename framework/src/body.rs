@@ -38,6 +38,16 @@ impl<R: Real> Default for BodyState<R> {
 }
 
 impl<R: Real> BodyState<R> {
+    /// The `f64` body in every lane (with no derivative, for a dual number).
+    pub fn splat(body: &BodyState) -> Self {
+        BodyState {
+            position: body.position.map(R::splat),
+            rotation: body.rotation.map(R::splat),
+            euler: body.euler.map(R::splat),
+            velocity: body.velocity.map(R::splat),
+            angular_velocity: body.angular_velocity.map(R::splat),
+        }
+    }
     /// The velocity in the body frame.
     pub fn body_velocity(&self) -> Vector3<R> {
         self.rotation.transpose() * self.velocity

@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, MessageBus};
 use crate::error::BuildError;
-use crate::lane::{F64x4, Real};
+use crate::lane::{Dual4, F64x4, Real};
 
 /// The spec of an inner loop.
 #[typetag::serde]
@@ -49,6 +49,14 @@ pub trait InnerLoop<R: Real = f64>: Send + Sync {
     /// The inner loop over four runs side by side, when it is written over any [`Real`]
     /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
     fn in_lanes(&self) -> Option<&dyn InnerLoop<F64x4>> {
+        None
+    }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn InnerLoop<Dual4>> {
         None
     }
 }

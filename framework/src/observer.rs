@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, EdgeBus};
 use crate::error::BuildError;
-use crate::lane::{F64x4, Real};
+use crate::lane::{Dual4, F64x4, Real};
 use crate::signal::MessageView;
 
 /// The spec of an edge observer (`{"RangeObserver": (alpha: 5.0, gamma: 5.0, ...)}`).
@@ -79,6 +79,14 @@ pub trait EdgeObserver<R: Real = f64>: Send + Sync {
     /// The observer over four runs side by side, when it is written over any [`Real`]
     /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
     fn in_lanes(&self) -> Option<&dyn EdgeObserver<F64x4>> {
+        None
+    }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn EdgeObserver<Dual4>> {
         None
     }
 }
@@ -145,6 +153,14 @@ pub trait AgentObserver<R: Real = f64>: Send + Sync {
     /// The observer over four runs side by side, when it is written over any [`Real`]
     /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
     fn in_lanes(&self) -> Option<&dyn AgentObserver<F64x4>> {
+        None
+    }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn AgentObserver<Dual4>> {
         None
     }
 }

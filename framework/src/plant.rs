@@ -9,7 +9,7 @@ use crate::build::{BuildContext, short_type_name};
 use crate::bus::{AgentBus, MessageBus};
 use crate::capability::{Capabilities, Provider};
 use crate::error::BuildError;
-use crate::lane::{F64x4, Real};
+use crate::lane::{Dual4, F64x4, Real};
 
 /// The spec of a plant, as written in RON (`{"SpatialVehicle": (mass: 1.0, ...)}`).
 #[typetag::serde]
@@ -96,6 +96,14 @@ pub trait Plant<R: Real = f64>: Send + Sync + Provider {
     /// plant returns `Some(self)`. By default `None`, and a run in lanes calls the `f64` plant
     /// once per lane ([`crate::by_lane::ByLane`]).
     fn in_lanes(&self) -> Option<&dyn Plant<F64x4>> {
+        None
+    }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn Plant<Dual4>> {
         None
     }
 }

@@ -6,7 +6,7 @@ use std::fmt::Debug;
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, EdgeBus, MessageBus};
 use crate::error::BuildError;
-use crate::lane::{F64x4, Real};
+use crate::lane::{Dual4, F64x4, Real};
 use crate::model::topology::ActiveEdge;
 use crate::run::mailbox::Mailbox;
 use crate::signal::MessageView;
@@ -52,6 +52,14 @@ pub trait Protocol<R: Real = f64>: Send + Sync {
     /// The protocol over four runs side by side, when it is written over any [`Real`]
     /// (`Some(self)`); by default `None`, and a run in lanes calls it lane by lane.
     fn in_lanes(&self) -> Option<&dyn Protocol<F64x4>> {
+        None
+    }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn Protocol<Dual4>> {
         None
     }
 }

@@ -6,7 +6,7 @@ use crate::body::BodyState;
 use crate::build::BuildContext;
 use crate::bus::{AgentBus, EdgeBus};
 use crate::error::BuildError;
-use crate::lane::{F64x4, Real};
+use crate::lane::{Dual4, F64x4, Real};
 
 /// The spec of an on-board sensor (`{"Attitude": ()}`).
 #[typetag::serde]
@@ -63,6 +63,14 @@ pub trait Sensor<R: Real = f64>: Send + Sync {
     fn in_lanes(&self) -> Option<&dyn Sensor<F64x4>> {
         None
     }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn Sensor<Dual4>> {
+        None
+    }
 }
 
 /// The spec of a sensor on an edge i←j (`{"Bearing": ()}`).
@@ -101,6 +109,14 @@ pub trait EdgeSensor<R: Real = f64>: Send + Sync {
     /// The sensor over four runs side by side, when it is written over any [`Real`]
     /// (`Some(self)`); by default `None`, and a run in lanes measures lane by lane.
     fn in_lanes(&self) -> Option<&dyn EdgeSensor<F64x4>> {
+        None
+    }
+
+    /// The part over dual numbers ([`Dual4`]: a value with its derivatives with respect to four
+    /// parameters), when it is written over any [`Real`] (`Some(self)`). By default `None`: a
+    /// sensitivity run ([`crate::sensitivity`]) refuses a model with such a part, whose outputs
+    /// would carry no derivative.
+    fn in_duals(&self) -> Option<&dyn EdgeSensor<Dual4>> {
         None
     }
 }

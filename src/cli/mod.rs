@@ -7,6 +7,7 @@ pub mod list_plugins;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod sensitivity;
 pub mod sweep;
 pub mod sweep_merge;
 

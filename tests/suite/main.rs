@@ -51,6 +51,7 @@ mod run_state;
 mod sampled_law;
 mod saturation;
 mod schedules;
+mod sensitivity;
 mod separation;
 mod slurm;
 mod spec_errors;

@@ -181,6 +181,10 @@ impl<L: Lane, const N: usize> Real for Dual<L, N> {
         self.value.lane(k)
     }
     #[inline]
+    fn variable(value: f64, k: usize) -> Self {
+        if k < N { Self::variable(L::splat(value), k) } else { Self::splat(value) }
+    }
+    #[inline]
     fn from_lanes(f: impl FnMut(usize) -> f64) -> Self {
         Self::constant(L::from_lanes(f))
     }

@@ -35,6 +35,10 @@ mod vectors;
 
 pub use dispatch::{has_avx2, use_avx2, vectorized};
 pub use dual::Dual;
+
+/// A value with its derivatives with respect to four parameters: the scalar of a sensitivity run
+/// ([`crate::sensitivity`]).
+pub type Dual4 = Dual<f64, 4>;
 pub use f64x4::{F64x4, M64x4, U64x4};
 pub use vectors::{Blend, choose, norm, norm_squared, splat_vector};
 
@@ -111,6 +115,15 @@ pub trait Real:
     fn ge(self, other: Self) -> Self::Mask;
     /// Whether the lane holds NaN.
     fn is_nan(self) -> Self::Mask;
+
+    /// Parameter `k` of a sensitivity run, of value `value`: for a dual number, `value` with
+    /// ∂/∂pₖ = 1 and the other derivatives 0 (all 0 when k is beyond its tangents); for a number
+    /// without derivatives, `value` in every lane ([`crate::parameter::Parameter::get`]).
+    #[inline(always)]
+    fn variable(value: f64, k: usize) -> Self {
+        let _ = k;
+        Self::splat(value)
+    }
 
     /// `a` where `mask` holds, `b` elsewhere: both are computed.
     fn select(mask: Self::Mask, a: Self, b: Self) -> Self;

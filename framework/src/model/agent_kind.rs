@@ -50,33 +50,51 @@ impl AgentKind {
     /// The first part of this kind written for `f64` alone (no lane form: in lanes it runs one
     /// lane at a time, [`crate::by_lane`]), if any.
     pub fn part_without_lanes(&self) -> Option<Part> {
-        let sensors = |list: &[Box<dyn Sensor>]| list.iter().position(|s| s.in_lanes().is_none());
-        let edge_sensors = |list: &[Box<dyn EdgeSensor>]| list.iter().position(|s| s.in_lanes().is_none());
-        if self.plant.in_lanes().is_none() {
+        self.first_part_without(Form::Lanes)
+    }
+
+    /// The first part of this kind without a dual form (whose outputs would carry no
+    /// derivative in a sensitivity run), if any.
+    pub fn part_without_duals(&self) -> Option<Part> {
+        self.first_part_without(Form::Duals)
+    }
+
+    fn first_part_without(&self, form: Form) -> Option<Part> {
+        macro_rules! lacks {
+            ($part:expr) => {
+                match form {
+                    Form::Lanes => $part.in_lanes().is_none(),
+                    Form::Duals => $part.in_duals().is_none(),
+                }
+            };
+        }
+        let sensors = |list: &[Box<dyn Sensor>]| list.iter().position(|s| lacks!(s));
+        let edge_sensors = |list: &[Box<dyn EdgeSensor>]| list.iter().position(|s| lacks!(s));
+        if lacks!(self.plant) {
             return Some(Part::Plant);
         }
         if let Some(k) = sensors(&self.sensors) {
             return Some(Part::Sensor(k));
         }
-        if self.agent_observer.as_ref().is_some_and(|o| o.in_lanes().is_none()) {
+        if self.agent_observer.as_ref().is_some_and(|o| lacks!(o)) {
             return Some(Part::AgentObserver);
         }
         if let Some(k) = edge_sensors(&self.edge_sensors) {
             return Some(Part::EdgeSensor(k));
         }
-        if self.edge_observer.as_ref().is_some_and(|o| o.in_lanes().is_none()) {
+        if self.edge_observer.as_ref().is_some_and(|o| lacks!(o)) {
             return Some(Part::EdgeObserver);
         }
         if let Some(k) = edge_sensors(&self.reference_sensors) {
             return Some(Part::ReferenceSensor(k));
         }
-        if self.reference_observer.as_ref().is_some_and(|o| o.in_lanes().is_none()) {
+        if self.reference_observer.as_ref().is_some_and(|o| lacks!(o)) {
             return Some(Part::ReferenceObserver);
         }
-        if self.protocol.as_ref().is_some_and(|p| p.in_lanes().is_none()) {
+        if self.protocol.as_ref().is_some_and(|p| lacks!(p)) {
             return Some(Part::Protocol);
         }
-        if self.inner_loop.as_ref().is_some_and(|l| l.in_lanes().is_none()) {
+        if self.inner_loop.as_ref().is_some_and(|l| lacks!(l)) {
             return Some(Part::InnerLoop);
         }
         None
@@ -107,4 +125,13 @@ impl AgentSlot {
     pub fn at(&self, local: &Range<usize>) -> Range<usize> {
         self.x + local.start..self.x + local.end
     }
+}
+
+/// A form of a part over another scalar than `f64`.
+#[derive(Clone, Copy)]
+enum Form {
+    /// Over four lanes (`in_lanes`).
+    Lanes,
+    /// Over dual numbers (`in_duals`).
+    Duals,
 }

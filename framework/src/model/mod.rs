@@ -205,8 +205,18 @@ impl Model {
     /// The first part (its plugin's name and its slot) written for `f64` alone, which a run in
     /// lanes calls one lane at a time ([`crate::by_lane`]), if any.
     pub fn part_without_lanes(&self) -> Option<String> {
+        self.name_first(AgentKind::part_without_lanes)
+    }
+
+    /// The first part (its plugin's name and its slot) without a dual form, which a sensitivity
+    /// run cannot differentiate through, if any.
+    pub fn part_without_duals(&self) -> Option<String> {
+        self.name_first(AgentKind::part_without_duals)
+    }
+
+    fn name_first(&self, find: fn(&AgentKind) -> Option<Part>) -> Option<String> {
         self.kinds.iter().find_map(|kind| {
-            let part = kind.part_without_lanes()?;
+            let part = find(kind)?;
             let name = kind.names.iter().find(|(p, _)| *p == part).map_or("?", |(_, n)| *n);
             Some(format!("`{name}` ({part})"))
         })

@@ -43,6 +43,7 @@
 
 pub(crate) mod blow_up;
 mod cursor;
+mod duals;
 pub(crate) mod engine;
 mod evaluation;
 mod executor;

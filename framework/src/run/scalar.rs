@@ -10,7 +10,7 @@ use crate::body::BodyState;
 use crate::bus::MessageBus;
 use crate::by_lane::ByLane;
 use crate::inner_loop::InnerLoop;
-use crate::lane::{F64x4, Lane};
+use crate::lane::{Dual4, F64x4, Real};
 use crate::observer::{AgentObserver, EdgeObserver};
 use crate::plant::Plant;
 use crate::protocol::Protocol;
@@ -21,11 +21,13 @@ mod sealed {
     pub trait Sealed {}
     impl Sealed for f64 {}
     impl Sealed for crate::lane::F64x4 {}
+    impl Sealed for crate::lane::Dual4 {}
 }
 
-/// A scalar the engine runs a model in: `f64` (one run) or [`F64x4`] (four runs side by side).
-/// Each `with_*` hands `f` the part over this scalar.
-pub trait RunScalar: Lane + sealed::Sealed {
+/// A scalar the engine runs a model in: `f64` (one run), [`F64x4`] (four runs side by side) or
+/// [`Dual4`] (one run with its derivatives with respect to four parameters). Each `with_*` hands
+/// `f` the part over this scalar.
+pub trait RunScalar: Real + sealed::Sealed {
     /// The plant over this scalar.
     fn with_plant<T>(p: &dyn Plant, f: impl FnOnce(&dyn Plant<Self>) -> T) -> T;
     /// An on-board sensor over this scalar.
@@ -121,5 +123,62 @@ impl RunScalar for F64x4 {
     }
     fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<F64x4>) -> BodyState<F64x4> {
         crate::by_lane::reference_in_lanes(r, t, message)
+    }
+}
+
+/// The part's own dual form. A sensitivity run checks that every part has one before it starts
+/// ([`crate::model::Model::part_without_duals`]), so the `None` arm is never reached from a spec.
+macro_rules! in_duals {
+    ($part:expr, $f:expr) => {
+        match $part.in_duals() {
+            Some(own) => $f(own),
+            None => panic!("{}", NO_DUAL_FORM),
+        }
+    };
+}
+
+const NO_DUAL_FORM: &str = "a part without a dual form reached a sensitivity run: \
+    `Model::part_without_duals` is checked before one starts";
+
+impl RunScalar for Dual4 {
+    #[inline]
+    fn with_plant<T>(p: &dyn Plant, f: impl FnOnce(&dyn Plant<Dual4>) -> T) -> T {
+        in_duals!(p, f)
+    }
+    #[inline]
+    fn with_sensor<T>(s: &dyn Sensor, f: impl FnOnce(&dyn Sensor<Dual4>) -> T) -> T {
+        in_duals!(s, f)
+    }
+    #[inline]
+    fn with_edge_sensor<T>(s: &dyn EdgeSensor, f: impl FnOnce(&dyn EdgeSensor<Dual4>) -> T) -> T {
+        in_duals!(s, f)
+    }
+    #[inline]
+    fn with_edge_observer<T>(o: &dyn EdgeObserver, f: impl FnOnce(&dyn EdgeObserver<Dual4>) -> T) -> T {
+        in_duals!(o, f)
+    }
+    #[inline]
+    fn with_agent_observer<T>(o: &dyn AgentObserver, f: impl FnOnce(&dyn AgentObserver<Dual4>) -> T) -> T {
+        in_duals!(o, f)
+    }
+    #[inline]
+    fn with_protocol<T>(p: &dyn Protocol, f: impl FnOnce(&dyn Protocol<Dual4>) -> T) -> T {
+        in_duals!(p, f)
+    }
+    #[inline]
+    fn with_inner_loop<T>(l: &dyn InnerLoop, f: impl FnOnce(&dyn InnerLoop<Dual4>) -> T) -> T {
+        in_duals!(l, f)
+    }
+    /// The reference carries no derivative: its message and body are constants.
+    fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<Dual4>) -> BodyState<Dual4> {
+        crate::by_lane::with_scratch(|s| {
+            s.message.clear();
+            s.message.extend(message.numbers().iter().map(|d| d.value));
+            let body = r.evaluate(t, MessageBus::of_mut(&mut s.message));
+            for (d, &v) in message.numbers_mut().iter_mut().zip(&s.message) {
+                *d = Dual4::constant(v);
+            }
+            BodyState::splat(&body)
+        })
     }
 }

@@ -10,6 +10,7 @@
 //! engine at fixed times ([`SampledLaw`]).
 
 mod adaptive;
+mod duals;
 mod external_inputs;
 mod lanes;
 mod sampled_law;
@@ -28,6 +29,7 @@ use crate::run::{Executor, RunState, RunView, Threads};
 use crate::spec::TimeSpec;
 
 use adaptive::Adaptive;
+pub use duals::{DualMismatch, DualSimulation};
 pub use external_inputs::InputError;
 pub use lanes::{LaneOutcome, LaneSimulation};
 pub use sampled_law::{HeldInputs, SampledLaw};

@@ -37,7 +37,7 @@ impl LaneWidth {
 }
 
 /// Whether a written path only sets a starting value: a seed or an initial condition.
-fn starts_only(segments: &[Segment]) -> bool {
+pub(crate) fn starts_only(segments: &[Segment]) -> bool {
     match segments {
         [Segment::Key(k)] if k == "seed" => true,
         [Segment::Key(list), _, Segment::Key(initial), ..] => {

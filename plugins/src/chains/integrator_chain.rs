@@ -9,6 +9,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::{Dual4, F64x4, Real};
 use cohort::prelude::*;
 
 use super::disturbance::Disturbance;
@@ -97,15 +98,15 @@ const INTEGRATOR_CHAIN_SIGNALS: &[SignalUse] = &[
 ];
 
 /// The first three numbers of a block, as a vector (zero beyond the dimension).
-fn first3(block: &[f64]) -> Vector3<f64> {
+fn first3<R: Real>(block: &[R]) -> Vector3<R> {
     Vector3::new(
-        block.first().copied().unwrap_or(0.0),
-        block.get(1).copied().unwrap_or(0.0),
-        block.get(2).copied().unwrap_or(0.0),
+        block.first().copied().unwrap_or(R::zero()),
+        block.get(1).copied().unwrap_or(R::zero()),
+        block.get(2).copied().unwrap_or(R::zero()),
     )
 }
 
-impl Plant for IntegratorChain {
+impl<R: Real> Plant<R> for IntegratorChain {
     fn provide(&self, capabilities: &mut Capabilities) {
         capabilities.provide(crate::capabilities::ChainShape { order: self.order, dim: self.dim });
     }
@@ -142,34 +143,42 @@ impl Plant for IntegratorChain {
         Ok(())
     }
 
-    fn body(&self, x: &[f64]) -> BodyState {
+    fn body(&self, x: &[R]) -> BodyState<R> {
         let n = self.dim;
         let velocity = if self.order > 1 { first3(&x[n..2 * n]) } else { Vector3::zeros() };
         BodyState { position: first3(&x[..n]), rotation: Matrix3::identity(), velocity, ..Default::default() }
     }
 
-    fn publish_state(&self, x: &[f64], _body: &BodyState, message: &mut MessageBus) {
-        self.state.get_mut(message).copy_from_slice(x);
+    fn publish_state(&self, x: &[R], _body: &BodyState<R>, message: &mut MessageBus<R>) {
+        self.state.load_mut(message).copy_from_slice(x);
     }
 
-    fn measure_state(&self, x: &[f64], agent_bus: &mut AgentBus) {
-        self.own_state.get_mut(agent_bus).copy_from_slice(x);
+    fn measure_state(&self, x: &[R], agent_bus: &mut AgentBus<R>) {
+        self.own_state.load_mut(agent_bus).copy_from_slice(x);
     }
 
     /// d/dt x^(k) = x^(k+1) for k < m − 1, and d/dt x^(m−1) = u + δ(t); the chain publishes
     /// its actual x^(m).
-    fn derivative(&self, t: f64, x: &[f64], agent_bus: &AgentBus, dx: &mut [f64], message: &mut MessageBus) {
+    fn derivative(&self, t: f64, x: &[R], agent_bus: &AgentBus<R>, dx: &mut [R], message: &mut MessageBus<R>) {
         let n = self.dim;
         let top = (self.order - 1) * n;
         dx[..top].copy_from_slice(&x[n..]);
-        let u = self.input.get(agent_bus);
+        let u = self.input.load(agent_bus);
         dx[top..].copy_from_slice(u);
         if let Some(d) = &self.disturbance {
             for (c, v) in dx[top..].iter_mut().enumerate() {
-                *v += d.at(t, c);
+                *v = *v + d.at(t, c);
             }
         }
-        self.top.get_mut(message).copy_from_slice(&dx[top..]);
+        self.top.load_mut(message).copy_from_slice(&dx[top..]);
+    }
+
+    fn in_lanes(&self) -> Option<&dyn Plant<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn Plant<Dual4>> {
+        Some(self)
     }
 }
 

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
 use cohort::inner_loop::{Demand, DemandIssue};
-use cohort::lane::{F64x4, Real, splat_vector};
+use cohort::lane::{Dual4, F64x4, Real, splat_vector};
 use cohort::prelude::*;
 
 use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with};
@@ -257,6 +257,10 @@ impl AttitudeCascade {
 /// branches of the resolution (the arcsin clamp, `max_tilt`, the reversed thrust).
 impl<R: Real> InnerLoop<R> for AttitudeCascade {
     fn in_lanes(&self) -> Option<&dyn InnerLoop<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn InnerLoop<Dual4>> {
         Some(self)
     }
 

@@ -33,7 +33,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{F64x4, Real, norm_squared};
+use cohort::lane::{Dual4, F64x4, Real, norm_squared};
 use cohort::prelude::*;
 
 use super::excitation_monitor::{ExcitationMonitor, ExcitationMonitorSpec, MONITOR_STATES};
@@ -201,6 +201,10 @@ impl<R: Real> EdgeObserver<R> for RangeObserver {
     }
 
     fn in_lanes(&self) -> Option<&dyn EdgeObserver<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn EdgeObserver<Dual4>> {
         Some(self)
     }
 

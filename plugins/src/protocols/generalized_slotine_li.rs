@@ -29,12 +29,15 @@ use serde::{Deserialize, Serialize};
 
 use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
+use cohort::lane::{Dual4, F64x4, Real};
+use cohort::parameter::Parameter;
 use cohort::prelude::*;
 
 use super::consensus_law::ConsensusLaw;
 use super::hurwitz::is_hurwitz;
 use super::sliding_law::SlidingLaw;
 use crate::capabilities::ChainShape;
+use crate::chains::MAX_CHAIN_ORDER;
 use crate::references::MAX_ORDER as REFERENCE_ORDER;
 use crate::signals;
 
@@ -45,11 +48,11 @@ use crate::signals;
 pub struct GeneralizedSlotineLiSpec {
     /// α_1, …, α_{m−1}: A(α) of (41) must be Hurwitz (for m = 1, one number: Lemma 1's α > 0;
     /// none with a nonlinear `consensus`, which carries its own gain).
-    pub alpha: Vec<f64>,
+    pub alpha: Vec<Parameter>,
     /// k_1, …, k_{m−1}: A(k) of (41) must be Hurwitz (empty for m = 1). With `sliding: Sign`,
     /// k_1, …, k_{m−2} make the surface's polynomial (Hurwitz) and k_{m−1} > 0 is the switching gain.
     #[serde(default)]
-    pub k: Vec<f64>,
+    pub k: Vec<Parameter>,
     /// The first-order consensus law inside z^(m−1): the paper's `Linear` (9), or Remark 4's
     /// `FiniteTime` and `Bounded`.
     #[serde(default)]
@@ -66,9 +69,8 @@ pub struct GeneralizedSlotineLiSpec {
 pub struct GeneralizedSlotineLi {
     m: usize,
     n: usize,
-    c: Vec<f64>,
-    alpha: Vec<f64>,
-    k: Vec<f64>,
+    alpha: Vec<Parameter>,
+    k: Vec<Parameter>,
     consensus: ConsensusLaw,
     sliding: SlidingLaw,
     own: SliceSignal<AgentBus>,
@@ -83,6 +85,8 @@ pub struct GeneralizedSlotineLi {
 impl ProtocolSpec for GeneralizedSlotineLiSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         let ChainShape { order: m, dim: n } = ctx.capability::<ChainShape>()?;
+        let values = |p: &[Parameter]| p.iter().map(|g| g.value()).collect::<Vec<f64>>();
+        let (alpha, k) = (values(&self.alpha), values(&self.k));
         self.consensus.validate("consensus")?;
         let linear = self.consensus.is_linear();
         let wanted = if m > 1 {
@@ -111,65 +115,48 @@ impl ProtocolSpec for GeneralizedSlotineLiSpec {
                 ));
             }
             sign.validate("sliding")?;
-            ensure_positive("k", self.k[m - 2]).map_err(|_| {
+            ensure_positive("k", k[m - 2]).map_err(|_| {
                 BuildError::field(
                     "k",
-                    format!(
-                        "k_{} = {} is the switching gain of `sliding: Sign` and must be positive",
-                        m - 1,
-                        self.k[m - 2]
-                    ),
+                    format!("k_{} = {} is the switching gain of `sliding: Sign` and must be positive", m - 1, k[m - 2]),
                 )
             })?;
-            if !self.unchecked_gains && !is_hurwitz(&self.k[..m - 2]) {
+            if !self.unchecked_gains && !is_hurwitz(&k[..m - 2]) {
                 return Err(BuildError::field(
                     "k",
                     format!(
                         "{:?}: with `sliding: Sign`, A(k_1, …, k_{}) of the sliding surface must be Hurwitz",
-                        &self.k[..m - 2],
+                        &k[..m - 2],
                         m - 2
                     ),
                 ));
             }
         }
         if !self.unchecked_gains {
-            let alpha_ok = if m == 1 { !linear || self.alpha[0] > 0.0 } else { is_hurwitz(&self.alpha) };
+            let alpha_ok = if m == 1 { !linear || alpha[0] > 0.0 } else { is_hurwitz(&alpha) };
             if !alpha_ok {
                 return Err(BuildError::field(
                     "alpha",
                     format!(
                         "{:?}: the companion matrix A(α) of (41) is not Hurwitz (λ^{} + α_{} λ^{} + … + α_1 has a root with Re λ ≥ 0); \
                          Theorem 1 needs it (set `unchecked_gains: true` to run anyway)",
-                        self.alpha,
+                        alpha,
                         m - 1,
                         m - 1,
                         m.saturating_sub(2)
                     ),
                 ));
             }
-            if self.sliding.is_linear() && !is_hurwitz(&self.k) {
+            if self.sliding.is_linear() && !is_hurwitz(&k) {
                 return Err(BuildError::field(
                     "k",
-                    format!("{:?}: the companion matrix A(k) of (41) is not Hurwitz; Theorem 1 needs it", self.k),
+                    format!("{:?}: the companion matrix A(k) of (41) is not Hurwitz; Theorem 1 needs it", k),
                 ));
             }
         }
-        let a = &self.alpha;
-        let c: Vec<f64> = if m == 1 {
-            a.clone()
-        } else {
-            (0..m)
-                .map(|k| match k {
-                    0 => a[0],
-                    k if k == m - 1 => 1.0 + a[m - 2],
-                    k => a[k - 1] + a[k],
-                })
-                .collect()
-        };
         Ok(Box::new(GeneralizedSlotineLi {
             m,
             n,
-            c,
             alpha: self.alpha.clone(),
             k: self.k.clone(),
             consensus: self.consensus,
@@ -209,100 +196,143 @@ impl GeneralizedSlotineLi {
     /// x_j^(k)[c] of a neighbour: a chain's state or input, or a reference's position derivative
     /// (a reference has three coordinates; further ones are zero).
     #[inline]
-    fn neighbor(&self, n: &Neighbor<'_>, k: usize, coord: usize) -> f64 {
+    fn neighbor<R: Real>(&self, n: &Neighbor<'_, R>, k: usize, coord: usize) -> R {
         if n.is_reference {
-            if coord < 3 { n.message.slice(self.reference)[3 * k + coord] } else { 0.0 }
+            if coord < 3 { n.message.slice(self.reference)[3 * k + coord] } else { R::zero() }
         } else if k < self.m {
             n.message.slice(self.neighbor_state)[k * self.n + coord]
         } else {
             n.message.slice(self.neighbor_top)[coord]
         }
     }
+
+    /// The gains over the run's scalar: α, k and c of (40), c_0 = α_1, c_j = α_j + α_{j+1},
+    /// c_{m−1} = 1 + α_{m−1} (for m = 1, c = α), each held in the first entries of a
+    /// `MAX_CHAIN_ORDER` array (the counts are the model's: `alpha.len()`, `k.len()`, m).
+    #[inline]
+    fn gains<R: Real>(&self) -> Gains<R> {
+        let m = self.m;
+        let alpha: [R; MAX_CHAIN_ORDER] = std::array::from_fn(|j| self.alpha.get(j).map_or(R::zero(), |a| a.get()));
+        let k: [R; MAX_CHAIN_ORDER] = std::array::from_fn(|j| self.k.get(j).map_or(R::zero(), |g| g.get()));
+        let c: [R; MAX_CHAIN_ORDER] = if m == 1 {
+            alpha
+        } else {
+            std::array::from_fn(|j| match j {
+                0 => alpha[0],
+                j if j == m - 1 => alpha[m - 2] + 1.0,
+                j if j < m => alpha[j - 1] + alpha[j],
+                _ => R::zero(),
+            })
+        };
+        Gains { alpha, k, c }
+    }
 }
 
-impl Protocol for GeneralizedSlotineLi {
+/// The law's gains over the run's scalar ([`GeneralizedSlotineLi::gains`]).
+struct Gains<R> {
+    alpha: [R; MAX_CHAIN_ORDER],
+    k: [R; MAX_CHAIN_ORDER],
+    c: [R; MAX_CHAIN_ORDER],
+}
+
+impl<R: Real> Protocol<R> for GeneralizedSlotineLi {
     fn state_dim(&self) -> usize {
         (self.m - 1) * self.n
     }
 
     /// z^(k)(0) = x^(k+1)(0): s and its derivatives start at zero.
-    fn init(&self, _t: f64, bus: &AgentBus, z: &mut [f64]) {
-        let x = self.own.get(bus);
+    fn init(&self, _t: f64, bus: &AgentBus<R>, z: &mut [R]) {
+        let x = self.own.load(bus);
         z.copy_from_slice(&x[self.n..]);
     }
 
-    fn evaluate(&self, io: &mut ProtocolIo<'_>, z: &[f64], dz: &mut [f64]) {
-        let (m, n) = (self.m, self.n);
-        let total = io.neighbors.total_weight();
-        for coord in 0..n {
-            let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
-            // z^(m−1); without neighbours, hold the reference (its top derivative is zero)
-            let top = if total > 0.0 {
-                if self.consensus.is_linear() {
-                    self.linear_top(io, coord) / total
-                } else {
-                    self.nonlinear_top(io, coord, total)
+    fn evaluate(&self, io: &mut ProtocolIo<'_, R>, z: &[R], dz: &mut [R]) {
+        R::wide(
+            #[inline(always)]
+            || {
+                let (m, n) = (self.m, self.n);
+                let gains = self.gains::<R>();
+                let k = &gains.k[..self.k.len()];
+                let total = io.neighbors.total_weight();
+                for coord in 0..n {
+                    let x = |j: usize| self.own.load(&*io.agent_bus)[j * n + coord];
+                    // z^(m−1); without neighbours, hold the reference (its top derivative is zero)
+                    let top = if total > 0.0 {
+                        if self.consensus.is_linear() {
+                            self.linear_top(io, &gains, coord) / total
+                        } else {
+                            self.nonlinear_top(io, &gains, coord, total)
+                        }
+                    } else {
+                        R::zero()
+                    };
+                    let u = if self.sliding.is_linear() {
+                        let mut u = top;
+                        for (j, &gain) in k.iter().enumerate() {
+                            // s^(j) = x^(j+1) − z^(j)
+                            u -= gain * (x(j + 1) - z[j * n + coord]);
+                        }
+                        u
+                    } else {
+                        top + self.sliding.feedback(k, |j| x(j + 1) - z[j * n + coord])
+                    };
+                    self.input.load_mut(&mut *io.agent_bus)[coord] = u;
+                    if m > 1 {
+                        for j in 0..m - 2 {
+                            dz[j * n + coord] = z[(j + 1) * n + coord];
+                        }
+                        dz[(m - 2) * n + coord] = top;
+                    }
                 }
-            } else {
-                0.0
-            };
-            let u = if self.sliding.is_linear() {
-                let mut u = top;
-                for (k, gain) in self.k.iter().enumerate() {
-                    // s^(k) = x^(k+1) − z^(k)
-                    u -= gain * (x(k + 1) - z[k * n + coord]);
-                }
-                u
-            } else {
-                top + self.sliding.feedback(&self.k, |k| x(k + 1) - z[k * n + coord])
-            };
-            self.input.get_mut(io.agent_bus)[coord] = u;
-            if m > 1 {
-                for k in 0..m - 2 {
-                    dz[k * n + coord] = z[(k + 1) * n + coord];
-                }
-                dz[(m - 2) * n + coord] = top;
-            }
-        }
+            },
+        )
+    }
+
+    fn in_lanes(&self) -> Option<&dyn Protocol<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn Protocol<Dual4>> {
+        Some(self)
     }
 }
 
 impl GeneralizedSlotineLi {
     /// Ξ_i z^(m−1) of the linear law (40), one coordinate.
-    fn linear_top(&self, io: &ProtocolIo<'_>, coord: usize) -> f64 {
+    fn linear_top<R: Real>(&self, io: &ProtocolIo<'_, R>, gains: &Gains<R>, coord: usize) -> R {
         let (m, n) = (self.m, self.n);
-        let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
-        let mut sum = 0.0;
+        let x = |j: usize| self.own.load(&*io.agent_bus)[j * n + coord];
+        let mut sum = R::zero();
         for nb in io.neighbors.iter() {
-            let d = self.offsets.get(nb.edge_bus);
-            let dk = |k: usize| d[k * n + coord];
+            let d = self.offsets.load(nb.edge_bus);
+            let dk = |j: usize| d[j * n + coord];
             let mut term = self.neighbor(&nb, m, coord) + dk(m);
-            for (k, ck) in self.c.iter().enumerate() {
-                term -= ck * (x(k) - self.neighbor(&nb, k, coord) - dk(k));
+            for (j, &cj) in gains.c[..m].iter().enumerate() {
+                term -= cj * (x(j) - self.neighbor(&nb, j, coord) - dk(j));
             }
-            sum += nb.weight * term;
+            sum += term * nb.weight;
         }
         sum
     }
 
     /// z^(m−1) with a nonlinear consensus law: the neighbours' motion, less ψ(ε_i) (module docs).
-    fn nonlinear_top(&self, io: &ProtocolIo<'_>, coord: usize, total: f64) -> f64 {
+    fn nonlinear_top<R: Real>(&self, io: &ProtocolIo<'_, R>, gains: &Gains<R>, coord: usize, total: f64) -> R {
         let (m, n) = (self.m, self.n);
-        let x = |k: usize| self.own.get(io.agent_bus)[k * n + coord];
-        let (mut motion, mut disagreement) = (0.0, 0.0);
+        let x = |j: usize| self.own.load(&*io.agent_bus)[j * n + coord];
+        let (mut motion, mut disagreement) = (R::zero(), R::zero());
         for nb in io.neighbors.iter() {
-            let d = self.offsets.get(nb.edge_bus);
-            // Δ^(k) = x_i^(k) − x_j^(k) − d_ij^(k)
-            let delta = |k: usize| x(k) - self.neighbor(&nb, k, coord) - d[k * n + coord];
+            let d = self.offsets.load(nb.edge_bus);
+            // Δ^(j) = x_i^(j) − x_j^(j) − d_ij^(j)
+            let delta = |j: usize| x(j) - self.neighbor(&nb, j, coord) - d[j * n + coord];
             let mut feed = self.neighbor(&nb, m, coord) + d[m * n + coord];
             let mut eps = delta(m - 1);
-            for (k, ak) in self.alpha.iter().enumerate() {
-                // α_{k+1}: Δ^(k+1) in the motion, Δ^(k) in q
-                feed -= ak * delta(k + 1);
-                eps += ak * delta(k);
+            for (j, &aj) in gains.alpha[..self.alpha.len()].iter().enumerate() {
+                // α_{j+1}: Δ^(j+1) in the motion, Δ^(j) in q
+                feed -= aj * delta(j + 1);
+                eps += aj * delta(j);
             }
-            motion += nb.weight * feed;
-            disagreement += nb.weight * eps;
+            motion += feed * nb.weight;
+            disagreement += eps * nb.weight;
         }
         motion / total - self.consensus.apply(1.0, disagreement / total)
     }

@@ -23,6 +23,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use cohort::lane::Real;
+
 use crate::sign::Sign;
 
 /// How s is brought to zero (see the module documentation).
@@ -45,19 +47,25 @@ impl SlidingLaw {
     /// The feedback −(k_1 s + ⋯ + k_{m−1} s^(m−2)) or −(k_1 ṡ + ⋯ + k_{m−2} s^(m−2) + k_{m−1} sign(σ)),
     /// from s^(0), …, s^(m−2) (`s(j)` gives s^(j)) and the gains k_1, …, k_{m−1}.
     #[inline]
-    pub fn feedback(&self, k: &[f64], s: impl Fn(usize) -> f64) -> f64 {
+    pub fn feedback<R: Real>(&self, k: &[R], s: impl Fn(usize) -> R) -> R {
         match self {
-            SlidingLaw::Linear => -k.iter().enumerate().map(|(j, kj)| kj * s(j)).sum::<f64>(),
+            SlidingLaw::Linear => -sum(k.iter().enumerate().map(|(j, &kj)| kj * s(j))),
             SlidingLaw::Sign(sign) => {
-                let Some((&switching, surface)) = k.split_last() else { return 0.0 };
+                let Some((&switching, surface)) = k.split_last() else { return R::zero() };
                 let top = surface.len();
                 // σ = s^(m−2) + k_{m−2} s^(m−3) + ⋯ + k_1 s and Σ_j k_j s^(j) for j = 1 … m − 2
-                let sigma = s(top) + surface.iter().enumerate().map(|(j, kj)| kj * s(j)).sum::<f64>();
-                let damping: f64 = surface.iter().enumerate().map(|(j, kj)| kj * s(j + 1)).sum();
+                let sigma = s(top) + sum(surface.iter().enumerate().map(|(j, &kj)| kj * s(j)));
+                let damping = sum(surface.iter().enumerate().map(|(j, &kj)| kj * s(j + 1)));
                 -damping - switching * sign.apply(sigma)
             }
         }
     }
+}
+
+/// Σ of the terms in order, from −0 as `f64`'s `Sum` starts, so that an `f64` law keeps its bits.
+#[inline]
+pub(crate) fn sum<R: Real>(terms: impl Iterator<Item = R>) -> R {
+    terms.fold(R::splat(-0.0), |a, b| a + b)
 }
 
 #[cfg(test)]

@@ -81,7 +81,8 @@ use serde::{Deserialize, Serialize};
 use cohort::angle::wrap;
 use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
-use cohort::lane::{F64x4, Real};
+use cohort::lane::{Dual4, F64x4, Real};
+use cohort::parameter::Parameter;
 use cohort::prelude::*;
 use cohort::protocol::AngleConsensus;
 
@@ -119,13 +120,13 @@ impl Angle {
 #[serde(deny_unknown_fields)]
 pub struct SlotineLiFormationSpec {
     /// α_1 > 0 of (44).
-    pub alpha_1: f64,
+    pub alpha_1: Parameter,
     /// k_1 > 0 of (44).
-    pub k_1: f64,
+    pub k_1: Parameter,
     /// α_2 > 0 of (45).
-    pub alpha_2: f64,
+    pub alpha_2: Parameter,
     /// k_2 > 0 of (45).
-    pub k_2: f64,
+    pub k_2: Parameter,
     /// The independently controlled angle; by default the one the `SpatialVehicle`'s thrust
     /// axis fixes (x: roll, y: pitch, z: yaw).
     #[serde(default)]
@@ -177,10 +178,10 @@ pub enum Feedforward {
 
 /// The built law.
 pub struct SlotineLiFormation {
-    alpha_1: f64,
-    k_1: f64,
-    alpha_2: f64,
-    k_2: f64,
+    alpha_1: Parameter,
+    k_1: Parameter,
+    alpha_2: Parameter,
+    k_2: Parameter,
     chi: usize,
     consensus: ConsensusLaw,
     sliding: SlidingLaw,
@@ -231,7 +232,7 @@ struct Rates {
 impl ProtocolSpec for SlotineLiFormationSpec {
     fn build(&self, ctx: &mut BuildContext<'_>) -> Result<Box<dyn Protocol>, BuildError> {
         for (name, v) in [("alpha_1", self.alpha_1), ("k_1", self.k_1), ("alpha_2", self.alpha_2), ("k_2", self.k_2)] {
-            ensure_positive(name, v)?;
+            ensure_positive(name, v.value())?;
         }
         let chi = match self.angle {
             Some(a) => a.index(),
@@ -371,6 +372,10 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
         Some(self)
     }
 
+    fn in_duals(&self) -> Option<&dyn Protocol<Dual4>> {
+        Some(self)
+    }
+
     fn state_dim(&self) -> usize {
         4
     }
@@ -396,7 +401,8 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                 let c = self.chi;
                 let chi = self.euler.load(bus)[c];
                 let chi_dot = eta_dot[c];
-                let (a1, a2) = (self.alpha_1, self.alpha_2);
+                let (a1, a2): (R, R) = (self.alpha_1.get(), self.alpha_2.get());
+                let (k1, k2): (R, R) = (self.k_1.get(), self.k_2.get());
                 let g = R::splat;
 
                 let linear = self.consensus.is_linear();
@@ -422,13 +428,13 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                         lag += (n.message.load(commanded.neighbor) - xi_ddot_j) * g(a);
                     }
                     if linear {
-                        sum_1 += (xi_ddot_j + d(2) - (xi_dot - xi_dot_j - d(1)) * g(a1 + 1.0)
-                            + (r * zeta_hat + d(0)) * g(a1))
+                        sum_1 += (xi_ddot_j + d(2) - (xi_dot - xi_dot_j - d(1)) * (a1 + 1.0)
+                            + (r * zeta_hat + d(0)) * a1)
                             * g(a);
                     } else {
                         let velocity_error = xi_dot - xi_dot_j - d(1);
-                        sum_1 += (xi_ddot_j + d(2) - velocity_error * g(a1)) * g(a);
-                        disagreement += (velocity_error - (r * zeta_hat + d(0)) * g(a1)) * g(a);
+                        sum_1 += (xi_ddot_j + d(2) - velocity_error * a1) * g(a);
+                        disagreement += (velocity_error - (r * zeta_hat + d(0)) * a1) * g(a);
                     }
                     // which angle a neighbour controls is the model's, the same in every lane
                     let same = match &self.same_angle {
@@ -447,8 +453,8 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                         let rho_dot = r * (omega.cross(&zeta_hat) + zeta_hat_dot);
                         sum_rate += (n.message.load(rates.jerk)
                             + d(3)
-                            + (xi_ddot_j + d(2)) * g(a1 + 1.0)
-                            + (rho_dot + d(1)) * g(a1))
+                            + (xi_ddot_j + d(2)) * (a1 + 1.0)
+                            + (rho_dot + d(1)) * a1)
                             * g(a);
                     }
                 }
@@ -465,13 +471,13 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                 let z1 = Vector3::new(z[0], z[1], z[2]);
                 let s1 = xi_dot - z1;
                 let mut nu = match self.sliding {
-                    SlidingLaw::Linear => z1_dot - s1 * g(self.k_1),
-                    SlidingLaw::Sign(sign) => z1_dot - s1.map(|s| sign.apply(s)) * g(self.k_1),
+                    SlidingLaw::Linear => z1_dot - s1 * k1,
+                    SlidingLaw::Sign(sign) => z1_dot - s1.map(|s| sign.apply(s)) * k1,
                 };
                 if self.commanded.is_some() && total > 0.0 {
                     nu += lag / g(total);
                 }
-                let tau_chi = z2_dot - (chi_dot - z[3]) * self.k_2;
+                let tau_chi = z2_dot - (chi_dot - z[3]) * k2;
 
                 dz[..3].copy_from_slice(z1_dot.as_slice());
                 dz[3] = z2_dot;
@@ -484,9 +490,9 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                 }
                 self.angle_acceleration.store(io.agent_bus, tau_chi);
                 if let Some(rates) = &self.rates {
-                    let big_a = rate_sum + z1_dot * g(self.k_1);
-                    let big_b = if total > 0.0 { a1 + 1.0 + self.k_1 } else { self.k_1 };
-                    rates.out.store(io.agent_bus, [big_a.x, big_a.y, big_a.z, g(big_b)]);
+                    let big_a = rate_sum + z1_dot * k1;
+                    let big_b = if total > 0.0 { a1 + 1.0 + k1 } else { k1 };
+                    rates.out.store(io.agent_bus, [big_a.x, big_a.y, big_a.z, big_b]);
                 }
             },
         )

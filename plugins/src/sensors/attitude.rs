@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{F64x4, Real};
+use cohort::lane::{Dual4, F64x4, Real};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -70,6 +70,10 @@ impl<R: Real> Sensor<R> for Attitude {
     }
 
     fn in_lanes(&self) -> Option<&dyn Sensor<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn Sensor<Dual4>> {
         Some(self)
     }
 }

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{F64x4, Real, choose, norm};
+use cohort::lane::{Dual4, F64x4, Real, choose, norm};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -73,6 +73,10 @@ impl<R: Real> EdgeSensor<R> for Bearing {
     }
 
     fn in_lanes(&self) -> Option<&dyn EdgeSensor<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn EdgeSensor<Dual4>> {
         Some(self)
     }
 }

@@ -6,7 +6,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{F64x4, Real};
+use cohort::lane::{Dual4, F64x4, Real};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -57,6 +57,10 @@ impl<R: Real> EdgeSensor<R> for RelativePosition {
     }
 
     fn in_lanes(&self) -> Option<&dyn EdgeSensor<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn EdgeSensor<Dual4>> {
         Some(self)
     }
 }

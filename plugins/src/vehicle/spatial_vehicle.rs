@@ -25,7 +25,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{F64x4, Real, splat_vector};
+use cohort::lane::{Dual4, F64x4, Real, splat_vector};
 use cohort::prelude::*;
 use cohort::visual::{Shape, SignalArrow, Tint, Visual};
 
@@ -243,6 +243,10 @@ fn put<R: Real>(dx: &mut [R], at: usize, v: &Vector3<R>) {
 /// Written once over the run's scalar: one run, or four side by side.
 impl<R: Real> Plant<R> for SpatialVehicle {
     fn in_lanes(&self) -> Option<&dyn Plant<F64x4>> {
+        Some(self)
+    }
+
+    fn in_duals(&self) -> Option<&dyn Plant<Dual4>> {
         Some(self)
     }
 

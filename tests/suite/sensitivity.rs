@@ -1,0 +1,188 @@
+//! Sensitivities (`cohort::sensitivity`): the exact derivatives of a run's metric, computed in
+//! one run over dual numbers, agree with central finite differences of the same metric: to 1e-6
+//! on Theorem 1's integrator chains (smooth), to 1e-4 on the paper scenario's final formation
+//! error with respect to its four Slotine–Li gains. Theory fixes some derivatives exactly: the
+//! chains start on their sliding surfaces (s(0) = 0 and no disturbance), so s ≡ 0 and the gains k
+//! of (40) do not move the run at all. The value a dual run computes is the run's own. What
+//! cannot be differentiated is refused, saying why.
+
+use cohort::sensitivity::{Derivative, SensitivityError, SensitivityMetric, finite_differences, sensitivity};
+use cohort::sweep::path::SpecPath;
+use cohort::sweep::texts::SpecTexts;
+
+use crate::util;
+
+fn texts(spec: &str) -> SpecTexts {
+    SpecTexts::read(&util::root().join(spec)).unwrap_or_else(|e| panic!("{spec} reads: {e}"))
+}
+
+fn paths(paths: &[&str]) -> Vec<SpecPath> {
+    paths.iter().map(|p| SpecPath::parse(p).unwrap_or_else(|e| panic!("{p}: {e}"))).collect()
+}
+
+fn relative(a: f64, b: f64) -> f64 {
+    let scale = a.abs().max(b.abs());
+    if scale == 0.0 { 0.0 } else { (a - b).abs() / scale }
+}
+
+fn show(exact: &[Derivative], fd: &[Derivative]) -> String {
+    exact
+        .iter()
+        .zip(fd)
+        .map(|(e, f)| format!("{}: exact {:e}, central {:e}\n", e.path, e.derivative, f.derivative))
+        .collect()
+}
+
+const CHAIN: &str = "templates.chain.protocol.GeneralizedSlotineLi";
+
+#[test]
+fn on_theorem_1s_chains_the_derivatives_are_central_differences_to_1e_6() {
+    let texts = texts("specs/integrator_chains.ron");
+    let wrt = paths(&[
+        &format!("{CHAIN}.alpha[0]"),
+        &format!("{CHAIN}.alpha[1]"),
+        "agents[c0].initial.position[0]",
+        "groups[c].initial.position[1]",
+        "agents[c0].initial.velocity[1]",
+    ]);
+    // the final error after 3 s, while the chains still converge (at 20 s it is 1e-8, and its
+    // central differences lose their digits to rounding)
+    let short = SpecTexts::from_text(
+        texts.text.replace("duration: 20.0", "duration: 3.0"),
+        &util::root().join("specs/integrator_chains.ron"),
+    );
+    for (texts, metric) in
+        [(&texts, SensitivityMetric::FormationIntegratedError), (&short, SensitivityMetric::FormationFinalError)]
+    {
+        let exact = sensitivity(&texts, &wrt, metric).expect("the chains differentiate");
+        assert_eq!(exact.runs.len(), 2, "five parameters take two dual runs of four");
+        let fd = finite_differences(&texts, &wrt, metric, 1e-4).expect("the differences run");
+        let mut zeros = 0;
+        for (e, f) in exact.derivatives.iter().zip(&fd) {
+            if f.derivative == 0.0 {
+                // a structural zero: moving the group sideways leaves the largest final error's
+                // agent and its neighbour moved alike
+                assert_eq!(e.derivative, 0.0, "{metric}: {}", show(&exact.derivatives, &fd));
+                zeros += 1;
+                continue;
+            }
+            assert!(
+                e.derivative.abs() > 1e-3,
+                "{metric}: ∂m/∂{} = {:e} should be far from zero\n{}",
+                e.path,
+                e.derivative,
+                show(&exact.derivatives, &fd)
+            );
+            assert!(relative(e.derivative, f.derivative) <= 1e-6, "{metric}: {}", show(&exact.derivatives, &fd));
+        }
+        assert!(zeros <= 1, "{metric}: {}", show(&exact.derivatives, &fd));
+        assert!(exact.value.is_finite() && exact.value > 0.0, "{metric} = {}", exact.value);
+    }
+}
+
+/// Starting on the sliding surface (z^(k)(0) = x^(k+1)(0)) with no disturbance, s ≡ 0 and the
+/// input u is the same whatever the gains k of (40): every derivative with respect to them is 0.
+#[test]
+fn on_the_chains_the_sliding_gains_have_no_effect_as_s_stays_zero() {
+    let texts = texts("specs/integrator_chains.ron");
+    let wrt = paths(&[&format!("{CHAIN}.k[0]"), &format!("{CHAIN}.k[1]")]);
+    let exact = sensitivity(&texts, &wrt, SensitivityMetric::FormationIntegratedError).unwrap();
+    for d in &exact.derivatives {
+        assert_eq!(d.derivative, 0.0, "∂m/∂{} = {:e}", d.path, d.derivative);
+    }
+}
+
+/// The value of a dual run is the run's: the final formation error equals the largest error the
+/// `f64` run records at its last sample.
+#[test]
+fn the_metric_of_a_dual_run_is_the_runs_own() {
+    let texts = texts("specs/integrator_chains.ron");
+    let exact = sensitivity(&texts, &[], SensitivityMetric::FormationFinalError).unwrap();
+    let trace = util::run(&texts.load().unwrap());
+    let last = trace.t.len() - 1;
+    let recorded = trace.max_formation_error(last);
+    assert!(relative(exact.value, recorded) <= 1e-14, "dual run {:e}, f64 run {:e}", exact.value, recorded);
+}
+
+/// The paper's four gains of the quadrotors' position and yaw loops, (44)–(45). The yaw loop's
+/// gains barely move the final position error (|∂m/∂k_2| ≈ 1e-10, below what central differences
+/// resolve), so each derivative is compared on the scale of the gradient, and the two position
+/// gains each on its own.
+#[test]
+fn on_the_paper_the_four_slotine_li_gains_match_central_differences_to_1e_4() {
+    let texts = texts("specs/paper_section5.ron");
+    let p = "templates.quadrotor.protocol.SlotineLiFormation";
+    let wrt = paths(&[&format!("{p}.alpha_1"), &format!("{p}.k_1"), &format!("{p}.alpha_2"), &format!("{p}.k_2")]);
+    let metric = SensitivityMetric::FormationFinalError;
+    let exact = sensitivity(&texts, &wrt, metric).expect("the paper differentiates");
+    assert_eq!(exact.runs.len(), 1);
+    assert!((exact.runs[0].t_final - 20.0).abs() < 1e-9, "the dual run reaches the end");
+    let fd = finite_differences(&texts, &wrt, metric, 1e-4).unwrap();
+    let scale = fd.iter().map(|d| d.derivative.abs()).fold(0.0, f64::max);
+    assert!(scale > 1e-5, "the gradient is not trivial\n{}", show(&exact.derivatives, &fd));
+    for (e, f) in exact.derivatives.iter().zip(&fd) {
+        assert!(
+            (e.derivative - f.derivative).abs() <= 1e-4 * scale,
+            "on the gradient's scale {scale:e}:\n{}",
+            show(&exact.derivatives, &fd)
+        );
+    }
+    for k in 0..2 {
+        assert!(
+            relative(exact.derivatives[k].derivative, fd[k].derivative) <= 1e-4,
+            "{}",
+            show(&exact.derivatives, &fd)
+        );
+    }
+}
+
+#[test]
+fn a_step_like_metric_is_refused_saying_why() {
+    let e = SensitivityMetric::parse("formation_settle_0.01").unwrap_err().to_string();
+    assert!(e.contains("settle time") && e.contains("formation_integrated_error"), "{e}");
+    let e = SensitivityMetric::parse("formation_peak").unwrap_err().to_string();
+    assert!(e.contains("formation_final_error"), "{e}");
+}
+
+#[test]
+fn a_number_its_part_reads_as_f64_is_named() {
+    let texts = texts("specs/paper_section5.ron");
+    let wrt = paths(&["templates.quadrotor.plant.SpatialVehicle.mass"]);
+    match sensitivity(&texts, &wrt, SensitivityMetric::FormationFinalError) {
+        Err(SensitivityError::NotAParameter { path, .. }) => {
+            assert_eq!(path, "templates.quadrotor.plant.SpatialVehicle.mass")
+        }
+        other => panic!("expected NotAParameter, got {other:?}"),
+    }
+    let wrt = paths(&["agents[uav1].initial.position"]);
+    let e = sensitivity(&texts, &wrt, SensitivityMetric::FormationFinalError).unwrap_err().to_string();
+    assert!(e.contains("must name one number") && e.contains("3 numbers"), "{e}");
+}
+
+#[test]
+fn a_model_a_dual_run_cannot_hold_is_refused_naming_the_part_or_the_integrator() {
+    // a noisy camera is written for f64 alone
+    let noisy = util::paper_text().replacen(
+        r#"edge_sensors: [{"Bearing": ()}],"#,
+        r#"edge_sensors: [{"Noisy": (sensor: {"Bearing": ()}, rate: 30.0,
+            noise: [(signal: "bearing", model: Direction(std_deg: 0.5))])}],"#,
+        1,
+    );
+    let noisy = SpecTexts::from_text(noisy, &util::root().join("specs/paper_section5.ron"));
+    let e = sensitivity(&noisy, &[], SensitivityMetric::FormationFinalError).unwrap_err();
+    assert!(matches!(e, SensitivityError::Mismatch(_)), "{e}");
+    assert!(e.to_string().contains("`Noisy`") && e.to_string().contains("carry no derivative"), "{e}");
+    // the real-world variant's links lose and delay packets
+    let e = sensitivity(&texts("specs/paper_section5_real.ron"), &[], SensitivityMetric::FormationFinalError)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("links"), "{e}");
+    let text = util::paper_text().replace(
+        "time: (step: 0.001, duration: 20.0, sample_period: 0.01)",
+        "time: (step: 0.001, duration: 20.0, sample_period: 0.01, integrator: DormandPrince(rtol: 1e-6, atol: 1e-9))",
+    );
+    assert!(text.contains("DormandPrince"), "the variant sets the adaptive integrator");
+    let adaptive = SpecTexts::from_text(text, &util::root().join("specs/paper_section5.ron"));
+    let e = sensitivity(&adaptive, &[], SensitivityMetric::FormationFinalError).unwrap_err().to_string();
+    assert!(e.contains("adaptive integrator"), "{e}");
+}
