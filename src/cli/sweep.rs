@@ -197,6 +197,12 @@ fn plan_text(p: &PreparedSweep, shard: Option<Shard>, chosen: usize) -> String {
     if p.runs.len() > 5 {
         out.push_str(&format!("  ... {} more\n", p.runs.len() - 5));
     }
+    if let Some((metric, paths)) = &p.sensitivity {
+        out.push_str(&format!(
+            "  sensitivity: each run adds {metric} and its derivatives with respect to {} (one run over dual numbers per four)\n",
+            paths.iter().map(|p| format!("`{p}`")).collect::<Vec<_>>().join(", ")
+        ));
+    }
     out
 }
 

@@ -186,3 +186,97 @@ fn a_model_a_dual_run_cannot_hold_is_refused_naming_the_part_or_the_integrator()
     let e = sensitivity(&adaptive, &[], SensitivityMetric::FormationFinalError).unwrap_err().to_string();
     assert!(e.contains("adaptive integrator"), "{e}");
 }
+
+/// A sweep's `sensitivity` adds to each row the metric and its derivatives, the very numbers
+/// `sensitivity` gives for that run's spec; across the grid of `gain_sensitivity.ron`, J is
+/// convex and decreasing in α_1, so each secant of J between two grid points lies between the
+/// derivatives at its ends (the mean value theorem).
+#[test]
+fn a_sweeps_rows_carry_each_runs_derivatives() {
+    use cohort::sweep::value::Cell;
+    use cohort::sweep::{PreparedSweep, SweepFile};
+
+    let file = util::root().join("specs/sweeps/gain_sensitivity.ron");
+    let p = PreparedSweep::new(SweepFile::read(&file).unwrap()).unwrap();
+    let dir = std::env::temp_dir().join(format!("cohort-sensitivity-sweep-{}", std::process::id()));
+    let table = p.table(&p.run_all(2, |_| true, &dir, || {}).unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+    let alpha = "templates.quadrotor.protocol.SlotineLiFormation.alpha_1";
+    let col = |name: &str| table.column(name).unwrap_or_else(|| panic!("no column {name}"));
+    let (a, j) = (col(alpha), col("formation_integrated_error"));
+    let dj = col(&format!("d(formation_integrated_error)/d({alpha})"));
+    let dk = col("d(formation_integrated_error)/d(templates.quadrotor.protocol.SlotineLiFormation.k_1)");
+    let num = |c: &Cell| match c {
+        Cell::Float(x) => *x,
+        other => panic!("not a number: {other:?}"),
+    };
+    let points: Vec<(f64, f64, f64)> = table.rows.iter().map(|r| (num(&r[a]), num(&r[j]), num(&r[dj]))).collect();
+    assert_eq!(points.len(), 6);
+    for w in points.windows(2) {
+        let ((a0, j0, d0), (a1, j1, d1)) = (w[0], w[1]);
+        let secant = (j1 - j0) / (a1 - a0);
+        assert!(d0 < secant && secant < d1, "α_1 {a0} → {a1}: J' {d0:e}, secant {secant:e}, J' {d1:e}");
+    }
+    // the row of α_1 = 2 is the paper's gains over 10 s: the numbers `sensitivity` gives
+    let row = table.rows.iter().find(|r| num(&r[a]) == 2.0).unwrap();
+    let paper = SpecTexts::from_text(
+        util::paper_text().replace("duration: 20.0", "duration: 10.0"),
+        &util::root().join("specs/paper_section5.ron"),
+    );
+    let wrt = paths(&[alpha, "templates.quadrotor.protocol.SlotineLiFormation.k_1"]);
+    let s = sensitivity(&paper, &wrt, SensitivityMetric::FormationIntegratedError).unwrap();
+    assert_eq!(num(&row[j]), s.value);
+    assert_eq!(num(&row[dj]), s.derivatives[0].derivative);
+    assert_eq!(num(&row[dk]), s.derivatives[1].derivative);
+}
+
+#[test]
+fn a_sweep_files_step_like_sensitivity_metric_is_located() {
+    let text = "(\n    base: \"../paper_section5.ron\",\n    sensitivity: (of: \"formation_settle_0.05\", wrt: [\"seed\"]),\n)\n";
+    let e = cohort::sweep::SweepFile::parse(text.into(), &util::root().join("specs/sweeps/x.ron")).unwrap_err();
+    assert_eq!(e.location.line, 3, "{e}");
+    assert!(e.message.contains("settle time"), "{e}");
+}
+
+/// `cohort sensitivity` prints the table and writes it as CSV; a metric or a path it cannot
+/// differentiate is exit code 2 with the reason.
+#[test]
+fn the_command_prints_writes_and_refuses() {
+    use std::process::Command;
+    let dir = std::env::temp_dir().join(format!("cohort-sensitivity-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("d.csv");
+    let spec = util::root().join("specs/integrator_chains.ron");
+    let alpha = format!("{CHAIN}.alpha[0]");
+    let out = Command::new(env!("CARGO_BIN_EXE_cohort"))
+        .args(["sensitivity", spec.to_str().unwrap(), "--wrt", &alpha, "agents[c0].initial.position[0]", "--check"])
+        .args(["--out", csv.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("formation_integrated_error = ") && text.contains("central diff."), "{text}");
+    let written = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = written.lines().collect();
+    assert_eq!(lines[0], "parameter,value,derivative,finite_difference,relative_difference");
+    assert_eq!(lines.len(), 3, "{written}");
+    for line in &lines[1..] {
+        let rel: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        assert!(rel <= 1e-6, "{line}");
+    }
+    for (args, expected) in [
+        (vec!["--wrt", &alpha, "--of", "formation_settle_0.01"], "settle time"),
+        (vec!["--wrt", "templates.chain.plant.IntegratorChain.order"], "is not a number cohort can differentiate"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_cohort"))
+            .args(["sensitivity", spec.to_str().unwrap()])
+            .args(&args)
+            .args(["--out", csv.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {text}");
+        assert!(text.contains(expected), "{args:?}: {text}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

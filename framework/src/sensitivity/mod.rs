@@ -51,11 +51,11 @@ pub enum SensitivityError {
         /// What it names.
         found: String,
     },
-    /// A path names a number its part reads as a plain `f64`.
+    /// A path names a number its part reads as a plain number (not a `Parameter`).
     #[error(
-        "`{path}` is not a number cohort can differentiate with respect to: its part reads it as a plain `f64` \
-         (a part declares such a number as `cohort::parameter::Parameter`; initial conditions always can be). \
-         The loader said: {loader}"
+        "`{path}` is not a number cohort can differentiate with respect to: its part reads it as a plain number, \
+         not as a `cohort::parameter::Parameter` (as the Slotine–Li laws' gains are; initial conditions always \
+         can be). The loader said: {loader}"
     )]
     NotAParameter {
         /// The path.

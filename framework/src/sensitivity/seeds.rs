@@ -37,7 +37,9 @@ pub(crate) struct Seeded {
 }
 
 /// The one number written at `path`.
-pub(crate) fn number_at(texts: &SpecTexts, path: &SpecPath) -> Result<f64, SensitivityError> {
+pub fn number_at(texts: &SpecTexts, path: &SpecPath) -> Result<f64, SensitivityError> {
+    // a misspelt field is named with the fields its type has
+    texts.check_known(path).map_err(SensitivityError::Path)?;
     let numbers = texts.numbers(path).map_err(SensitivityError::Path)?;
     match numbers.as_deref() {
         Some([p]) => Ok(*p),

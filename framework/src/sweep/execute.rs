@@ -20,6 +20,7 @@ use crate::budget::{Limits, RunEstimate};
 use crate::error::{Location, RunError, SpecError};
 use crate::model::Model;
 use crate::record::{Recorder, Summary, SummaryRecorder, SweepRunSummaryFile, TableFormat, TableRecorder};
+use crate::sensitivity::SensitivityMetric;
 use crate::simulate::Simulation;
 use crate::spec::LoadedSpec;
 
@@ -124,6 +125,9 @@ pub struct PreparedSweep {
     /// A part of the base spec written for `f64` alone (in lanes it runs one lane at a time,
     /// which costs more than lanes save), if any.
     pub part_without_lanes: Option<String>,
+    /// With the sweep file's `sensitivity`: its metric and each parameter's path (`[*]`
+    /// expanded), one column `d(metric)/d(path)` each after the metrics.
+    pub sensitivity: Option<(SensitivityMetric, Vec<SpecPath>)>,
 }
 
 /// What one run gave.
@@ -213,6 +217,7 @@ impl PreparedSweep {
                 (loaded, model)
             }
         };
+        let sensitivity = super::derivatives::expand(&sweep, &base).map_err(path_error)?;
         let packing = super::packing::packing(&runs, sweep.plan.set.len(), &loaded, &model);
         let part_without_lanes = model.part_without_lanes();
         let sim = Simulation::new(model, loaded.spec.time.clone());
@@ -242,6 +247,7 @@ impl PreparedSweep {
             lanes: LaneWidth::One,
             packing,
             part_without_lanes,
+            sensitivity,
         }
         .with_widest_lanes_that_pay())
     }
@@ -254,6 +260,7 @@ impl PreparedSweep {
         ];
         out.extend(self.varied.iter().cloned());
         out.extend(self.metrics.columns().into_iter().map(|(name, kind)| Column { name, kind }));
+        out.extend(self.sensitivity_columns());
         out
     }
 
@@ -304,10 +311,13 @@ impl PreparedSweep {
 
     /// The row of a run that ended so, in `wall_time` s of which `simulate_time` simulating.
     pub(crate) fn row(&self, run: &PlannedRun, ended: RunEnd, wall_time: f64, simulate_time: f64) -> RunRow {
-        let (summary, status, message, t_end) = match ended {
+        let (summary, status, mut message, t_end) = match ended {
             Ok((summary, t)) => (summary, Status::Ok, String::new(), t),
             Err(stopped) => (stopped.0, stopped.1, stopped.2, stopped.3),
         };
+        let derivatives_started = Instant::now();
+        let derivatives = self.sensitivity_cells(run, status == Status::Ok, &mut message);
+        let wall_time = wall_time + derivatives_started.elapsed().as_secs_f64();
         let mut cells = vec![Cell::Int(run.index as i64), Cell::Int(run.seed.0 as i64)];
         let mut varied = Vec::new();
         for (name, v) in &run.varied {
@@ -323,6 +333,7 @@ impl PreparedSweep {
             });
         }
         cells.extend(self.metrics.cells(summary.as_ref(), status, &message, t_end));
+        cells.extend(derivatives);
         RunRow { index: run.index, cells, wall_time, simulate_time, status }
     }
 
@@ -508,7 +519,7 @@ pub(crate) fn run_end(summary: Option<Summary>, result: Result<f64, RunError>, t
 }
 
 /// The base's texts with a run's values written, and its seed unless it writes one itself.
-fn edited(base: &SpecTexts, run: &PlannedRun) -> Result<SpecTexts, PathError> {
+pub(crate) fn edited(base: &SpecTexts, run: &PlannedRun) -> Result<SpecTexts, PathError> {
     let mut t = base.clone();
     for (p, v) in &run.writes {
         t.set(p, v)?;

@@ -7,6 +7,7 @@
 //! every run, runs them on a thread pool (one run per thread) and makes one row per run
 //! ([`metrics`], [`table`]); [`output`] writes the sweep folder and merges shards.
 
+pub(crate) mod derivatives;
 pub mod execute;
 pub mod known_fields;
 pub mod lanes;
@@ -26,6 +27,6 @@ pub mod whole;
 pub use execute::{InvalidRun, PreparedSweep, RunRow, Shard, SweepError};
 pub use output::{SweepRecord, merge};
 pub use packing::LaneWidth;
-pub use sweep_file::{Keep, SweepFile, SweepFileError};
+pub use sweep_file::{Keep, SweepFile, SweepFileError, SweepSensitivity};
 pub use vary::Seeds;
 pub use whole::SweepOutcome;

@@ -11,6 +11,8 @@
 //!         Random(draws: 100, per: {"agents[*].initial.position": Offset(Uniform(-0.5, 0.5))}),
 //!     ],
 //!     keep: Worst("formation_settle_0.05", 3),   // or a list of run indices: [0, 17]
+//!     // each run's exact derivatives of a smooth metric, one column per path (optional)
+//!     sensitivity: (of: "formation_integrated_error", wrt: ["templates.quadrotor.protocol.SlotineLiFormation.k_1"]),
 //! )
 //! ```
 
@@ -21,6 +23,7 @@ use super::ron_tree::{Kind, Node, parse_number, parse_tree};
 use super::value::Value;
 use super::vary::{Axis, Block, Draw, Plan, Seeds};
 use crate::error::Location;
+use crate::sensitivity::SensitivityMetric;
 use crate::spec::Locator;
 
 /// Which runs keep their full outputs (time histories, summary).
@@ -50,6 +53,17 @@ pub struct SweepFile {
     pub plan: Plan,
     /// What to keep.
     pub keep: Keep,
+    /// The derivatives each run adds to its row, if asked ([`crate::sensitivity`]).
+    pub sensitivity: Option<SweepSensitivity>,
+}
+
+/// `sensitivity: (of: "metric", wrt: ["path", ...])`: each run's ∂metric/∂p for each path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSensitivity {
+    /// The metric.
+    pub of: SensitivityMetric,
+    /// The parameters' paths.
+    pub wrt: Vec<SpecPath>,
 }
 
 /// A sweep file that cannot be read, located in it.
@@ -237,6 +251,36 @@ impl Reader<'_> {
     }
 }
 
+impl Reader<'_> {
+    /// `(of: "metric", wrt: ["path", ...])`.
+    fn sensitivity(&self, node: &Node) -> Result<SweepSensitivity, SweepFileError> {
+        let usage = "`sensitivity` is `(of: \"formation_integrated_error\", wrt: [\"path\", ...])`";
+        let Kind::Struct { fields, .. } = &node.kind else { return Err(self.error(node, usage)) };
+        let (mut of, mut wrt) = (None, None);
+        for (f, span, v) in fields {
+            match f.as_str() {
+                "of" => {
+                    let name = self.string(v, "the metric")?;
+                    of = Some(SensitivityMetric::parse(&name).map_err(|e| self.error(v, e.to_string()))?);
+                }
+                "wrt" => match &v.kind {
+                    Kind::List(items) if !items.is_empty() => {
+                        wrt = Some(items.iter().map(|p| self.path(p)).collect::<Result<Vec<_>, _>>()?)
+                    }
+                    _ => return Err(self.error(v, "`wrt` is a non-empty list of paths `[\"path\", ...]`")),
+                },
+                other => {
+                    return Err(self.error_at(span.start, format!("`sensitivity` has no field `{other}`; {usage}")));
+                }
+            }
+        }
+        match (of, wrt) {
+            (Some(of), Some(wrt)) => Ok(SweepSensitivity { of, wrt }),
+            _ => Err(self.error(node, format!("{usage}: both fields are needed"))),
+        }
+    }
+}
+
 const DRAWS: &str =
     "`Uniform(a, b)`, `Normal(mean, sd)`, `LogUniform(a, b)`, `Choice([...])`, `Vector(n, draw)`, `Offset(draw)`";
 
@@ -291,6 +335,7 @@ impl SweepFile {
         let (mut base, mut name, mut seed, mut set, mut blocks, mut keep) =
             (None, None, 0u64, Vec::new(), Vec::new(), Keep::Nothing);
         let mut seeds = Seeds::default();
+        let mut sensitivity = None;
         for (f, span, v) in fields {
             match f.as_str() {
                 "base" => base = Some(r.string(v, "base")?),
@@ -332,11 +377,12 @@ impl SweepFile {
                         }
                     }
                 }
+                "sensitivity" => sensitivity = Some(r.sensitivity(v)?),
                 other => {
                     return Err(r.error_at(
                         span.start,
                         format!(
-                            "unknown field `{other}`; a sweep has `base`, `name`, `seed`, `seeds`, `set`, `vary`, `keep`"
+                            "unknown field `{other}`; a sweep has `base`, `name`, `seed`, `seeds`, `set`, `vary`, `keep`, `sensitivity`"
                         ),
                     ));
                 }
@@ -349,7 +395,7 @@ impl SweepFile {
             file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into())
         });
         let plan = Plan { seed, seeds, set, blocks };
-        Ok(SweepFile { file: file.to_path_buf(), name, base: dir.join(base), plan, keep, text })
+        Ok(SweepFile { file: file.to_path_buf(), name, base: dir.join(base), plan, keep, sensitivity, text })
     }
 
     /// The place of a path's text in the sweep file, for messages: the path as written, or
