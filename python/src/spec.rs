@@ -15,7 +15,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors::{PathError, located, spec_error};
+use crate::errors::{PathError, SpecError, located, run_error, spec_error};
 use crate::value::to_value;
 
 /// A spec: its text and the texts of the files it includes.
@@ -180,6 +180,60 @@ impl Spec {
             list.append(d)?;
         }
         out.set_item("warnings", list)?;
+        Ok(out)
+    }
+
+    /// The exact derivatives of a smooth metric of the run with respect to spec numbers, from
+    /// runs over dual numbers (one per four paths; `cohort sensitivity`). `wrt` are paths as
+    /// `set` takes them: gains such as `templates.quadrotor.protocol.SlotineLiFormation.k_1`,
+    /// initial conditions such as `agents[uav1].initial.position[0]`. `of` is
+    /// `formation_integrated_error` (∫ Σ_i |e_i|² dt) or `formation_final_error` (max_i |e_i(T)|).
+    /// Returns `{"metric", "value", "derivatives": {path: ∂m/∂p}}`, and with `check=True` also
+    /// `"finite_differences"`: central differences with the relative step `step`. A path that
+    /// cannot be differentiated, or a step-like metric, raises `SpecError` saying why; a run that
+    /// stops raises `RunError`.
+    #[pyo3(signature = (wrt, of="formation_integrated_error", *, check=false, step=1e-4))]
+    fn sensitivity<'py>(
+        &self,
+        py: Python<'py>,
+        wrt: Vec<String>,
+        of: &str,
+        check: bool,
+        step: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use cohort::sensitivity::{SensitivityError, SensitivityMetric, finite_differences, sensitivity};
+        let metric = SensitivityMetric::parse(of).map_err(|e| located::<SpecError>(py, e.to_string(), None, None))?;
+        if !(step > 0.0 && step < 1.0) {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!("step must be in (0, 1), got {step}")));
+        }
+        let mut paths = Vec::new();
+        for p in &wrt {
+            paths.push(SpecPath::parse(p).map_err(|e| self.path_error(py, e))?);
+        }
+        let error = |py: Python<'_>, e: SensitivityError| match e {
+            SensitivityError::Spec(s) => spec_error(py, &s),
+            SensitivityError::Path(p) => self.path_error(py, p),
+            SensitivityError::Run(r) => run_error(r.to_string()),
+            other => located::<SpecError>(py, other.to_string(), Some(&self.texts.file), None),
+        };
+        let texts = self.texts.clone();
+        let exact = py.detach(|| sensitivity(&texts, &paths, metric)).map_err(|e| error(py, e))?;
+        let out = PyDict::new(py);
+        out.set_item("metric", metric.name())?;
+        out.set_item("value", exact.value)?;
+        let derivatives = PyDict::new(py);
+        for d in &exact.derivatives {
+            derivatives.set_item(&d.path, d.derivative)?;
+        }
+        out.set_item("derivatives", derivatives)?;
+        if check {
+            let fd = py.detach(|| finite_differences(&texts, &paths, metric, step)).map_err(|e| error(py, e))?;
+            let differences = PyDict::new(py);
+            for d in &fd {
+                differences.set_item(&d.path, d.derivative)?;
+            }
+            out.set_item("finite_differences", differences)?;
+        }
         Ok(out)
     }
 

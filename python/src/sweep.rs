@@ -75,10 +75,12 @@ fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
 /// default); without it nothing is kept. With `shard=(k, n)` (k from 1 to n) only the runs
 /// whose index modulo n is k − 1 run, as with `cohort sweep --shard k/n`: the rows are that
 /// shard's, and `out` gets `shard-k-of-n.*` (`merge_shards` joins the shards' tables, `cohort
-/// sweep merge` their folder). Ctrl-C stops it: no new run starts, the running ones
+/// sweep merge` their folder). `lanes` is 1 or 4 runs side by side on each thread, as `cohort
+/// sweep --lanes`; by default the widest that pays (4 when the runs differ only in initial
+/// conditions and seeds and every part has a lane form). Ctrl-C stops it: no new run starts, the running ones
 /// stop at their next step, and `KeyboardInterrupt` is raised after the rows are written.
 #[pyfunction]
-#[pyo3(signature = (sweep, threads=None, out=None, format=None, progress=None, shard=None))]
+#[pyo3(signature = (sweep, threads=None, out=None, format=None, progress=None, shard=None, lanes=None))]
 pub fn sweep(
     py: Python<'_>,
     sweep: &Bound<'_, PyAny>,
@@ -87,6 +89,7 @@ pub fn sweep(
     format: Option<&str>,
     progress: Option<&Bound<'_, PyAny>>,
     shard: Option<&Bound<'_, PyAny>>,
+    lanes: Option<usize>,
 ) -> PyResult<Table> {
     let started = Instant::now();
     let shard = shard_of(shard)?;
@@ -110,6 +113,17 @@ pub fn sweep(
         Some("parquet") => cohort::record::TableFormat::Parquet,
         Some(other) => return Err(PyValueError::new_err(format!("format `{other}`: write `csv` or `parquet`"))),
     };
+    if let Some(width) = lanes {
+        prepared.lanes = match width {
+            1 => cohort::sweep::LaneWidth::One,
+            4 => cohort::sweep::LaneWidth::Four,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "lanes={other}: 1 (one run at a time) or 4 (four runs side by side)"
+                )));
+            }
+        };
+    }
     let stop = Arc::new(AtomicBool::new(false));
     prepared.stop = stop.clone();
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
