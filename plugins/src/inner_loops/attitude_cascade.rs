@@ -223,6 +223,16 @@ struct Resolved<R: Real> {
 
 impl AttitudeCascade {
     fn resolve<R: Real>(&self, bus: &AgentBus<R>) -> Resolved<R> {
+        // called out of line: wide on its own
+        R::wide(
+            #[inline(always)]
+            || self.resolve_here(bus),
+        )
+    }
+
+    /// [`resolve`](Self::resolve)'s body.
+    #[inline(always)]
+    fn resolve_here<R: Real>(&self, bus: &AgentBus<R>) -> Resolved<R> {
         let p = &self.params;
         let r = self.rotation.load(bus);
         let eta = self.euler.load(bus);

@@ -87,6 +87,16 @@ pub fn resolve<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>) -> Resolu
 
 /// [`resolve`] given the trigonometry of `eta` (which the attitude sensor computed already).
 pub fn resolve_with<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>, trig: &EulerTrig<R>) -> Resolution<R> {
+    // called out of line: wide on its own
+    R::wide(
+        #[inline(always)]
+        || resolve_here(axis, mu, eta, trig),
+    )
+}
+
+/// [`resolve_with`]'s body.
+#[inline(always)]
+fn resolve_here<R: Real>(axis: Axis, mu: &Vector3<R>, eta: &Vector3<R>, trig: &EulerTrig<R>) -> Resolution<R> {
     let u = norm(mu);
     let degenerate = is_degenerate(u);
     let undetermined =

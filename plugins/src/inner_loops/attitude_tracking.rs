@@ -28,9 +28,15 @@ impl SlidingModeTracking {
     /// τ̃_a for the error ã and its rate.
     #[inline]
     pub fn command<R: Real>(&self, error: R, error_rate: R) -> R {
-        // λ e is e λ: a product of two doubles is the same bits in either order
-        let s = error_rate + error * self.lambda;
-        error_rate * -self.lambda - self.sign.apply(s) * self.k
+        // a tanh kernel: called out of line, so wide on its own
+        R::wide(
+            #[inline(always)]
+            || {
+                // λ e is e λ: a product of two doubles is the same bits in either order
+                let s = error_rate + error * self.lambda;
+                error_rate * -self.lambda - self.sign.apply(s) * self.k
+            },
+        )
     }
 }
 

@@ -30,10 +30,16 @@ impl<R: Real> EulerTrig<R> {
     /// The trigonometry of η.
     #[inline]
     pub fn new(eta: &Vector3<R>) -> Self {
-        let (sphi, cphi) = eta.x.sin_cos();
-        let (stheta, ctheta) = eta.y.sin_cos();
-        let (spsi, cpsi) = eta.z.sin_cos();
-        EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
+        // three sine-cosine kernels: called out of line, so wide on its own
+        R::wide(
+            #[inline(always)]
+            || {
+                let (sphi, cphi) = eta.x.sin_cos();
+                let (stheta, ctheta) = eta.y.sin_cos();
+                let (spsi, cpsi) = eta.z.sin_cos();
+                EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
+            },
+        )
     }
 
     /// R(η) of (3): body to inertial.

@@ -51,12 +51,18 @@ impl VehicleParams {
         omega: &Vector3<R>,
         tau_tilde: &Vector3<R>,
     ) -> Vector3<R> {
-        let (inertia, damping) = (splat_vector(&self.inertia), splat_vector(&self.angular_damping));
-        let i_omega = inertia.component_mul(omega);
-        let t_dot_omega = trig.rate_matrix_derivative_times(eta_dot, omega);
-        omega.cross(&i_omega)
-            + damping.component_mul(omega)
-            + inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot_omega)))
+        // called out of line: wide on its own
+        R::wide(
+            #[inline(always)]
+            || {
+                let (inertia, damping) = (splat_vector(&self.inertia), splat_vector(&self.angular_damping));
+                let i_omega = inertia.component_mul(omega);
+                let t_dot_omega = trig.rate_matrix_derivative_times(eta_dot, omega);
+                omega.cross(&i_omega)
+                    + damping.component_mul(omega)
+                    + inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot_omega)))
+            },
+        )
     }
 
     /// τ̃ = Ṫ(η) ω − T(η) I⁻¹ [ω × (I ω) + D_ω ω − τ], the definition after (7).

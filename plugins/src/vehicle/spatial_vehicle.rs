@@ -142,6 +142,16 @@ impl SpatialVehicle {
     }
 
     fn body_with<R: Real>(&self, x: &[R], trig: &EulerTrig<R>) -> BodyState<R> {
+        // called out of line: wide on its own
+        R::wide(
+            #[inline(always)]
+            || self.body_here(x, trig),
+        )
+    }
+
+    /// [`body_with`](Self::body_with)'s body.
+    #[inline(always)]
+    fn body_here<R: Real>(&self, x: &[R], trig: &EulerTrig<R>) -> BodyState<R> {
         let rotation = trig.rotation();
         let (velocity, angular_velocity) = match self.model {
             VehicleModel::RigidBody => (rotation * v3(x, 6), v3(x, 9)),
