@@ -264,20 +264,6 @@ impl<'a, R: RunScalar> Evaluation<'a, R> {
     /// Phase 1 of every agent has ended; `work` is thread `thread`'s part of the evaluation's plan
     /// and no other thread runs it.
     pub unsafe fn phase_two_of(&self, work: &ThreadWork, thread: usize) {
-        // over lanes, compiled for AVX2 where the processor has it (as `phase_one`)
-        // SAFETY: the caller's promise.
-        R::wide(
-            #[inline(always)]
-            || unsafe { self.phase_two_of_here(work, thread) },
-        )
-    }
-
-    /// [`phase_two_of`](Self::phase_two_of)'s body.
-    ///
-    /// # Safety
-    /// As `phase_two_of`.
-    #[inline(always)]
-    unsafe fn phase_two_of_here(&self, work: &ThreadWork, thread: usize) {
         let prefetch = self.handoff.plan.threads.len() > 1 || work.agents.len() >= PREFETCH_FROM_AGENTS;
         for (k, (&i, &(from, to))) in work.agents.iter().zip(&work.wait_ranges).enumerate() {
             if prefetch && let Some(&next) = work.agents.get(k + 1) {
@@ -369,25 +355,28 @@ pub(crate) fn stage_state<R: RunScalar>(
     weight: f64,
     restart: bool,
 ) {
-    // called out of line: wide on its own (four-wide over lanes)
-    R::wide(
-        #[inline(always)]
-        || {
-            // k·c is c·k: a product of two doubles is the same bits in either order
-            if restart {
-                for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
-                    *y = x + k * ch;
-                    *sum = k * weight;
-                }
-            } else {
-                for (((y, sum), &x), &k) in y.iter_mut().zip(sum.iter_mut()).zip(x).zip(k) {
-                    *y = x + k * ch;
-                    *sum += k * weight;
-                }
-            }
-        },
-    )
+    stage_state_loops!(y, sum, x, k, ch, weight, restart)
 }
+
+/// The loops of [`stage_state`], written where they run: in that function for one run, and
+/// inside a wide closure for lanes ([`RunScalar::stage_state`]).
+macro_rules! stage_state_loops {
+    ($y:expr, $sum:expr, $x:expr, $k:expr, $ch:expr, $weight:expr, $restart:expr) => {
+        // k·c is c·k: a product of two doubles is the same bits in either order
+        if $restart {
+            for (((y, sum), &x), &k) in $y.iter_mut().zip($sum.iter_mut()).zip($x).zip($k) {
+                *y = x + k * $ch;
+                *sum = k * $weight;
+            }
+        } else {
+            for (((y, sum), &x), &k) in $y.iter_mut().zip($sum.iter_mut()).zip($x).zip($k) {
+                *y = x + k * $ch;
+                *sum += k * $weight;
+            }
+        }
+    };
+}
+pub(crate) use stage_state_loops;
 
 /// Copies the input-derived numbers of a whole message into its packed form; `pairs` holds the
 /// (whole, packed) offset of each.

@@ -7,7 +7,7 @@
 //!    derivative, which publishes the input-derived messages; then what the stage finishes
 //!    with (the RK4 update of the agent's block).
 
-use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, stage_state, unpack, write_offsets};
+use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, unpack, write_offsets};
 use super::mailbox::Mailbox;
 use super::scalar::RunScalar;
 use super::updates::{NO_PACKET, PACKET_UNKNOWN, samples_taken, take_event};
@@ -47,21 +47,6 @@ impl<R: RunScalar> Evaluation<'_, R> {
     /// Runs while no other thread touches agent i's parts of the buffers (each agent's phase 1
     /// runs on one thread, after the previous evaluation's phase 2 ended everywhere).
     pub unsafe fn phase_one(&self, i: usize) {
-        // over lanes, compiled for AVX2 where the processor has it (out of line from the
-        // evaluation's own wide closure, this function would be compiled portable)
-        // SAFETY: the caller's promise.
-        R::wide(
-            #[inline(always)]
-            || unsafe { self.phase_one_here(i) },
-        )
-    }
-
-    /// [`phase_one`](Self::phase_one)'s body.
-    ///
-    /// # Safety
-    /// As `phase_one`.
-    #[inline(always)]
-    unsafe fn phase_one_here(&self, i: usize) {
         self.claim(i, 1);
         let slot = &self.parts.agents[i];
         let kind = &self.parts.kinds[slot.kind as usize];
@@ -77,7 +62,7 @@ impl<R: RunScalar> Evaluation<'_, R> {
                     self.buffers.sum.part_mut(block.clone()),
                 )
             };
-            stage_state(y, sum, x, k, ch, weight, restart);
+            R::stage_state(y, sum, x, k, ch, weight, restart);
         }
         // SAFETY: the caller's promise: these are agent i's parts.
         let (state, body_out, message, bus) = unsafe {
@@ -119,20 +104,6 @@ impl<R: RunScalar> Evaluation<'_, R> {
     /// uses the number `thread`, and once every fresh sender of agent i in `topology` is done
     /// (its flag holds `epoch`).
     pub unsafe fn phase_two(&self, i: usize, thread: usize) {
-        // over lanes, compiled for AVX2 where the processor has it (as `phase_one`)
-        // SAFETY: the caller's promise.
-        R::wide(
-            #[inline(always)]
-            || unsafe { self.phase_two_here(i, thread) },
-        )
-    }
-
-    /// [`phase_two`](Self::phase_two)'s body.
-    ///
-    /// # Safety
-    /// As `phase_two`.
-    #[inline(always)]
-    unsafe fn phase_two_here(&self, i: usize, thread: usize) {
         self.claim(i, 2);
         let slot = &self.parts.agents[i];
         let kind = &self.parts.kinds[slot.kind as usize];

@@ -6,6 +6,7 @@
 //! written once over any [`Real`](crate::lane::Real)) and otherwise the part itself, lane by
 //! lane ([`ByLane`]).
 
+use super::evaluation::{stage_state, stage_state_loops};
 use crate::body::BodyState;
 use crate::bus::MessageBus;
 use crate::by_lane::ByLane;
@@ -45,6 +46,13 @@ pub trait RunScalar: Real + sealed::Sealed {
     /// A reference at t (the model's, the same in every lane), its message and body over this
     /// scalar.
     fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<Self>) -> BodyState<Self>;
+
+    /// An agent's stage state and RK4 sum ([`stage_state`]): over lanes, compiled four-wide
+    /// (phase 1 calls it out of the evaluation's wide closure); for one run, the loop itself.
+    #[inline(always)]
+    fn stage_state(y: &mut [Self], sum: &mut [Self], x: &[Self], k: &[Self], ch: f64, weight: f64, restart: bool) {
+        stage_state(y, sum, x, k, ch, weight, restart)
+    }
 }
 
 impl RunScalar for f64 {
@@ -123,6 +131,13 @@ impl RunScalar for F64x4 {
     }
     fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<F64x4>) -> BodyState<F64x4> {
         crate::by_lane::reference_in_lanes(r, t, message)
+    }
+    #[inline]
+    fn stage_state(y: &mut [Self], sum: &mut [Self], x: &[Self], k: &[Self], ch: f64, weight: f64, restart: bool) {
+        Self::wide(
+            #[inline(always)]
+            || stage_state_loops!(y, sum, x, k, ch, weight, restart),
+        )
     }
 }
 
