@@ -341,43 +341,6 @@ impl<'a, R: RunScalar> Evaluation<'a, R> {
     }
 }
 
-/// y = x + c h k of a stage, and the weighted sum of the stages' derivatives (started over with
-/// this one when `restart`). The slices, distinct as arguments, let the loops run in vector
-/// registers (taken from the shared buffers inside `phase_one`, they could alias for all the
-/// compiler knew).
-#[inline]
-pub(crate) fn stage_state<R: RunScalar>(
-    y: &mut [R],
-    sum: &mut [R],
-    x: &[R],
-    k: &[R],
-    ch: f64,
-    weight: f64,
-    restart: bool,
-) {
-    stage_state_loops!(y, sum, x, k, ch, weight, restart)
-}
-
-/// The loops of [`stage_state`], written where they run: in that function for one run, and
-/// inside a wide closure for lanes ([`RunScalar::stage_state`]).
-macro_rules! stage_state_loops {
-    ($y:expr, $sum:expr, $x:expr, $k:expr, $ch:expr, $weight:expr, $restart:expr) => {
-        // k·c is c·k: a product of two doubles is the same bits in either order
-        if $restart {
-            for (((y, sum), &x), &k) in $y.iter_mut().zip($sum.iter_mut()).zip($x).zip($k) {
-                *y = x + k * $ch;
-                *sum = k * $weight;
-            }
-        } else {
-            for (((y, sum), &x), &k) in $y.iter_mut().zip($sum.iter_mut()).zip($x).zip($k) {
-                *y = x + k * $ch;
-                *sum += k * $weight;
-            }
-        }
-    };
-}
-pub(crate) use stage_state_loops;
-
 /// Copies the input-derived numbers of a whole message into its packed form; `pairs` holds the
 /// (whole, packed) offset of each.
 #[inline]

@@ -53,6 +53,7 @@ pub(crate) mod mailbox;
 mod phases;
 pub(crate) mod scalar;
 pub(crate) mod shared;
+mod stage_state;
 mod start;
 mod state;
 mod step;

@@ -6,7 +6,7 @@
 //! written once over any [`Real`](crate::lane::Real)) and otherwise the part itself, lane by
 //! lane ([`ByLane`]).
 
-use super::evaluation::{stage_state, stage_state_loops};
+use super::stage_state::{stage_state, stage_state_loops};
 use crate::body::BodyState;
 use crate::bus::MessageBus;
 use crate::by_lane::ByLane;

@@ -131,8 +131,13 @@ impl DualSimulation {
             c.evaluated = false;
             if let Some(i) = self.state.first_non_finite() {
                 let d = self.state.x()[i];
-                let value = if d.value.is_finite() { f64::NAN } else { d.value };
-                let what = model.describe_state_index_with(&model.edges, i);
+                let mut what = model.describe_state_index_with(&model.edges, i);
+                let value = if d.value.is_finite() {
+                    what.push_str("'s derivative");
+                    d.tangent.iter().copied().find(|t| !t.is_finite()).unwrap_or(f64::NAN)
+                } else {
+                    d.value
+                };
                 return Err(RunError::NonFinite { t: t_next, what, value });
             }
             stats.steps += 1;

@@ -2,31 +2,9 @@
 //! `sensitivity` ([`crate::sensitivity`]), one column per path after the metrics.
 
 use super::execute::{PreparedSweep, edited};
-use super::path::{PathError, SpecPath};
-use super::sweep_file::SweepFile;
 use super::table::Column;
-use super::texts::SpecTexts;
 use super::value::{Cell, ColumnKind};
 use super::vary::PlannedRun;
-use crate::sensitivity::SensitivityMetric;
-
-/// The sweep file's sensitivity with its paths expanded against the base spec, each checked to
-/// name one number.
-pub(crate) fn expand(
-    sweep: &SweepFile,
-    base: &SpecTexts,
-) -> Result<Option<(SensitivityMetric, Vec<SpecPath>)>, PathError> {
-    let Some(asked) = &sweep.sensitivity else { return Ok(None) };
-    let mut paths = Vec::new();
-    for p in &asked.wrt {
-        for q in base.expand(p)? {
-            crate::sensitivity::seeds::number_at(base, &q)
-                .map_err(|e| PathError { path: q.to_string(), message: e.to_string() })?;
-            paths.push(q);
-        }
-    }
-    Ok(Some((asked.of, paths)))
-}
 
 impl PreparedSweep {
     /// The columns of the derivatives: the metric's own (unless a metric column is already it),

@@ -217,7 +217,7 @@ impl PreparedSweep {
                 (loaded, model)
             }
         };
-        let sensitivity = super::derivatives::expand(&sweep, &base).map_err(path_error)?;
+        let sensitivity = sweep.sensitivity_paths(&base).map_err(path_error)?;
         let packing = super::packing::packing(&runs, sweep.plan.set.len(), &loaded, &model);
         let part_without_lanes = model.part_without_lanes();
         let sim = Simulation::new(model, loaded.spec.time.clone());

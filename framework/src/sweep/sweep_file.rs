@@ -18,8 +18,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::path::SpecPath;
+use super::path::{PathError, SpecPath};
 use super::ron_tree::{Kind, Node, parse_number, parse_tree};
+use super::texts::SpecTexts;
 use super::value::Value;
 use super::vary::{Axis, Block, Draw, Plan, Seeds};
 use crate::error::Location;
@@ -416,5 +417,22 @@ impl SweepFile {
     pub fn locate_field(&self, field: &str) -> Option<Location> {
         let root = parse_tree(&self.text).ok()?;
         root.field(field).map(|v| Locator::new(&self.text).location(v.span.start))
+    }
+}
+
+impl SweepFile {
+    /// The sensitivity's metric and its paths expanded against the base spec (`[*]`), each
+    /// checked to name one number; `None` without `sensitivity`.
+    pub fn sensitivity_paths(&self, base: &SpecTexts) -> Result<Option<(SensitivityMetric, Vec<SpecPath>)>, PathError> {
+        let Some(asked) = &self.sensitivity else { return Ok(None) };
+        let mut paths = Vec::new();
+        for p in &asked.wrt {
+            for q in base.expand(p)? {
+                crate::sensitivity::seeds::number_at(base, &q)
+                    .map_err(|e| PathError { path: q.to_string(), message: e.to_string() })?;
+                paths.push(q);
+            }
+        }
+        Ok(Some((asked.of, paths)))
     }
 }
