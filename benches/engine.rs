@@ -23,6 +23,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use cohort::prelude::*;
 use cohort_plugins as _;
 
+mod support;
+use support::thread_cpu_time;
+
 /// Counts the bytes held on the heap, to measure what a network costs per agent.
 struct Counting;
 
@@ -50,15 +53,6 @@ static GLOBAL: Counting = Counting;
 
 fn allocated() -> usize {
     HELD.load(Ordering::Relaxed)
-}
-
-/// The CPU time this thread has used: on a machine shared with other work it is what a run
-/// costs, where wall time also counts the waits for a core.
-fn thread_cpu_time() -> Duration {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: `ts` is a valid timespec for clock_gettime to fill.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
 }
 
 fn median(mut v: Vec<Duration>) -> Duration {

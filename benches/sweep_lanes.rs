@@ -19,17 +19,8 @@ use cohort::simulate::{LaneSimulation, Simulation};
 use cohort::spec::{LoadedSpec, load_spec};
 use cohort_plugins as _;
 
-fn thread_cpu_time() -> Duration {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: `ts` is a valid timespec for clock_gettime to fill.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
-}
-
-fn arg(name: &str) -> Option<f64> {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok())
-}
+mod support;
+use support::{arg, thread_cpu_time};
 
 /// Run k's model: every initial position moved by a fixed pseudo-random offset in (−0.5, 0.5) m.
 fn perturbed(path: &Path, duration: Option<f64>, k: usize) -> Arc<Model> {

@@ -17,7 +17,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::RunStats;
-use super::time_loop::{GridStep, grid_step};
+use super::time_loop::take_grid_step;
 use crate::body::BodyState;
 use crate::error::RunError;
 use crate::lane::Dual4;
@@ -116,19 +116,7 @@ impl DualSimulation {
             }
             let next_sample = (next as f64 * period).min(t_end);
             let mut net = Engine::new(&model, &mut self.state, &mut self.exec);
-            let switch = net.next_switch(t);
-            let sensor_sample = net.next_sample_time(t).unwrap_or(f64::INFINITY);
-            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample);
-            let GridStep { t_next, landed, on_grid } = grid_step(&net.state.cursor, dt, b, t_end, eps);
-            net.finish_step(t_next);
-            let c = &mut net.state.cursor;
-            if landed {
-                (c.grid_start, c.grid_k) = (b, 0);
-            } else if on_grid {
-                c.grid_k += 1;
-            }
-            let landed = landed && (t_next - b).abs() <= eps;
-            c.evaluated = false;
+            let (t_next, landed, switch) = take_grid_step(&mut net, t, next_sample, dt, t_end, eps);
             if let Some(i) = self.state.first_non_finite() {
                 let d = self.state.x()[i];
                 let mut what = model.describe_state_index_with(&model.edges, i);

@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use super::RunStats;
-use super::time_loop::{GridStep, grid_step};
+use super::time_loop::take_grid_step;
 use crate::error::RunError;
 use crate::lane::F64x4;
 use crate::model::Model;
@@ -278,19 +278,7 @@ impl LaneSimulation {
             }
             let next_sample = (0..periods.len()).map(|r| time_of(next[r], periods[r])).fold(t_end, f64::min);
             let mut net = Engine::new(&model, &mut self.state, &mut self.exec);
-            let switch = net.next_switch(t);
-            let sensor_sample = net.next_sample_time(t).unwrap_or(f64::INFINITY);
-            let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample);
-            let GridStep { t_next, landed, on_grid } = grid_step(&net.state.cursor, dt, b, t_end, eps);
-            net.finish_step(t_next);
-            let c = &mut net.state.cursor;
-            if landed {
-                (c.grid_start, c.grid_k) = (b, 0);
-            } else if on_grid {
-                c.grid_k += 1;
-            }
-            let landed = landed && (t_next - b).abs() <= eps;
-            c.evaluated = false;
+            let (t_next, landed, switch) = take_grid_step(&mut net, t, next_sample, dt, t_end, eps);
             let blown = self.state.lanes_not_finite();
             for k in 0..used {
                 if !(alive[k] && blown[k]) {

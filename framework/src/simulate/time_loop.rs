@@ -7,6 +7,7 @@ use super::{RunStats, Simulation};
 use crate::error::RunError;
 use crate::record::Recorder;
 use crate::run::Cursor;
+use crate::run::RunScalar;
 use crate::run::RunView;
 use crate::run::blow_up::first_non_finite;
 use crate::run::engine::Engine;
@@ -32,6 +33,34 @@ pub(super) fn grid_step(c: &Cursor, dt: f64, b: f64, until: f64, eps: f64) -> Gr
     } else {
         GridStep { t_next: grid, landed: false, on_grid: true }
     }
+}
+
+/// One fixed step from the time `t` of the engine's state (first stage evaluated): to the next
+/// grid time, shortened to land on the next of `next_sample`, a switch and a sampled sensor's
+/// time, or on `t_end`; the cursor's grid restarts where it landed. Returns the time reached,
+/// whether it landed on that boundary, and the next switch: what the fixed-step loops of runs in
+/// lanes and over dual numbers share.
+pub(super) fn take_grid_step<R: RunScalar>(
+    net: &mut Engine<'_, R>,
+    t: f64,
+    next_sample: f64,
+    dt: f64,
+    t_end: f64,
+    eps: f64,
+) -> (f64, bool, Option<f64>) {
+    let switch = net.next_switch(t);
+    let sensor_sample = net.next_sample_time(t).unwrap_or(f64::INFINITY);
+    let b = next_sample.min(switch.unwrap_or(f64::INFINITY)).min(sensor_sample);
+    let GridStep { t_next, landed, on_grid } = grid_step(&net.state.cursor, dt, b, t_end, eps);
+    net.finish_step(t_next);
+    let c = &mut net.state.cursor;
+    if landed {
+        (c.grid_start, c.grid_k) = (b, 0);
+    } else if on_grid {
+        c.grid_k += 1;
+    }
+    c.evaluated = false;
+    (t_next, landed && (t_next - b).abs() <= eps, switch)
 }
 
 impl Simulation {
