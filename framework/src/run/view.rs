@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use super::links::LinkStats;
 use super::state::RunState;
 use crate::body::BodyState;
+use crate::lane::Real;
 use crate::model::{EdgeInfo, Model, Topology};
 use crate::signal::SignalEntry;
 
@@ -147,13 +148,18 @@ impl<'a> RunView<'a> {
     /// the current neighbours (the reference included), at time t. `None` when the agent has no
     /// neighbour or the formation is not three-dimensional.
     pub fn formation_error(&self, agent: usize, t: f64) -> Option<Vector3<f64>> {
+        self.formation_error_of(&self.state.bodies, agent, t)
+    }
+
+    /// [`formation_error`](Self::formation_error) of the nodes' `bodies` over any scalar (a dual
+    /// run's bodies, with their derivatives), over this run's active graph and formation.
+    pub fn formation_error_of<R: Real>(&self, bodies: &[BodyState<R>], agent: usize, t: f64) -> Option<Vector3<R>> {
         let model = self.model;
         let dim = model.formation.as_ref().map(|f| f.dim()).unwrap_or(3);
         if dim != 3 {
             return None;
         }
-        let bodies = &self.state.bodies;
-        let mut sum = Vector3::zeros();
+        let mut sum = Vector3::<R>::zeros();
         let mut weight = 0.0;
         let mut p_i = [0.0; 3];
         let mut p_j = [0.0; 3];
@@ -170,10 +176,11 @@ impl<'a> RunView<'a> {
                 }
                 Vector3::from(p_i) - Vector3::from(p_j)
             };
-            sum += e.weight * (bodies[sender].position + d);
+            // a_ij (ξ_j + d_ij), the product in either order the same bits
+            sum += (bodies[sender].position + d.map(R::splat)) * R::splat(e.weight);
             weight += e.weight;
         }
-        (weight > 0.0).then(|| bodies[agent].position - sum / weight)
+        (weight > 0.0).then(|| bodies[agent].position - sum / R::splat(weight))
     }
 
     /// The first number beyond the model's bounds: a node's distance from the origin or

@@ -1,6 +1,6 @@
 //! What a sensitivity run differentiates: a smooth metric of the run, computed over dual numbers.
 //!
-//! With e_i(t) = ξ_i − ξ_id the formation error of agent i ([`RunView::formation_error`]: its
+//! With e_i(t) = ξ_i − ξ_id the formation error of agent i ([`RunView::formation_error_of`]: its
 //! position less the mean of its neighbours' plus their offsets, over the active graph), and
 //! t_0 = 0 < t_1 < … < t_K = T the sampling times (each `sample_period`, and the end):
 //!
@@ -16,8 +16,6 @@
 
 use std::fmt;
 use std::str::FromStr;
-
-use nalgebra::Vector3;
 
 use crate::body::BodyState;
 use crate::lane::{Dual4, Real, norm_squared};
@@ -102,7 +100,7 @@ impl MetricAccumulator {
     /// One sample: the run's values and its bodies with their derivatives at `view.t()`.
     pub fn sample(&mut self, view: &RunView<'_>, bodies: &[BodyState<Dual4>]) {
         let t = view.t();
-        let errors = (0..view.agent_count()).filter_map(|i| formation_error(view, bodies, i));
+        let errors = (0..view.agent_count()).filter_map(|i| view.formation_error_of(bodies, i, t));
         match self.metric {
             SensitivityMetric::FormationFinalError => {
                 self.value = errors.map(|e| norm_squared(&e).sqrt()).fold(Dual4::splat(0.0), |m, e| m.max(e));
@@ -121,35 +119,4 @@ impl MetricAccumulator {
     pub fn value(&self) -> Dual4 {
         self.value
     }
-}
-
-/// e_i = ξ_i − (1/Ξ_i) Σ_j a_ij (ξ_j + d_ij) over dual bodies, as
-/// [`RunView::formation_error`] computes it over values; `None` without a neighbour or a
-/// three-dimensional formation.
-fn formation_error(view: &RunView<'_>, bodies: &[BodyState<Dual4>], agent: usize) -> Option<Vector3<Dual4>> {
-    let dim = view.formation.as_ref().map(|f| f.dim()).unwrap_or(3);
-    if dim != 3 {
-        return None;
-    }
-    let t = view.t();
-    let (mut p_i, mut p_j) = ([0.0; 3], [0.0; 3]);
-    if let Some(f) = &view.formation {
-        f.offset(agent, t, &mut p_i);
-    }
-    let mut sum = Vector3::<Dual4>::zeros();
-    let mut weight = 0.0;
-    for e in view.active_topology().in_edges(agent) {
-        let sender = e.sender as usize;
-        let d = if e.reference {
-            Vector3::from(p_i)
-        } else {
-            if let Some(f) = &view.formation {
-                f.offset(sender, t, &mut p_j);
-            }
-            Vector3::from(p_i) - Vector3::from(p_j)
-        };
-        sum += (bodies[sender].position + d.map(Dual4::splat)) * Dual4::splat(e.weight);
-        weight += e.weight;
-    }
-    (weight > 0.0).then(|| bodies[agent].position - sum / Dual4::splat(weight))
 }
