@@ -131,6 +131,9 @@ fn check_does_not_warn_on_the_paper_scenario() {
 
 /// The line and column an error message gives, `(line L, column C)`.
 fn line_column(message: &str) -> (usize, usize) {
+    // the report wraps at 80 columns, where a long temporary path may cut `(line L, column C)`
+    let message: String =
+        message.lines().map(|l| l.trim_start().trim_start_matches('│').trim()).collect::<Vec<_>>().join(" ");
     let at = message.rfind("(line ").expect("a location");
     let rest = &message[at + 6..];
     let line: usize = rest.split(',').next().unwrap().trim().parse().unwrap();
