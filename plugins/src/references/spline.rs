@@ -257,7 +257,7 @@ mod tests {
         /// It passes through every knot (exactly at the knot's time, and from the left to 1e-12 of the
     /// size of the left segment's coefficients), and
         /// its derivatives of orders 1 to 6 have equal left and right limits at interior knots
-        /// (to 1e-9 of their scale): it is C⁶. At the end knots it is at rest to order 3.
+        /// (to 1e-9 of their scale or of the terms summed): it is C⁶. At the end knots it is at rest to order 3.
         #[test]
         fn passes_through_the_knots_with_six_continuous_derivatives((times, positions) in knots()) {
             let spline = SepticSpline::through(&times, &positions);
@@ -293,7 +293,12 @@ mod tests {
                     for axis in 0..3 {
                         let from_left: f64 = (order..N).map(|i| falling(i, order) * left[axis][i]).sum::<f64>() / tl.powi(order as i32);
                         let from_right = falling(order, order) * right[axis][order] / tr.powi(order as i32);
-                        let scale = unit(&times, &positions, order);
+                        // 1e-9 of the derivatives' scale, or of the terms summed, whichever is
+                        // larger: a short segment beside a long one makes the sum's terms far
+                        // larger than the scale, and its rounding grows with them
+                        let terms: f64 = (order..N).map(|i| falling(i, order) * left[axis][i].abs()).sum::<f64>() / tl.powi(order as i32)
+                            + from_right.abs();
+                        let scale = unit(&times, &positions, order).max(terms);
                         prop_assert!((from_left - from_right).abs() <= 1e-9 * scale,
                             "knot {}, order {}, axis {}: {} vs {} (scale {})", k, order, axis, from_left, from_right, scale);
                     }
