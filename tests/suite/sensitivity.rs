@@ -136,6 +136,71 @@ fn on_the_paper_the_four_slotine_li_gains_match_central_differences_to_1e_4() {
     }
 }
 
+/// The chains' line formation written as offsets p_i = (i, 0, 0), each a parameter.
+fn chains_with_offsets(duration: &str) -> SpecTexts {
+    let texts = texts("specs/integrator_chains.ron");
+    let line = r#"formation: {"Line": (spacing: 1.0, direction: (1.0, 0.0, 0.0))},"#;
+    assert!(texts.text.contains(line), "the chains' spec has its line formation");
+    let offsets: String = (0..6).map(|i| format!(r#""c{i}": ({i}.0, 0.0, 0.0), "#)).collect();
+    SpecTexts::from_text(
+        texts
+            .text
+            .replace(line, &format!(r#"formation: {{"Offsets": (offsets: {{{offsets}}})}},"#))
+            .replace("duration: 20.0", duration),
+        &util::root().join("specs/integrator_chains.ron"),
+    )
+}
+
+/// Formation offsets are parameters: d_ij = p_i − p_j on the edges and the error e_i carry their
+/// tangents. On the chains (smooth) they agree with central differences to 1e-6, for the root's
+/// offset (the edge from the reference, d = p_0) and for followers', along every axis.
+#[test]
+fn formation_offsets_differentiate_like_central_differences() {
+    let wrt = paths(&[
+        "formation.Offsets.offsets.c0[0]",
+        "formation.Offsets.offsets.c1[0]",
+        "formation.Offsets.offsets.c3[1]",
+        "formation.Offsets.offsets.c5[2]",
+    ]);
+    // the largest error at 3 s is the root's, which hears only the reference: its e_0 depends on
+    // p_0 alone, and the followers' offsets give exactly 0
+    for (texts, metric, moving) in [
+        (chains_with_offsets("duration: 20.0"), SensitivityMetric::FormationIntegratedError, 4),
+        (chains_with_offsets("duration: 3.0"), SensitivityMetric::FormationFinalError, 1),
+    ] {
+        let exact = sensitivity(&texts, &wrt, metric).expect("offsets differentiate");
+        let fd = finite_differences(&texts, &wrt, metric, 1e-4).unwrap();
+        for (e, f) in exact.derivatives.iter().zip(&fd) {
+            if f.derivative == 0.0 {
+                assert_eq!(e.derivative, 0.0, "{metric}: {}", show(&exact.derivatives, &fd));
+                continue;
+            }
+            assert!(relative(e.derivative, f.derivative) <= 1e-6, "{metric}: {}", show(&exact.derivatives, &fd));
+        }
+        let nonzero = exact.derivatives.iter().filter(|d| d.derivative.abs() > 1e-3).count();
+        assert_eq!(nonzero, moving, "{metric}: {}", show(&exact.derivatives, &fd));
+    }
+}
+
+/// On the paper, the integrated formation error's derivatives with respect to offsets of a
+/// quadrotor and of the AUV agree with central differences to 1e-5.
+#[test]
+fn on_the_paper_the_offsets_match_central_differences() {
+    let texts = texts("specs/paper_section5.ron");
+    let wrt = paths(&[
+        "formation.Offsets.offsets.uav2[0]",
+        "formation.Offsets.offsets.uav3[1]",
+        "formation.Offsets.offsets.auv5[2]",
+    ]);
+    let metric = SensitivityMetric::FormationIntegratedError;
+    let exact = sensitivity(&texts, &wrt, metric).unwrap();
+    let fd = finite_differences(&texts, &wrt, metric, 1e-4).unwrap();
+    for (e, f) in exact.derivatives.iter().zip(&fd) {
+        assert!(e.derivative.abs() > 1.0, "{}", show(&exact.derivatives, &fd));
+        assert!(relative(e.derivative, f.derivative) <= 1e-5, "{}", show(&exact.derivatives, &fd));
+    }
+}
+
 #[test]
 fn a_step_like_metric_is_refused_saying_why() {
     let e = SensitivityMetric::parse("formation_settle_0.01").unwrap_err().to_string();

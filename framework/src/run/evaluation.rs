@@ -15,9 +15,10 @@ use super::shared::Shared;
 use super::state::RunState;
 use super::thread_plan::{ThreadPlan, ThreadWork};
 use crate::body::BodyState;
-use crate::formation::Formation;
+use crate::formation::{Formation, offset_component};
 use crate::model::{AgentKind, AgentSlot, Edge, Model, Topology, UpdateMarks};
 use crate::observer::InactiveEdgePolicy;
+use crate::parameter::Parameter;
 use crate::signal::{EdgeBus, SliceSignal};
 
 /// Where the state of an evaluation comes from.
@@ -366,27 +367,47 @@ pub(crate) fn rk4_update<R: RunScalar>(x: &mut [R], sum: &[R], k: &[R], h6: f64)
     }
 }
 
-/// d_ij and its derivatives on one edge's bus.
+/// d_ij and its derivatives on one edge's bus, from the agents' `offsets` (the model's, the same
+/// in every lane); where the formation's offsets are a sensitivity run's `parameters`, d_ij
+/// carries their tangents.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn write_offsets<R: RunScalar>(
     edge: &Edge,
     offsets: &[f64],
+    parameters: Option<&[Parameter]>,
     block: usize,
     dim: usize,
     offset: SliceSignal<EdgeBus>,
     derivatives: SliceSignal<EdgeBus>,
     bus: &mut [R],
 ) {
-    // the offsets are the model's, the same in every lane
     let out = &mut derivatives.load_mut(EdgeBus::of_mut(bus))[..block];
     let p_i = &offsets[edge.receiver * block..(edge.receiver + 1) * block];
-    if edge.reference {
-        for (o, &a) in out.iter_mut().zip(p_i) {
-            *o = R::splat(a);
+    match (parameters, edge.reference) {
+        (None, true) => {
+            for (o, &a) in out.iter_mut().zip(p_i) {
+                *o = R::splat(a);
+            }
         }
-    } else {
-        let p_j = &offsets[edge.sender * block..(edge.sender + 1) * block];
-        for ((o, a), b) in out.iter_mut().zip(p_i).zip(p_j) {
-            *o = R::splat(a - b);
+        (None, false) => {
+            let p_j = &offsets[edge.sender * block..(edge.sender + 1) * block];
+            for ((o, a), b) in out.iter_mut().zip(p_i).zip(p_j) {
+                *o = R::splat(a - b);
+            }
+        }
+        // p_i itself (k = 0) may be variables; its derivatives in time are constants
+        (Some(_), reference) => {
+            let p_j = (!reference).then(|| &offsets[edge.sender * block..(edge.sender + 1) * block]);
+            for (c, o) in out.iter_mut().enumerate() {
+                let of = |agent: usize, p: &[f64]| -> R {
+                    if c < dim { offset_component(parameters, agent * dim + c, p[c]) } else { R::splat(p[c]) }
+                };
+                let a = of(edge.receiver, p_i);
+                *o = match p_j {
+                    Some(p_j) => a - of(edge.sender, p_j),
+                    None => a,
+                };
+            }
         }
     }
     bus.copy_within(derivatives.offset()..derivatives.offset() + dim, offset.offset());

@@ -303,11 +303,12 @@ impl<R: RunScalar> Evaluation<'_, R> {
         let block = (MAX_OFFSET_ORDER + 1) * dim;
         // SAFETY: offsets are written in phase 1 only.
         let offsets = unsafe { self.buffers.offsets.reader().part(0..self.buffers.offsets.len()) };
+        let parameters = f.offset_parameters();
         let es = self.parts.strides.edge;
         for e in slot.edges.clone() {
             let edge = &self.parts.edges[e];
             let bus = &mut edge_bus[(e - slot.edges.start) * es..(e - slot.edges.start + 1) * es];
-            write_offsets(edge, offsets, block, dim, offset, derivatives, bus);
+            write_offsets(edge, offsets, parameters, block, dim, offset, derivatives, bus);
         }
     }
 }

@@ -228,6 +228,6 @@ pub(crate) fn write_formation<R: RunScalar>(model: &Model, state: &mut RunState<
     let edges = state.edges.as_deref().unwrap_or(&model.edges);
     for (e, edge) in edges.iter().enumerate() {
         let bus = &mut state.edge_bus[e * es..(e + 1) * es];
-        write_offsets(edge, &state.offsets, block, dim, offset, derivatives, bus);
+        write_offsets(edge, &state.offsets, f.offset_parameters(), block, dim, offset, derivatives, bus);
     }
 }

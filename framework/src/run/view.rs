@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use super::links::LinkStats;
 use super::state::RunState;
 use crate::body::BodyState;
+use crate::formation::offset_component;
 use crate::lane::Real;
 use crate::model::{EdgeInfo, Model, Topology};
 use crate::signal::SignalEntry;
@@ -161,23 +162,21 @@ impl<'a> RunView<'a> {
         }
         let mut sum = Vector3::<R>::zeros();
         let mut weight = 0.0;
-        let mut p_i = [0.0; 3];
-        let mut p_j = [0.0; 3];
-        if let Some(f) = &model.formation {
-            f.offset(agent, t, &mut p_i);
-        }
+        // p_i over R: a sensitivity run's seeded offsets are variables
+        let parameters = model.formation.as_ref().and_then(|f| f.offset_parameters());
+        let offset = |agent: usize| -> Vector3<R> {
+            let mut p = [0.0; 3];
+            if let Some(f) = &model.formation {
+                f.offset(agent, t, &mut p);
+            }
+            Vector3::from_fn(|c, _| offset_component(parameters, agent * 3 + c, p[c]))
+        };
+        let p_i = offset(agent);
         for e in self.active_topology().in_edges(agent) {
             let sender = e.sender as usize;
-            let d = if e.reference {
-                Vector3::from(p_i)
-            } else {
-                if let Some(f) = &model.formation {
-                    f.offset(sender, t, &mut p_j);
-                }
-                Vector3::from(p_i) - Vector3::from(p_j)
-            };
+            let d = if e.reference { p_i } else { p_i - offset(sender) };
             // a_ij (ξ_j + d_ij), the product in either order the same bits
-            sum += (bodies[sender].position + d.map(R::splat)) * R::splat(e.weight);
+            sum += (bodies[sender].position + d) * R::splat(e.weight);
             weight += e.weight;
         }
         (weight > 0.0).then(|| bodies[agent].position - sum / R::splat(weight))

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use cohort::formation::ConstantFormation;
+use cohort::parameter::Parameter;
 use cohort::prelude::*;
 use cohort::schedule::Outline;
 
@@ -15,8 +16,9 @@ use cohort::schedule::Outline;
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OffsetsSpec {
-    /// p_i for every agent, m.
-    pub offsets: BTreeMap<String, [f64; 3]>,
+    /// p_i for every agent, m (each number a parameter a sensitivity run can differentiate
+    /// with respect to).
+    pub offsets: BTreeMap<String, [Parameter; 3]>,
 }
 
 #[cohort::plugin("Offsets", contract = &[])]
@@ -37,9 +39,9 @@ impl FormationSpec for OffsetsSpec {
             let p = self.offsets.get(a).ok_or_else(|| {
                 BuildError::field("offsets", format!("has no offset for agent `{a}`; every agent needs one"))
             })?;
-            ensure_all_finite(&format!("offsets.{a}"), p)?;
+            ensure_all_finite(&format!("offsets.{a}"), &p.map(Parameter::value))?;
             flat.extend_from_slice(p);
         }
-        Ok(Box::new(ConstantFormation::new(3, flat)))
+        Ok(Box::new(ConstantFormation::with_parameters(3, flat)))
     }
 }
