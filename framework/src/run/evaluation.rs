@@ -359,14 +359,6 @@ pub(crate) fn unpack<R: Copy>(pairs: &[(u32, u32)], packed: &[R], whole: &mut [R
     }
 }
 
-/// The last stage of an RK4 step: x += h/6 (sum + k), with sum = k₁ + 2 k₂ + 2 k₃.
-#[inline]
-pub(crate) fn rk4_update<R: RunScalar>(x: &mut [R], sum: &[R], k: &[R], h6: f64) {
-    for ((x, &sum), &k) in x.iter_mut().zip(sum).zip(k) {
-        *x += (sum + k) * h6;
-    }
-}
-
 /// d_ij and its derivatives on one edge's bus, from the agents' `offsets` (the model's, the same
 /// in every lane); where the formation's offsets are a sensitivity run's `parameters`, d_ij
 /// carries their tangents.

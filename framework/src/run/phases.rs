@@ -7,7 +7,7 @@
 //!    derivative, which publishes the input-derived messages; then what the stage finishes
 //!    with (the RK4 update of the agent's block).
 
-use super::evaluation::{Evaluation, Finish, StageInput, pack, rk4_update, unpack, write_offsets};
+use super::evaluation::{Evaluation, Finish, StageInput, pack, unpack, write_offsets};
 use super::mailbox::Mailbox;
 use super::scalar::RunScalar;
 use super::updates::{NO_PACKET, PACKET_UNKNOWN, samples_taken, take_event};
@@ -291,7 +291,7 @@ impl<R: RunScalar> Evaluation<'_, R> {
         if let Finish::Rk4 { h6 } = self.stage.finish {
             // SAFETY: agent i's block of x and of the derivative sum.
             let (x, sum) = unsafe { (self.buffers.x.part_mut(slot.block()), self.buffers.sum.part(slot.block())) };
-            rk4_update(x, sum, dx, h6);
+            R::rk4_update(x, sum, dx, h6);
         }
         self.done(i);
     }

@@ -6,7 +6,7 @@
 //! written once over any [`Real`](crate::lane::Real)) and otherwise the part itself, lane by
 //! lane ([`ByLane`]).
 
-use super::stage_state::{stage_state, stage_state_loops};
+use super::stage_state::{rk4_update, rk4_update_loop, stage_state, stage_state_loops};
 use crate::body::BodyState;
 use crate::bus::MessageBus;
 use crate::by_lane::ByLane;
@@ -52,6 +52,13 @@ pub trait RunScalar: Real + sealed::Sealed {
     #[inline(always)]
     fn stage_state(y: &mut [Self], sum: &mut [Self], x: &[Self], k: &[Self], ch: f64, weight: f64, restart: bool) {
         stage_state(y, sum, x, k, ch, weight, restart)
+    }
+
+    /// The last update of an RK4 step on an agent's block ([`rk4_update`]): over lanes, compiled
+    /// four-wide (phase 2 calls it out of the evaluation's wide closure); for one run, the loop.
+    #[inline(always)]
+    fn rk4_update(x: &mut [Self], sum: &[Self], k: &[Self], h6: f64) {
+        rk4_update(x, sum, k, h6)
     }
 }
 
@@ -137,6 +144,13 @@ impl RunScalar for F64x4 {
         Self::wide(
             #[inline(always)]
             || stage_state_loops!(y, sum, x, k, ch, weight, restart),
+        )
+    }
+    #[inline]
+    fn rk4_update(x: &mut [Self], sum: &[Self], k: &[Self], h6: f64) {
+        Self::wide(
+            #[inline(always)]
+            || rk4_update_loop!(x, sum, k, h6),
         )
     }
 }

@@ -1,5 +1,5 @@
-//! The stage state of RK4: y = x + c·h·k of one agent's block, and the running sum of the
-//! stages' derivatives.
+//! The stage arithmetic of RK4 on one agent's block: the stage state y = x + c·h·k with the
+//! running sum of the stages' derivatives, and the step's last update of x.
 
 use crate::lane::Real;
 
@@ -31,3 +31,19 @@ macro_rules! stage_state_loops {
     };
 }
 pub(crate) use stage_state_loops;
+
+/// The last stage of an RK4 step: x += h/6 (sum + k), with sum = k₁ + 2 k₂ + 2 k₃.
+#[inline]
+pub(crate) fn rk4_update<R: Real>(x: &mut [R], sum: &[R], k: &[R], h6: f64) {
+    rk4_update_loop!(x, sum, k, h6)
+}
+
+/// The loop of [`rk4_update`], written where it runs, as [`stage_state_loops`].
+macro_rules! rk4_update_loop {
+    ($x:expr, $sum:expr, $k:expr, $h6:expr) => {
+        for ((x, &sum), &k) in $x.iter_mut().zip($sum).zip($k) {
+            *x += (sum + k) * $h6;
+        }
+    };
+}
+pub(crate) use rk4_update_loop;

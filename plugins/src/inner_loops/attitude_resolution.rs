@@ -70,13 +70,21 @@ fn is_degenerate<R: Real>(u: R) -> R::Mask {
     equals(u, 0.0) | !equals(u - u, 0.0)
 }
 
-/// asin x, with x outside [−1, 1] clipped to ±π/2 (and reported).
-#[inline]
+/// asin x, with x outside [−1, 1] clipped to ±π/2 (and reported). Inlined, with its sides, into
+/// the wide code that calls it.
+#[inline(always)]
 fn asin_clipped<R: Real>(x: R) -> (R, R::Mask) {
     let (above, below) = (x.gt(R::one()), x.lt(-R::one()));
     let clipped = above | below;
     let half_pi = R::splat(std::f64::consts::FRAC_PI_2);
-    (choose(!clipped, || x.asin(), || R::select(above, half_pi, -half_pi)), clipped)
+    let asin = choose(
+        !clipped,
+        #[inline(always)]
+        || x.asin(),
+        #[inline(always)]
+        || R::select(above, half_pi, -half_pi),
+    );
+    (asin, clipped)
 }
 
 /// The resolution for a vehicle with thrust along `axis`, desired acceleration term `mu` and

@@ -166,7 +166,9 @@ fn v3<R: Real>(z: &[R], at: usize) -> Vector3<R> {
 }
 
 impl RangeObserver {
-    /// w_ij = R(η_i)ᵀ ξ̇_j − ν_i of (14), from what is on board and what j sends.
+    /// w_ij = R(η_i)ᵀ ξ̇_j − ν_i of (14), from what is on board and what j sends (inlined into
+    /// the wide code that calls it: out of line it ran two-wide).
+    #[inline(always)]
     fn relative_velocity<R: Real>(&self, io: &EdgeIo<'_, R>) -> Vector3<R> {
         let r = self.rotation.load(io.agent_bus);
         r.transpose() * io.neighbor.load(self.neighbor_velocity) - self.body_velocity.load(io.agent_bus)

@@ -357,7 +357,8 @@ const SLOTINE_LI_FORMATION_SIGNALS: &[SignalUse] = &[
 ];
 
 impl SlotineLiFormation {
-    /// ξ̇_i and η̇_i from the on-board measurements.
+    /// ξ̇_i and η̇_i from the on-board measurements (inlined into the wide code that calls it).
+    #[inline(always)]
     fn own_rates<R: Real>(&self, bus: &AgentBus<R>) -> (Vector3<R>, Vector3<R>) {
         let r = self.rotation.load(bus);
         let eta_dot = self.trig.load(bus).euler_rate(&self.angular_rate.load(bus));

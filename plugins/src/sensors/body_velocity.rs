@@ -31,7 +31,10 @@ const BODY_VELOCITY_SIGNALS: &[SignalUse] =
 
 impl<R: Real> Sensor<R> for BodyVelocity {
     fn measure(&self, _t: f64, body: &BodyState<R>, bus: &mut AgentBus<R>) {
-        self.velocity.store(bus, body.body_velocity());
+        R::wide(
+            #[inline(always)]
+            || self.velocity.store(bus, body.body_velocity()),
+        );
     }
 
     fn in_lanes(&self) -> Option<&dyn Sensor<F64x4>> {

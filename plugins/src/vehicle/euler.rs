@@ -108,8 +108,8 @@ impl<R: Real> EulerTrig<R> {
         )
     }
 
-    /// Ṫ(η, η̇) ω, without forming Ṫ.
-    #[inline]
+    /// Ṫ(η, η̇) ω, without forming Ṫ (inlined into the wide code that calls it).
+    #[inline(always)]
     pub fn rate_matrix_derivative_times(&self, eta_dot: &Vector3<R>, omega: &Vector3<R>) -> Vector3<R> {
         let EulerTrig { sphi, cphi, stheta, ctheta, .. } = *self;
         let (dphi, dtheta) = (eta_dot.x, eta_dot.y);
@@ -185,7 +185,7 @@ impl<R: Real> TrigOf<R> {
     /// The trigonometry of `eta`: the kept one if it is of exactly these angles, else computed
     /// (lane by lane). (No angle has a cosine of exactly 0 in floating point, so a bus never
     /// written, all zeros, is never taken for a kept value.)
-    #[inline]
+    #[inline(always)]
     pub fn trig_of(&self, eta: &Vector3<R>) -> EulerTrig<R> {
         let equal = |a: R, b: R| a.le(b) & a.ge(b);
         let zero = R::zero();

@@ -33,8 +33,9 @@ impl VehicleParams {
     }
 
     /// D_ξ(η) ξ̇ = R D_ν ν / m for the body velocity ν = Rᵀ ξ̇, without forming D_ξ (zero when
-    /// the vehicle has no linear damping).
-    #[inline]
+    /// the vehicle has no linear damping). Inlined into the wide code that calls it: out of line
+    /// it ran two-wide.
+    #[inline(always)]
     pub fn damping_acceleration<R: Real>(&self, r: &Matrix3<R>, body_velocity: &Vector3<R>) -> Vector3<R> {
         if self.linear_damping == Vector3::zeros() {
             return Vector3::zeros();

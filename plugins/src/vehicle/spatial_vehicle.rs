@@ -160,6 +160,7 @@ impl SpatialVehicle {
         BodyState { position: v3(x, 0), rotation, euler: v3(x, 3), velocity, angular_velocity }
     }
 
+    #[inline(always)]
     fn publish_with<R: Real>(&self, x: &[R], body: &BodyState<R>, trig: &EulerTrig<R>, message: &mut MessageBus<R>) {
         self.velocity.store(message, body.velocity);
         self.euler.store(message, body.euler);
@@ -336,19 +337,19 @@ impl<R: Real> Plant<R> for SpatialVehicle {
     /// The body and the state-derived message from one computation of the attitude's
     /// trigonometry, kept on the agent bus for [`derivative`](Plant::derivative).
     fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>) -> BodyState<R> {
-        // the body is written where the caller reads it (returned through the closure, it is
-        // copied once more)
-        let mut body = BodyState::default();
+        // the body is built inside the wide code and returned from it: a default body built
+        // outside (portable code) cost more than the rest of this function, in stores of its
+        // pieces read back at other widths
         R::wide(
             #[inline(always)]
             || {
                 let attitude = TrigOf::new(v3(x, 3));
-                body = self.body_with(x, &attitude.trig);
+                let body = self.body_with(x, &attitude.trig);
                 self.publish_with(x, &body, &attitude.trig, message);
                 self.attitude.store(agent_bus, attitude);
+                body
             },
-        );
-        body
+        )
     }
 
     /// A quadrotor (thrust along z: a hub, two arms, four rotors) or a hull along the thrust
