@@ -40,7 +40,7 @@ pub use dual::Dual;
 /// ([`crate::sensitivity`]).
 pub type Dual4 = Dual<f64, 4>;
 pub use f64x4::{F64x4, M64x4, U64x4};
-pub use vectors::{Blend, choose, norm, norm_squared, splat_vector};
+pub use vectors::{Blend, choose, identity3, norm, norm_squared, splat_vector, zeros3};
 
 #[cfg(test)]
 mod tests;

@@ -214,3 +214,12 @@ fn nalgebra_vectors_of_lanes_and_duals() {
     let norm = v.dot(&v).sqrt();
     assert!(norm.value == 5.0 && (norm.tangent[0] - 0.6).abs() < 1e-15, "{norm:?}");
 }
+
+/// The constructors written for the wide code are nalgebra's values, in every scalar.
+#[test]
+fn zeros3_and_identity3_are_nalgebras() {
+    assert_eq!(zeros3::<f64>(), Vector3::zeros());
+    assert_eq!(identity3::<f64>(), nalgebra::Matrix3::identity());
+    assert_eq!(zeros3::<F64x4>(), Vector3::<F64x4>::zeros());
+    assert_eq!(identity3::<F64x4>(), nalgebra::Matrix3::<F64x4>::identity());
+}

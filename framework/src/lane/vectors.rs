@@ -22,6 +22,23 @@ pub fn norm<R: Real>(v: &Vector3<R>) -> R {
     norm_squared(v).sqrt()
 }
 
+/// The zero vector, built from its three numbers. nalgebra's `Vector3::zeros()` (and its slice
+/// constructors) build through an iterator, which over lanes leaves each number stored and read
+/// back at another width on the stack, a stall of the processor's store forwarding every time;
+/// in the wide code of a part, write `zeros3()`.
+#[inline(always)]
+pub fn zeros3<R: Real>() -> Vector3<R> {
+    Vector3::new(R::zero(), R::zero(), R::zero())
+}
+
+/// The identity matrix, built from its nine numbers (as [`zeros3`], instead of nalgebra's
+/// `Matrix3::identity()`).
+#[inline(always)]
+pub fn identity3<R: Real>() -> Matrix3<R> {
+    let (o, l) = (R::zero(), R::one());
+    Matrix3::new(l, o, o, o, l, o, o, o, l)
+}
+
 /// A vector of `f64` as the same numbers in every lane (a part's parameters).
 #[inline(always)]
 pub fn splat_vector<R: Real, const N: usize>(v: &SVector<f64, N>) -> SVector<R, N> {

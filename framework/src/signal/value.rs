@@ -1,7 +1,7 @@
 //! Values on a bus: how a typed value is laid out as `f64` numbers ([`SignalValue`]), and over
 //! any scalar of a run ([`LaneValue`]).
 
-use nalgebra::{Matrix3, SVector};
+use nalgebra::{ArrayStorage, Matrix3, SVector};
 
 use crate::lane::Real;
 
@@ -28,6 +28,14 @@ pub trait LaneValue: SignalValue {
     fn load<R: Real>(src: &[R]) -> Self::Of<R>;
     /// Writes the value over `R` into exactly `DIM` numbers.
     fn store<R: Real>(value: &Self::Of<R>, dst: &mut [R]);
+}
+
+/// The first `N` numbers of `src` as an array: one bounds check, then a plain copy of the values
+/// (nalgebra's slice constructors build through an iterator, which over lanes left a store and
+/// a reload at another width on the stack for every number).
+#[inline(always)]
+fn array_of<R, const N: usize>(src: &[R]) -> &[R; N] {
+    src[..N].try_into().expect("a slice of N numbers")
 }
 
 impl SignalValue for f64 {
@@ -72,7 +80,8 @@ impl LaneValue for Matrix3<f64> {
     type Of<R: Real> = Matrix3<R>;
     #[inline]
     fn load<R: Real>(src: &[R]) -> Matrix3<R> {
-        Matrix3::from_column_slice(&src[..9])
+        let s: &[R; 9] = array_of(src);
+        Matrix3::from_array_storage(ArrayStorage([[s[0], s[1], s[2]], [s[3], s[4], s[5]], [s[6], s[7], s[8]]]))
     }
     #[inline]
     fn store<R: Real>(value: &Matrix3<R>, dst: &mut [R]) {
@@ -99,7 +108,7 @@ impl<const N: usize> LaneValue for [f64; N] {
     type Of<R: Real> = [R; N];
     #[inline]
     fn load<R: Real>(src: &[R]) -> [R; N] {
-        std::array::from_fn(|k| src[k])
+        *array_of(src)
     }
     #[inline]
     fn store<R: Real>(value: &[R; N], dst: &mut [R]) {
@@ -125,7 +134,7 @@ impl<const N: usize> LaneValue for SVector<f64, N> {
     type Of<R: Real> = SVector<R, N>;
     #[inline]
     fn load<R: Real>(src: &[R]) -> SVector<R, N> {
-        SVector::<R, N>::from_column_slice(&src[..N])
+        SVector::from_array_storage(ArrayStorage([*array_of(src)]))
     }
     #[inline]
     fn store<R: Real>(value: &SVector<R, N>, dst: &mut [R]) {

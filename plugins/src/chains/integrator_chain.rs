@@ -6,10 +6,10 @@
 //! input (`chain_top`, input-derived) for its neighbours. In a 3D view its first three
 //! coordinates are its position.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{Dual4, F64x4, Real};
+use cohort::lane::{Dual4, F64x4, Real, identity3, zeros3};
 use cohort::prelude::*;
 
 use super::disturbance::Disturbance;
@@ -145,8 +145,8 @@ impl<R: Real> Plant<R> for IntegratorChain {
 
     fn body(&self, x: &[R]) -> BodyState<R> {
         let n = self.dim;
-        let velocity = if self.order > 1 { first3(&x[n..2 * n]) } else { Vector3::zeros() };
-        BodyState { position: first3(&x[..n]), rotation: Matrix3::identity(), velocity, ..Default::default() }
+        let velocity = if self.order > 1 { first3(&x[n..2 * n]) } else { zeros3() };
+        BodyState { position: first3(&x[..n]), rotation: identity3(), velocity, ..Default::default() }
     }
 
     fn publish_state(&self, x: &[R], _body: &BodyState<R>, message: &mut MessageBus<R>) {

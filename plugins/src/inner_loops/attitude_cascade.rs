@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use cohort::angle::wrap;
 use cohort::inner_loop::{Demand, DemandIssue};
-use cohort::lane::{Dual4, F64x4, Real, splat_vector};
+use cohort::lane::{Dual4, F64x4, Real, splat_vector, zeros3};
 use cohort::prelude::*;
 
 use super::attitude_resolution::{ResolutionBounds, resolve_bounded, resolve_rate_with};
@@ -302,7 +302,7 @@ impl<R: Real> InnerLoop<R> for AttitudeCascade {
             || {
                 let s = self.resolve(io.agent_bus);
                 let eta_d = s.resolution.attitude;
-                let mut eta_d_dot = Vector3::zeros();
+                let mut eta_d_dot = zeros3();
                 match &self.rate {
                     RateSource::Dirty { time_constant } => {
                         for (k, &idx) in self.dependent.iter().enumerate() {
@@ -317,7 +317,7 @@ impl<R: Real> InnerLoop<R> for AttitudeCascade {
                         jerk.store(io.message, j);
                     }
                 }
-                let mut tau_tilde = Vector3::zeros();
+                let mut tau_tilde = zeros3();
                 tau_tilde[self.params.thrust_axis.index()] = self.independent.load(io.agent_bus);
                 for (k, &idx) in self.dependent.iter().enumerate() {
                     let error = wrap(s.eta[idx] - eta_d[idx]);

@@ -81,7 +81,7 @@ use serde::{Deserialize, Serialize};
 use cohort::angle::wrap;
 use cohort::build::FORMATION_OFFSET_DERIVATIVES;
 use cohort::formation::MAX_OFFSET_ORDER;
-use cohort::lane::{Dual4, F64x4, Real};
+use cohort::lane::{Dual4, F64x4, Real, zeros3};
 use cohort::parameter::Parameter;
 use cohort::prelude::*;
 use cohort::protocol::AngleConsensus;
@@ -407,14 +407,14 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                 let g = R::splat;
 
                 let linear = self.consensus.is_linear();
-                let mut sum_1 = Vector3::zeros();
-                let mut disagreement = Vector3::zeros();
+                let mut sum_1 = zeros3();
+                let mut disagreement = zeros3();
                 let mut sum_2 = R::zero();
                 let mut total_2 = 0.0;
-                let mut sum_rate = Vector3::zeros();
+                let mut sum_rate = zeros3();
                 let mut total = 0.0;
                 // with `feedforward: Commanded`: Σ a_ij (ν_j − ξ̈_j) over the agent neighbours
-                let mut lag = Vector3::zeros();
+                let mut lag = zeros3();
                 for n in io.neighbors.iter() {
                     let a = n.weight;
                     total += a;
@@ -459,11 +459,8 @@ impl<R: Real> Protocol<R> for SlotineLiFormation {
                             * g(a);
                     }
                 }
-                let (mut z1_dot, rate_sum) = if total > 0.0 {
-                    (sum_1 / g(total), sum_rate / g(total))
-                } else {
-                    (Vector3::zeros(), Vector3::zeros())
-                };
+                let (mut z1_dot, rate_sum) =
+                    if total > 0.0 { (sum_1 / g(total), sum_rate / g(total)) } else { (zeros3(), zeros3()) };
                 let z2_dot = if total_2 > 0.0 { sum_2 / total_2 } else { R::zero() };
                 if !linear && total > 0.0 {
                     let eps = disagreement / g(total);

@@ -5,10 +5,10 @@
 //! the bearing rate of (15): σ̇_ij = −ω_i × σ_ij + (I − σ_ij σ_ijᵀ) w_ij / r_ij with
 //! w_ij = R(η_i)ᵀ (ξ̇_j − ξ̇_i).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{Dual4, F64x4, Real, choose, norm};
+use cohort::lane::{Dual4, F64x4, Real, choose, identity3, norm};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -60,10 +60,7 @@ impl<R: Real> EdgeSensor<R> for Bearing {
                     let w = own.rotation.transpose() * (other.velocity - own.velocity);
                     let sigma_dot = choose(
                         apart,
-                        || {
-                            -own.angular_velocity.cross(&sigma)
-                                + (Matrix3::identity() - sigma * sigma.transpose()) * w / r
-                        },
+                        || -own.angular_velocity.cross(&sigma) + (identity3() - sigma * sigma.transpose()) * w / r,
                         Vector3::zeros,
                     );
                     rate.store(bus, sigma_dot);

@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use cohort::lane::{Real, splat_vector};
+use cohort::lane::{Real, splat_vector, zeros3};
 
 use super::euler::EulerTrig;
 use super::spatial_vehicle::Axis;
@@ -37,8 +37,8 @@ impl VehicleParams {
     /// it ran two-wide.
     #[inline(always)]
     pub fn damping_acceleration<R: Real>(&self, r: &Matrix3<R>, body_velocity: &Vector3<R>) -> Vector3<R> {
-        if self.linear_damping == Vector3::zeros() {
-            return Vector3::zeros();
+        if self.linear_damping == zeros3() {
+            return zeros3();
         }
         r * splat_vector(&self.linear_damping).component_mul(body_velocity) / R::splat(self.mass)
     }

@@ -25,7 +25,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{Dual4, F64x4, Real, splat_vector};
+use cohort::lane::{Dual4, F64x4, Real, splat_vector, zeros3};
 use cohort::prelude::*;
 use cohort::visual::{Shape, SignalArrow, Tint, Visual};
 
@@ -58,7 +58,7 @@ impl Axis {
 
     /// The unit vector e_k of the axis.
     pub fn unit(self) -> Vector3<f64> {
-        let mut e = Vector3::zeros();
+        let mut e = zeros3();
         e[self.index()] = 1.0;
         e
     }
@@ -188,7 +188,7 @@ impl PlantSpec for SpatialVehicleSpec {
         ensure_non_negative("buoyancy", self.buoyancy)?;
         ensure_positive("visual_scale", self.visual_scale)?;
         let g = ctx.world().gravity;
-        let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::zeros() };
+        let up = if g.norm() > 0.0 { -g / g.norm() } else { zeros3() };
         if self.buoyancy > 0.0 && g.norm() == 0.0 {
             return Err(BuildError::field("buoyancy", "needs a gravity to oppose; `world.gravity` is zero"));
         }
