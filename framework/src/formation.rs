@@ -56,8 +56,8 @@ pub trait Formation: Send + Sync {
 /// variable pₖ where it is a seeded parameter of `parameters`, the value otherwise.
 #[inline]
 pub(crate) fn offset_component<R: Real>(parameters: Option<&[Parameter]>, index: usize, value: f64) -> R {
-    match parameters {
-        Some(p) => p[index].get(),
+    match parameters.and_then(|p| p.get(index)) {
+        Some(p) => p.get(),
         None => R::splat(value),
     }
 }
