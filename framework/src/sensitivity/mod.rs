@@ -54,8 +54,8 @@ pub enum SensitivityError {
     /// A path names a number its part reads as a plain number (not a `Parameter`).
     #[error(
         "`{path}` is not a number cohort can differentiate with respect to: its part reads it as a plain number, \
-         not as a `cohort::parameter::Parameter` (as the Slotine–Li laws' gains are; initial conditions always \
-         can be). The loader said: {loader}"
+         not as a `cohort::parameter::Parameter` (as the Slotine–Li laws' gains and the `Offsets` formation's \
+         offsets are; initial conditions always can be). The loader said: {loader}"
     )]
     NotAParameter {
         /// The path.
