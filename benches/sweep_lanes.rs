@@ -1,10 +1,11 @@
 //! Runs in lanes against runs alone, side by side: `cargo bench --bench sweep_lanes [-- --runs N
-//! --rounds K --duration S --count --lanes-only]`.
+//! --rounds K --duration S --count --lanes-only --alone-only]`.
 //!
 //! N perturbed paper runs (every initial position moved, as `specs/sweeps/bench_1000.ron` does)
-//! are run alone, then four at a time in lanes (AVX2 where the processor has it), then in lanes
-//! compiled for the portable build (`use_avx2(false)`), round after round; each timing is this
-//! thread's CPU time, so that a shared machine's other work does not count. Every run has a
+//! are run four at a time: alone, then in lanes (AVX2 where the processor has it), then in lanes
+//! compiled for the portable build (`use_avx2(false)`), group after group, round after round;
+//! each timing is this thread's CPU time, so that a shared machine's other work does not count,
+//! and the ratio printed is the median of the rounds' ratios. Every run has a
 //! summary recorder, as a sweep's runs do; assembly is not timed. The lanes' runs are checked
 //! to end on the bits of the runs alone. With `--count`, one round of each, for callgrind.
 
@@ -76,10 +77,31 @@ fn in_lanes(models: &[Arc<Model>], loaded: &LoadedSpec) -> (Duration, Vec<Vec<u6
     (thread_cpu_time() - start, ends)
 }
 
+/// One round: each group of four runs alone, then in lanes (AVX2 where the processor has it),
+/// then in lanes compiled for the portable build, group after group, so that the three timings
+/// of a group are taken moments apart (on a shared machine the others' load changes over
+/// seconds; timing all runs alone and then all in lanes would give each side another load).
+fn interleaved(models: &[Arc<Model>], loaded: &LoadedSpec) -> [Duration; 3] {
+    let mut total = [Duration::ZERO; 3];
+    for group in models.chunks(4) {
+        let (t1, ends1) = alone(group, loaded);
+        use_avx2(true);
+        let (t4, ends4) = in_lanes(group, loaded);
+        use_avx2(false);
+        let (tp, endsp) = in_lanes(group, loaded);
+        use_avx2(true);
+        assert!(ends4 == ends1 && endsp == ends1, "a run in lanes must end on the bits of the run alone");
+        for (sum, t) in total.iter_mut().zip([t1, t4, tp]) {
+            *sum += t;
+        }
+    }
+    total
+}
+
 fn main() {
     let runs = arg("--runs").unwrap_or(16.0) as usize;
     let count = std::env::args().any(|a| a == "--count");
-    let rounds = if count { 1 } else { arg("--rounds").unwrap_or(3.0) as usize };
+    let rounds = if count { 1 } else { arg("--rounds").unwrap_or(5.0) as usize };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper_section5.ron");
     let mut loaded = load_spec(&path).expect("the paper spec loads");
     let duration = arg("--duration");
@@ -94,42 +116,45 @@ fn main() {
         if avx2 { "used" } else { "not available" }
     );
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
-    let (mut one, mut four, mut portable) = (Vec::new(), Vec::new(), Vec::new());
     if std::env::args().any(|a| a == "--lanes-only") {
         // for a profile of the lanes alone
         let (t4, _) = in_lanes(&models, &loaded);
         println!("lanes {:.0} ms", ms(t4));
         return;
     }
+    if std::env::args().any(|a| a == "--alone-only") {
+        // for a profile of the runs alone
+        let (t1, _) = alone(&models, &loaded);
+        println!("alone {:.0} ms", ms(t1));
+        return;
+    }
+    let (mut avx2_ratios, mut portable_ratios, mut per_run) = (Vec::new(), Vec::new(), Vec::new());
     for round in 0..rounds {
-        let (t1, ends1) = alone(&models, &loaded);
-        use_avx2(true);
-        let (t4, ends4) = in_lanes(&models, &loaded);
-        use_avx2(false);
-        let (tp, endsp) = in_lanes(&models, &loaded);
-        use_avx2(true);
-        assert!(ends4 == ends1 && endsp == ends1, "a run in lanes must end on the bits of the run alone");
+        let [t1, t4, tp] = interleaved(&models, &loaded);
+        let (r4, rp) = (t1.as_secs_f64() / t4.as_secs_f64(), t1.as_secs_f64() / tp.as_secs_f64());
         println!(
-            "round {round}: alone {:.0} ms, lanes {:.0} ms ({:.2}x), lanes portable {:.0} ms ({:.2}x)",
+            "round {round}: alone {:.0} ms, lanes {:.0} ms ({r4:.2}x), lanes portable {:.0} ms ({rp:.2}x)",
             ms(t1),
             ms(t4),
-            t1.as_secs_f64() / t4.as_secs_f64(),
             ms(tp),
-            t1.as_secs_f64() / tp.as_secs_f64()
         );
-        (one.push(t1), four.push(t4), portable.push(tp));
+        avx2_ratios.push(r4);
+        portable_ratios.push(rp);
+        per_run.push([t1, t4, tp].map(|t| ms(t) / runs as f64));
     }
-    let median = |v: &mut Vec<Duration>| {
-        v.sort();
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let (t1, t4, tp) = (median(&mut one), median(&mut four), median(&mut portable));
+    let (lo, hi) =
+        (avx2_ratios.iter().copied().fold(f64::INFINITY, f64::min), avx2_ratios.iter().copied().fold(0.0, f64::max));
+    let (r4, rp) = (median(&mut avx2_ratios), median(&mut portable_ratios));
+    let column = |k: usize| median(&mut per_run.iter().map(|r| r[k]).collect());
     println!(
-        "median: alone {:.1} ms per run, lanes {:.1} ms per run ({:.2}x), lanes portable {:.1} ms per run ({:.2}x)",
-        ms(t1) / runs as f64,
-        ms(t4) / runs as f64,
-        t1.as_secs_f64() / t4.as_secs_f64(),
-        ms(tp) / runs as f64,
-        t1.as_secs_f64() / tp.as_secs_f64()
+        "median of the rounds: lanes {r4:.2}x one run's throughput (rounds {lo:.2}-{hi:.2}x), lanes portable \
+         {rp:.2}x; per run: alone {:.1} ms, lanes {:.1} ms, lanes portable {:.1} ms",
+        column(0),
+        column(1),
+        column(2)
     );
 }

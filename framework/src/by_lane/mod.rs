@@ -113,7 +113,8 @@ pub(crate) fn reference_in_lanes(
         for (lane, &v) in message.numbers_mut().iter_mut().zip(&s.message) {
             *lane = F64x4::new([v; LANES]);
         }
-        join_bodies(&[body; LANES])
+        // the same body in every lane
+        BodyState::splat(&body)
     })
 }
 

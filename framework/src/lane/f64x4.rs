@@ -53,6 +53,25 @@ impl F64x4 {
     }
 }
 
+impl F64x4 {
+    /// The lanes' numbers of a slice, as one slice of doubles: value i's lane k is number
+    /// 4 i + k. A loop over them runs over four times as many doubles, which the compiler packs
+    /// and unrolls; a loop over the values takes one value per iteration.
+    #[inline]
+    pub fn flat(values: &[F64x4]) -> &[f64] {
+        // SAFETY: F64x4 is `repr(C)` over `[f64; 4]` (32 bytes, no padding), so n values are 4 n
+        // doubles in a row, aligned for f64; the slice borrows `values`.
+        unsafe { std::slice::from_raw_parts(values.as_ptr().cast::<f64>(), 4 * values.len()) }
+    }
+
+    /// [`F64x4::flat`] for writing.
+    #[inline]
+    pub fn flat_mut(values: &mut [F64x4]) -> &mut [f64] {
+        // SAFETY: as for `flat`, and the slice borrows `values` uniquely.
+        unsafe { std::slice::from_raw_parts_mut(values.as_mut_ptr().cast::<f64>(), 4 * values.len()) }
+    }
+}
+
 impl From<[f64; 4]> for F64x4 {
     #[inline]
     fn from(lanes: [f64; 4]) -> Self {

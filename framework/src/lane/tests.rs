@@ -223,3 +223,17 @@ fn zeros3_and_identity3_are_nalgebras() {
     assert_eq!(zeros3::<F64x4>(), Vector3::<F64x4>::zeros());
     assert_eq!(identity3::<F64x4>(), nalgebra::Matrix3::<F64x4>::identity());
 }
+
+/// Value i's lane k is number 4 i + k of the flat view, for reading and for writing.
+#[test]
+fn the_flat_view_lays_each_values_lanes_in_a_row() {
+    let mut values: Vec<F64x4> = (0..3).map(|i| F64x4(std::array::from_fn(|k| (10 * i + k) as f64))).collect();
+    let flat = F64x4::flat(&values);
+    assert_eq!(flat.len(), 12);
+    for (n, &v) in flat.iter().enumerate() {
+        assert_eq!(v, (10 * (n / 4) + n % 4) as f64);
+    }
+    F64x4::flat_mut(&mut values)[6] = -1.0;
+    assert_eq!(values[1].0, [10.0, 11.0, -1.0, 13.0]);
+    assert!(F64x4::flat(&[]).is_empty());
+}

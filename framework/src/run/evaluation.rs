@@ -46,6 +46,9 @@ pub(crate) enum StageInput {
     /// y = x + c h k of the previous stage, which is added to the derivative sum with weight
     /// `weight` (the sum starts over when `restart`).
     Combined { ch: f64, weight: f64, restart: bool },
+    /// y = x + c h k of the previous stage, already computed by that stage
+    /// ([`Finish::Prepare`]).
+    Prepared,
 }
 
 /// What phase 2 of an agent does besides writing its derivative.
@@ -53,6 +56,11 @@ pub(crate) enum StageInput {
 pub(crate) enum Finish {
     /// Nothing.
     None,
+    /// A middle stage of an RK4 step: once the agent's derivative k is written, the next stage's
+    /// y = x + c h k and the derivative sum (+ weight k) of the agent's block, while k and y are
+    /// still in cache (the next stage's phase 1 read them back from memory: over lanes the
+    /// buffers do not stay in the first-level cache through an evaluation).
+    Prepare { ch: f64, weight: f64 },
     /// The last stage of an RK4 step: x += h/6 (sum + k) for the agent's block.
     Rk4 { h6: f64 },
     /// The initialisation pass at t = 0: every part writes its initial state first.
@@ -312,7 +320,7 @@ impl<'a, R: RunScalar> Evaluation<'a, R> {
         let block = slot.block();
         let state = match self.stage.input {
             StageInput::State | StageInput::Trial => &b.x,
-            StageInput::Combined { .. } => &b.y,
+            StageInput::Combined { .. } | StageInput::Prepared => &b.y,
         };
         state.prefetch(block.clone());
         b.k.prefetch(block);
@@ -336,7 +344,7 @@ impl<'a, R: RunScalar> Evaluation<'a, R> {
         unsafe {
             match self.stage.input {
                 StageInput::State | StageInput::Trial => self.buffers.x.reader().part(range),
-                StageInput::Combined { .. } => self.buffers.y.reader().part(range),
+                StageInput::Combined { .. } | StageInput::Prepared => self.buffers.y.reader().part(range),
             }
         }
     }

@@ -8,7 +8,7 @@
 
 use super::state::RunState;
 use crate::body::BodyState;
-use crate::lane::F64x4;
+use crate::lane::{F64x4, Real};
 
 /// How many runs a lane state holds.
 pub const LANES: usize = 4;
@@ -28,6 +28,35 @@ fn take_into(lanes: &[F64x4], k: usize, out: &mut [f64]) {
     for (o, v) in out.iter_mut().zip(lanes) {
         *o = v.0[k];
     }
+}
+
+/// Every lane of `lanes` into its own slice of `out`, in one pass over the lanes.
+fn take_all_into(lanes: &[F64x4], out: [&mut [f64]; LANES]) {
+    let [a, b, c, d] = out;
+    for ((((v, a), b), c), d) in lanes.iter().zip(a).zip(b).zip(c).zip(d) {
+        [*a, *b, *c, *d] = v.0;
+    }
+}
+
+/// The lanes of `values` in which some number is not finite.
+#[allow(clippy::eq_op)] // v − v is the point: 0 for a finite v, NaN otherwise
+fn not_finite_in(values: &[F64x4]) -> [bool; LANES] {
+    // v − v is 0 for a finite v and NaN otherwise; a sum of them is 0 exactly when all are.
+    // Four sums side by side, each of every fourth value, run in parallel (one sum waited for
+    // each addition before the next), in four-wide instructions
+    F64x4::wide(
+        #[inline(always)]
+        || {
+            let mut sums = [F64x4::default(); 4];
+            for chunk in values.chunks(4) {
+                for (sum, &v) in sums.iter_mut().zip(chunk) {
+                    *sum += v - v;
+                }
+            }
+            let total = (sums[0] + sums[1]) + (sums[2] + sums[3]);
+            std::array::from_fn(|k| total.0[k] != 0.0)
+        },
+    )
 }
 
 /// Lane `from` of `lanes` copied to lane `to`.
@@ -107,6 +136,36 @@ impl RunState<F64x4> {
         run.cursor.clone_from(&self.cursor);
     }
 
+    /// Every lane written into its run, as [`lane_into`](Self::lane_into) writes one, in one pass
+    /// over the lanes' numbers (each four-wide number is read once, not once per lane).
+    pub fn lanes_into(&self, runs: &mut [RunState; LANES]) {
+        let [r0, r1, r2, r3] = runs;
+        let mut all = [r0, r1, r2, r3];
+        macro_rules! spread {
+            ($field:ident) => {
+                take_all_into(&self.$field, all.each_mut().map(|r| r.$field.as_mut_slice()))
+            };
+        }
+        spread!(x);
+        spread!(state_message);
+        spread!(input_message);
+        spread!(delayed);
+        spread!(snapshot);
+        spread!(agent_bus);
+        spread!(edge_bus);
+        for (i, lanes) in self.bodies.iter().enumerate() {
+            for (k, run) in all.iter_mut().enumerate() {
+                run.bodies[i] = lanes.lane(k);
+            }
+        }
+        for run in all {
+            run.t = self.t;
+            run.offsets.copy_from_slice(&self.offsets);
+            run.active = self.active;
+            run.cursor.clone_from(&self.cursor);
+        }
+    }
+
     /// Lane `from`'s numbers copied into lane `to`: a lane whose run has ended goes on computing
     /// a live run's numbers, which are finite and take the kernels' common paths, and are not
     /// read.
@@ -140,13 +199,50 @@ impl RunState<F64x4> {
     }
 
     /// The lanes in which some number of x is not finite.
-    #[allow(clippy::eq_op)] // v − v is the point: 0 for a finite v, NaN otherwise
     pub(crate) fn lanes_not_finite(&self) -> [bool; LANES] {
-        // v − v is 0 for a finite v and NaN otherwise; a sum of them is 0 exactly when all are
-        let mut sums = F64x4::default();
-        for &v in &self.x {
-            sums += v - v;
+        not_finite_in(&self.x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn numbers(n: usize) -> Vec<F64x4> {
+        (0..n).map(|i| F64x4::new(std::array::from_fn(|k| (i * LANES + k) as f64 * 0.25 - 3.0))).collect()
+    }
+
+    #[test]
+    fn every_lane_taken_in_one_pass_is_each_lane_taken_alone() {
+        let lanes = numbers(11);
+        let mut all = [[0.0; 11]; LANES];
+        let [a, b, c, d] = &mut all;
+        take_all_into(&lanes, [&mut a[..], &mut b[..], &mut c[..], &mut d[..]]);
+        for (k, got) in all.iter().enumerate() {
+            let mut one = [0.0; 11];
+            take_into(&lanes, k, &mut one);
+            assert_eq!(got.map(f64::to_bits), one.map(f64::to_bits), "lane {k}");
         }
-        std::array::from_fn(|k| sums.0[k] != 0.0)
+    }
+
+    #[test]
+    fn a_number_not_finite_flags_its_lane_alone_wherever_it_is() {
+        // every position of a length that leaves a partial chunk, every lane, each kind of
+        // number that is not finite (an infinity alone sums to NaN through v − v)
+        for n in [1, 4, 7, 13] {
+            assert_eq!(not_finite_in(&numbers(n)), [false; LANES], "all finite, {n} numbers");
+            for i in 0..n {
+                for k in 0..LANES {
+                    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                        let mut x = numbers(n);
+                        x[i].0[k] = bad;
+                        let flags = not_finite_in(&x);
+                        assert_eq!(flags, std::array::from_fn(|j| j == k), "{bad} at number {i}, lane {k} of {n}");
+                    }
+                }
+            }
+        }
+        // large finite numbers do not overflow the sums
+        assert_eq!(not_finite_in(&[F64x4::splat(f64::MAX); 9]), [false; LANES]);
     }
 }

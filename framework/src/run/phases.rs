@@ -5,7 +5,7 @@
 //! 2. Phase two (in the graph's order, senders first): the agent observer; the edge sensors and
 //!    observers; the protocol over the current neighbours; the inner loop; the plant's
 //!    derivative, which publishes the input-derived messages; then what the stage finishes
-//!    with (the RK4 update of the agent's block).
+//!    with (the next stage's state of the agent's block, or the RK4 update).
 
 use super::evaluation::{Evaluation, Finish, StageInput, pack, unpack, write_offsets};
 use super::mailbox::Mailbox;
@@ -288,10 +288,25 @@ impl<R: RunScalar> Evaluation<'_, R> {
 
         pack(self.parts.input_pairs, own_message.numbers(), packed);
 
-        if let Finish::Rk4 { h6 } = self.stage.finish {
-            // SAFETY: agent i's block of x and of the derivative sum.
-            let (x, sum) = unsafe { (self.buffers.x.part_mut(slot.block()), self.buffers.sum.part(slot.block())) };
-            R::rk4_update(x, sum, dx, h6);
+        match self.stage.finish {
+            Finish::Prepare { ch, weight } => {
+                // SAFETY: agent i's blocks of x, y and the derivative sum; y_i is read by agent i's
+                // parts only, which are done
+                let (x, y, sum) = unsafe {
+                    (
+                        self.buffers.x.part(slot.block()),
+                        self.buffers.y.part_mut(slot.block()),
+                        self.buffers.sum.part_mut(slot.block()),
+                    )
+                };
+                R::stage_state(y, sum, x, dx, ch, weight, false);
+            }
+            Finish::Rk4 { h6 } => {
+                // SAFETY: agent i's block of x and of the derivative sum.
+                let (x, sum) = unsafe { (self.buffers.x.part_mut(slot.block()), self.buffers.sum.part(slot.block())) };
+                R::rk4_update(x, sum, dx, h6);
+            }
+            Finish::None | Finish::Initialise => {}
         }
         self.done(i);
     }

@@ -6,7 +6,7 @@
 //! written once over any [`Real`](crate::lane::Real)) and otherwise the part itself, lane by
 //! lane ([`ByLane`]).
 
-use super::stage_state::{rk4_update, rk4_update_loop, stage_state, stage_state_loops};
+use super::stage_state::{rk4_update, rk4_update_flat, stage_state, stage_state_flat};
 use crate::body::BodyState;
 use crate::bus::MessageBus;
 use crate::by_lane::ByLane;
@@ -48,7 +48,8 @@ pub trait RunScalar: Real + sealed::Sealed {
     fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<Self>) -> BodyState<Self>;
 
     /// An agent's stage state and RK4 sum ([`stage_state`]): over lanes, compiled four-wide
-    /// (phase 1 calls it out of the evaluation's wide closure); for one run, the loop itself.
+    /// (phases 1 and 2 call it out of the evaluation's wide closure); for one run, the loop
+    /// itself.
     #[inline(always)]
     fn stage_state(y: &mut [Self], sum: &mut [Self], x: &[Self], k: &[Self], ch: f64, weight: f64, restart: bool) {
         stage_state(y, sum, x, k, ch, weight, restart)
@@ -139,18 +140,24 @@ impl RunScalar for F64x4 {
     fn evaluate_reference(r: &dyn Reference, t: f64, message: &mut MessageBus<F64x4>) -> BodyState<F64x4> {
         crate::by_lane::reference_in_lanes(r, t, message)
     }
+    /// Over the lanes' doubles laid flat ([`F64x4::flat`]): each double takes the operations of
+    /// its run's `f64`, in a loop the compiler packs four-wide and unrolls (a loop over the values,
+    /// one per iteration, took more instructions than four runs alone).
     #[inline]
     fn stage_state(y: &mut [Self], sum: &mut [Self], x: &[Self], k: &[Self], ch: f64, weight: f64, restart: bool) {
+        let (y, sum, x, k) = (F64x4::flat_mut(y), F64x4::flat_mut(sum), F64x4::flat(x), F64x4::flat(k));
         Self::wide(
             #[inline(always)]
-            || stage_state_loops!(y, sum, x, k, ch, weight, restart),
+            || stage_state_flat(y, sum, x, k, ch, weight, restart),
         )
     }
+    /// Over the lanes' doubles laid flat, as [`stage_state`](RunScalar::stage_state).
     #[inline]
     fn rk4_update(x: &mut [Self], sum: &[Self], k: &[Self], h6: f64) {
+        let (x, sum, k) = (F64x4::flat_mut(x), F64x4::flat(sum), F64x4::flat(k));
         Self::wide(
             #[inline(always)]
-            || rk4_update_loop!(x, sum, k, h6),
+            || rk4_update_flat(x, sum, k, h6),
         )
     }
 }

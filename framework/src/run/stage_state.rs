@@ -12,8 +12,23 @@ pub(crate) fn stage_state<R: Real>(y: &mut [R], sum: &mut [R], x: &[R], k: &[R],
     stage_state_loops!(y, sum, x, k, ch, weight, restart)
 }
 
-/// The loops of [`stage_state`], written where they run: in that function for one run, and
-/// inside a wide closure for lanes ([`RunScalar::stage_state`](super::RunScalar::stage_state)).
+/// [`stage_state`] over the doubles of lanes laid flat, inlined into the wide closure of
+/// [`RunScalar::stage_state`](super::RunScalar::stage_state) (its slices, distinct as arguments
+/// here, keep the loops free of checks for overlap).
+#[inline(always)]
+pub(crate) fn stage_state_flat(
+    y: &mut [f64],
+    sum: &mut [f64],
+    x: &[f64],
+    k: &[f64],
+    ch: f64,
+    weight: f64,
+    restart: bool,
+) {
+    stage_state_loops!(y, sum, x, k, ch, weight, restart)
+}
+
+/// The loops of [`stage_state`] and [`stage_state_flat`], written once.
 macro_rules! stage_state_loops {
     ($y:expr, $sum:expr, $x:expr, $k:expr, $ch:expr, $weight:expr, $restart:expr) => {
         // k·c is c·k: a product of two doubles is the same bits in either order
@@ -38,7 +53,13 @@ pub(crate) fn rk4_update<R: Real>(x: &mut [R], sum: &[R], k: &[R], h6: f64) {
     rk4_update_loop!(x, sum, k, h6)
 }
 
-/// The loop of [`rk4_update`], written where it runs, as [`stage_state_loops`].
+/// [`rk4_update`] over the doubles of lanes laid flat, as [`stage_state_flat`].
+#[inline(always)]
+pub(crate) fn rk4_update_flat(x: &mut [f64], sum: &[f64], k: &[f64], h6: f64) {
+    rk4_update_loop!(x, sum, k, h6)
+}
+
+/// The loop of [`rk4_update`] and [`rk4_update_flat`], written once.
 macro_rules! rk4_update_loop {
     ($x:expr, $sum:expr, $k:expr, $h6:expr) => {
         for ((x, &sum), &k) in $x.iter_mut().zip($sum).zip($k) {

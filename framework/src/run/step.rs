@@ -46,10 +46,16 @@ impl<R: RunScalar> Engine<'_, R> {
         let t = self.state.t;
         let h = t_next - t;
         let half = 0.5 * h;
+        // stage 2's state comes from k1 (evaluated before h was known); stages 3 and 4's are
+        // prepared by the stage before, agent by agent, as soon as its k is written
         let stages = [
-            (t + half, StageInput::Combined { ch: half, weight: 1.0, restart: true }, Finish::None),
-            (t + half, StageInput::Combined { ch: half, weight: 2.0, restart: false }, Finish::None),
-            (t + h, StageInput::Combined { ch: h, weight: 2.0, restart: false }, Finish::Rk4 { h6: h / 6.0 }),
+            (
+                t + half,
+                StageInput::Combined { ch: half, weight: 1.0, restart: true },
+                Finish::Prepare { ch: half, weight: 2.0 },
+            ),
+            (t + half, StageInput::Prepared, Finish::Prepare { ch: h, weight: 2.0 }),
+            (t + h, StageInput::Prepared, Finish::Rk4 { h6: h / 6.0 }),
         ];
         for (at, input, finish) in stages {
             self.evaluate(Stage::new(at, input, finish), Source::Run, None);

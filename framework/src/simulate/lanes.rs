@@ -117,6 +117,18 @@ impl LaneSimulation {
         self.state.lane_into(k, &mut self.runs[k]);
     }
 
+    /// The live lanes' runs as they are now: four full lanes in one pass, fewer one by one.
+    fn refresh_alive(&mut self, alive: &[bool; LANES]) {
+        match <&mut [RunState; LANES]>::try_from(&mut self.runs[..]) {
+            Ok(runs) if alive.iter().all(|&a| a) => self.state.lanes_into(runs),
+            _ => {
+                for k in (0..self.runs.len()).filter(|&k| alive[k]) {
+                    self.refresh(k);
+                }
+            }
+        }
+    }
+
     fn refresh_all(&mut self) {
         for k in 0..self.runs.len() {
             self.refresh(k);
@@ -240,11 +252,11 @@ impl LaneSimulation {
             let at_end = t >= t_end - eps || interrupted;
             let due = |r: usize, next: &[u64]| at_end || (t - time_of(next[r], periods[r])).abs() <= eps;
             if (0..periods.len()).any(|r| due(r, &next)) {
+                self.refresh_alive(alive);
                 for k in 0..used {
                     if !alive[k] {
                         continue;
                     }
-                    self.refresh(k);
                     let view = RunView::new(&self.models[k], &self.runs[k]);
                     let error = if let Some((what, value)) = view.first_non_finite_output() {
                         Some(RunError::NonFinite { t, what, value })
