@@ -8,7 +8,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use cohort::lane::{Dual4, F64x4, Real, choose, identity3, norm};
+use cohort::lane::{Dual4, F64x4, Real, choose, identity3, norm, zeros3};
 use cohort::prelude::*;
 
 use crate::signals;
@@ -54,14 +54,14 @@ impl<R: Real> EdgeSensor<R> for Bearing {
                 let zeta = own.rotation.transpose() * (other.position - own.position);
                 let r = norm(&zeta);
                 let apart = r.gt(R::zero());
-                let sigma = choose(apart, || zeta / r, Vector3::zeros);
+                let sigma = choose(apart, || zeta / r, zeros3);
                 self.bearing.store(bus, sigma);
                 if let Some(rate) = self.rate {
                     let w = own.rotation.transpose() * (other.velocity - own.velocity);
                     let sigma_dot = choose(
                         apart,
                         || -own.angular_velocity.cross(&sigma) + (identity3() - sigma * sigma.transpose()) * w / r,
-                        Vector3::zeros,
+                        zeros3,
                     );
                     rate.store(bus, sigma_dot);
                 }
