@@ -4,8 +4,10 @@
 //! N perturbed paper runs (every initial position moved, as `specs/sweeps/bench_1000.ron` does)
 //! are run four at a time: alone, then in lanes (AVX2 where the processor has it), then in lanes
 //! compiled for the portable build (`use_avx2(false)`), group after group, round after round;
-//! each timing is this thread's CPU time, so that a shared machine's other work does not count,
-//! and the ratio printed is the median of the rounds' ratios. Every run has a
+//! each timing is this thread's CPU time, so that a shared machine's other work does not count.
+//! Two ratios are printed: the median of the rounds' ratios, and the ratio of each way's fastest
+//! group of four over all rounds (load on a shared machine only adds time, so the fastest group
+//! is the least disturbed one). Every run has a
 //! summary recorder, as a sweep's runs do; assembly is not timed. The lanes' runs are checked
 //! to end on the bits of the runs alone. With `--count`, one round of each, for callgrind.
 
@@ -81,21 +83,21 @@ fn in_lanes(models: &[Arc<Model>], loaded: &LoadedSpec) -> (Duration, Vec<Vec<u6
 /// then in lanes compiled for the portable build, group after group, so that the three timings
 /// of a group are taken moments apart (on a shared machine the others' load changes over
 /// seconds; timing all runs alone and then all in lanes would give each side another load).
-fn interleaved(models: &[Arc<Model>], loaded: &LoadedSpec) -> [Duration; 3] {
-    let mut total = [Duration::ZERO; 3];
-    for group in models.chunks(4) {
-        let (t1, ends1) = alone(group, loaded);
-        use_avx2(true);
-        let (t4, ends4) = in_lanes(group, loaded);
-        use_avx2(false);
-        let (tp, endsp) = in_lanes(group, loaded);
-        use_avx2(true);
-        assert!(ends4 == ends1 && endsp == ends1, "a run in lanes must end on the bits of the run alone");
-        for (sum, t) in total.iter_mut().zip([t1, t4, tp]) {
-            *sum += t;
-        }
-    }
-    total
+/// The three timings of every group, in order.
+fn interleaved(models: &[Arc<Model>], loaded: &LoadedSpec) -> Vec<[Duration; 3]> {
+    models
+        .chunks(4)
+        .map(|group| {
+            let (t1, ends1) = alone(group, loaded);
+            use_avx2(true);
+            let (t4, ends4) = in_lanes(group, loaded);
+            use_avx2(false);
+            let (tp, endsp) = in_lanes(group, loaded);
+            use_avx2(true);
+            assert!(ends4 == ends1 && endsp == ends1, "a run in lanes must end on the bits of the run alone");
+            [t1, t4, tp]
+        })
+        .collect()
 }
 
 fn main() {
@@ -129,8 +131,23 @@ fn main() {
         return;
     }
     let (mut avx2_ratios, mut portable_ratios, mut per_run) = (Vec::new(), Vec::new(), Vec::new());
+    // each way's fastest group of four runs over all rounds: a shared machine's load only ever
+    // adds time, so the fastest group is the one least disturbed (the groups' runs all take
+    // the paper's 20,000 steps)
+    let mut fastest = [Duration::MAX; 3];
     for round in 0..rounds {
-        let [t1, t4, tp] = interleaved(&models, &loaded);
+        let groups = interleaved(&models, &loaded);
+        let [t1, t4, tp] = groups.iter().fold([Duration::ZERO; 3], |mut sum, g| {
+            for (s, t) in sum.iter_mut().zip(g) {
+                *s += *t;
+            }
+            sum
+        });
+        for g in groups.iter().filter(|_| models.len() % 4 == 0) {
+            for (f, t) in fastest.iter_mut().zip(g) {
+                *f = (*f).min(*t);
+            }
+        }
         let (r4, rp) = (t1.as_secs_f64() / t4.as_secs_f64(), t1.as_secs_f64() / tp.as_secs_f64());
         println!(
             "round {round}: alone {:.0} ms, lanes {:.0} ms ({r4:.2}x), lanes portable {:.0} ms ({rp:.2}x)",
@@ -157,4 +174,15 @@ fn main() {
         column(1),
         column(2)
     );
+    if fastest[0] < Duration::MAX {
+        let ratio = |k: usize| fastest[0].as_secs_f64() / fastest[k].as_secs_f64();
+        println!(
+            "fastest groups of four: alone {:.1} ms, lanes {:.1} ms ({:.2}x), lanes portable {:.1} ms ({:.2}x)",
+            ms(fastest[0]),
+            ms(fastest[1]),
+            ratio(1),
+            ms(fastest[2]),
+            ratio(2)
+        );
+    }
 }

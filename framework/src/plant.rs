@@ -68,17 +68,17 @@ pub trait Plant<R: Real = f64>: Send + Sync + Provider {
     /// sensor's measurement. By default nothing.
     fn measure_state(&self, _x: &[R], _agent_bus: &mut AgentBus<R>) {}
 
-    /// The first half of an evaluation in one call: the body, the state-derived message and the
+    /// The first half of an evaluation in one call: the body (written into `body`, the engine's
+    /// own buffer, so that it is not copied on the way), the state-derived message and the
     /// agent's exact knowledge of its own state, in that order. By default it calls
     /// [`body`](Plant::body), [`publish_state`](Plant::publish_state) and
     /// [`measure_state`](Plant::measure_state); a plant overrides it to share work among the
     /// three (a vehicle computes the sines and cosines of its attitude once, for instance, and
     /// may keep them on the agent bus for its [`derivative`](Plant::derivative)).
-    fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>) -> BodyState<R> {
-        let body = self.body(x);
-        self.publish_state(x, &body, message);
+    fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>, body: &mut BodyState<R>) {
+        *body = self.body(x);
+        self.publish_state(x, body, message);
         self.measure_state(x, agent_bus);
-        body
     }
 
     /// Computes dx = f(t, x, u) with u read from the agent bus, and publishes the message signals

@@ -131,6 +131,7 @@ impl Model {
             reference_names: checked.reference_names,
             clocks: layout::sample_clocks(&kinds),
             kinds,
+            largest_block: state.agents.iter().map(|a| a.x_len).max().unwrap_or(0),
             agents: state.agents,
             references,
             reference_ports,

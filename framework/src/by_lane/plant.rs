@@ -68,18 +68,20 @@ impl Plant<F64x4> for ByLane<'_, dyn Plant + '_> {
         x: &[F64x4],
         message: &mut MessageBus<F64x4>,
         agent_bus: &mut AgentBus<F64x4>,
-    ) -> BodyState<F64x4> {
+        body: &mut BodyState<F64x4>,
+    ) {
         with_scratch(|s| {
             let bodies: [BodyState; LANES] = std::array::from_fn(|k| {
                 take_lane(x, k, &mut s.x);
                 take_lane(message.numbers(), k, &mut s.message);
                 take_lane(agent_bus.numbers(), k, &mut s.agent_bus);
-                let body = self.0.observe(&s.x, MessageBus::of_mut(&mut s.message), AgentBus::of_mut(&mut s.agent_bus));
+                let mut body = BodyState::default();
+                self.0.observe(&s.x, MessageBus::of_mut(&mut s.message), AgentBus::of_mut(&mut s.agent_bus), &mut body);
                 put_lane(&s.message, k, message.numbers_mut());
                 put_lane(&s.agent_bus, k, agent_bus.numbers_mut());
                 body
             });
-            join_bodies(&bodies)
+            *body = join_bodies(&bodies);
         })
     }
 

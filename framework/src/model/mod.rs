@@ -70,6 +70,8 @@ pub struct Model {
     pub(crate) formation_signal: Option<FormationSignals>,
     pub(crate) layouts: SignalLayouts,
     pub(crate) state_dim: usize,
+    /// The length of the largest agent's block of the state.
+    pub(crate) largest_block: usize,
     /// The plants' initial states, agent after agent.
     pub(crate) plant_x0: Vec<f64>,
     /// The spec's seed.
@@ -135,6 +137,11 @@ impl Model {
     /// The dimension of a run's state.
     pub fn state_dim(&self) -> usize {
         self.state_dim
+    }
+
+    /// The length of the largest agent's block of the state.
+    pub fn largest_block(&self) -> usize {
+        self.largest_block
     }
 
     /// The layouts of the three buses.

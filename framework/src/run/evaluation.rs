@@ -67,6 +67,17 @@ pub(crate) enum Finish {
     Initialise,
 }
 
+impl Finish {
+    /// Whether the agent's derivative is used by its own phase 2 only (a middle or last RK4
+    /// stage, which forms y or updates x from it at once), so that it goes to one block per
+    /// thread, not to the stage's derivative of the whole state: the stage touches a quarter
+    /// fewer numbers (over lanes, the buffers do not stay in the first-level cache).
+    #[inline]
+    pub fn uses_at_once(self) -> bool {
+        matches!(self, Finish::Prepare { .. } | Finish::Rk4 { .. })
+    }
+}
+
 /// The time and kind of one evaluation.
 #[derive(Clone, Copy)]
 pub(crate) struct Stage {
@@ -92,6 +103,8 @@ pub(crate) struct Strides {
     pub input: usize,
     pub agent: usize,
     pub edge: usize,
+    /// The largest agent's block of the state.
+    pub block: usize,
 }
 
 impl Strides {
@@ -101,6 +114,7 @@ impl Strides {
             input: model.input_pairs.len(),
             agent: model.layouts.agent.stride(),
             edge: model.layouts.edge.stride(),
+            block: model.largest_block(),
         }
     }
 }
@@ -148,6 +162,8 @@ pub(crate) struct Buffers<'a, R> {
     pub delayed: &'a [R],
     /// One whole message per thread, for the parts of the agent it evaluates to publish in.
     pub publish_scratch: Shared<'a, R>,
+    /// One agent's derivative per thread ([`Finish::uses_at_once`]).
+    pub agent_derivative: Shared<'a, R>,
     pub agent_bus: Shared<'a, R>,
     pub edge_bus: Shared<'a, R>,
     pub offsets: Shared<'a, f64>,
@@ -246,6 +262,7 @@ impl<'a, R: RunScalar> Evaluation<'a, R> {
                 input_message: Shared::new(input_message.as_mut_slice()),
                 delayed,
                 publish_scratch: Shared::new(work.publish_scratch.as_mut_slice()),
+                agent_derivative: Shared::new(work.agent_derivative.as_mut_slice()),
                 agent_bus: Shared::new(agent_bus.as_mut_slice()),
                 edge_bus: Shared::new(edge_bus.as_mut_slice()),
                 offsets: Shared::new(offsets.as_mut_slice()),

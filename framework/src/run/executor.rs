@@ -88,6 +88,8 @@ pub(crate) struct Workspace<R = f64> {
     pub derivative_sum: Vec<R>,
     /// A whole message per thread, for the parts of the agent it evaluates to publish in.
     pub publish_scratch: Vec<R>,
+    /// One agent's derivative per thread, for the RK4 stages that use it at once.
+    pub agent_derivative: Vec<R>,
     /// For each agent, the evaluation in which it last finished phase 2.
     pub done: Vec<AtomicU32>,
     /// The number of the current evaluation (wrapping).
@@ -111,6 +113,7 @@ impl<R: RunScalar> Executor<R> {
                 stage_derivative: vec![R::zero(); dim],
                 derivative_sum: vec![R::zero(); dim],
                 publish_scratch: vec![R::zero(); model.layouts().message.stride()],
+                agent_derivative: vec![R::zero(); model.largest_block()],
                 done: (0..n).map(|_| AtomicU32::new(0)).collect(),
                 epoch: 0,
                 #[cfg(debug_assertions)]
@@ -130,6 +133,7 @@ impl<R: RunScalar> Executor<R> {
         self.team = Team::single();
         let started = if n > 1 { Team::new(n).map(|team| self.team = team) } else { Ok(()) };
         self.work.publish_scratch.resize(self.team.size() * model.layouts().message.stride(), R::zero());
+        self.work.agent_derivative.resize(self.team.size() * model.largest_block(), R::zero());
         self.plans.clear();
         started.map_err(|e| format!("cannot start {n} threads: {e}"))
     }

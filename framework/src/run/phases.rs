@@ -83,8 +83,8 @@ impl<R: RunScalar> Evaluation<'_, R> {
                 f.offset_derivative(i, self.stage.t, k, out);
             }
         }
-        let body = R::with_plant(&*kind.plant, |plant| plant.observe(state, message, bus));
-        *body_out = body;
+        R::with_plant(&*kind.plant, |plant| plant.observe(state, message, bus, body_out));
+        let body = &*body_out;
         let at = MeasureContext {
             t: self.stage.t,
             accepted: self.stage.accepted,
@@ -92,7 +92,7 @@ impl<R: RunScalar> Evaluation<'_, R> {
             other: Default::default(),
         };
         for sensor in &kind.sensors {
-            R::with_sensor(&**sensor, |sensor| sensor.measure_in(&at, &body, bus));
+            R::with_sensor(&**sensor, |sensor| sensor.measure_in(&at, body, bus));
         }
     }
 
@@ -111,12 +111,18 @@ impl<R: RunScalar> Evaluation<'_, R> {
         let t = self.stage.t;
         let edges = slot.edges.clone();
         let init = self.stage.finish == Finish::Initialise;
-        // SAFETY: agent i's parts, by the caller's promise; what is read of other nodes (bodies,
-        // state-derived messages, offsets) was written in phase 1, and fresh senders' input-derived
-        // messages are final (see `Mailbox`).
+        // SAFETY: agent i's parts, and thread `thread`'s scratch, by the caller's promise; what is
+        // read of other nodes (bodies, state-derived messages, offsets) was written in phase 1,
+        // and fresh senders' input-derived messages are final (see `Mailbox`).
         let (dx, agent_bus, own_message, edge_bus, bodies, state_message) = unsafe {
             (
-                self.buffers.k.part_mut(slot.block()),
+                // a derivative used at once goes to this thread's block (see `Finish::uses_at_once`)
+                if self.stage.finish.uses_at_once() {
+                    let b = s.block;
+                    self.buffers.agent_derivative.part_mut(thread * b..thread * b + slot.x_len)
+                } else {
+                    self.buffers.k.part_mut(slot.block())
+                },
                 AgentBus::of_mut(self.buffers.agent_bus.part_mut(i * s.agent..(i + 1) * s.agent)),
                 MessageBus::of_mut(self.buffers.publish_scratch.part_mut(thread * s.message..(thread + 1) * s.message)),
                 self.buffers.edge_bus.part_mut(edges.start * s.edge..edges.end * s.edge),

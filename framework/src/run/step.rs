@@ -9,9 +9,10 @@
 //! ```
 //!
 //! is fused into the evaluations: each agent forms its own stage state y = x + c h k (and the
-//! weighted sum of the k so far) at the start of its phase 1, and updates its block of x at the
-//! end of its phase 2 of the last stage. So a step passes over each agent's numbers while they
-//! are in cache, with four vectors (x, y, k and the sum) instead of six.
+//! weighted sum of the k so far) as soon as its k is written (stage 2's, from k₁, at the start of
+//! its phase 1), and updates its block of x at the end of its phase 2 of the last stage. So a
+//! step passes over each agent's numbers while they are in cache, with x, y and the sum; k₁ is
+//! the one derivative kept for the whole state, the other three live in one agent's block.
 
 use super::engine::Engine;
 use super::evaluation::{Finish, Source, Stage, StageInput};

@@ -300,7 +300,7 @@ impl<R: Real> InnerLoop<R> for AttitudeCascade {
         R::wide(
             #[inline(always)]
             || {
-                let s = self.resolve(io.agent_bus);
+                let s = self.resolve_here(io.agent_bus);
                 let eta_d = s.resolution.attitude;
                 let mut eta_d_dot = zeros3();
                 match &self.rate {

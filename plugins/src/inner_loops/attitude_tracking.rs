@@ -26,17 +26,13 @@ pub struct SlidingModeTracking {
 
 impl SlidingModeTracking {
     /// τ̃_a for the error ã and its rate.
-    #[inline]
+    /// Inlined into its caller's wide code (the attitude cascade's), as a call of its own it
+    /// cost more than its tanh kernel.
+    #[inline(always)]
     pub fn command<R: Real>(&self, error: R, error_rate: R) -> R {
-        // a tanh kernel: called out of line, so wide on its own
-        R::wide(
-            #[inline(always)]
-            || {
-                // λ e is e λ: a product of two doubles is the same bits in either order
-                let s = error_rate + error * self.lambda;
-                error_rate * -self.lambda - self.sign.apply(s) * self.k
-            },
-        )
+        // λ e is e λ: a product of two doubles is the same bits in either order
+        let s = error_rate + error * self.lambda;
+        error_rate * -self.lambda - self.sign.apply(s) * self.k
     }
 }
 

@@ -33,13 +33,18 @@ impl<R: Real> EulerTrig<R> {
         // three sine-cosine kernels: called out of line, so wide on its own
         R::wide(
             #[inline(always)]
-            || {
-                let (sphi, cphi) = eta.x.sin_cos();
-                let (stheta, ctheta) = eta.y.sin_cos();
-                let (spsi, cpsi) = eta.z.sin_cos();
-                EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
-            },
+            || Self::here(eta),
         )
+    }
+
+    /// [`new`](Self::new)'s body, for a caller already in wide code (a call of its own from
+    /// there costs a spill of every live wide register).
+    #[inline(always)]
+    pub fn here(eta: &Vector3<R>) -> Self {
+        let (sphi, cphi) = eta.x.sin_cos();
+        let (stheta, ctheta) = eta.y.sin_cos();
+        let (spsi, cpsi) = eta.z.sin_cos();
+        EulerTrig { sphi, cphi, stheta, ctheta, spsi, cpsi }
     }
 
     /// R(η) of (3): body to inertial.

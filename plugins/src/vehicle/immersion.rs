@@ -113,7 +113,7 @@ mod tests {
         let steps = (duration / step).round() as usize;
         let mut f = |t: f64, x: &[f64]| {
             let mut dx = vec![0.0; 12];
-            plant.observe(x, &mut message, &mut bus);
+            plant.observe(x, &mut message, &mut bus, &mut BodyState::default());
             plant.derivative(t, x, &bus, &mut dx, &mut message);
             dx
         };

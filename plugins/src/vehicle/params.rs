@@ -45,6 +45,10 @@ impl VehicleParams {
 
     /// τ from τ̃ (the definition after (7), solved for τ):
     /// τ = ω × (I ω) + D_ω ω + I T(η)⁻¹ (τ̃ − Ṫ(η) ω).
+    ///
+    /// Inlined into its caller's wide code (the attitude cascade's): as a call of its own, its
+    /// arguments and result went through memory.
+    #[inline(always)]
     pub fn torque_for<R: Real>(
         &self,
         trig: &EulerTrig<R>,
@@ -52,18 +56,12 @@ impl VehicleParams {
         omega: &Vector3<R>,
         tau_tilde: &Vector3<R>,
     ) -> Vector3<R> {
-        // called out of line: wide on its own
-        R::wide(
-            #[inline(always)]
-            || {
-                let (inertia, damping) = (splat_vector(&self.inertia), splat_vector(&self.angular_damping));
-                let i_omega = inertia.component_mul(omega);
-                let t_dot_omega = trig.rate_matrix_derivative_times(eta_dot, omega);
-                omega.cross(&i_omega)
-                    + damping.component_mul(omega)
-                    + inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot_omega)))
-            },
-        )
+        let (inertia, damping) = (splat_vector(&self.inertia), splat_vector(&self.angular_damping));
+        let i_omega = inertia.component_mul(omega);
+        let t_dot_omega = trig.rate_matrix_derivative_times(eta_dot, omega);
+        omega.cross(&i_omega)
+            + damping.component_mul(omega)
+            + inertia.component_mul(&(trig.rate_matrix_inverse() * (tau_tilde - t_dot_omega)))
     }
 
     /// τ̃ = Ṫ(η) ω − T(η) I⁻¹ [ω × (I ω) + D_ω ω − τ], the definition after (7).

@@ -336,18 +336,17 @@ impl<R: Real> Plant<R> for SpatialVehicle {
 
     /// The body and the state-derived message from one computation of the attitude's
     /// trigonometry, kept on the agent bus for [`derivative`](Plant::derivative).
-    fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>) -> BodyState<R> {
-        // the body is built inside the wide code and returned from it: a default body built
-        // outside (portable code) cost more than the rest of this function, in stores of its
-        // pieces read back at other widths
+    fn observe(&self, x: &[R], message: &mut MessageBus<R>, agent_bus: &mut AgentBus<R>, body: &mut BodyState<R>) {
+        // the body is built inside the wide code, straight into the engine's buffer (returned
+        // from it, it was copied twice on the way)
         R::wide(
             #[inline(always)]
             || {
-                let attitude = TrigOf::new(v3(x, 3));
-                let body = self.body_with(x, &attitude.trig);
-                self.publish_with(x, &body, &attitude.trig, message);
+                let eta = v3(x, 3);
+                let attitude = TrigOf { eta, trig: EulerTrig::here(&eta) };
+                *body = self.body_here(x, &attitude.trig);
+                self.publish_with(x, body, &attitude.trig, message);
                 self.attitude.store(agent_bus, attitude);
-                body
             },
         )
     }
