@@ -26,8 +26,9 @@ pub struct SlidingModeTracking {
 
 impl SlidingModeTracking {
     /// τ̃_a for the error ã and its rate.
-    /// Inlined into its caller's wide code (the attitude cascade's), as a call of its own it
-    /// cost more than its tanh kernel.
+    ///
+    /// Inlined into its caller's wide code (the attitude cascade's): a call of its own from there
+    /// spilled the caller's wide registers around a tanh kernel.
     #[inline(always)]
     pub fn command<R: Real>(&self, error: R, error_rate: R) -> R {
         // λ e is e λ: a product of two doubles is the same bits in either order
