@@ -143,7 +143,8 @@ fn main() {
             }
             sum
         });
-        for g in groups.iter().filter(|_| models.len() % 4 == 0) {
+        // a last group of fewer than four runs is left out: it takes less time
+        for (g, _) in groups.iter().zip(models.chunks(4)).filter(|(_, runs)| runs.len() == 4) {
             for (f, t) in fastest.iter_mut().zip(g) {
                 *f = (*f).min(*t);
             }
