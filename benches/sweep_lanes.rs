@@ -132,8 +132,8 @@ fn main() {
     }
     let (mut avx2_ratios, mut portable_ratios, mut per_run) = (Vec::new(), Vec::new(), Vec::new());
     // each way's fastest group of four runs over all rounds: a shared machine's load only ever
-    // adds time, so the fastest group is the one least disturbed (the groups' runs all take
-    // the paper's 20,000 steps)
+    // adds time, so the fastest group is the one least disturbed (every run takes as many
+    // steps: the perturbations move initial positions only)
     let mut fastest = [Duration::MAX; 3];
     for round in 0..rounds {
         let groups = interleaved(&models, &loaded);
